@@ -10,8 +10,9 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
 * ``bare loop + reads``: the floor plus reading the recorded channels after every step
   through cached property nodes (fly's own generated loop, nothing else) — the cost of
   recording at every step, which no Python-side cleverness removes;
-* ``reset_to_trim``: the restore of the trimmed state (a re-trim: that is what makes it
-  bit-identical);
+* ``restore_trim``: the restore of the trimmed state every flight starts from (reset every
+  model to the trimmed initial conditions and commands, settle at dt = 0);
+* ``reset_to_trim``: a re-trim, for comparison (what every flight started with before);
 * ``fly()``: the whole call — restore, input sampling, the loop with recording and envelope
   checks, the Response: what "the nonlinear flight" of one case costs;
 * ``fly() record_dt = 4 dt``: the same, recording every fourth step;
@@ -44,7 +45,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.manoeuvres import Doublet, Manoeuvre
     from linval.nonlinear.fly import _READ, _make_stepper, fly
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, reset_to_trim, trim
+    from linval.nonlinear.trim import FlightCondition, reset_to_trim, restore_trim, trim
     from linval.validate import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
@@ -72,12 +73,18 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     v.validate(cond, vman)  # prepare, flight trim and baseline: once per condition
 
     def restore():
-        reset_to_trim(s, op)
+        restore_trim(s, op)
+
+    # the re-trim is timed in its own session: one that restores owns its initial conditions,
+    # and a re-trim there reloads the model first
+    s_rt = s.clone()
+    trim(s_rt, cond)
 
     res = interleaved({
         "bare": (restore, bare),
         "bare_reads": (restore, bare_reads),
-        "reset": lambda: reset_to_trim(s, op),
+        "restore": restore,
+        "retrim": lambda: reset_to_trim(s_rt, op),
         "fly": lambda: fly(s, op, man),
         "fly2": lambda: fly(s, op, man, record_dt=v.record_dt),
         "fly4": lambda: fly(s, op, man, record_dt=4 * s.dt),
@@ -87,7 +94,8 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     labels = {
         "bare": f"bare run() loop, {n} steps (floor)",
         "bare_reads": f"bare loop + {len(getters)} reads/step",
-        "reset": "reset_to_trim (re-trim)",
+        "restore": "restore_trim (where every flight starts)",
+        "retrim": "reset_to_trim (a re-trim, for comparison)",
         "fly": "fly(): whole call, recording every step",
         "fly2": f"fly(): whole call, record_dt = {v.record_every} dt (what validate flies)",
         "fly4": "fly(): whole call, record_dt = 4 dt",
@@ -97,7 +105,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     print(f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
           f"{repeats} interleaved repeats")
     print(table(rows, ratio_label="/floor"))
-    loop = res["fly"]["cpu_min"] - res["reset"]["cpu_min"]
+    loop = res["fly"]["cpu_min"] - res["restore"]["cpu_min"]
     print(f"fly() without its restore: {loop / floor:.2f}x the floor; recording alone "
           f"(bare + reads): {res['bare_reads']['cpu_min'] / floor:.2f}x; "
           f"per step: floor {floor / n * 1e6:.2f} us, "

@@ -108,7 +108,7 @@ def test_bare_loop_flies_the_same_trajectory_as_fly():
     from linval.manoeuvres import Doublet, Manoeuvre, Step
     from linval.nonlinear.fly import elevator_map, fly
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, reset_to_trim, trim
+    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
 
     s = Session("A4")
     op = trim(s, FlightCondition("A4", 15000, mach=0.7))
@@ -119,7 +119,7 @@ def test_bare_loop_flies_the_same_trajectory_as_fly():
     sig = m.sample(t_cmd)
     e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
     thr = np.clip(op.controls["throttle"][0] + sig["epsilon"], 0.0, 1.0)
-    reset_to_trim(s, op)
+    restore_trim(s, op)  # where fly starts
     props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
              "position/h-sl-ft", "propulsion/engine[0]/thrust-lbs"]
     rec = [[s.get(p) for p in props]]

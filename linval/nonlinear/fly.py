@@ -45,7 +45,7 @@ import numpy as np
 from linval.errors import ConfigError, PropertyError
 from linval.manoeuvres import Manoeuvre
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import OperatingPoint, reset_to_trim
+from linval.nonlinear.trim import OperatingPoint, restore_trim
 from linval.response import CHANNEL_UNITS, Response
 
 #: Recorded channels, in order (names and units as :data:`linval.response.CHANNEL_UNITS`).
@@ -107,9 +107,9 @@ def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
     """Measure the elevator command → surface map at ``op`` (cached per condition).
 
     The airframe is frozen (``FGPropagate`` disabled), every probe command is held until the
-    surface settles, and the session is re-trimmed afterwards. The probe grid holds every kink
-    of a piecewise-linear FCS scale: the command that zeroes the trim sum (the asymmetric
-    scale's corner) and those that reach ±1 (the clip).
+    surface settles, and the session is restored to the trim afterwards. The probe grid holds
+    every kink of a piecewise-linear FCS scale: the command that zeroes the trim sum (the
+    asymmetric scale's corner) and those that reach ±1 (the clip).
     """
     key = ("elevator_map", op.condition, op.dt)
     cached = session.cache.get(key)
@@ -122,7 +122,7 @@ def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
     grid = np.concatenate([np.linspace(-1.0, 1.0, 41), [0.0, -trim_cmd, 1 - trim_cmd,
                                                         -1 - trim_cmd]])
     grid = np.unique(np.clip(grid, -1.0, 1.0))
-    reset_to_trim(session, op)
+    restore_trim(session, op)
     cmd = session.node("fcs/elevator-cmd-norm")
     pos = session.node("fcs/elevator-pos-rad")
     propagate = "simulation/models/FGPropagate/enabled"
@@ -142,7 +142,7 @@ def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
     finally:
         cmd.set_double_value(0.0)
         session.set(propagate, 1)
-        reset_to_trim(session, op)
+        restore_trim(session, op)
     # keep the strictly monotone part (flat saturated ends carry no information)
     keep = np.concatenate([[True], np.abs(np.diff(rad)) > 1e-12])
     if keep.sum() < 2 or np.ptp(rad) < 1e-6:
@@ -357,7 +357,8 @@ def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
     Parameters
     ----------
     session : Session
-        The session that trimmed ``op`` (it is reset to the trim first, bit-identically).
+        A session of ``op``'s aircraft and dt; it is brought to the trim first
+        (:func:`~linval.nonlinear.trim.restore_trim`: the same state on every call).
     op : OperatingPoint
         The trim to start from.
     manoeuvre : Manoeuvre
@@ -382,7 +383,7 @@ def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
 
     Notes
     -----
-    The session is reset to the trim first and left wherever the flight ended. Baselines are
+    The session is restored to the trim first and left wherever the flight ended. Baselines are
     computed once per (trim, duration, record_dt, integrators) and served from the session's
     cache afterwards (they are bit-identical by construction), as copies.
     """
@@ -411,7 +412,7 @@ def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
 def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: int, every: int,
          *, baseline: bool) -> Response:
     dt = session.dt
-    reset_to_trim(session, op)
+    start = restore_trim(session, op)
     n_eng = session.n_engines
 
     # -- inputs: precomputed, one frame of lead (the command for t_{k+1} is written before run k)
@@ -427,7 +428,7 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
     eps_applied = thr_cmd - thr0[np.newaxis, :]
     eta0 = op.controls["elevator_rad"]
     if np.any(d_eta != 0.0):
-        emap = elevator_map(session, op)  # re-trims the session afterwards
+        emap = elevator_map(session, op)  # restores the trim afterwards
         lo, hi = emap.range_rad
         eta_target = eta0 + d_eta
         saturated = bool(np.any(eta_target < lo - 1e-12) or np.any(eta_target > hi + 1e-12))
@@ -455,7 +456,7 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         data, event = _record(session, op, env, getters, col, cmd_names, columns, every, n_rec,
                               changes)
     except _CommandOverwritten:  # something in the model writes a command: write every step
-        reset_to_trim(session, op)
+        restore_trim(session, op)
         data, event = _record(session, op, env, getters, col, cmd_names, columns, every, n_rec,
                               None)
     stop_at = data.shape[0]
@@ -481,7 +482,7 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         "aircraft": session.name, "condition": op.condition.to_dict(), "label": op.label,
         "trim": trim_values, "event": event, "dt": dt, "record_dt": every * dt,
         "manoeuvre": manoeuvre.name, "baseline": baseline, "absolute": False,
-        "elevator_saturated": saturated, "envelope": dataclasses.asdict(env),
+        "elevator_saturated": saturated, "envelope": dataclasses.asdict(env), "start": start,
         "time_convention": "sample n at t=n*record_dt; inputs recorded at t_n act over "
                            "[t_n, t_n+dt) (zero-order hold, no shift needed)",
     }

@@ -463,9 +463,20 @@ class Session:
         self.name = self.info.name
         self.dt = float(dt)
         self._nodes: dict[str, object] = {}
+        self._writable: dict[str, object] = {}  # nodes checked writable by set()
         self.cache: dict[object, object] = {}  # per-session results keyed by their inputs
         self.ic_overwritten = False  # set by an in-place FGLinearization (see there)
+        #: What last wrote non-canonical initial conditions: None (only the trim's canonical
+        #: writes since the load) or the key of the trim :func:`~linval.nonlinear.trim.
+        #: restore_trim` wrote there. A trim in a session that is not None reloads first.
+        self.ic_owner: object | None = None
         xml = Path(self.info.path)
+        self._load(xml)
+        self.integrators = dict(INTEGRATORS)
+        self.apply_integrators()
+        self._xml_engines = _xml_engines(xml, self.info.based_on)
+
+    def _load(self, xml: Path) -> None:
         fdm = jsbsim.FGFDMExec(str(BUNDLED_ROOT))
         fdm.disable_output()
         if self.info.source == "bundled":
@@ -493,9 +504,21 @@ class Session:
         fdm.set_dt(self.dt)
         self.fdm = fdm
         self._pm = fdm.get_property_manager()
-        self.integrators = dict(INTEGRATORS)
+
+    def reload(self) -> None:
+        """Load the model again into a new executive, in place (same dt and integrators).
+
+        The only way back to pristine initial conditions once something other than the trim's
+        canonical writes went into ``ic/…`` (no sequence of ``ic/`` writes clears a vertical
+        IC wind of 1e-14 ft/s, and a later trim inherits it). The node cache is dropped; the
+        per-session result cache is kept (its entries depend on the model, not the instance).
+        """
+        self._nodes = {}
+        self._writable = {}
+        self._load(Path(self.info.path))
         self.apply_integrators()
-        self._xml_engines = _xml_engines(xml, self.info.based_on)
+        self.ic_owner = None
+        self.ic_overwritten = False
 
     def clone(self) -> Session:
         """A new, untrimmed session of the same aircraft, dt and integrators (for scratch work
@@ -535,8 +558,11 @@ class Session:
 
     def set(self, name: str, value: float) -> None:
         """Write property ``name``; unknown or read-only names raise PropertyError."""
-        self._check(name, write=True)
-        self.node(name).set_double_value(float(value))
+        node = self._writable.get(name)
+        if node is None:
+            self._check(name, write=True)
+            node = self._writable[name] = self.node(name)
+        node.set_double_value(float(value))
 
     def node(self, name: str):
         """Cached ``FGPropertyNode`` of ``name`` (``get_double_value``/``set_double_value``).

@@ -35,6 +35,12 @@ MAX_TRIM_ALPHA = math.radians(25.0)
 THROTTLE_GUESS = 0.5
 
 TRIM_MODES = {"longitudinal": 0, "full": 1}
+#: Commands a trim may move (FGTrim's pitch-trim, aileron and rudder axes) or that
+#: :func:`_configure` sets; :func:`restore_trim` writes them all back.
+_TRIM_COMMANDS = ("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm", "fcs/aileron-cmd-norm",
+                  "fcs/rudder-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm")
+#: Frames :func:`restore_trim` runs at dt = 0 at most while the FCS and engines settle.
+RESTORE_SETTLE_FRAMES = 1000
 GEAR = ("up", "down")
 
 _RESIDUALS = {
@@ -204,6 +210,10 @@ class OperatingPoint:
         JSBSim trim mode used (0 longitudinal, 1 full).
     dt : float
         Simulation time step of the session that trimmed it [s].
+    restore_point : dict
+        What :func:`restore_trim` writes back: the trimmed incidence (and sideslip and bank
+        for a full trim) as initial conditions, and every command the trim moved or
+        :func:`trim` set (JSBSim property → value). Not part of :meth:`to_dict` or equality.
     """
 
     condition: FlightCondition
@@ -222,6 +232,8 @@ class OperatingPoint:
     trim_mode: int = 0
     dt: float = 0.0
     units: dict[str, str] = field(default_factory=lambda: dict(_STATE_UNITS))
+    restore_point: dict[str, dict[str, float]] = field(default_factory=dict, compare=False,
+                                                       repr=False)
 
     @property
     def label(self) -> str:
@@ -250,14 +262,8 @@ def trim_mode_for(session: Session) -> int:
     return TRIM_MODES["full"] if session.propeller else TRIM_MODES["longitudinal"]
 
 
-def _prepare(session: Session, cond: FlightCondition) -> None:
-    """Write the initial conditions, configuration and control guesses, then reset to them.
-
-    Everything that influences the trim is written every time, so a re-trim starts from exactly
-    the same place (bit-identical results).
-    """
-    fdm = session.fdm
-    fdm.set_dt(session.dt)
+def _write_canonical_ic(session: Session, cond: FlightCondition) -> None:
+    """Write ``cond`` as initial conditions from a canonical start (see :func:`_prepare`)."""
     s = session.set
     # Zero the wind and the velocities first: FGInitialCondition keeps ground speed and wind
     # separately, and setting a speed on top of the previous IC leaves a 1e-13 ft/s "wind" that
@@ -273,6 +279,21 @@ def _prepare(session: Session, cond: FlightCondition) -> None:
     kind, value = cond.speed
     s({"mach": "ic/mach", "kcas": "ic/vc-kts", "ktas": "ic/vt-kts"}[kind], value)
     s("ic/gamma-deg", cond.gamma_deg)
+
+
+def _prepare(session: Session, cond: FlightCondition) -> None:
+    """Write the initial conditions, configuration and control guesses, then reset to them.
+
+    Everything that influences the trim is written every time, so a re-trim starts from exactly
+    the same place (bit-identical results). The canonical writes only work on initial
+    conditions that came from them: after :func:`restore_trim` wrote a trimmed attitude there
+    (``session.ic_owner`` set), the model is reloaded first.
+    """
+    if session.ic_owner is not None:
+        session.reload()
+    fdm = session.fdm
+    fdm.set_dt(session.dt)
+    _write_canonical_ic(session, cond)
     _configure(session, cond)
     fdm.reset_to_initial_conditions(0)
     fdm["propulsion/set-running"] = -1  # the reset stops the engines
@@ -280,19 +301,22 @@ def _prepare(session: Session, cond: FlightCondition) -> None:
     _configure(session, cond)
 
 
-def _configure(session: Session, cond: FlightCondition) -> None:
+def _configure_writes(session: Session, cond: FlightCondition) -> list[tuple[str, float]]:
+    """The configuration and control guesses written around every reset (present properties)."""
     gear = 0.0 if cond.gear == "up" and session.retractable_gear else 1.0
-    session.set_if_present("gear/gear-cmd-norm", gear)
-    session.set_if_present("gear/gear-pos-norm", gear)
-    session.set_if_present("fcs/flap-cmd-norm", cond.flaps)
-    session.set_if_present("fcs/flap-pos-norm", cond.flaps)
-    session.set_if_present("propulsion/fuel_freeze", 1.0 if cond.fuel_freeze else 0.0)
-    for p in ("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm", "fcs/aileron-cmd-norm",
-              "fcs/rudder-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm"):
-        session.set_if_present(p, 0.0)
+    out = [("gear/gear-cmd-norm", gear), ("gear/gear-pos-norm", gear),
+           ("fcs/flap-cmd-norm", cond.flaps), ("fcs/flap-pos-norm", cond.flaps),
+           ("propulsion/fuel_freeze", 1.0 if cond.fuel_freeze else 0.0)]
+    out += [(p, 0.0) for p in _TRIM_COMMANDS]
     for i in range(session.n_engines):
-        session.set_if_present(f"fcs/throttle-cmd-norm[{i}]", THROTTLE_GUESS)
-        session.set_if_present(f"fcs/mixture-cmd-norm[{i}]", 1.0)
+        out += [(f"fcs/throttle-cmd-norm[{i}]", THROTTLE_GUESS),
+                (f"fcs/mixture-cmd-norm[{i}]", 1.0)]
+    return [(p, float(v)) for p, v in out if session.has(p)]
+
+
+def _configure(session: Session, cond: FlightCondition) -> None:
+    for p, v in _configure_writes(session, cond):
+        session.node(p).set_double_value(v)
 
 
 def _residuals(session: Session) -> dict[str, float]:
@@ -396,12 +420,19 @@ def _operating_point(session: Session, cond: FlightCondition, mode: int) -> Oper
         else float("nan"),
     }
     V0, alpha = states["vt"], states["alpha"]
+    angles = {"ic/alpha-rad": alpha}
+    if mode == TRIM_MODES["full"]:  # the full trim also moves sideslip and bank
+        angles.update({"ic/beta-rad": states["beta"], "ic/phi-rad": states["phi"]})
+    commands = [p for p in _TRIM_COMMANDS if session.has(p)]
+    commands += [f"fcs/{k}-cmd-norm[{i}]" for i in range(n) for k in ("throttle", "mixture")
+                 if session.has(f"fcs/{k}-cmd-norm[{i}]")]
     return OperatingPoint(
         condition=cond, states=states, V0=V0, Ue=V0 * math.cos(alpha), We=V0 * math.sin(alpha),
         theta_e=states["theta"], alpha_e=alpha, gamma_e=states["gamma"], controls=controls,
         residuals=_residuals(session), mass_slug=session.mass_slug,
         iyy_slugft2=session.iyy_slugft2, weight_lbf=session.weight_lbf, trim_mode=mode,
         dt=session.dt,
+        restore_point={"ic": angles, "commands": {p: g(p) for p in commands}},
     )
 
 
@@ -431,3 +462,145 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
             raise TrimError(f"re-trim of {op.label} did not reproduce the trim exactly "
                             f"({k}: {session.get(_STATES[k])!r} vs {op.states[k]!r}); "
                             "trim again in a fresh session", op.residuals)
+
+
+#: How far a restored state may sit from the trim before :func:`restore_trim` distrusts it and
+#: falls back to re-trimming: velocities [fraction of V0], angles [rad], height [ft] and thrust
+#: [fraction]. Measured: 1e-15-1e-12 relative on jets, theta 1.2e-10 rad on the c172p (its full
+#: trim's bank and sideslip are written back in another order than FGTrim set them).
+RESTORE_TOL = {"velocity": 1e-8, "angle": 1e-8, "h": 1e-6, "thrust": 1e-6}
+
+
+def _restore_key(op: OperatingPoint) -> tuple:
+    return (op.condition, op.trim_mode, op.dt)
+
+
+def restore_trim(session: Session, op: OperatingPoint) -> str:
+    """Bring ``session`` to the trim ``op`` for a flight: 0.1-0.25 ms instead of a re-trim.
+
+    The first call for ``op`` in a session re-trims exactly (:func:`reset_to_trim`, reloading
+    the model if another trim's restore owned the initial conditions), then writes the trimmed
+    attitude into the initial conditions — the canonical writes of the trim plus the trimmed
+    incidence (and sideslip and bank for a full trim), which is what FGTrim's own copy of
+    them holds at the end. Every call then resets every model (FCS, engines, tanks,
+    integrator histories) to those initial conditions with the trimmed commands, lets the FCS
+    settle at dt = 0, brings the engines to their steady state, settles again and ends with
+    ``run_ic``, as FGTrim ends.
+
+    The state reached is a function of ``op`` alone: bit-identical on every call, whatever
+    was flown before (throttle steps, stalls, divergence), and in any session of the same
+    aircraft and dt. It is not bit-identical to the trimmed state itself — velocities agree to
+    ~1e-12 ft/s on jets and ~1e-13 on the c172p, where θ differs by ~1e-10 rad and the residual
+    accelerations by 1e-8 — which is why flights and their baselines both start from it. A
+    restored state farther from the trim than :data:`RESTORE_TOL` is not trusted: that trim
+    is then restored by re-trimming for the rest of the session.
+
+    Returns
+    -------
+    str
+        ``"restore"`` or ``"re-trim"`` (the method used).
+
+    Raises
+    ------
+    TrimError
+        As :func:`reset_to_trim` (another dt, or the re-trim does not reproduce ``op``).
+    """
+    key = _restore_key(op)
+    slow = ("restore_by_retrim", key)
+    if session.cache.get(slow):
+        reset_to_trim(session, op)
+        return "re-trim"
+    point = op.restore_point
+    if not point:
+        raise TrimError(f"operating point {op.label} carries no restore point (was it built "
+                        "by hand?); trim it with linval.nonlinear.trim.trim", op.residuals)
+    if session.ic_owner != key:
+        reset_to_trim(session, op)  # reloads first if another restore owns the IC
+        _write_canonical_ic(session, op.condition)
+        for prop, value in point["ic"].items():
+            session.set(prop, value)
+        session.ic_owner = key
+    writes, watch = _restore_plan(session, op)
+    fdm = session.fdm
+    fdm.set_dt(session.dt)
+    for node, value in writes:  # the trimmed commands (the reset keeps them)
+        node.set_double_value(value)
+    fdm.reset_to_initial_conditions(0)
+    fdm["propulsion/set-running"] = -1  # the reset stops the engines
+    session.apply_integrators()
+    for node, value in writes:  # configuration, then the trimmed commands over the guesses
+        node.set_double_value(value)
+    _settle(fdm, watch)
+    fdm.get_propulsion().get_steady_state()
+    _settle(fdm, watch)
+    fdm.run_ic()
+    if key not in session.cache.setdefault("restore_checked", set()):
+        bad = _restore_mismatch(session, op)
+        session.cache["restore_checked"].add(key)
+        if bad:
+            session.cache[slow] = bad
+            reset_to_trim(session, op)
+            return "re-trim"
+    return "restore"
+
+
+def _restore_plan(session: Session, op: OperatingPoint):
+    """(writes, watched nodes) of :func:`restore_trim` for ``op``, cached per executive.
+
+    ``writes`` is the configuration of :func:`_configure` followed by every trimmed command, as
+    (node, value); the watched nodes are the accelerations, the thrusts and the elevator.
+    """
+    key = ("restore_plan", _restore_key(op))
+    hit = session.cache.get(key)
+    if hit is not None and hit[0] is session.fdm:
+        return hit[1]
+    node = session.node
+    commands = op.restore_point["commands"]
+    writes = [(node(p), v) for p, v in _configure_writes(session, op.condition)
+              if p not in commands]
+    writes += [(node(p), float(v)) for p, v in commands.items()]
+    watch = [node(p) for p in _RESIDUALS.values()]
+    watch += [node(f"propulsion/engine[{i}]/thrust-lbs") for i in range(session.n_engines)]
+    if session.has("fcs/elevator-pos-rad"):
+        watch.append(node("fcs/elevator-pos-rad"))
+    session.cache[key] = (session.fdm, (writes, watch))
+    return writes, watch
+
+
+def _settle(fdm, watch) -> int:
+    """Run frames at dt = 0 until every watched node repeats exactly (at most
+    :data:`RESTORE_SETTLE_FRAMES`); the number run."""
+    fdm.suspend_integration()
+    try:
+        last = None
+        for n in range(1, RESTORE_SETTLE_FRAMES + 1):
+            fdm.run()
+            now = [w.get_double_value() for w in watch]
+            if now == last:
+                return n
+            last = now
+        return RESTORE_SETTLE_FRAMES
+    finally:
+        fdm.resume_integration()
+
+
+def _restore_mismatch(session: Session, op: OperatingPoint) -> str:
+    """Why the restored state cannot stand for ``op`` ("" when it can)."""
+    tol = RESTORE_TOL
+    out = []
+    for k, scale, lim in (("u", op.V0, tol["velocity"]), ("w", op.V0, tol["velocity"]),
+                          ("q", 1.0, tol["angle"]), ("theta", 1.0, tol["angle"]),
+                          ("h", 1.0, tol["h"])):
+        d = session.get(_STATES[k]) - op.states[k]
+        if not abs(d) <= lim * scale:
+            out.append(f"{k} {d:+.2e}")
+    for i, t0 in enumerate(op.controls.get("thrust_lbf", ())):
+        d = session.get(f"propulsion/engine[{i}]/thrust-lbs") - t0
+        if not abs(d) <= tol["thrust"] * (abs(t0) + 1.0):
+            out.append(f"thrust[{i}] {d:+.2e} lbf")
+    res = _residuals(session)
+    for k, v in res.items():
+        lim = TRANSLATIONAL_TOL if k in ("udot", "vdot", "wdot") else ROTATIONAL_TOL
+        if not abs(v) <= lim and (op.trim_mode == 1 or k in ("udot", "wdot", "qdot")):
+            out.append(f"{k} {v:+.2e}")
+    return ", ".join(out)
