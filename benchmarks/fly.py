@@ -58,7 +58,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     names = [_READ[c] for c in ("u", "w", "alpha", "q", "theta", "h", "gamma", "az", "V", "eta")]
     names += [f"propulsion/engine[{i}]/thrust-lbs" for i in range(s.n_engines)]
     getters = [s.node(p).get_double_value for p in names]
-    reads = _make_stepper([], [], getters, run, 1, sparse=True)
+    reads = _make_stepper([], getters, run, 1, sparse=True)
 
     def bare():
         for _ in range(n):

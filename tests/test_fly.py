@@ -193,3 +193,61 @@ def test_time_convention_a_linear_model_stepped_like_jsbsim_needs_no_shift(a4):
     aligned = err(stepped(0))
     assert aligned < 1e-2  # what is left is the linearisation itself (α̇ effects, steps)
     assert err(stepped(-1)) > 5 * aligned and err(stepped(1)) > 5 * aligned
+
+
+@pytest.mark.jsbsim
+def test_a_transient_excursion_mid_block_truncates_at_its_first_sample(a4):
+    """The envelope is checked on the last sample of each 1 s block and over the whole record
+    at the end: an excursion that is over before its block ends still truncates the flight at
+    its first sample outside (here a pitch-rate limit below the doublet's peak)."""
+    from dataclasses import replace
+
+    from linval.nonlinear.fly import envelope
+
+    s, op = a4
+    man = Manoeuvre({"eta": Doublet(math.radians(1.0), 1.1, 0.1)}, 3.0)  # inside block 2
+    free = fly(s, op, man)
+    q = np.abs(free["q"])
+    ends = np.arange(round(1.0 / s.dt), free.n, round(1.0 / s.dt))  # where blocks end
+    limit = 1.01 * q[ends].max()  # every block ends inside the limit ...
+    assert q.max() > 1.2 * limit  # ... and the doublet's peak is well outside it
+    first = int(np.flatnonzero(q > limit)[0])
+    key = ("envelope", op.condition)
+    env = envelope(s, op)
+    s.cache[key] = replace(env, q_max=limit + abs(op.states["q"]))
+    try:
+        cut = fly(s, op, man)
+    finally:
+        s.cache[key] = env
+    assert cut.meta["event"]["kind"] == "diverged"
+    assert cut.n == first + 1
+    np.testing.assert_array_equal(cut.values, free.values[:, :first + 1])
+
+
+@pytest.mark.jsbsim
+def test_total_thrust_of_a_four_engine_jet_is_the_sum_of_its_engines():
+    """On the B747 (four engines, no thrust angles) fly reads forces/fbx-prop-lbs alone; tau
+    must equal the sum of the four thrust-lbs read after every frame, bit for bit."""
+    from linval.nonlinear.fly import _thrust_reads
+    from linval.nonlinear.trim import restore_trim
+
+    s = Session("B747")
+    op = trim(s, FlightCondition("B747", 35000, kcas=280))
+    man = Manoeuvre({"epsilon": Step(0.05, 0.2)}, 1.0)
+    r = fly(s, op, man)
+    assert _thrust_reads(s) == ["forces/fbx-prop-lbs"]
+    restore_trim(s, op)
+    thr = [min(1.0, t + 0.05) for t in op.controls["throttle"]]
+    total = []
+    for k in range(r.n):
+        if k:
+            for i, t in enumerate(thr if k * s.dt >= 0.2 - 1e-12 else op.controls["throttle"]):
+                s.set(f"fcs/throttle-cmd-norm[{i}]", t)
+            s.fdm.run()
+        acc = 0.0
+        for i in range(4):
+            acc += s.get(f"propulsion/engine[{i}]/thrust-lbs")
+        total.append(acc)
+    total = np.array(total)
+    assert np.ptp(total) > 100.0  # the step moved the thrust
+    np.testing.assert_array_equal(r["tau"], total - total[0])

@@ -60,7 +60,16 @@ _READ = {
     "eta": "fcs/elevator-pos-rad",
 }
 
-#: Envelope checks run on blocks of this many seconds of flight, vectorised (no per-step cost).
+#: Order of the reads (the thrust of every engine follows) and where each channel sits in it.
+_READ_ORDER = ("u", "w", "alpha", "q", "theta", "h", "gamma", "az", "V", "eta")
+_COL = {c: i for i, c in enumerate(_READ_ORDER)}
+#: Rows of CHANNELS copied straight from the reads, and their columns (az and tau are derived).
+_DIRECT_ROWS = [i for i, c in enumerate(CHANNELS) if c in _COL and c != "az"]
+_DIRECT_COLS = [_COL[c] for c in CHANNELS if c in _COL and c != "az"]
+
+#: The envelope is checked on the last sample of every block of this many seconds, and on the
+#: whole record, vectorised, at the end: a flight is truncated at its first sample outside the
+#: envelope whatever the block; the block bounds how far a diverging flight runs on.
 CHECK_BLOCK_S = 1.0
 #: Absolute stall limit [rad] when the aerodynamic tables reach further (or say nothing).
 STALL_ALPHA_MAX = math.radians(25.0)
@@ -279,57 +288,61 @@ def _first_violation(block: np.ndarray, col: dict[str, int], env: Envelope, trim
     return i, kind, f"{kind} at t = {t[i]:.3f} s: {msg}"
 
 
-def _flat_call(funcs):
-    """``() -> tuple(f() for f in funcs)`` as one flat expression (no loop per call)."""
-    names = [f"f{i}" for i in range(len(funcs))]
-    ns = dict(zip(names, funcs, strict=True))
-    exec(f"def call():\n    return ({', '.join(n + '()' for n in names)},)", ns)
-    return ns["call"]
-
-
 #: Write the commands only where they change when they change at fewer than this fraction of
 #: the steps (steps, pulses, doublets, 3-2-1-1: a handful of changes); otherwise every step.
 SPARSE_WRITES_FRACTION = 0.125
 
 
-def _make_stepper(setters, columns, getters, run, every: int, *, sparse: bool = False):
-    """A loop ``step(r0, r1, rows)`` that flies recorded samples ``r0 .. r1-1`` into ``rows``.
+def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
+    """A loop ``step(r0, r1, rows, *columns)`` that flies recorded samples ``r0 .. r1-1``.
 
-    Generated as flat code for this set of nodes: every step writes ``setters[i](columns[i][k])``
-    and calls ``run()``; every ``every`` steps the getters are read into one tuple. Without a
-    Python loop or call frame per node this costs ~0.5 µs a step over a bare ``run()`` (~5 µs)
-    with 10-14 channels, against ~2 µs for loops over node lists (measured). With ``sparse``
-    the loop writes nothing: the commands are constant over the call and the caller writes
-    them where they change (one call and one list index less per step and per setter).
+    Generated as flat code for this set of nodes: every step writes
+    ``setters[i](columns[i][k])`` and calls ``run()``; every ``every`` steps the getters are
+    read into one tuple, stored in ``rows``. Without a Python loop or call frame per node this
+    costs ~0.5 µs a step over a bare ``run()`` (~5 µs) with 10-14 channels, against ~2 µs for
+    loops over node lists (measured). With ``sparse`` the loop writes nothing (and takes no
+    columns): the commands are constant over the call and the caller writes them where they
+    change.
     """
     ns: dict = {"run": run}
-    writes = []
-    for i, (setter, column) in enumerate(zip(setters, columns, strict=True)):
-        ns[f"s{i}"], ns[f"c{i}"] = setter, column
-        writes.append(f"s{i}(c{i}[k])")
+    for i, setter in enumerate(setters):
+        ns[f"s{i}"] = setter
     for i, g in enumerate(getters):
         ns[f"g{i}"] = g
     read = "(" + ", ".join(f"g{i}()" for i in range(len(getters))) + ",)"
-    w = "; ".join(writes)
+    args = "".join(f", c{i}" for i in range(len(setters)))
+    w = "; ".join(f"s{i}(c{i}[k])" for i in range(len(setters)))
     if sparse:
-        runs = "run()" if every == 1 else f"for _ in range({every}): run()"
         src = (f"def step(r0, r1, rows):\n"
                f"    for r in range(r0, r1):\n"
-               f"        {runs}\n"
+               f"        {'; '.join(['run()'] * every)}\n"
                f"        rows[r] = {read}\n")
     elif every == 1:
-        src = (f"def step(r0, r1, rows):\n"
+        src = (f"def step(r0, r1, rows{args}):\n"
                f"    for k in range(r0 - 1, r1 - 1):\n"
                f"        {w}; run()\n"
                f"        rows[k + 1] = {read}\n")
     else:
-        src = (f"def step(r0, r1, rows):\n"
+        src = (f"def step(r0, r1, rows{args}):\n"
                f"    for r in range(r0, r1):\n"
                f"        for k in range((r - 1) * {every}, r * {every}):\n"
                f"            {w}; run()\n"
                f"        rows[r] = {read}\n")
     exec(src, ns)
     return ns["step"]
+
+
+def _stepper(session: Session, setter_names, getter_names, every: int, sparse: bool):
+    """:func:`_make_stepper` for these properties, generated once per session and executive."""
+    key = ("stepper", tuple(setter_names), tuple(getter_names), every, sparse)
+    hit = session.cache.get(key)
+    if hit is not None and hit[0] is session.fdm:
+        return hit[1]
+    step = _make_stepper([session.node(c).set_double_value for c in setter_names],
+                         [session.node(c).get_double_value for c in getter_names],
+                         session.fdm.run, every, sparse=sparse)
+    session.cache[key] = (session.fdm, step)
+    return step
 
 
 def _change_samples(columns: list[np.ndarray], every: int, n_rec: int) -> list[int] | None:
@@ -424,10 +437,15 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         sampled = manoeuvre.sample(t_cmd)
         d_eta, d_eps = sampled["eta"], sampled["epsilon"]
     thr0 = np.array(op.controls["throttle"], dtype=float)
-    thr_cmd = np.clip(thr0[np.newaxis, :] + d_eps[:, np.newaxis], 0.0, 1.0)  # (n_steps, n_eng)
-    eps_applied = thr_cmd - thr0[np.newaxis, :]
+    throttle_moves = bool(n_eng and np.any(d_eps != 0.0))
+    if throttle_moves:
+        thr_cmd = np.clip(thr0[np.newaxis, :] + d_eps[:, np.newaxis], 0.0, 1.0)  # (n, n_eng)
+        eps_applied = thr_cmd - thr0[np.newaxis, :]
+        throttle_moves = bool(np.any(eps_applied != 0.0))  # not if clipped away entirely
+    else:
+        eps_applied = np.zeros((n_steps, 1))
     eta0 = op.controls["elevator_rad"]
-    if np.any(d_eta != 0.0):
+    if d_eta.any():
         emap = elevator_map(session, op)  # restores the trim afterwards
         lo, hi = emap.range_rad
         eta_target = eta0 + d_eta
@@ -438,51 +456,49 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         e_cmd = np.full(n_steps, op.controls["elevator_cmd_norm"])
     env = envelope(session, op)
 
-    # -- cached nodes and a generated stepping loop (see _make_stepper); rows are kept as
-    #    tuples and converted, and the envelope checked, once per block of CHECK_BLOCK_S.
-    read_names = ["u", "w", "alpha", "q", "theta", "h", "gamma", "az", "V", "eta"]
-    getters = [session.node(_READ[c]).get_double_value for c in read_names]
-    getters += [session.node(f"propulsion/engine[{i}]/thrust-lbs").get_double_value
-                for i in range(n_eng)]
-    col = {c: i for i, c in enumerate(read_names)}
+    # -- a generated stepping loop over cached nodes (see _make_stepper): rows are kept as
+    #    tuples and converted in blocks; the envelope is checked as CHECK_BLOCK_S says
+    read_props = [_READ[c] for c in _READ_ORDER] + _thrust_reads(session)
     cmd_names = ["fcs/elevator-cmd-norm"]
     columns = [e_cmd]
-    if np.any(eps_applied != 0.0):
+    if throttle_moves:
         cmd_names += [f"fcs/throttle-cmd-norm[{i}]" for i in range(n_eng)]
         columns += [thr_cmd[:, i] for i in range(n_eng)]
     n_rec = n_steps // every + 1
     changes = _change_samples(columns, every, n_rec)
     try:
-        data, event = _record(session, op, env, getters, col, cmd_names, columns, every, n_rec,
+        data, event = _record(session, env, read_props, cmd_names, columns, every, n_rec,
                               changes)
     except _CommandOverwritten:  # something in the model writes a command: write every step
         restore_trim(session, op)
-        data, event = _record(session, op, env, getters, col, cmd_names, columns, every, n_rec,
-                              None)
+        data, event = _record(session, env, read_props, cmd_names, columns, every, n_rec, None)
     stop_at = data.shape[0]
-    rec_t = np.arange(n_rec) * (every * dt)
+    rec_t = np.arange(stop_at) * (every * dt)
     session.node("fcs/elevator-cmd-norm").set_double_value(op.controls["elevator_cmd_norm"])
     for i in range(n_eng):
         session.node(f"fcs/throttle-cmd-norm[{i}]").set_double_value(thr0[i])
 
-    # -- assemble perturbations from trim (one array, channels in CHANNELS order)
-    absolute = np.zeros((len(CHANNELS), stop_at))  # epsilon row filled below, after the subtraction
-    for i, c in enumerate(CHANNELS):
-        if c in col and c != "az":
-            absolute[i] = data[:, col[c]]
+    # -- assemble perturbations from trim (one array, channels in CHANNELS order); the epsilon
+    #    row is filled after the subtraction
+    chans = data.T  # channels × samples, contiguous rows
+    absolute = np.empty((len(CHANNELS), stop_at))
+    absolute[_DIRECT_ROWS] = chans[_DIRECT_COLS]
     i_az, i_tau, i_eps = (CHANNELS.index(c) for c in ("az", "tau", "epsilon"))
-    absolute[i_az] = data[:, col["az"]] / op.mass_slug
-    absolute[i_tau] = data[:, len(read_names):].sum(axis=1)
-    eps_rec = np.concatenate([[0.0], eps_applied[every - 1::every].mean(axis=1)])[:stop_at]
+    np.divide(chans[_COL["az"]], op.mass_slug, out=absolute[i_az])
+    thrust = chans[len(_READ_ORDER):]
+    absolute[i_tau] = thrust[0] if thrust.shape[0] == 1 else thrust.sum(axis=0)
+    absolute[i_eps] = 0.0
     trim_values = {c: float(absolute[i, 0]) for i, c in enumerate(CHANNELS) if i != i_eps}
     trim_values["epsilon"] = float(thr0.mean()) if n_eng else 0.0
-    values = absolute - absolute[:, :1]
-    values[i_eps] = eps_rec
+    values = absolute
+    values -= values[:, :1].copy()  # perturbations from trim, in place
+    values[i_eps, 1:] = eps_applied[every - 1::every].mean(axis=1)[:stop_at - 1]
     meta = {
-        "aircraft": session.name, "condition": op.condition.to_dict(), "label": op.label,
+        "aircraft": session.name, "condition": dict(_as_dict(session, op.condition)),
+        "label": op.label,
         "trim": trim_values, "event": event, "dt": dt, "record_dt": every * dt,
         "manoeuvre": manoeuvre.name, "baseline": baseline, "absolute": False,
-        "elevator_saturated": saturated, "envelope": dataclasses.asdict(env), "start": start,
+        "elevator_saturated": saturated, "envelope": dict(_as_dict(session, env)), "start": start,
         "time_convention": "sample n at t=n*record_dt; inputs recorded at t_n act over "
                            "[t_n, t_n+dt) (zero-order hold, no shift needed)",
     }
@@ -490,27 +506,66 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
                     "baseline" if baseline else "jsbsim", meta)
 
 
-def _record(session: Session, op: OperatingPoint, env: Envelope, getters, col, cmd_names,
-            columns, every: int, n_rec: int, changes: list[int] | None):
+def _as_dict(session: Session, obj) -> dict:
+    """``obj.to_dict()`` or ``dataclasses.asdict(obj)`` of a frozen dataclass, cached per
+    session (0.1 ms a flight otherwise); callers copy it."""
+    key = ("as_dict", obj)
+    hit = session.cache.get(key)
+    if hit is None:
+        hit = obj.to_dict() if hasattr(obj, "to_dict") else dataclasses.asdict(obj)
+        session.cache[key] = hit
+    return hit
+
+
+def _thrust_reads(session: Session) -> list[str]:
+    """Properties whose sum is the total thrust: every engine's ``thrust-lbs``, or — when
+    there are several engines, all thrusting along body x — ``forces/fbx-prop-lbs`` alone.
+
+    JSBSim sums the thrusters' body forces into ``fbx-prop-lbs`` in engine order, so with zero
+    thrust pitch and yaw it is the thrusts' sum to the last bit (checked once per model at the
+    current state; measured equal over throttle steps on the B747, 737, A320 and DHC6). One
+    read instead of four is 0.1 µs a step on the B747.
+    """
+    n = session.n_engines
+    each = [f"propulsion/engine[{i}]/thrust-lbs" for i in range(n)]
+    key = ("thrust_reads",)
+    if key not in session.cache:
+        total = "forces/fbx-prop-lbs"
+        use = (n > 1 and session.has(total)
+               and all(e.pitch_rad == 0.0 and e.yaw_rad == 0.0 for e in session.engines))
+        if use:
+            acc = 0.0
+            for p in each:
+                acc += session.get(p)
+            use = session.get(total) == acc
+        session.cache[key] = [total] if use else each
+    return session.cache[key]
+
+
+def _record(session: Session, env: Envelope, read_props, cmd_names, columns, every: int,
+            n_rec: int, changes: list[int] | None):
     """Fly ``n_rec - 1`` recorded samples; (data ``(n, ncol)``, event or None).
 
     With ``changes`` (see :func:`_change_samples`) the commands are written only before those
     samples, and checked after every block: a model that writes a command property itself
     raises :class:`_CommandOverwritten` (the caller re-flies writing every step).
     """
-    setters = [session.node(c).set_double_value for c in cmd_names]
     sparse = changes is not None
-    cols = [c.tolist() for c in columns]
-    step_block = _make_stepper(setters, cols, getters, session.fdm.run, every, sparse=sparse)
-    read = _flat_call(getters)
+    step = _stepper(session, () if sparse else cmd_names, read_props, every, sparse)
+    cols = () if sparse else tuple(c.tolist() for c in columns)
+    getters = [session.node(p).get_double_value for p in read_props]
     rows: list = [None] * n_rec  # tuples; a list store is 0.3 µs a step cheaper than numpy's
-    rows[0] = read()
-    block = max(1, round(CHECK_BLOCK_S / (every * session.dt)))  # samples per check
-    v_trim = float(rows[0][col["V"]])
+    rows[0] = tuple(g() for g in getters)
     ncol = len(getters)
-    data = np.empty((n_rec, ncol))
-    data[0] = rows[0]
+    # channels × samples: a block of tuples converts while it is still in the cache, and the
+    # final checks and the assembly run over contiguous rows
+    data = np.empty((ncol, n_rec))
+    data[:, 0] = rows[0]
+    v_trim = rows[0][_COL["V"]]
+    check = _last_sample_check(env, v_trim)
+    block = max(1, round(CHECK_BLOCK_S / (every * session.dt)))  # samples per check
     if sparse:
+        setters = [session.node(c).set_double_value for c in cmd_names]
         cmd_getters = [session.node(c).get_double_value for c in cmd_names]
         change_set = set(changes)
         cuts = sorted(change_set | {1, n_rec})
@@ -523,22 +578,38 @@ def _record(session: Session, op: OperatingPoint, env: Envelope, getters, col, c
             for a, b in pairwise(edges):
                 if a in change_set:
                     k = (a - 1) * every
-                    for setter, column in zip(setters, cols, strict=True):
-                        setter(column[k])
-                    last = [column[k] for column in cols]
-                step_block(a, b, rows)
+                    last = [float(column[k]) for column in columns]
+                    for setter, value in zip(setters, last, strict=True):
+                        setter(value)
+                step(a, b, rows)
             if [g() for g in cmd_getters] != last:
                 raise _CommandOverwritten
         else:
-            step_block(r, r_end, rows)
-        chunk = data[r:r_end]
-        chunk[:] = np.fromiter(chain.from_iterable(rows[r:r_end]), float,
-                               count=(r_end - r) * ncol).reshape(r_end - r, ncol)
-        if _outside(chunk, col, env, v_trim):
-            rec_t = np.arange(r, r_end) * (every * session.dt)
-            i, kind, msg = _first_violation(chunk, col, env, v_trim, rec_t)
-            return data[:r + i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
+            step(r, r_end, rows, *cols)
+        data[:, r:r_end] = np.fromiter(chain.from_iterable(rows[r:r_end]), float,
+                                       count=(r_end - r) * ncol).reshape(-1, ncol).T
+        outside = check(rows[r_end - 1])
         rows[r:r_end] = [None] * (r_end - r)  # free the tuples as we go
         r = r_end
-    return data, None
+        if outside:
+            break
+    samples = data[:, :r].T  # (n, ncol) view
+    if _outside(samples, _COL, env, v_trim):
+        rec_t = np.arange(r) * (every * session.dt)
+        i, kind, msg = _first_violation(samples, _COL, env, v_trim, rec_t)
+        return samples[:i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
+    return samples, None
 
+
+def _last_sample_check(env: Envelope, v_trim: float):
+    """``check(row) -> bool``: is this one recorded sample outside ``env`` (or not finite)?"""
+    a, h, v, q = (_COL[c] for c in ("alpha", "h", "V", "q"))
+    a_lo, a_hi, h_min, v_max = env.alpha_min, env.alpha_max, env.h_min_ft, env.v_max
+    v_lo, v_hi, q_max = v_trim - env.v_dev_max, v_trim + env.v_dev_max, env.q_max
+    isfinite, fsum = math.isfinite, math.fsum
+
+    def check(row) -> bool:
+        return not (a_lo <= row[a] <= a_hi and row[h] >= h_min and row[v] <= v_max
+                    and v_lo <= row[v] <= v_hi and -q_max <= row[q] <= q_max
+                    and isfinite(fsum(row)))
+    return check
