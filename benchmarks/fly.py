@@ -7,9 +7,10 @@
 Everything runs in one process on one JSBSim session, interleaved. The floor is the bare loop:
 ``n`` calls of ``run()`` from the trim, nothing else. Rows:
 
-* ``bare loop + reads``: the floor plus reading the recorded channels after every step
-  through cached property nodes (fly's own generated loop, nothing else) — the cost of
-  recording at every step, which no Python-side cleverness removes;
+* ``bare loop + reads``: the floor plus reading the recorded channels after every step (and
+  after every ``record_every`` steps, as validation records) through cached property nodes
+  (fly's own generated loop, nothing else) — the cost of recording, which no Python-side
+  cleverness removes;
 * ``restore_trim``: the restore of the trimmed state every flight starts from (reset every
   model to the trimmed initial conditions and commands, settle at dt = 0);
 * ``reset_to_trim``: a re-trim, for comparison (what every flight started with before);
@@ -43,7 +44,7 @@ CONDITIONS = {  # cruise conditions from docs/jsbsim.md
 
 def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.manoeuvres import Doublet, Manoeuvre
-    from linval.nonlinear.fly import _READ, _make_stepper, fly
+    from linval.nonlinear.fly import _READ, _READ_ORDER, _make_stepper, _thrust_reads, fly
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import FlightCondition, reset_to_trim, restore_trim, trim
     from linval.validate import Validator, manoeuvre_from_spec
@@ -55,8 +56,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     man = Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, duration)
     fly(s, op, man)  # warm the caches (elevator map, envelope)
     run = s.fdm.run
-    names = [_READ[c] for c in ("u", "w", "alpha", "q", "theta", "h", "gamma", "az", "V", "eta")]
-    names += [f"propulsion/engine[{i}]/thrust-lbs" for i in range(s.n_engines)]
+    names = [_READ[c] for c in _READ_ORDER] + _thrust_reads(s)  # what fly reads
     getters = [s.node(p).get_double_value for p in names]
     reads = _make_stepper([], getters, run, 1, sparse=True)
 
@@ -68,6 +68,12 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         reads(1, n + 1, [None] * (n + 1))
 
     v = Validator()
+    every = v.record_every
+    reads_every = _make_stepper([], getters, run, every, sparse=True)
+
+    def bare_reads_every():
+        reads_every(1, n // every + 1, [None] * (n // every + 1))
+
     vman = manoeuvre_from_spec({"input": "eta", "shape": "doublet",
                                 "amplitude": math.radians(0.5)}, duration)
     v.validate(cond, vman)  # prepare, flight trim and baseline: once per condition
@@ -83,6 +89,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     res = interleaved({
         "bare": (restore, bare),
         "bare_reads": (restore, bare_reads),
+        "bare_reads2": (restore, bare_reads_every),
         "restore": restore,
         "retrim": lambda: reset_to_trim(s_rt, op),
         "fly": lambda: fly(s, op, man),
@@ -94,6 +101,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     labels = {
         "bare": f"bare run() loop, {n} steps (floor)",
         "bare_reads": f"bare loop + {len(getters)} reads/step",
+        "bare_reads2": f"bare loop + {len(getters)} reads every {every} steps",
         "restore": "restore_trim (where every flight starts)",
         "retrim": "reset_to_trim (a re-trim, for comparison)",
         "fly": "fly(): whole call, recording every step",
