@@ -44,7 +44,7 @@ CONDITIONS = {  # cruise conditions from docs/jsbsim.md
 
 def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.manoeuvres import Doublet, Manoeuvre
-    from linval.nonlinear.fly import _READ, _READ_ORDER, _make_stepper, _thrust_reads, fly
+    from linval.nonlinear.fly import _layout, _make_stepper, fly
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import FlightCondition, reset_to_trim, restore_trim, trim
     from linval.validate import Validator, manoeuvre_from_spec
@@ -56,7 +56,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     man = Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, duration)
     fly(s, op, man)  # warm the caches (elevator map, envelope)
     run = s.fdm.run
-    names = [_READ[c] for c in _READ_ORDER] + _thrust_reads(s)  # what fly reads
+    names = _layout(s)[0]  # what fly reads
     getters = [s.node(p).get_double_value for p in names]
     reads = _make_stepper([], getters, run, 1, sparse=True)
 

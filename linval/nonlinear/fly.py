@@ -60,12 +60,11 @@ _READ = {
     "eta": "fcs/elevator-pos-rad",
 }
 
-#: Order of the reads (the thrust of every engine follows) and where each channel sits in it.
-_READ_ORDER = ("u", "w", "alpha", "q", "theta", "h", "gamma", "az", "V", "eta")
-_COL = {c: i for i, c in enumerate(_READ_ORDER)}
-#: Rows of CHANNELS copied straight from the reads, and their columns (az and tau are derived).
-_DIRECT_ROWS = [i for i, c in enumerate(CHANNELS) if c in _COL and c != "az"]
-_DIRECT_COLS = [_COL[c] for c in CHANNELS if c in _COL and c != "az"]
+#: Rows of the recorded array: CHANNELS in order (tau's row holds the first thrust read; the
+#: thrusts of further engines follow the last channel and are summed into it; epsilon, the
+#: applied throttle, is known and not read).
+_COL = {c: i for i, c in enumerate(CHANNELS)}
+_I_TAU, _I_AZ, _I_EPS = _COL["tau"], _COL["az"], _COL["epsilon"]
 
 #: The envelope is checked on the last sample of every block of this many seconds, and on the
 #: whole record, vectorised, at the end: a flight is truncated at its first sample outside the
@@ -458,7 +457,6 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
 
     # -- a generated stepping loop over cached nodes (see _make_stepper): rows are kept as
     #    tuples and converted in blocks; the envelope is checked as CHECK_BLOCK_S says
-    read_props = [_READ[c] for c in _READ_ORDER] + _thrust_reads(session)
     cmd_names = ["fcs/elevator-cmd-norm"]
     columns = [e_cmd]
     if throttle_moves:
@@ -467,32 +465,27 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
     n_rec = n_steps // every + 1
     changes = _change_samples(columns, every, n_rec)
     try:
-        data, event = _record(session, env, read_props, cmd_names, columns, every, n_rec,
-                              changes)
+        data, event = _record(session, env, cmd_names, columns, every, n_rec, changes)
     except _CommandOverwritten:  # something in the model writes a command: write every step
         restore_trim(session, op)
-        data, event = _record(session, env, read_props, cmd_names, columns, every, n_rec, None)
-    stop_at = data.shape[0]
+        data, event = _record(session, env, cmd_names, columns, every, n_rec, None)
+    stop_at = data.shape[1]
     rec_t = np.arange(stop_at) * (every * dt)
     session.node("fcs/elevator-cmd-norm").set_double_value(op.controls["elevator_cmd_norm"])
     for i in range(n_eng):
         session.node(f"fcs/throttle-cmd-norm[{i}]").set_double_value(thr0[i])
 
-    # -- assemble perturbations from trim (one array, channels in CHANNELS order); the epsilon
-    #    row is filled after the subtraction
-    chans = data.T  # channels × samples, contiguous rows
-    absolute = np.empty((len(CHANNELS), stop_at))
-    absolute[_DIRECT_ROWS] = chans[_DIRECT_COLS]
-    i_az, i_tau, i_eps = (CHANNELS.index(c) for c in ("az", "tau", "epsilon"))
-    np.divide(chans[_COL["az"]], op.mass_slug, out=absolute[i_az])
-    thrust = chans[len(_READ_ORDER):]
-    absolute[i_tau] = thrust[0] if thrust.shape[0] == 1 else thrust.sum(axis=0)
-    absolute[i_eps] = 0.0
-    trim_values = {c: float(absolute[i, 0]) for i, c in enumerate(CHANNELS) if i != i_eps}
+    # -- perturbations from trim, in place in the recorded array (rows in CHANNELS order)
+    values = data[:len(CHANNELS)]
+    np.divide(values[_I_AZ], op.mass_slug, out=values[_I_AZ])  # specific force
+    for extra in data[len(CHANNELS):]:  # engines after the first, in engine order
+        values[_I_TAU] += extra
+    trim_values = {c: float(values[i, 0]) for i, c in enumerate(CHANNELS) if i != _I_EPS}
     trim_values["epsilon"] = float(thr0.mean()) if n_eng else 0.0
-    values = absolute
-    values -= values[:, :1].copy()  # perturbations from trim, in place
-    values[i_eps, 1:] = eps_applied[every - 1::every].mean(axis=1)[:stop_at - 1]
+    values -= values[:, :1].copy()
+    values[_I_EPS, 1:] = eps_applied[every - 1::every].mean(axis=1)[:stop_at - 1]
+    if not values.flags.c_contiguous:
+        values = np.ascontiguousarray(values)
     meta = {
         "aircraft": session.name, "condition": dict(_as_dict(session, op.condition)),
         "label": op.label,
@@ -502,7 +495,7 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         "time_convention": "sample n at t=n*record_dt; inputs recorded at t_n act over "
                            "[t_n, t_n+dt) (zero-order hold, no shift needed)",
     }
-    return Response(rec_t[:stop_at], values, CHANNELS, tuple(CHANNEL_UNITS[c] for c in CHANNELS),
+    return Response(rec_t, values, CHANNELS, tuple(CHANNEL_UNITS[c] for c in CHANNELS),
                     "baseline" if baseline else "jsbsim", meta)
 
 
@@ -542,27 +535,73 @@ def _thrust_reads(session: Session) -> list[str]:
     return session.cache[key]
 
 
-def _record(session: Session, env: Envelope, read_props, cmd_names, columns, every: int,
-            n_rec: int, changes: list[int] | None):
-    """Fly ``n_rec - 1`` recorded samples; (data ``(n, ncol)``, event or None).
+def _layout(session: Session):
+    """(properties read, runs, rows) of the recorded array, cached per model.
 
-    With ``changes`` (see :func:`_change_samples`) the commands are written only before those
-    samples, and checked after every block: a model that writes a command property itself
-    raises :class:`_CommandOverwritten` (the caller re-flies writing every step).
+    ``runs`` are ``(row0, row1, col0, col1)``: data rows ``row0:row1`` take read columns
+    ``col0:col1`` (one run, or two without engines: the tau row then stays zero).
     """
+    key = ("record_layout",)
+    if key in session.cache:
+        return session.cache[key]
+    thrust = _thrust_reads(session)
+    props, rows = [], []
+    for i, c in enumerate(CHANNELS):
+        if c == "tau":
+            if thrust:
+                props.append(thrust[0])
+                rows.append(i)
+        elif c != "epsilon":
+            props.append(_READ[c])
+            rows.append(i)
+    for k, p in enumerate(thrust[1:]):
+        props.append(p)
+        rows.append(len(CHANNELS) + k)
+    runs, start = [], 0
+    for j in range(1, len(rows) + 1):
+        if j == len(rows) or rows[j] != rows[j - 1] + 1:
+            runs.append((rows[start], rows[j - 1] + 1, start, j))
+            start = j
+    layout = (props, runs, len(CHANNELS) + max(0, len(thrust) - 1))
+    session.cache[key] = layout
+    return layout
+
+
+def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_rec: int,
+            changes: list[int] | None):
+    """Fly ``n_rec - 1`` recorded samples; (data ``(rows, n)``, event or None).
+
+    Rows as :func:`_layout` (CHANNELS first). With ``changes`` (see :func:`_change_samples`)
+    the commands are written only before those samples, and checked after every block: a model
+    that writes a command property itself raises :class:`_CommandOverwritten` (the caller
+    re-flies writing every step).
+    """
+    props, runs, n_rows = _layout(session)
     sparse = changes is not None
-    step = _stepper(session, () if sparse else cmd_names, read_props, every, sparse)
+    step = _stepper(session, () if sparse else cmd_names, props, every, sparse)
     cols = () if sparse else tuple(c.tolist() for c in columns)
-    getters = [session.node(p).get_double_value for p in read_props]
-    rows: list = [None] * n_rec  # tuples; a list store is 0.3 µs a step cheaper than numpy's
-    rows[0] = tuple(g() for g in getters)
+    getters = [session.node(p).get_double_value for p in props]
     ncol = len(getters)
-    # channels × samples: a block of tuples converts while it is still in the cache, and the
-    # final checks and the assembly run over contiguous rows
-    data = np.empty((ncol, n_rec))
-    data[:, 0] = rows[0]
-    v_trim = rows[0][_COL["V"]]
-    check = _last_sample_check(env, v_trim)
+    # rows × samples: a block of tuples converts while it is still in the cache, and the
+    # checks and the assembly run over contiguous rows
+    data = np.empty((n_rows, n_rec))
+    data[_I_EPS] = 0.0
+    if not runs or runs[0][1] <= _I_TAU:  # no thrust read
+        data[_I_TAU] = 0.0
+    rows: list = [None] * n_rec  # tuples; a list store is 0.3 µs a step cheaper than numpy's
+
+    def convert(r0: int, r1: int) -> None:
+        blk = np.fromiter(chain.from_iterable(rows[r0:r1]), float,
+                          count=(r1 - r0) * ncol).reshape(-1, ncol).T
+        for row0, row1, col0, col1 in runs:
+            data[row0:row1, r0:r1] = blk[col0:col1]
+        rows[r0:r1] = [None] * (r1 - r0)  # free the tuples as we go
+
+    rows[0] = tuple(g() for g in getters)
+    at = {c: j for j, c in enumerate(props)}
+    v_trim = rows[0][at[_READ["V"]]]
+    check = _last_sample_check(env, v_trim, *(at[_READ[c]] for c in ("alpha", "h", "V", "q")))
+    convert(0, 1)
     block = max(1, round(CHECK_BLOCK_S / (every * session.dt)))  # samples per check
     if sparse:
         setters = [session.node(c).set_double_value for c in cmd_names]
@@ -586,24 +625,23 @@ def _record(session: Session, env: Envelope, read_props, cmd_names, columns, eve
                 raise _CommandOverwritten
         else:
             step(r, r_end, rows, *cols)
-        data[:, r:r_end] = np.fromiter(chain.from_iterable(rows[r:r_end]), float,
-                                       count=(r_end - r) * ncol).reshape(-1, ncol).T
         outside = check(rows[r_end - 1])
-        rows[r:r_end] = [None] * (r_end - r)  # free the tuples as we go
+        convert(r, r_end)
         r = r_end
         if outside:
             break
-    samples = data[:, :r].T  # (n, ncol) view
+    data = data[:, :r]
+    samples = data[:len(CHANNELS)].T  # (n, channels) view
     if _outside(samples, _COL, env, v_trim):
         rec_t = np.arange(r) * (every * session.dt)
         i, kind, msg = _first_violation(samples, _COL, env, v_trim, rec_t)
-        return samples[:i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
-    return samples, None
+        return data[:, :i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
+    return data, None
 
 
-def _last_sample_check(env: Envelope, v_trim: float):
-    """``check(row) -> bool``: is this one recorded sample outside ``env`` (or not finite)?"""
-    a, h, v, q = (_COL[c] for c in ("alpha", "h", "V", "q"))
+def _last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: int):
+    """``check(row) -> bool``: is this one sample (a tuple of reads, with α, h, V and q at
+    indices ``a, h, v, q``) outside ``env``, or not finite?"""
     a_lo, a_hi, h_min, v_max = env.alpha_min, env.alpha_max, env.h_min_ft, env.v_max
     v_lo, v_hi, q_max = v_trim - env.v_dev_max, v_trim + env.v_dev_max, env.q_max
     isfinite, fsum = math.isfinite, math.fsum
