@@ -106,7 +106,7 @@ def campaign_toml(name: str, n: int, runner: str | None, duration: float) -> str
 
 
 def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
-        duration: float = 20.0) -> dict:
+        duration: float = 20.0, rss_every_s: float = 0.02) -> dict:
     from linval.campaign import load_campaign, run_campaign
 
     path = tmp / f"{name}.toml"
@@ -114,7 +114,7 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
     campaign = load_campaign(path)
     out = tmp / f"{name}-w{workers}"
     c0 = time.process_time()
-    with PeakRSS() as mem:
+    with PeakRSS(rss_every_s) as mem:
         res = run_campaign(campaign, out, workers=workers, progress=False, force=True)
     assert res.ran == n and not res.counts.get("failed"), res.counts
     return {"cases": n, "workers": workers, "elapsed_s": res.elapsed_s,
@@ -128,11 +128,13 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000],
                     help="cheap-case campaign sizes for the memory curve")
     ap.add_argument("--workers", type=int, default=2, help="workers of the memory runs")
+    ap.add_argument("--repeats", type=int, default=2,
+                    help="throughput runs per worker count (the best is kept)")
     ap.add_argument("--quick", action="store_true", help="4 real cases; 20, 60 cheap ones")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = ap.parse_args(argv)
     if args.quick:
-        args.cases, args.sizes = 4, [20, 60]
+        args.cases, args.sizes, args.repeats = 4, [20, 60], 1
     # the workers import the cheap runner from here (the fork server inherits the environment)
     os.environ["PYTHONPATH"] = os.pathsep.join(
         [str(HERE), *filter(None, [os.environ.get("PYTHONPATH")])])
@@ -141,14 +143,22 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="linval-bench-") as d:
         tmp = Path(d)
         run(tmp, "warmup", 2, 2)  # starts the fork server (imports jsbsim, control, ...) once
-        print(f"\nthroughput: {args.cases} real cases (A4 doublets, 20 s at 1/240 s)")
+        print(f"\nthroughput: {args.cases} real cases (A4 doublets, 20 s at 1/240 s), best of "
+              f"{args.repeats}")
         print(f"{'workers':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
               f"{'scaling':>8}")
-        base = None
+        # 1 and 2 workers interleaved, best of --repeats each. The RSS sampler runs every
+        # 0.5 s here: at 20 ms its ~1-3 ms per sample would take 10 % of a core from the
+        # workers (the memory runs below sample every 20 ms).
+        best: dict[int, dict] = {}
+        for _ in range(args.repeats):
+            for w in (1, 2):
+                r = run(tmp, "throughput", args.cases, w, rss_every_s=0.5)
+                if w not in best or r["elapsed_s"] < best[w]["elapsed_s"]:
+                    best[w] = r
         for w in (1, 2):
-            r = run(tmp, "throughput", args.cases, w)
-            base = base or r["cases_per_s"]
-            r["scaling"] = r["cases_per_s"] / base
+            r = best[w]
+            r["scaling"] = r["cases_per_s"] / best[1]["cases_per_s"]
             out["throughput"].append(r)
             print(f"{w:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.2f} "
                   f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x")
