@@ -151,17 +151,21 @@ def main(argv=None) -> int:
         # 0.5 s here: at 20 ms its ~1-3 ms per sample would take 10 % of a core from the
         # workers (the memory runs below sample every 20 ms).
         best: dict[int, dict] = {}
+        every: dict[int, list[float]] = {1: [], 2: []}
         for _ in range(args.repeats):
             for w in (1, 2):
                 r = run(tmp, "throughput", args.cases, w, rss_every_s=0.5)
+                every[w].append(r["elapsed_s"])
                 if w not in best or r["elapsed_s"] < best[w]["elapsed_s"]:
                     best[w] = r
         for w in (1, 2):
             r = best[w]
             r["scaling"] = r["cases_per_s"] / best[1]["cases_per_s"]
+            r["all_elapsed_s"] = every[w]
             out["throughput"].append(r)
             print(f"{w:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.2f} "
-                  f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x")
+                  f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x   (all runs: "
+                  + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")
         print(f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
               f"{'RSS / first':>12}")

@@ -58,9 +58,13 @@ def _mp_context(runner: str | None = None):
     # Import the worker side (and the runner's module: jsbsim, control, ...) once in the fork
     # server, so that each worker, including those restarted after a crash, starts in
     # milliseconds. This only takes effect when the fork server starts (first pool).
-    preload = ["linval.campaign.worker"]
+    preload = ["linval.campaign.worker", "linval.campaign.store"]  # store: pyarrow, 0.15 s
     if runner:
         preload.append(runner.partition(":")[0])
+        if runner.startswith("linval."):
+            # linval's own runner imports the JSBSim side lazily and scans the aircraft on
+            # first use: 0.15 s of every worker's first case, warmed here once instead
+            preload.append("linval.campaign._warm")
     ctx.set_forkserver_preload(preload)
     return ctx
 
@@ -84,6 +88,23 @@ def _single_threaded_children() -> Iterator[None]:
     finally:
         for k in added:
             os.environ.pop(k, None)
+
+
+#: Aircraft the fork server warms (linval.campaign._warm), comma-separated; set while it starts.
+WARM_AIRCRAFT_ENV = "LINVAL_WARM_AIRCRAFT"
+
+
+@contextlib.contextmanager
+def _warm_aircraft(names: Iterable[str]) -> Iterator[None]:
+    old = os.environ.get(WARM_AIRCRAFT_ENV)
+    os.environ[WARM_AIRCRAFT_ENV] = ",".join(names)
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(WARM_AIRCRAFT_ENV, None)
+        else:
+            os.environ[WARM_AIRCRAFT_ENV] = old
 
 
 def _init_worker() -> None:
@@ -194,7 +215,10 @@ class LocalExecutor:
             return
         ctx = _mp_context(self.runner)
         n = min(self.workers, sum(len(g) for g in groups.values()))
-        slots = [_Slot(ctx, self.runner, self.histories_dir) for _ in range(n)]
+        aircraft = sorted({str(t[1].get("aircraft")) for g in groups.values() for t in g
+                           if t[1].get("aircraft")})
+        with _warm_aircraft(aircraft):  # read by the fork server if this starts it
+            slots = [_Slot(ctx, self.runner, self.histories_dir) for _ in range(n)]
         failed = False
         try:
             while True:

@@ -103,14 +103,24 @@ def histories_payload(response: Any) -> dict[str, Any]:
             "meta": _jsonable(dict(getattr(response, "meta", {}) or {}))}
 
 
+def _float64_array(values: Any) -> pa.Array:
+    """A float64 Arrow array over ``values``' own buffer (zero-copy; NaN stays a value).
+
+    ``pa.array(ndarray)`` imports pandas to ask whether the input is a pandas object: 0.3 s
+    of every campaign worker's first case, for a library the workers never use.
+    """
+    a = np.ascontiguousarray(values, dtype=np.float64).ravel()
+    return pa.Array.from_buffers(pa.float64(), a.size, [None, pa.py_buffer(a)])
+
+
 def write_histories(path: Path, payload: Mapping[str, Any]) -> None:
     """Write one case's time histories: column ``time`` [s] then one column per signal."""
     fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
-    arrays = [pa.array(np.asarray(payload["time"], dtype=float))]
+    arrays = [_float64_array(payload["time"])]
     for name, unit, row in zip(payload["names"], payload["units"], payload["values"],
                                strict=True):
         fields.append(pa.field(str(name), pa.float64(), metadata={"unit": str(unit)}))
-        arrays.append(pa.array(np.asarray(row, dtype=float)))
+        arrays.append(_float64_array(row))
     meta = {"linval.source": payload.get("source", ""),
             "linval.meta": json.dumps(payload.get("meta", {}), sort_keys=True, default=str)}
     # Every column is float64 time-history data: dictionary encoding never pays (pyarrow

@@ -103,8 +103,13 @@ class AircraftInfo:
     name: str
     source: str
     path: str
-    pitch_channel: str
     based_on: str = ""
+
+    @property
+    def pitch_channel(self) -> str:
+        # read on demand (cached per file): parsing the FCS files is 50 ms a model, which a
+        # session that only flies does not need
+        return pitch_channel(self.path, self.based_on)
 
     @property
     def direct(self) -> bool:
@@ -159,7 +164,7 @@ def list_aircraft() -> list[AircraftInfo]:
     out = []
     for name, (source, xml) in _find_models().items():
         based = _based_on(xml.parent) if source == "jsbsim_models" else ""
-        out.append(AircraftInfo(name, source, str(xml), pitch_channel(xml, based), based))
+        out.append(AircraftInfo(name, source, str(xml), based))
     return sorted(out, key=lambda a: a.name.lower())
 
 
@@ -175,7 +180,7 @@ def resolve(aircraft: str) -> AircraftInfo:
                                 + "; run `linval aircraft` for the list")
     source, xml = models[aircraft]
     based = _based_on(xml.parent) if source == "jsbsim_models" else ""
-    return AircraftInfo(aircraft, source, str(xml), pitch_channel(xml, based), based)
+    return AircraftInfo(aircraft, source, str(xml), based)
 
 
 # -- reading the XML: engines and the pitch channel ------------------------------------------------

@@ -1,0 +1,28 @@
+"""Imported by the campaign fork server only: warm what every local worker needs first.
+
+The fork server imports this once (``set_forkserver_preload``); the workers forked from it
+inherit the imported modules, the aircraft scan and the XML checks of the campaign's aircraft
+(``LINVAL_WARM_AIRCRAFT``, set by the executor while the fork server starts), so a worker's
+first case — and the first case of a worker restarted after a crash — does not pay them
+(measured on the A4: 0.2 s of the first case, re-compiling modules where bytecode is not
+cached, parsing 60 aircraft XML headers and the A4's own files).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+
+from linval.errors import LinvalError
+from linval.nonlinear.session import _find_models, _missing_external, resolve
+
+for _module in ("linval.nonlinear.engine", "linval.nonlinear.fly", "linval.nonlinear.linearize",
+                "linval.nonlinear.trim"):
+    importlib.import_module(_module)
+
+_find_models()  # the name → model scan (the header of every aircraft XML, cached)
+for _name in filter(None, os.environ.get("LINVAL_WARM_AIRCRAFT", "").split(",")):
+    with contextlib.suppress(LinvalError, OSError, ValueError):  # the case will say why
+        _info = resolve(_name)
+        _missing_external(_info.path, _info.based_on)
