@@ -113,8 +113,9 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     print(f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
           f"{repeats} interleaved repeats")
     print(table(rows, ratio_label="/floor"))
-    loop = res["fly"]["cpu_min"] - res["restore"]["cpu_min"]
-    print(f"fly() without its restore: {loop / floor:.2f}x the floor; recording alone "
+    loop = res["fly2"]["cpu_min"] - res["restore"]["cpu_min"]
+    print(f"fly() as validate flies it, without its restore: {loop / floor:.2f}x the floor; "
+          f"recording alone "
           f"(bare + reads): {res['bare_reads']['cpu_min'] / floor:.2f}x; "
           f"per step: floor {floor / n * 1e6:.2f} us, "
           f"reads +{(res['bare_reads']['cpu_min'] - floor) / n * 1e6:.2f} us")

@@ -4,7 +4,9 @@ A :class:`FlightCondition` names an aircraft, an altitude, exactly one speed (Ma
 KTAS), a flight-path angle, gear, flaps and fuel freeze. :func:`trim` asks JSBSim to trim it and
 returns an :class:`OperatingPoint` with the trimmed states, the controls in physical units and
 the residual accelerations. The session is left at the trimmed state;
-:func:`reset_to_trim` brings it back there, bit-identically, in a few milliseconds.
+:func:`reset_to_trim` brings it back there, bit-identically, in a few milliseconds (a re-trim);
+:func:`restore_trim` brings it to where every flight starts — the same state on every call,
+the trim to round-off — in a tenth of that (docs/jsbsim.md).
 """
 
 from __future__ import annotations
