@@ -582,19 +582,15 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
     cols = () if sparse else tuple(c.tolist() for c in columns)
     getters = [session.node(p).get_double_value for p in props]
     ncol = len(getters)
-    # rows × samples: a block of tuples converts while it is still in the cache, and the
-    # checks and the assembly run over contiguous rows
-    data = np.empty((n_rows, n_rec))
-    data[_I_EPS] = 0.0
-    if not runs or runs[0][1] <= _I_TAU:  # no thrust read
-        data[_I_TAU] = 0.0
+    # A block of tuples converts while it is still in the cache, into samples × reads; one
+    # transposed copy at the end gives the rows × samples array the checks and the assembly
+    # run over (20 strided block writes cost more than that one copy)
+    reads = np.empty((n_rec, ncol))
     rows: list = [None] * n_rec  # tuples; a list store is 0.3 µs a step cheaper than numpy's
 
     def convert(r0: int, r1: int) -> None:
-        blk = np.fromiter(chain.from_iterable(rows[r0:r1]), float,
-                          count=(r1 - r0) * ncol).reshape(-1, ncol).T
-        for row0, row1, col0, col1 in runs:
-            data[row0:row1, r0:r1] = blk[col0:col1]
+        reads[r0:r1] = np.fromiter(chain.from_iterable(rows[r0:r1]), float,
+                                   count=(r1 - r0) * ncol).reshape(-1, ncol)
         rows[r0:r1] = [None] * (r1 - r0)  # free the tuples as we go
 
     rows[0] = tuple(g() for g in getters)
@@ -630,7 +626,12 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
         r = r_end
         if outside:
             break
-    data = data[:, :r]
+    data = np.empty((n_rows, r))
+    data[_I_EPS] = 0.0
+    if not runs or runs[0][1] <= _I_TAU:  # no thrust read
+        data[_I_TAU] = 0.0
+    for row0, row1, col0, col1 in runs:
+        data[row0:row1] = reads[:r, col0:col1].T
     samples = data[:len(CHANNELS)].T  # (n, channels) view
     if _outside(samples, _COL, env, v_trim):
         rec_t = np.arange(r) * (every * session.dt)
