@@ -137,3 +137,14 @@ def test_a_restore_that_misses_the_trim_falls_back_to_retrimming():
     assert r.meta["start"] == "re-trim"
     fresh = Session("A4")
     assert fly(fresh, trim(fresh, A4), Manoeuvre({}, 0.5)).meta["start"] == "restore"
+
+
+def test_an_aircraft_the_restore_cannot_reproduce_is_retrimmed():
+    """The c310's governed propellers come back from the reset ~290 lbf off their trimmed
+    thrust: the first restore's check catches it and every flight of that trim re-trims."""
+    s = Session("c310")
+    op = trim(s, FlightCondition("c310", 8000, ktas=180))
+    assert restore_trim(s, op) == "re-trim"
+    assert s.get("velocities/u-fps") == op.states["u"]
+    assert s.get("propulsion/engine[0]/thrust-lbs") == op.controls["thrust_lbf"][0]
+    assert restore_trim(s, op) == "re-trim"  # decided once, kept

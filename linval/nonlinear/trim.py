@@ -468,9 +468,13 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
 
 #: How far a restored state may sit from the trim before :func:`restore_trim` distrusts it and
 #: falls back to re-trimming: velocities [fraction of V0], angles [rad], height [ft] and thrust
-#: [fraction]. Measured: 1e-15-1e-12 relative on jets, theta 1.2e-10 rad on the c172p (its full
-#: trim's bank and sideslip are written back in another order than FGTrim set them).
-RESTORE_TOL = {"velocity": 1e-8, "angle": 1e-8, "h": 1e-6, "thrust": 1e-6}
+#: [fraction]; the residual accelerations must also meet the trim's tolerances. Measured on 17
+#: aircraft: velocities and thrust within 1e-12 relative; θ within 1e-13 rad on jets but up to
+#: 1.8e-8 rad after a full trim (pa28; c182 3.7e-9, c172p 1.2e-10), whose bank and sideslip are
+#: written back in another order than FGTrim set them — with the residuals unchanged: 1e-6 rad
+#: of attitude moves the gravity components by 3e-5 ft/s², against the trim's 1e-3. The c310
+#: misses by 291 lbf of thrust (its governed propellers) and is re-trimmed.
+RESTORE_TOL = {"velocity": 1e-8, "angle": 1e-6, "h": 1e-6, "thrust": 1e-6}
 
 
 def _restore_key(op: OperatingPoint) -> tuple:
