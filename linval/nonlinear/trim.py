@@ -442,7 +442,9 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
     """Bring ``session`` back to the trimmed state of ``op`` (a few ms, bit-identical).
 
     Re-writes the initial conditions (``FGLinearization`` overwrites them), resets, restarts
-    the engines and re-trims in the same mode from the same guesses.
+    the engines and re-trims in the same mode from the same guesses; a session whose initial
+    conditions :func:`restore_trim` owns is reloaded first (see :func:`_prepare`). Flights
+    start from :func:`restore_trim` instead, a tenth of the cost.
 
     Raises
     ------
