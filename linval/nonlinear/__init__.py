@@ -17,7 +17,7 @@ The classes are re-exported here; the function ``trim`` is not (it would shadow 
 
 from linval.nonlinear.fly import CHANNELS, fly
 from linval.nonlinear.session import DEFAULT_DT, AircraftInfo, Session, list_aircraft
-from linval.nonlinear.trim import FlightCondition, OperatingPoint, reset_to_trim
+from linval.nonlinear.trim import FlightCondition, OperatingPoint, reset_to_trim, restore_trim
 
 __all__ = [
     "CHANNELS",
@@ -29,4 +29,5 @@ __all__ = [
     "fly",
     "list_aircraft",
     "reset_to_trim",
+    "restore_trim",
 ]
