@@ -19,7 +19,7 @@ from linval.errors import (
 )
 from linval.response import Response
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "AircraftError",
