@@ -65,14 +65,14 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
             run()
 
     def bare_reads():
-        reads(1, n + 1, [None] * (n + 1))
+        reads(1, n + 1, bytearray(8 * len(getters) * (n + 1)))
 
     v = Validator()
     every = v.record_every
     reads_every = _make_stepper([], getters, run, every, sparse=True)
 
     def bare_reads_every():
-        reads_every(1, n // every + 1, [None] * (n // every + 1))
+        reads_every(1, n // every + 1, bytearray(8 * len(getters) * (n // every + 1)))
 
     vman = manoeuvre_from_spec({"input": "eta", "shape": "doublet",
                                 "amplitude": math.radians(0.5)}, duration)

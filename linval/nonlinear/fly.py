@@ -35,9 +35,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import struct
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from itertools import chain, pairwise
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -293,40 +294,43 @@ SPARSE_WRITES_FRACTION = 0.125
 
 
 def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
-    """A loop ``step(r0, r1, rows, *columns)`` that flies recorded samples ``r0 .. r1-1``.
+    """A loop ``step(r0, r1, buf, *columns)`` that flies recorded samples ``r0 .. r1-1``.
 
     Generated as flat code for this set of nodes: every step writes
     ``setters[i](columns[i][k])`` and calls ``run()``; every ``every`` steps the getters are
-    read into one tuple, stored in ``rows``. Without a Python loop or call frame per node this
-    costs ~0.5 µs a step over a bare ``run()`` (~5 µs) with 10-14 channels, against ~2 µs for
-    loops over node lists (measured). With ``sparse`` the loop writes nothing (and takes no
-    columns): the commands are constant over the call and the caller writes them where they
-    change.
+    read and packed as doubles into ``buf`` (a writable buffer of ``len(getters)`` doubles a
+    sample: sample ``r`` at byte ``r · 8 · len(getters)``), so the reads become floats in
+    place, with no tuple per sample and no conversion pass afterwards. Without a Python loop or
+    call frame per node this costs ~0.3 µs a step over a bare ``run()`` (~5 µs) with 11
+    channels recorded every second step, against ~2 µs for loops over node lists (measured).
+    With ``sparse`` the loop writes nothing (and takes no columns): the commands are constant
+    over the call and the caller writes them where they change.
     """
-    ns: dict = {"run": run}
+    ns: dict = {"run": run, "pack": struct.Struct(f"{len(getters)}d").pack_into}
     for i, setter in enumerate(setters):
         ns[f"s{i}"] = setter
     for i, g in enumerate(getters):
         ns[f"g{i}"] = g
-    read = "(" + ", ".join(f"g{i}()" for i in range(len(getters))) + ",)"
+    size = 8 * len(getters)
+    reads = ", ".join(f"g{i}()" for i in range(len(getters)))
     args = "".join(f", c{i}" for i in range(len(setters)))
     w = "; ".join(f"s{i}(c{i}[k])" for i in range(len(setters)))
     if sparse:
-        src = (f"def step(r0, r1, rows):\n"
+        src = (f"def step(r0, r1, buf):\n"
                f"    for r in range(r0, r1):\n"
                f"        {'; '.join(['run()'] * every)}\n"
-               f"        rows[r] = {read}\n")
+               f"        pack(buf, r * {size}, {reads})\n")
     elif every == 1:
-        src = (f"def step(r0, r1, rows{args}):\n"
+        src = (f"def step(r0, r1, buf{args}):\n"
                f"    for k in range(r0 - 1, r1 - 1):\n"
                f"        {w}; run()\n"
-               f"        rows[k + 1] = {read}\n")
+               f"        pack(buf, (k + 1) * {size}, {reads})\n")
     else:
-        src = (f"def step(r0, r1, rows{args}):\n"
+        src = (f"def step(r0, r1, buf{args}):\n"
                f"    for r in range(r0, r1):\n"
                f"        for k in range((r - 1) * {every}, r * {every}):\n"
                f"            {w}; run()\n"
-               f"        rows[r] = {read}\n")
+               f"        pack(buf, r * {size}, {reads})\n")
     exec(src, ns)
     return ns["step"]
 
@@ -582,22 +586,13 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
     cols = () if sparse else tuple(c.tolist() for c in columns)
     getters = [session.node(p).get_double_value for p in props]
     ncol = len(getters)
-    # A block of tuples converts while it is still in the cache, into samples × reads; one
-    # transposed copy at the end gives the rows × samples array the checks and the assembly
-    # run over (20 strided block writes cost more than that one copy)
-    reads = np.empty((n_rec, ncol))
-    rows: list = [None] * n_rec  # tuples; a list store is 0.3 µs a step cheaper than numpy's
-
-    def convert(r0: int, r1: int) -> None:
-        reads[r0:r1] = np.fromiter(chain.from_iterable(rows[r0:r1]), float,
-                                   count=(r1 - r0) * ncol).reshape(-1, ncol)
-        rows[r0:r1] = [None] * (r1 - r0)  # free the tuples as we go
-
-    rows[0] = tuple(g() for g in getters)
+    buf = bytearray(8 * ncol * n_rec)  # samples × reads, packed as the loop reads them
+    reads = np.frombuffer(buf, dtype=np.float64).reshape(n_rec, ncol)
+    first = tuple(g() for g in getters)
+    reads[0] = first
     at = {c: j for j, c in enumerate(props)}
-    v_trim = rows[0][at[_READ["V"]]]
+    v_trim = first[at[_READ["V"]]]
     check = _last_sample_check(env, v_trim, *(at[_READ[c]] for c in ("alpha", "h", "V", "q")))
-    convert(0, 1)
     block = max(1, round(CHECK_BLOCK_S / (every * session.dt)))  # samples per check
     if sparse:
         setters = [session.node(c).set_double_value for c in cmd_names]
@@ -616,13 +611,12 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
                     last = [float(column[k]) for column in columns]
                     for setter, value in zip(setters, last, strict=True):
                         setter(value)
-                step(a, b, rows)
+                step(a, b, buf)
             if [g() for g in cmd_getters] != last:
                 raise _CommandOverwritten
         else:
-            step(r, r_end, rows, *cols)
-        outside = check(rows[r_end - 1])
-        convert(r, r_end)
+            step(r, r_end, buf, *cols)
+        outside = check(reads[r_end - 1].tolist())
         r = r_end
         if outside:
             break
