@@ -459,8 +459,8 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
         e_cmd = np.full(n_steps, op.controls["elevator_cmd_norm"])
     env = envelope(session, op)
 
-    # -- a generated stepping loop over cached nodes (see _make_stepper): rows are kept as
-    #    tuples and converted in blocks; the envelope is checked as CHECK_BLOCK_S says
+    # -- a generated stepping loop over cached nodes (see _make_stepper) packs the reads into
+    #    a buffer; the envelope is checked as CHECK_BLOCK_S says
     cmd_names = ["fcs/elevator-cmd-norm"]
     columns = [e_cmd]
     if throttle_moves:
@@ -635,7 +635,7 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
 
 
 def _last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: int):
-    """``check(row) -> bool``: is this one sample (a tuple of reads, with α, h, V and q at
+    """``check(row) -> bool``: is this one sample (a sequence of reads, with α, h, V and q at
     indices ``a, h, v, q``) outside ``env``, or not finite?"""
     a_lo, a_hi, h_min, v_max = env.alpha_min, env.alpha_max, env.h_min_ft, env.v_max
     v_lo, v_hi, q_max = v_trim - env.v_dev_max, v_trim + env.v_dev_max, env.q_max
