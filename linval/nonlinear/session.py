@@ -516,7 +516,10 @@ class Session:
         The only way back to pristine initial conditions once something other than the trim's
         canonical writes went into ``ic/…`` (no sequence of ``ic/`` writes clears a vertical
         IC wind of 1e-14 ft/s, and a later trim inherits it). The node cache is dropped; the
-        per-session result cache is kept (its entries depend on the model, not the instance).
+        per-session result cache is kept: its entries depend on the model, not the instance,
+        except the generated steppers and restore plans, which hold nodes and are stored with
+        the executive they were made for (a new executive makes them anew). References to the
+        old ``fdm`` held elsewhere go stale.
         """
         self._nodes = {}
         self._writable = {}
