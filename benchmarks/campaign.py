@@ -1,6 +1,6 @@
 """Campaign throughput at 1 and 2 workers, and peak memory as the number of cases grows (issue 8).
 
-    .venv/bin/python benchmarks/campaign.py             # 40 A4 cases; 100, 1000, 10 000 cheap
+    .venv/bin/python benchmarks/campaign.py             # 160 A4 cases x 3; 100, 1000, 10 000 cheap
     .venv/bin/python benchmarks/campaign.py --quick     # smoke run (CI)
 
 Both parts call :func:`linval.campaign.run_campaign` on a campaign file written to a temporary
@@ -124,11 +124,11 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--cases", type=int, default=40, help="real cases for the throughput")
+    ap.add_argument("--cases", type=int, default=160, help="real cases for the throughput")
     ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000],
                     help="cheap-case campaign sizes for the memory curve")
     ap.add_argument("--workers", type=int, default=2, help="workers of the memory runs")
-    ap.add_argument("--repeats", type=int, default=2,
+    ap.add_argument("--repeats", type=int, default=3,
                     help="throughput runs per worker count (the best is kept)")
     ap.add_argument("--quick", action="store_true", help="4 real cases; 20, 60 cheap ones")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
