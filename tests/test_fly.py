@@ -251,3 +251,64 @@ def test_total_thrust_of_a_four_engine_jet_is_the_sum_of_its_engines():
     total = np.array(total)
     assert np.ptp(total) > 100.0  # the step moved the thrust
     np.testing.assert_array_equal(r["tau"], total - total[0])
+
+
+@pytest.mark.jsbsim
+def test_dense_commands_recorded_every_other_step_match_a_plain_loop(a4):
+    """A ramp changes the command at every step, so fly writes it before every run (the dense
+    generated loop) and records every second step: the same bits as the plainest loop."""
+    from linval.manoeuvres import Ramp
+    from linval.nonlinear.trim import restore_trim
+
+    s, op = a4
+    m = Manoeuvre({"eta": Ramp(math.radians(0.5), start=0.2, duration=1.0)}, 1.5)
+    r = fly(s, op, m, record_dt=2 * s.dt)
+    n = (r.n - 1) * 2
+    sig = m.sample(np.round(np.arange(1, n + 1) * s.dt, 12))
+    e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
+    restore_trim(s, op)
+    props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
+             "position/h-sl-ft", "fcs/elevator-pos-rad"]
+    rec = [[s.get(p) for p in props]]
+    for k in range(n):
+        s.fdm["fcs/elevator-cmd-norm"] = float(e_cmd[k])
+        s.fdm.run()
+        if k % 2 == 1:
+            rec.append([s.get(p) for p in props])
+    rec = np.array(rec).T
+    for name, row in zip(("u", "q", "theta", "h", "eta"), rec, strict=True):
+        np.testing.assert_array_equal(r[name], row - row[0], err_msg=name)
+    assert np.ptp(r["eta"]) > math.radians(0.4)  # the ramp was flown
+
+
+@pytest.mark.jsbsim
+def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypatch):
+    """Commands are written only where they change; if something in the model writes one in
+    between (an autopilot), fly notices after the block, restores the trim and flies again
+    writing before every step. Simulated here by overwriting the elevator command once."""
+    import importlib
+
+    flymod = importlib.import_module("linval.nonlinear.fly")  # the package's `fly` is the function
+    s, op = a4
+    m = Manoeuvre({"eta": Doublet(math.radians(0.5), 0.5, 0.5)}, 3.0)
+    clean = fly(s, op, m, record_dt=2 * s.dt)
+    made = flymod._stepper
+    calls = {"sparse": 0, "dense": 0}
+
+    def meddling(session, setter_names, getter_names, every, sparse):
+        step = made(session, setter_names, getter_names, every, sparse)
+        if not sparse:
+            calls["dense"] += 1
+            return step
+
+        def step_and_overwrite(r0, r1, buf):
+            step(r0, r1, buf)
+            if calls["sparse"] == 0:
+                session.node("fcs/elevator-cmd-norm").set_double_value(0.123)
+            calls["sparse"] += 1
+        return step_and_overwrite
+
+    monkeypatch.setattr(flymod, "_stepper", meddling)
+    again = fly(s, op, m, record_dt=2 * s.dt)
+    assert calls["dense"] == 1  # flown again, writing every step
+    np.testing.assert_array_equal(again.values, clean.values)
