@@ -352,6 +352,16 @@ def _missing_external(xml: str, based_on: str) -> tuple[str, ...]:
     return tuple(sorted(referenced - declared))
 
 
+@functools.lru_cache(maxsize=256)
+def _retractable_gear(xml: str) -> bool:
+    """Any retractable BOGEY contact in the model file (parsed once per file and process:
+    4 ms on the A4, which every fresh session of a condition used to pay twice)."""
+    root = ET.parse(xml).getroot()
+    flags = [(c.findtext("retractable") or "0").strip()
+             for c in root.iter("contact") if c.get("type", "BOGEY") == "BOGEY"]
+    return any(f not in ("0", "") for f in flags)
+
+
 @dataclass(frozen=True)
 class EngineInfo:
     """One engine and its thruster, from the XML and the live properties.
@@ -447,9 +457,10 @@ class Session:
 
     Parameters
     ----------
-    aircraft : str
+    aircraft : str or AircraftInfo
         Aircraft name (see :func:`list_aircraft`); ``jsbsim_models/`` is searched first.
-        Matching is exact, then case-insensitive.
+        Matching is exact, then case-insensitive. An :class:`AircraftInfo` (from
+        :func:`resolve`) is taken as it is.
     dt : float
         Simulation time step [s] (default :data:`DEFAULT_DT`).
 
@@ -461,10 +472,10 @@ class Session:
         Where the model came from and its pitch-channel class.
     """
 
-    def __init__(self, aircraft: str, *, dt: float = DEFAULT_DT):
+    def __init__(self, aircraft: str | AircraftInfo, *, dt: float = DEFAULT_DT):
         if not (isinstance(dt, int | float) and 0 < dt <= 0.1 and math.isfinite(dt)):
             raise AircraftError(f"dt must be a time step in (0, 0.1] s, got {dt!r}")
-        self.info = resolve(aircraft)
+        self.info = aircraft if isinstance(aircraft, AircraftInfo) else resolve(aircraft)
         self.name = self.info.name
         self.dt = float(dt)
         self._nodes: dict[str, object] = {}
@@ -531,7 +542,7 @@ class Session:
     def clone(self) -> Session:
         """A new, untrimmed session of the same aircraft, dt and integrators (for scratch work
         that must not disturb this one: a trim there is bit-identical to a trim here)."""
-        other = Session(self.name, dt=self.dt)
+        other = Session(self.info, dt=self.dt)  # the name is resolved already
         other.integrators = dict(self.integrators)
         other.apply_integrators()
         return other
@@ -622,12 +633,7 @@ class Session:
         Fixed-gear models still have ``gear/gear-pos-norm`` (some, e.g. pa28, scale their gear
         drag by it), so the trim keeps their gear down whatever the condition says.
         """
-        if not hasattr(self, "_retractable"):
-            root = ET.parse(self.info.path).getroot()
-            flags = [(c.findtext("retractable") or "0").strip()
-                     for c in root.iter("contact") if c.get("type", "BOGEY") == "BOGEY"]
-            self._retractable = any(f not in ("0", "") for f in flags)
-        return self._retractable
+        return _retractable_gear(self.info.path)
 
     @property
     def propeller(self) -> bool:
