@@ -293,13 +293,10 @@ def _prepare(session: Session, cond: FlightCondition) -> None:
     """
     if session.ic_owner is not None:
         session.reload()
-    fdm = session.fdm
-    fdm.set_dt(session.dt)
+    session.fdm.set_dt(session.dt)
     _write_canonical_ic(session, cond)
     _configure(session, cond)
-    fdm.reset_to_initial_conditions(0)
-    fdm["propulsion/set-running"] = -1  # the reset stops the engines
-    session.apply_integrators()  # the reset restores JSBSim's default integrators
+    session.reset()  # engines restarted, linval's integrators re-applied
     _configure(session, cond)
 
 
@@ -533,9 +530,7 @@ def restore_trim(session: Session, op: OperatingPoint) -> str:
     fdm.set_dt(session.dt)
     for node, value in writes:  # the trimmed commands (the reset keeps them)
         node.set_double_value(value)
-    fdm.reset_to_initial_conditions(0)
-    fdm["propulsion/set-running"] = -1  # the reset stops the engines
-    session.apply_integrators()
+    session.reset()  # every model back to the IC; engines restarted, integrators re-applied
     for node, value in writes:  # configuration, then the trimmed commands over the guesses
         node.set_double_value(value)
     _settle(fdm, watch)
