@@ -73,14 +73,32 @@ CG_STATION_IN = 100.0
 #: Default elevator gain [rad per unit of normalised command]: ±20° full travel.
 DEFAULT_ELEVATOR_GAIN = math.radians(20.0)
 
+#: Default aileron and rudder gains [rad per unit of normalised command]: ±20° full travel.
+DEFAULT_AILERON_GAIN = math.radians(20.0)
+DEFAULT_RUDDER_GAIN = math.radians(20.0)
+
 #: Default engine lag [s] when the table gives none (illustrative, not from any data set).
 DEFAULT_T_TAU = 1.0
+
+#: Lateral derivative keys of the generated aircraft (American notation, unprimed, per ft/s
+#: of side velocity v; docs/lateral.md): side force Y/m, rolling moment L/Ix, yawing moment
+#: N/Iz in v, p, r, aileron ξ and rudder ζ.
+LATERAL_KEYS: tuple[str, ...] = tuple(f"{r}{c}" for r in "YLN"
+                                      for c in ("v", "p", "r", "xi", "zeta"))
+#: Keys of a lateral table that are not derivatives (the ``linval tf`` lateral model file's).
+LATERAL_TABLE_KEYS: tuple[str, ...] = (
+    "notation", "axis", "name", "V0", "theta_e", "gamma_e", "g", "Ix", "Iz", "Ixz", "primed",
+    "inputs", "sideslip", "heading", "units", "outputs",
+)
+#: Tolerance [relative] within which the two tables' flight conditions count as the same.
+CONDITION_RTOL = 1e-9
 
 #: Keys accepted in ``[jsbsim]`` and ``[jsbsim.engine]``.
 JSBSIM_KEYS: tuple[str, ...] = (
     "name", "description", "source", "altitude_ft", "weight_lbf", "mass_slug",
     "Ixx", "Iyy", "Izz", "Ixz", "wing_area_ft2", "wing_span_ft", "chord_ft",
-    "elevator_gain_rad", "wdot", "engine",
+    "elevator_gain_rad", "wdot", "engine", "lateral", "aileron_gain_rad", "rudder_gain_rad",
+    "xi_sign", "zeta_sign", "planet_rotation_rad_s",
 )
 ENGINE_KEYS: tuple[str, ...] = ("k_tau", "T_tau", "trim_thrust_lbf", "kappa_deg", "z_T_ft")
 
@@ -148,11 +166,26 @@ class AircraftSpec:
     mass_slug : float
         Mass [slug].
     Ixx, Iyy, Izz, Ixz : float
-        Moments and product of inertia [slug·ft²].
+        Moments and product of inertia [slug·ft²]; ``Ixz = ∫xz dm`` (Cook), so JSBSim's
+        ``inertia/ixz-slugs_ft2`` (the tensor element J_xz) is ``−Ixz``.
     wing_area_ft2, wing_span_ft, chord_ft : float
         Reference geometry [ft², ft, ft] (for JSBSim's coefficients and displays only).
     elevator_gain_rad : float
         Elevator deflection per unit of normalised command [rad].
+    lateral : mapping of str to float
+        Lateral derivatives (:data:`LATERAL_KEYS`, unprimed, per ft/s of v, inputs in the
+        table's signs); empty: the aircraft has no lateral aerodynamics.
+    xi_sign, zeta_sign : float
+        ±1: the table's ξ (ζ) is this sign times JSBSim's ``fcs/left-aileron-pos-rad``
+        (``fcs/rudder-pos-rad``), whose positive value rolls right (yaws nose left).
+    aileron_gain_rad, rudder_gain_rad : float
+        Aileron and rudder deflection per unit of normalised command [rad].
+    lateral_source : str
+        Where the lateral derivatives came from (a file name), for the header.
+    planet_rotation_rad_s : float
+        Rotation rate of the generated planet [rad/s], default 0. Non-zero (Earth:
+        7.292115e-5) only for experiments: Coriolis and centrifugal terms move the trim off
+        the design point and break the aircraft's mirror symmetry (docs/generate.md).
     engine : EngineSpec
         The engine.
     file : str
@@ -181,11 +214,26 @@ class AircraftSpec:
     file: str = ""
     wdot: str = "accelerations"
     extra: Mapping[str, Any] = field(default_factory=dict)
+    lateral: Mapping[str, float] = field(default_factory=dict)
+    xi_sign: float = 1.0
+    zeta_sign: float = 1.0
+    aileron_gain_rad: float = DEFAULT_AILERON_GAIN
+    rudder_gain_rad: float = DEFAULT_RUDDER_GAIN
+    lateral_source: str = ""
+    planet_rotation_rad_s: float = 0.0
 
     def __post_init__(self):
         d = {k: float(self.derivatives.get(k, 0.0)) for k in DERIVATIVE_KEYS}
         object.__setattr__(self, "derivatives", d)
         f = self.file or None
+        if self.lateral:
+            for key in self.lateral:
+                if key not in LATERAL_KEYS:
+                    raise ConfigError(f, f"lateral.{key}", unknown("lateral derivative", key,
+                                                                   LATERAL_KEYS))
+            lat = {k: float(self.lateral.get(k, 0.0)) for k in LATERAL_KEYS}
+            object.__setattr__(self, "lateral", lat)
+            self._check_lateral(f)
         _positive(f, "derivatives.V0", self.V0)
         _positive(f, "jsbsim.mass_slug", self.mass_slug)
         _positive(f, "jsbsim.Iyy", self.Iyy)
@@ -262,6 +310,65 @@ class AircraftSpec:
         k = self.engine.kappa
         return {"x_tau": math.cos(k) / self.mass_slug, "z_tau": -math.sin(k) / self.mass_slug,
                 "m_tau": self.engine.z_T_ft * math.cos(k) / self.Iyy}
+
+    # -- the lateral axis ---------------------------------------------------------------------
+    @property
+    def has_lateral(self) -> bool:
+        """Whether the aircraft has lateral aerodynamics (and aileron and rudder channels)."""
+        return bool(self.lateral)
+
+    def lateral_jsbsim(self) -> dict[str, float]:
+        """The lateral derivatives with ξ and ζ in JSBSim's (and linval's) signs."""
+        sign = {"xi": self.xi_sign, "zeta": self.zeta_sign}
+        return {k: v * sign.get(k[1:], 1.0) for k, v in self.lateral.items()}
+
+    def lateral_model(self, *, V0: float | None = None, theta_e: float | None = None,
+                      gamma_e: float | None = None, heading: bool = False,
+                      sideslip: str = "v"):
+        """The table's lateral model in JSBSim's input signs (states v|β, p, r, φ (, ψ)).
+
+        ``V0``, ``theta_e``, ``gamma_e`` default to the design point; pass the trim actually
+        reached to compare with a linearisation there.
+        """
+        from linval.linear.lateral import from_american_lateral
+
+        return from_american_lateral(
+            self.lateral_jsbsim(), V0=self.V0 if V0 is None else V0,
+            theta_e=self.theta_e if theta_e is None else theta_e,
+            gamma_e=self.gamma_e if gamma_e is None else gamma_e, g=self.g,
+            Ix=self.Ixx, Iz=self.Izz, Ixz=self.Ixz, heading=heading, sideslip=sideslip,
+            name=self.name)
+
+    def _check_lateral(self, f: str | None) -> None:
+        _positive(f, "jsbsim.Ixx", self.Ixx)
+        _positive(f, "jsbsim.Izz", self.Izz)
+        if not self.Ixz * self.Ixz < self.Ixx * self.Izz:
+            raise ConfigError(f, "jsbsim.Ixz", f"Ixz² = {self.Ixz ** 2:g} must be below "
+                              f"Ixx·Izz = {self.Ixx * self.Izz:g}")
+        for key in ("xi_sign", "zeta_sign"):
+            if getattr(self, key) not in (1.0, -1.0):
+                raise ConfigError(f, f"jsbsim.{key}", f"must be 1 or -1, got "
+                                  f"{getattr(self, key)!r}")
+        for key in ("aileron_gain_rad", "rudder_gain_rad"):
+            _positive(f, f"jsbsim.{key}", getattr(self, key))
+        # JSBSim's (and linval's) signs: positive ξ rolls right, positive ζ yaws nose left
+        # (rudder trailing edge left), judged on the primed (acceleration) derivatives
+        from linval.linear.lateral import primed
+
+        lat = self.lateral_jsbsim()
+        l_xi = primed(lat["Lxi"], lat["Nxi"], self.Ixx, self.Izz, self.Ixz)[0]
+        n_zeta = primed(lat["Lzeta"], lat["Nzeta"], self.Ixx, self.Izz, self.Ixz)[1]
+        if l_xi < 0:
+            raise ConfigError(f, "jsbsim.xi_sign", f"with xi_sign = {self.xi_sign:g} a "
+                              f"positive aileron rolls left (l_xi = {l_xi:.4g} 1/s²); JSBSim's "
+                              "and linval's positive aileron rolls right: set xi_sign = "
+                              f"{-self.xi_sign:g} if the table's ξ is positive right aileron "
+                              "down (Etkin, Nelson)")
+        if n_zeta > 0:
+            raise ConfigError(f, "jsbsim.zeta_sign", f"with zeta_sign = {self.zeta_sign:g} a "
+                              f"positive rudder yaws nose right (n_zeta = {n_zeta:.4g} 1/s²); "
+                              "JSBSim's and linval's positive rudder (trailing edge left) "
+                              f"yaws nose left: set zeta_sign = {-self.zeta_sign:g}")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python form (for JSON and the provenance file)."""
@@ -407,6 +514,9 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
         kappa=math.radians(num(eng, "jsbsim.engine", "kappa_deg", 0.0)),
         z_T_ft=num(eng, "jsbsim.engine", "z_T_ft", 0.0),
     )
+    inertia = {k: num(js, "jsbsim", k, 0.0) for k in ("Ixx", "Izz", "Ixz")}
+    lateral, source = _lateral_table(data, js, path, {
+        "V0": V0, "theta_e": theta_e, "gamma_e": gamma_e, "g": g}, inertia)
     label = name or js.get("name") or der.get("name") or path.stem
     return AircraftSpec(
         name=_aircraft_name(f, str(label)),
@@ -415,15 +525,123 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
         derivatives=derivs, V0=V0, theta_e=theta_e, gamma_e=gamma_e, g=g,
         altitude_ft=num(js, "jsbsim", "altitude_ft", 5000.0),
         mass_slug=mass,
-        Ixx=num(js, "jsbsim", "Ixx", 0.0), Iyy=num(js, "jsbsim", "Iyy"),
-        Izz=num(js, "jsbsim", "Izz", 0.0), Ixz=num(js, "jsbsim", "Ixz", 0.0),
+        Ixx=inertia["Ixx"], Iyy=num(js, "jsbsim", "Iyy"), Izz=inertia["Izz"],
+        Ixz=inertia["Ixz"],
         wing_area_ft2=num(js, "jsbsim", "wing_area_ft2", 1.0),
         wing_span_ft=num(js, "jsbsim", "wing_span_ft", 1.0),
         chord_ft=num(js, "jsbsim", "chord_ft", 1.0),
         elevator_gain_rad=num(js, "jsbsim", "elevator_gain_rad", DEFAULT_ELEVATOR_GAIN),
         wdot=str(js.get("wdot", "accelerations")),
-        engine=engine, file=f,
+        engine=engine, file=f, lateral=lateral, lateral_source=source,
+        xi_sign=num(js, "jsbsim", "xi_sign", 1.0), zeta_sign=num(js, "jsbsim", "zeta_sign", 1.0),
+        aileron_gain_rad=num(js, "jsbsim", "aileron_gain_rad", DEFAULT_AILERON_GAIN),
+        rudder_gain_rad=num(js, "jsbsim", "rudder_gain_rad", DEFAULT_RUDDER_GAIN),
+        planet_rotation_rad_s=num(js, "jsbsim", "planet_rotation_rad_s", 0.0),
     )
+
+
+def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
+                   condition: Mapping[str, float],
+                   inertia: dict[str, float]) -> tuple[dict[str, float], str]:
+    """The lateral derivatives of a table: ``[jsbsim] lateral = "FILE"`` (a ``linval tf``
+    lateral model file, relative to the table) or an inline ``[lateral]`` table.
+
+    Returns the derivatives (:data:`LATERAL_KEYS`, unprimed, per ft/s of v) and their source
+    (the file name, or ``"[lateral]"``), or ``({}, "")`` for a longitudinal-only table. The
+    lateral table's flight condition must be the longitudinal one's (``V0``, ``theta_e``,
+    ``gamma_e``, ``g`` to :data:`CONDITION_RTOL`, the defaults of a ``linval tf`` file for
+    missing ones) and its inertia ``[jsbsim]``'s; ``inertia`` is completed from it.
+    """
+    f = str(path)
+    ref = js.get("lateral")
+    if ref is not None and "lateral" in data:
+        raise ConfigError(f, "jsbsim.lateral", "give the lateral derivatives as a file "
+                          "(jsbsim.lateral) or as a [lateral] table, not both")
+    if ref is None and "lateral" not in data:
+        return {}, ""
+    if ref is None:
+        t, lf, prefix, source = data["lateral"], f, "lateral", "[lateral]"
+        if not isinstance(t, dict):
+            raise ConfigError(f, "lateral", "must be a table ([lateral])")
+        t = {"axis": "lateral", **t}
+    else:
+        if not isinstance(ref, str) or not ref:
+            raise ConfigError(f, "jsbsim.lateral", f"must be a file name (a lateral derivative "
+                              f"table, relative to {path.name}), got {ref!r}")
+        lpath = path.parent / ref
+        lf, prefix, source = str(lpath), "derivatives", Path(ref).name
+        try:
+            t = tomllib.loads(lpath.read_text()).get("derivatives")
+        except FileNotFoundError:
+            raise ConfigError(f, "jsbsim.lateral", f"no such file {lpath}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(lf, None, f"not valid TOML ({exc})") from None
+        if not isinstance(t, dict):
+            raise ConfigError(lf, "derivatives", "a lateral derivative table needs a "
+                              "[derivatives] table with axis = \"lateral\"")
+    if t.get("axis") != "lateral":
+        raise ConfigError(lf, f"{prefix}.axis", f"must be \"lateral\" for lateral derivatives, "
+                          f"got {t.get('axis')!r}")
+    if t.get("notation", "american") != "american":
+        raise ConfigError(lf, f"{prefix}.notation",
+                          unknown("notation", str(t.get("notation")), ["american"]))
+    inputs = t.get("inputs", ["xi", "zeta"])
+    if not isinstance(inputs, list) or not set(inputs) <= {"xi", "zeta"}:
+        raise ConfigError(lf, f"{prefix}.inputs", f"the generated aircraft has the inputs xi "
+                          f"(aileron) and zeta (rudder); got {inputs!r}")
+    valid = {*(f"{r}{c}" for r in "YLN" for c in ("v", "p", "r", "beta", *inputs))}
+    for key in t:
+        if key not in valid and key not in LATERAL_TABLE_KEYS:
+            raise ConfigError(lf, f"{prefix}.{key}", unknown("lateral derivative", key,
+                                                               (*valid, *LATERAL_TABLE_KEYS)))
+    got = {k: _number(lf, f"{prefix}.{k}", t[k]) for k in valid if k in t}
+    # the lateral table must describe the longitudinal table's flight condition (a missing
+    # key: a linval tf file's default, or, inline, the longitudinal table's own value)
+    file_defaults = {"theta_e": 0.0, "gamma_e": 0.0, "g": G_STANDARD}
+    for key, want in condition.items():
+        deg = key in ("theta_e", "gamma_e")
+        if key in t:
+            have = _number(lf, f"{prefix}.{key}", t[key])
+            have = math.radians(have) if deg else have
+        elif ref is None:
+            continue
+        elif key in file_defaults:
+            have = file_defaults[key]
+        else:
+            raise ConfigError(lf, f"{prefix}.{key}", "missing")
+        if not abs(have - want) <= CONDITION_RTOL * max(1.0, abs(want)):
+            a, b = (math.degrees(have), math.degrees(want)) if deg else (have, want)
+            unit = " deg" if deg else ""
+            raise ConfigError(lf, f"{prefix}.{key}", f"{key} = {a!r}{unit} differs from "
+                              f"{path.name}'s {b!r}{unit}: the lateral and longitudinal "
+                              "derivatives must describe one flight condition")
+    for key, jkey in (("Ix", "Ixx"), ("Iz", "Izz"), ("Ixz", "Ixz")):
+        if key in t:
+            have = _number(lf, f"{prefix}.{key}", t[key])
+            if jkey in js and not math.isclose(have, inertia[jkey], rel_tol=CONDITION_RTOL):
+                raise ConfigError(lf, f"{prefix}.{key}", f"{key} = {have!r} differs from "
+                                  f"jsbsim.{jkey} = {inertia[jkey]!r} in {path.name}")
+            inertia[jkey] = have
+    V0 = condition["V0"]
+    for r in "YLN":
+        if f"{r}beta" in got:
+            if f"{r}v" in got:
+                raise ConfigError(lf, f"{prefix}.{r}beta", f"give {r}v or {r}beta, not both "
+                                  f"({r}beta = V0·{r}v)")
+            got[f"{r}v"] = got.pop(f"{r}beta") / V0
+    primed = t.get("primed", False)
+    if not isinstance(primed, bool):
+        raise ConfigError(lf, f"{prefix}.primed", f"must be true or false, got {primed!r}")
+    if primed and inertia["Ixz"]:
+        # unprime: L = L′ − (Ixz/Ix) N′, N = N′ − (Ixz/Iz) L′ (the inverse of linear.primed)
+        ix, iz, ixz = inertia["Ixx"], inertia["Izz"], inertia["Ixz"]
+        if not (ix > 0 and iz > 0):
+            raise ConfigError(f, "jsbsim.Ixx", "primed derivatives with Ixz ≠ 0 need Ixx and "
+                              "Izz")
+        for c in ("v", "p", "r", "xi", "zeta"):
+            lp, np_ = got.get(f"L{c}", 0.0), got.get(f"N{c}", 0.0)
+            got[f"L{c}"], got[f"N{c}"] = lp - ixz / ix * np_, np_ - ixz / iz * lp
+    return {k: got.get(k, 0.0) for k in LATERAL_KEYS}, source
 
 
 def _aircraft_name(file: str | None, name: str) -> str:
@@ -511,16 +729,57 @@ def _axis_function(spec: AircraftSpec, axis: str, scale: float, constant: float)
     ))
     unit = "lbf·ft" if axis == "PITCH" else "lbf"
     factor = "Iyy" if axis == "PITCH" else "m"
+    return _axis_element(axis, f"{factor} × ({p}_u Δu + {p}_w Δw + {p}_q q + {p}_u̇ u̇ + "
+                         f"{p}_ẇ ẇ + {p}_η η) + trim constant [{unit}]", constant, terms)
+
+
+#: Properties the lateral aerodynamics read: body-axis side velocity relative to the air,
+#: body rates, the surfaces in radians (JSBSim's signs: ξ rolls right, ζ yaws nose left).
+LATERAL_PROPERTIES: dict[str, str] = {
+    "v": "velocities/v-aero-fps", "p": "velocities/p-rad_sec", "r": "velocities/r-rad_sec",
+    "xi": "fcs/left-aileron-pos-rad", "zeta": "fcs/rudder-pos-rad",
+}
+
+
+def _lateral_axis_function(spec: AircraftSpec, axis: str, row: str, scale: float) -> str:
+    d = spec.lateral_jsbsim()
+    terms = "".join(_term(scale * d[f"{row}{c}"], prop) for c, prop in LATERAL_PROPERTIES.items())
+    unit = "lbf" if row == "Y" else "lbf·ft"
+    factor = {"Y": "m", "L": "Ixx", "N": "Izz"}[row]
+    return _axis_element(axis, f"{factor} × ({row}_v v + {row}_p p + {row}_r r + {row}_ξ ξ + "
+                         f"{row}_ζ ζ) [{unit}], unprimed, ξ and ζ in JSBSim's signs", 0.0, terms)
+
+
+def _axis_element(axis: str, description: str, constant: float, terms: str) -> str:
     return f"""
     <axis name="{axis}">
       <function name="aero/linval/{axis.lower()}">
-        <description>{factor} × ({p}_u Δu + {p}_w Δw + {p}_q q + {p}_u̇ u̇ + {p}_ẇ ẇ + {p}_η η) \
-+ trim constant [{unit}]</description>
+        <description>{description}</description>
         <sum>
           <value>{_fmt(constant)}</value>{terms}
         </sum>
       </function>
     </axis>"""
+
+
+def _surface_channel(channel: str, cmd: str, trim_cmd: str, total: str,
+                     surfaces: tuple[tuple[str, str, str], ...], gain: float) -> str:
+    """An FCS channel: command + trim command clipped at ±1, scaled to ±gain rad on each
+    surface ``(component name, input sign "" or "-", output property)``."""
+    scales = "".join(f"""
+      <aerosurface_scale name="{name}">
+        <input>{sign}{total}</input>
+        <range><min>{_fmt(-gain)}</min><max>{_fmt(gain)}</max></range>
+        <output>{out}</output>
+      </aerosurface_scale>""" for name, sign, out in surfaces)
+    return f"""
+    <channel name="{channel}">
+      <summer name="{total}">
+        <input>{cmd}</input>
+        <input>{trim_cmd}</input>
+        <clipto><min>-1</min><max>1</max></clipto>
+      </summer>{scales}
+    </channel>"""
 
 
 def aircraft_xml(spec: AircraftSpec) -> str:
@@ -537,8 +796,44 @@ def aircraft_xml(spec: AircraftSpec) -> str:
     lag = eng.T_tau
     d = spec.derivatives
     table = "\n".join(f"    {k:6s} = {d[k]!r}" for k in DERIVATIVE_KEYS if d[k] != 0.0)
-    # provenance digest over the content, not the file's location
-    content = {k: v for k, v in spec.to_dict().items() if k not in ("file", "name")}
+    channels = _surface_channel("Pitch", "fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm",
+                                "fcs/pitch-trim-sum",
+                                (("fcs/elevator-control", "", "fcs/elevator-pos-rad"),),
+                                spec.elevator_gain_rad)
+    lateral_axes = lateral_header = ""
+    rotation = _fmt(spec.planet_rotation_rad_s) if spec.planet_rotation_rad_s else "0"
+    planet_comment = (
+        "  <!-- Spherical, non-rotating planet: gravity GM/r^2 equals the table's g at the design"
+        "\n       altitude, so the trim lands on the design point; no Coriolis or centrifugal "
+        "terms. -->" if not spec.planet_rotation_rad_s else
+        "  <!-- Spherical planet, rotating (an experiment): Coriolis and centrifugal terms move"
+        "\n       the trim off the design point and break the mirror symmetry. -->")
+    if spec.has_lateral:
+        channels += _surface_channel(
+            "Roll", "fcs/aileron-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/roll-trim-sum",
+            (("fcs/left-aileron-control", "", "fcs/left-aileron-pos-rad"),
+             ("fcs/right-aileron-control", "-", "fcs/right-aileron-pos-rad")),
+            spec.aileron_gain_rad)
+        channels += _surface_channel(
+            "Yaw", "fcs/rudder-cmd-norm", "fcs/yaw-trim-cmd-norm", "fcs/yaw-trim-sum",
+            (("fcs/rudder-control", "", "fcs/rudder-pos-rad"),), spec.rudder_gain_rad)
+        lateral_axes = "".join(_lateral_axis_function(spec, axis, row, scale) for axis, row, scale
+                               in (("Y", "Y", m), ("ROLL", "L", spec.Ixx),
+                                   ("YAW", "N", spec.Izz)))
+        lat = spec.lateral
+        lateral_header = (
+            f"  Lateral derivatives from {spec.lateral_source} (unprimed, per ft/s of v; "
+            f"the table's xi = {spec.xi_sign:+g} x JSBSim's aileron, zeta = "
+            f"{spec.zeta_sign:+g} x JSBSim's rudder):\n"
+            + "\n".join(f"    {k:6s} = {lat[k]!r}" for k in LATERAL_KEYS if lat[k] != 0.0)
+            + "\n")
+    # provenance digest over the content, not the file's location (a longitudinal-only
+    # table's digest leaves out the lateral fields, so it is what it was before they existed)
+    lateral_fields = ("lateral", "xi_sign", "zeta_sign", "aileron_gain_rad", "rudder_gain_rad",
+                      "lateral_source")
+    skip = ("file", "name", *(() if spec.has_lateral else lateral_fields),
+            *(() if spec.planet_rotation_rad_s else ("planet_rotation_rad_s",)))
+    content = {k: v for k, v in spec.to_dict().items() if k not in skip}
     digest = hashlib.sha256(repr(sorted(content.items())).encode()).hexdigest()[:16]
     header = escape(
         f"Generated by linval jsbsim-model from {Path(spec.file).name or 'an AircraftSpec'} "
@@ -551,7 +846,8 @@ def aircraft_xml(spec: AircraftSpec) -> str:
         f"trim thrust {loads.thrust_lbf!r} lbf\n"
         f"  Engine: k_tau = {eng.k_tau!r} lbf, T_tau = {eng.T_tau!r} s, "
         f"kappa = {math.degrees(eng.kappa)!r} deg, z_T = {eng.z_T_ft!r} ft\n"
-        f"  American-notation derivatives (per unit mass / inertia):\n{table}\n")
+        f"  American-notation derivatives (per unit mass / inertia):\n{table}\n"
+        f"{lateral_header}")
     return f"""<?xml version="1.0"?>
 <!--
 {header}-->
@@ -576,21 +872,21 @@ derivative table, flown by JSBSim's nonlinear equations of motion</description>
     <location name="VRP" unit="IN"><x>{cg}</x><y>0</y><z>0</z></location>
   </metrics>
 
+  <!-- ixz is JSBSim's tensor element J_xz = -Ixz, Ixz = integral of x z dm (body axes) -->
   <mass_balance>
     <ixx unit="SLUG*FT2">{_fmt(spec.Ixx)}</ixx>
     <iyy unit="SLUG*FT2">{_fmt(iyy)}</iyy>
     <izz unit="SLUG*FT2">{_fmt(spec.Izz)}</izz>
-    <ixz unit="SLUG*FT2">{_fmt(spec.Ixz)}</ixz>
+    <ixz unit="SLUG*FT2">{_fmt(0.0 - spec.Ixz)}</ixz>
     <emptywt unit="LBS">{_fmt(spec.weight_lbf)}</emptywt>
     <location name="CG" unit="IN"><x>{cg}</x><y>0</y><z>0</z></location>
   </mass_balance>
 
-  <!-- Spherical, non-rotating planet: gravity GM/r^2 equals the table's g at the design
-       altitude, so the trim lands on the design point; no Coriolis or centrifugal terms. -->
+{planet_comment}
   <planet name="linval-{escape(spec.name)}">
     <equatorial_radius unit="FT">{_fmt(PLANET_RADIUS_FT)}</equatorial_radius>
     <polar_radius unit="FT">{_fmt(PLANET_RADIUS_FT)}</polar_radius>
-    <rotation_rate unit="RAD/SEC">0</rotation_rate>
+    <rotation_rate unit="RAD/SEC">{rotation}</rotation_rate>
     <GM unit="FT3/SEC2">{_fmt(spec.planet_gm)}</GM>
     <J2>0</J2>
   </planet>
@@ -621,20 +917,7 @@ derivative table, flown by JSBSim's nonlinear equations of motion</description>
   </propulsion>
 
   <flight_control name="FCS">
-    <property value="{_fmt(loads.throttle)}">systems/linval/lag-state</property>
-    <channel name="Pitch">
-      <summer name="fcs/pitch-trim-sum">
-        <input>fcs/elevator-cmd-norm</input>
-        <input>fcs/pitch-trim-cmd-norm</input>
-        <clipto><min>-1</min><max>1</max></clipto>
-      </summer>
-      <aerosurface_scale name="fcs/elevator-control">
-        <input>fcs/pitch-trim-sum</input>
-        <range><min>{_fmt(-spec.elevator_gain_rad)}</min><max>{_fmt(spec.elevator_gain_rad)}\
-</max></range>
-        <output>fcs/elevator-pos-rad</output>
-      </aerosurface_scale>
-    </channel>
+    <property value="{_fmt(loads.throttle)}">systems/linval/lag-state</property>{channels}
     <!-- Thrust lag tau/eps = 1/(1 + s T), T = {_fmt(lag)} s, as an exact zero-order-hold
          update of a state held in a property. With dt = 0 (trim, run_ic, linearisation) the
          gain is 1: the state equals the throttle command (engine in steady state). -->
@@ -672,7 +955,8 @@ derivative table, flown by JSBSim's nonlinear equations of motion</description>
   </flight_control>
 
   <aerodynamics>{_axis_function(spec, "X", m, loads.X_lbf)}\
-{_axis_function(spec, "Z", m, loads.Z_lbf)}{_axis_function(spec, "PITCH", iyy, loads.M_lbfft)}
+{_axis_function(spec, "Z", m, loads.Z_lbf)}{_axis_function(spec, "PITCH", iyy, loads.M_lbfft)}\
+{lateral_axes}
   </aerodynamics>
 </fdm_config>
 """

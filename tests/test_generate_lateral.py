@@ -1,0 +1,249 @@
+"""The generated aircraft's lateral-directional axis (linval.generate with lateral derivatives).
+
+References are independent of the generator: the lateral model file as ``linval tf`` reads it
+(:func:`linval.linear.modelfile.load_model`), Nelson's printed roots, JSBSim's own
+linearisation of the generated aircraft, and two physical identities of a mirror-symmetric
+aircraft: its lateral channels are odd in a lateral input (so the even part of their error is
+zero), and breaking the symmetry with the Earth's rotation makes that even part grow like the
+square of the amplitude, the aircraft being smooth.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from linval.errors import ConfigError
+from linval.generate import load_spec, write_aircraft
+from linval.linear.lateral import from_american_lateral
+from linval.linear.modelfile import load_model
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLES = ROOT / "examples" / "derivatives"
+NAVION = TABLES / "nelson_navion.toml"
+NAVION_LATERAL = TABLES / "nelson_navion_lateral.toml"
+#: Earth's rotation rate [rad/s] (WGS84), for the symmetry-breaking variant.
+EARTH_RATE = 7.292115e-5
+#: The aerodynamics are linear in v, p, r, ξ, ζ, so JSBSim's central differences return the
+#: table up to rounding and the kinematics of the trim actually reached (measured: rows 3e-10
+#: relative, the v̇ row's gravity term; roots 5e-11 Dutch roll, 1.6e-9 spiral, the smallest
+#: root taking the relative error of the others' absolute one). 1e-8 / 1e-7 as the
+#: longitudinal test (tests/test_generate.py).
+ROW_RTOL = 1e-8
+ROOT_RTOL = 1e-7
+
+
+def _spec(**changes):
+    spec = load_spec(NAVION)
+    return dataclasses.replace(spec, **changes) if changes else spec
+
+
+# -- the table (no JSBSim) ----------------------------------------------------------------------
+def test_lateral_data_are_the_lateral_files_in_jsbsim_signs():
+    """One data set, read from nelson_navion_lateral.toml: the generator's lateral model is the
+    file's (as `linval tf` reads it) with the aileron column negated (Nelson's positive aileron
+    rolls left, JSBSim's rolls right), and it has Nelson's printed roots."""
+    spec = _spec()
+    assert spec.has_lateral and spec.lateral_source == "nelson_navion_lateral.toml"
+    assert spec.xi_sign == -1.0 and spec.zeta_sign == 1.0
+    ours = spec.lateral_model(sideslip="beta")
+    theirs = load_model(NAVION_LATERAL)
+    assert ours.states == theirs.states == ("beta", "p", "r", "phi")
+    assert_allclose(ours.A, theirs.A, rtol=1e-12, atol=1e-15)
+    assert_allclose(ours.B[:, 0], -theirs.B[:, 0], rtol=1e-12)
+    assert_allclose(ours.B[:, 1], theirs.B[:, 1], rtol=1e-12)
+    assert ours.B[1, 0] > 0 and ours.B[2, 1] < 0  # ξ rolls right, ζ yaws nose left
+    lam = np.sort(np.linalg.eigvals(ours.A))
+    real = sorted(x.real for x in lam if abs(x.imag) < 1e-9)
+    dutch = [x for x in lam if x.imag > 1e-9][0]
+    assert real == pytest.approx([-8.435, -0.0088], abs=6e-4)   # Nelson's roll and spiral
+    assert dutch.imag == pytest.approx(2.335, abs=1e-3)
+
+
+def test_xml_holds_the_lateral_derivatives(tmp_path):
+    spec = _spec()
+    root = ET.parse(write_aircraft(spec, tmp_path / "nav").xml).getroot()
+
+    def coeffs(axis):
+        terms = root.find(f"aerodynamics/axis[@name='{axis}']/function/sum")
+        return {p.find(".//property").text: float(p.find("value").text)
+                for p in terms.findall("product")}
+
+    roll, yaw, side = coeffs("ROLL"), coeffs("YAW"), coeffs("Y")
+    assert roll["velocities/p-rad_sec"] == pytest.approx(1048.0 * -8.402)
+    assert roll["fcs/left-aileron-pos-rad"] == pytest.approx(1048.0 * 28.916)   # sign flipped
+    assert yaw["velocities/v-aero-fps"] == pytest.approx(3530.0 * 4.495 / 176.0)
+    assert yaw["fcs/rudder-pos-rad"] == pytest.approx(3530.0 * -4.597)
+    assert side["fcs/rudder-pos-rad"] == pytest.approx(spec.mass_slug * 12.24)
+    names = {c.get("name") for c in root.findall("flight_control/channel")}
+    assert {"Pitch", "Roll", "Yaw", "Engine lag"} == names
+    # a longitudinal-only table writes neither lateral axes nor lateral channels
+    lon = ET.parse(write_aircraft(dataclasses.replace(spec, lateral={}),
+                                  tmp_path / "lon").xml).getroot()
+    assert lon.find("aerodynamics/axis[@name='ROLL']") is None
+    assert lon.find("flight_control/channel[@name='Roll']") is None
+
+
+def test_primed_inline_lateral_table_is_unprimed_exactly(tmp_path):
+    """An inline [lateral] table of primed derivatives with Ixz ≠ 0: the generator unprimes
+    them, and the model built from the unprimed ones through the descriptor form equals the
+    primed formula's model."""
+    ix, iz, ixz = 1048.0, 3530.0, 150.0
+    primed = {"Yv": -0.26, "Lv": -0.09, "Lp": -8.4, "Lr": 2.2, "Nv": 0.026, "Np": -0.35,
+              "Nr": -0.76, "Lxi": 28.9, "Nxi": 0.22, "Yzeta": 12.2, "Lzeta": 2.5, "Nzeta": -4.6}
+    text = NAVION.read_text().replace('lateral = "nelson_navion_lateral.toml"\n', "")
+    text = text.replace("xi_sign = -1.0\n", "").replace("Ixz = 0.0", f"Ixz = {ixz}")
+    text += "\n[lateral]\nprimed = true\n" + "".join(f"{k} = {v}\n" for k, v in primed.items())
+    table = tmp_path / "inline.toml"
+    table.write_text(text)
+    spec = load_spec(table)
+    assert spec.lateral_source == "[lateral]" and spec.Ixz == ixz
+    assert spec.lateral["Lp"] != primed["Lp"]  # unprimed ≠ primed with Ixz ≠ 0
+    ref = from_american_lateral(primed, V0=176.0, g=32.2, primed=True)
+    assert_allclose(spec.lateral_model().A, ref.A, rtol=1e-12, atol=1e-15)
+    assert_allclose(spec.lateral_model().B, ref.B, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize(("where", "old", "new", "key", "reason"), [
+    ("lateral", "V0 = 176.0", "V0 = 180.0", "derivatives.V0", "one flight condition"),
+    ("lateral", "g = 32.2", "g = 32.174", "derivatives.g", "one flight condition"),
+    ("lateral", 'theta_e = 0.0', 'theta_e = 2.0', "derivatives.theta_e", "deg differs"),
+    ("lateral", 'axis = "lateral"', 'axis = "longitudinal"', "derivatives.axis", "lateral"),
+    ("lateral", "Nr = -0.7605", "Nrr = -0.7605", "derivatives.Nrr", "did you mean"),
+    ("lateral", "Ybeta = -45.72", "Ybeta = -45.72\nYv = -0.26", "derivatives.Ybeta", "not both"),
+    ("lateral", "g = 32.2", "g = 32.2\nIx = 1000.0", "derivatives.Ix", "jsbsim.Ixx"),
+    ("main", "xi_sign = -1.0\n", "", "jsbsim.xi_sign", "rolls left"),
+    ("main", "xi_sign = -1.0\n", "xi_sign = -1.0\nzeta_sign = -1.0\n", "jsbsim.zeta_sign",
+     "nose right"),
+    ("main", "xi_sign = -1.0\n", "xi_sign = 2.0\n", "jsbsim.xi_sign", "1 or -1"),
+    ("main", 'lateral = "nelson_navion_lateral.toml"', 'lateral = "nope.toml"',
+     "jsbsim.lateral", "no such file"),
+])
+def test_bad_lateral_tables_name_file_and_key(tmp_path, where, old, new, key, reason):
+    main_text, lat_text = NAVION.read_text(), NAVION_LATERAL.read_text()
+    if where == "lateral":
+        assert old in lat_text
+        lat_text = lat_text.replace(old, new, 1)
+    else:
+        assert old in main_text
+        main_text = main_text.replace(old, new, 1)
+    (tmp_path / "nelson_navion.toml").write_text(main_text)
+    (tmp_path / "nelson_navion_lateral.toml").write_text(lat_text)
+    with pytest.raises(ConfigError, match=reason) as err:
+        load_spec(tmp_path / "nelson_navion.toml")
+    assert err.value.key == key
+    bad = "nelson_navion_lateral.toml" if where == "lateral" else "nelson_navion.toml"
+    assert Path(err.value.file).name == bad
+
+
+def test_file_and_inline_lateral_tables_are_exclusive(tmp_path):
+    (tmp_path / "nelson_navion_lateral.toml").write_text(NAVION_LATERAL.read_text())
+    table = tmp_path / "t.toml"
+    table.write_text(NAVION.read_text() + "\n[lateral]\nLp = -8.0\n")
+    with pytest.raises(ConfigError, match="not both") as err:
+        load_spec(table)
+    assert err.value.key == "jsbsim.lateral"
+
+
+# -- through JSBSim -----------------------------------------------------------------------------
+def _generated(tmp_path, name, **changes):
+    """A variant of the Navion written under tmp_path (the shipped one for no changes)."""
+    from linval.nonlinear.session import Session
+    from linval.nonlinear.trim import FlightCondition, trim
+    from linval.paths import add_aircraft_path
+
+    spec = _spec(**changes)
+    if changes:
+        spec = write_aircraft(dataclasses.replace(spec, name=name), tmp_path / name).spec
+        add_aircraft_path([tmp_path])
+    s = Session(spec.name)
+    op = trim(s, FlightCondition(spec.name, spec.altitude_ft, ktas=spec.ktas, gamma_deg=0.0))
+    return spec, s, op
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("ixz", [0.0, 200.0], ids=["shipped", "ixz200"])
+def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
+    """linval's JSBSim lateral model of the generated aircraft is the table's lateral model
+    at the trim reached, with and without a product of inertia (which also checks that the
+    generator writes JSBSim's <ixz> as −Ixz)."""
+    from linval.nonlinear.lateral import linearize_axis
+
+    monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
+    spec, s, op = _generated(tmp_path, "navixz", **({"Ixz": ixz} if ixz else {}))
+    assert s.get("inertia/ixz-slugs_ft2") == -ixz
+    lm = linearize_axis(s, op, "lateral")
+    ref = spec.lateral_model(V0=op.V0, theta_e=op.theta_e, gamma_e=op.gamma_e)
+    assert lm.states == ref.states and lm.inputs == ref.inputs
+    scale = np.abs(ref.A[:3]).max(axis=1, keepdims=True)
+    assert_allclose(lm.A[:3] / scale, ref.A[:3] / scale, atol=ROW_RTOL)
+    assert_allclose(lm.A[3], ref.A[3], atol=1e-12)
+    assert_allclose(lm.B, ref.B, rtol=ROW_RTOL, atol=1e-12)
+    ours = np.sort_complex(np.linalg.eigvals(lm.A))
+    theirs = np.sort_complex(np.linalg.eigvals(ref.A))
+    assert_allclose(ours, theirs, rtol=ROOT_RTOL)
+    if ixz:  # the product of inertia matters: 1-5 % on the roots
+        plain = dataclasses.replace(spec, Ixz=0.0).lateral_model()
+        assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(plain.A)) - theirs)) > 1e-2
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("inp", ["xi", "zeta"])
+def test_lateral_doublets_fit_and_are_exactly_odd(inp):
+    """0.2° aileron and rudder doublets fit p, r, φ, β ≥ 95 % (the issue's bar), and the
+    lateral response of the mirror-symmetric aircraft is exactly odd: flying −a gives minus
+    the +a response to the last bit, so the even part of every lateral error is zero."""
+    from linval.nonlinear.trim import FlightCondition
+    from linval.validate import Validator, manoeuvre_from_spec
+
+    spec = _spec()
+    cond = FlightCondition(spec.name, spec.altitude_ft, ktas=spec.ktas, gamma_deg=0.0)
+    v = Validator()
+    runs = {}
+    for sign in (1.0, -1.0):
+        m = manoeuvre_from_spec({"input": inp, "shape": "doublet",
+                                 "amplitude": sign * math.radians(0.2)})
+        runs[sign] = v.validate(cond, m)
+    r = runs[1.0]
+    fits = {ch.name: ch.metrics.fit_percent for ch in r.comparison.channels}
+    for ch in ("beta", "p", "r", "phi"):
+        assert fits[ch] >= 95.0, (ch, fits[ch])
+    assert r.passed
+    for ch in ("beta", "p", "r", "phi", "ay"):
+        yp, ym = r.comparison.reference[ch], runs[-1.0].comparison.reference[ch]
+        assert np.max(np.abs(yp + ym)) == 0.0, ch
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("inp", ["aileron", "rudder"])
+def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeypatch, capsys,
+                                                               inp):
+    """The sweep's decomposition on the smooth aircraft: on the shipped (non-rotating) Navion
+    the lateral channels' even part is zero (no slope: there is nothing to fit); on the same
+    aircraft over a planet rotating at the Earth's rate, Coriolis terms couple the
+    longitudinal response — even in the input and, the aerodynamics being smooth, quadratic in
+    it — back into the lateral channels, and their even part has slope 2 (measured 1.995-2.000;
+    the jets, whose tables are V-shaped at β = 0, show about 1)."""
+    from linval.cli import main
+
+    monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
+    spec = _spec()
+    args = ["sweep", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
+            "--input", inp, "--json"]
+    assert main(args) in (0, 1)
+    flat = json.loads(capsys.readouterr().out)
+    assert flat["slope_even"]["beta"] is None and flat["slope_even"]["p"] is None
+    write_aircraft(dataclasses.replace(spec, name="navrot", planet_rotation_rad_s=EARTH_RATE),
+                   tmp_path / "navrot")
+    args[1] = "navrot"
+    assert main([*args, "--aircraft-path", str(tmp_path)]) in (0, 1)
+    rot = json.loads(capsys.readouterr().out)
+    for ch in ("beta", "p", "r", "phi", "psi", "ay"):
+        assert 1.9 <= rot["slope_even"][ch] <= 2.1, (ch, rot["slope_even"][ch])
