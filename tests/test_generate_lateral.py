@@ -62,7 +62,7 @@ def test_lateral_data_are_the_lateral_files_in_jsbsim_signs():
     assert ours.B[1, 0] > 0 and ours.B[2, 1] < 0  # ξ rolls right, ζ yaws nose left
     lam = np.sort(np.linalg.eigvals(ours.A))
     real = sorted(x.real for x in lam if abs(x.imag) < 1e-9)
-    dutch = [x for x in lam if x.imag > 1e-9][0]
+    dutch = next(x for x in lam if x.imag > 1e-9)
     assert real == pytest.approx([-8.435, -0.0088], abs=6e-4)   # Nelson's roll and spiral
     assert dutch.imag == pytest.approx(2.335, abs=1e-3)
 
@@ -95,7 +95,7 @@ def test_primed_inline_lateral_table_is_unprimed_exactly(tmp_path):
     """An inline [lateral] table of primed derivatives with Ixz ≠ 0: the generator unprimes
     them, and the model built from the unprimed ones through the descriptor form equals the
     primed formula's model."""
-    ix, iz, ixz = 1048.0, 3530.0, 150.0
+    ixz = 150.0
     primed = {"Yv": -0.26, "Lv": -0.09, "Lp": -8.4, "Lr": 2.2, "Nv": 0.026, "Np": -0.35,
               "Nr": -0.76, "Lxi": 28.9, "Nxi": 0.22, "Yzeta": 12.2, "Lzeta": 2.5, "Nzeta": -4.6}
     text = NAVION.read_text().replace('lateral = "nelson_navion_lateral.toml"\n', "")
