@@ -537,6 +537,10 @@ class ToleranceSet:
         linear eigenvalues (period and time to half amplitude relative, damping ratio absolute);
         a mode passes if its period holds and either its time to half amplitude or its damping
         ratio does (as Part 60 allows).
+    mode_period_abs : mapping of str to float, optional
+        An absolute alternative on the period [s] by mode name (Part 60's Dutch roll: "±0.5 s
+        or ±10 % of period"); the period holds within the larger of it and
+        ``mode_period_rel`` of the linear period, the less restrictive of the two.
     tests : mapping of str to ManoeuvreTest
         The set's named tests by driven input (``"eta"``, ``"epsilon"``); empty: ``channels``
         apply to every manoeuvre (thrust for throttle inputs only).
@@ -555,6 +559,7 @@ class ToleranceSet:
     mode_t_half_rel: float | None = None
     mode_zeta_abs: float | None = None
     tests: Mapping[str, ManoeuvreTest] = field(default_factory=dict)
+    mode_period_abs: Mapping[str, float] = field(default_factory=dict)
     test: str = ""
     judged_modes: frozenset[str] | None = None
     resolved: bool = False
@@ -652,8 +657,10 @@ POWER_CHANGE = ManoeuvreTest("2.c.1", "power change dynamics", {
 #: current text here, so the tests are named by the table): roll response "±10 % or ±2°/s
 #: roll rate" and spiral stability "±2° or ±10 % bank" for aileron inputs; Dutch roll
 #: "±0.5 s or ±10 % of period, ±10 % of time to ½ amplitude or ±0.02 damping ratio" (the
-#: mode tolerances; the ±0.5 s alternative is not applied) and small yaw inputs "±0.15°/s or
-#: ±20 % of peak rate" for rudder inputs. Each "or" is the less restrictive (``either``).
+#: mode tolerances, :data:`DUTCH_ROLL_PERIOD_S`) and small yaw inputs "±0.15°/s or ±20 % of
+#: peak rate" for rudder inputs. Each "or" is the less restrictive (``either``; the period:
+#: the larger of 0.5 s and 10 %). Numbers as issue 16 states them; not checked against the
+#: regulation's current text.
 ROLL_RESPONSE = ManoeuvreTest("A2A", "roll response and spiral stability", {
     "p": ChannelTolerance(peak=2.0 * DEG, relative=0.10, either=True,
                           source=f"{P60} A2A roll response"),
@@ -666,6 +673,9 @@ DUTCH_ROLL = ManoeuvreTest("A2A", "Dutch roll and small yaw inputs", {
                           source=f"{P60} A2A small yaw inputs"),
 }, frozenset({"dutch roll"}), "every rudder input; the Dutch roll's period and damping, and "
    "yaw rate by the small-input row")
+
+#: The Dutch roll's absolute period alternative [s]: "±0.5 s or ±10 % of period".
+DUTCH_ROLL_PERIOD_S = {"dutch roll": 0.5}
 
 OWN = "linval (own)"
 #: linval's own rules for what Part 60's tests leave unjudged, each with its reason.
@@ -704,6 +714,7 @@ def _part60() -> ToleranceSet:
                     "phugoid where the flight shows it",
         channels=dict(SHORT_PERIOD.channels),
         mode_period_rel=0.10, mode_t_half_rel=0.10, mode_zeta_abs=0.02,
+        mode_period_abs=DUTCH_ROLL_PERIOD_S,
         tests={"eta": SHORT_PERIOD, "epsilon": POWER_CHANGE, "xi": ROLL_RESPONSE,
                "zeta": DUTCH_ROLL},
     )
@@ -725,6 +736,7 @@ def _linval() -> ToleranceSet:
                     "unjudged (thrust, α, γ, ...), each labelled 'linval (own)' with its reason",
         channels=dict(tests["eta"].channels),
         mode_period_rel=0.10, mode_t_half_rel=0.10, mode_zeta_abs=0.02, tests=tests,
+        mode_period_abs=DUTCH_ROLL_PERIOD_S,
     )
 
 
@@ -844,6 +856,7 @@ def tolerance_from_mapping(data: Mapping[str, Any], *, file: str | None = None,
         mode_period_rel=pick("period_rel", "mode_period_rel"),
         mode_t_half_rel=pick("t_half_rel", "mode_t_half_rel"),
         mode_zeta_abs=pick("zeta_abs", "mode_zeta_abs"), tests=tests,
+        mode_period_abs=dict(base.mode_period_abs) if base else {},
     )
 
 
@@ -957,7 +970,7 @@ def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, comple
         wn_n = float(abs(q))
         zeta_n = float(-q.real / wn_n)
         period_n = float(2 * math.pi / abs(q.imag))
-        passed, why, used = _judge_mode(tolerance, p, q)
+        passed, why, used = _judge_mode(tolerance, p, q, name)
         rule = _mode_rule(tolerance, name, used)
         if judge is not None and name not in judge:
             by = tolerance.test or tolerance.name
@@ -1001,6 +1014,9 @@ def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
     else:
         src = tol.name
     parts = [f"period ±{100 * tol.mode_period_rel:g} %"]
+    if name in tol.mode_period_abs:
+        parts = [f"period ±{tol.mode_period_abs[name]:g} s or ±{100 * tol.mode_period_rel:g} "
+                 "%, the larger"]
     alts = []
     if tol.mode_t_half_rel is not None:
         alts.append(f"time to half amplitude ±{100 * tol.mode_t_half_rel:g} %")
@@ -1011,16 +1027,20 @@ def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
     return f"{src}: " + ", and ".join(parts) + (f" ({used})" if used else "")
 
 
-def _judge_mode(tol: ToleranceSet, p: complex, q: complex
+def _judge_mode(tol: ToleranceSet, p: complex, q: complex, name: str = ""
                 ) -> tuple[bool | None, tuple[str, ...], str]:
     """The verdict on one estimated mode, why not, and which damping alternative held."""
     if tol.mode_period_rel is None:
         return None, (), ""
     why = []
     per_l, per_n = 2 * math.pi / abs(p.imag), 2 * math.pi / abs(q.imag)
-    if abs(per_n - per_l) > tol.mode_period_rel * per_l:
-        why.append(f"period {per_n:.2f} s vs linear {per_l:.2f} s "
-                   f"(±{100 * tol.mode_period_rel:g} %)")
+    allowed = tol.mode_period_rel * per_l
+    bound = f"±{100 * tol.mode_period_rel:g} %"
+    if name in tol.mode_period_abs and tol.mode_period_abs[name] > allowed:
+        allowed = tol.mode_period_abs[name]  # the less restrictive alternative
+        bound = f"±{allowed:g} s, the larger of ±{allowed:g} s and {bound}"
+    if abs(per_n - per_l) > allowed:
+        why.append(f"period {per_n:.2f} s vs linear {per_l:.2f} s ({bound})")
     ok_half = ok_zeta = False
     if tol.mode_t_half_rel is not None and p.real != 0 and q.real != 0:
         th_l, th_n = math.log(2) / abs(p.real), math.log(2) / abs(q.real)

@@ -470,3 +470,59 @@ def test_thrust_step_rule_does_not_judge_a_throttle_pulse():
     assert tau.passed is None and tau.tolerance is None
     assert tau.rule == ("not judged: linval (own) judges thrust on throttle steps and ramps (a "
                         "settled change); this input returns towards trim")
+
+
+def _pole(period_s: float, zeta: float) -> complex:
+    """The upper root of an oscillatory mode of this period and damping ratio."""
+    wd = 2 * math.pi / period_s
+    wn = wd / math.sqrt(1 - zeta * zeta)
+    return complex(-zeta * wn, wd)
+
+
+@pytest.mark.parametrize("set_name", ["part60", "linval"])
+@pytest.mark.parametrize(("mode", "period", "estimated", "ok"), [
+    # period 3 s: 10 % is 0.3 s, so ±0.5 s (the larger) applies to the Dutch roll
+    ("dutch roll", 3.0, 3.45, True),
+    ("dutch roll", 3.0, 2.55, True),
+    ("dutch roll", 3.0, 3.55, False),
+    # period 8 s: 10 % is 0.8 s, larger than 0.5 s, so ±10 % applies
+    ("dutch roll", 8.0, 8.75, True),
+    ("dutch roll", 8.0, 8.85, False),
+    # the phugoid (2.c.9) has no absolute alternative: 3.45 s against 3 s fails
+    ("phugoid", 3.0, 3.45, False),
+    ("phugoid", 3.0, 3.25, True),
+])
+def test_dutch_roll_period_is_the_larger_of_half_a_second_and_ten_percent(
+        set_name, mode, period, estimated, ok):
+    """Part 60's Dutch roll: "±0.5 s or ±10 % of period", the less restrictive (issue 16)."""
+    from linval.compare import _judge_mode, _mode_rule
+
+    tol = TOLERANCE_SETS[set_name]
+    passed, why, _used = _judge_mode(tol, _pole(period, 0.2), _pole(estimated, 0.2), mode)
+    assert passed is ok, why
+    if not ok:
+        bound = "±0.5 s" if mode == "dutch roll" and period == 3.0 else "±10 %"
+        assert bound in why[0]
+    rule = _mode_rule(tol, mode, "")
+    assert ("±0.5 s or ±10 %, the larger" in rule) is (mode == "dutch roll")
+
+
+@pytest.mark.parametrize(("zeta_est", "ok", "used"), [
+    (0.20, True, "time to half amplitude holds"),
+    # ζ 0.215 at the same frequency: t½ 7 % shorter, ±10 % holds
+    (0.215, True, "time to half amplitude holds"),
+    # ζ 0.235: t½ 15 % shorter (fails ±10 %), ζ within ±0.02? no (0.035): fails
+    (0.235, False, ""),
+    # a lightly damped Dutch roll: ζ 0.05 vs 0.065, t½ off by 23 % but ζ within ±0.02
+    (0.065, True, "the damping-ratio alternative was used"),
+])
+def test_dutch_roll_damping_time_to_half_or_zeta(zeta_est, ok, used):
+    """"±10 % of time to ½ amplitude or ±0.02 damping ratio", either alternative sufficing."""
+    from linval.compare import _judge_mode
+
+    tol = TOLERANCE_SETS["part60"]
+    zeta_lin = 0.05 if zeta_est == 0.065 else 0.20
+    p, q = _pole(3.0, zeta_lin), _pole(3.0, zeta_est)
+    passed, why, got = _judge_mode(tol, p, q, "dutch roll")
+    assert passed is ok, why
+    assert got == used
