@@ -49,5 +49,6 @@ def test_lateral_example_campaign_loads():
     from pathlib import Path
 
     spec = load_campaign(Path(__file__).parents[1] / "examples" / "campaigns" / "lateral.toml")
-    assert len(spec.cases) == 8
+    assert len(spec.cases) == 12
     assert {c.content["manoeuvre"]["input"] for c in spec.cases} == {"xi", "zeta"}
+    assert {c.content["aircraft"] for c in spec.cases} == {"737", "B747", "nelson_navion"}

@@ -46,7 +46,8 @@ def register(sub) -> None:
                    "60-2000 s)")
     p.add_argument("--outputs", default=None,
                    help="comma-separated outputs (default q,theta,alpha,az for the elevator; "
-                   "u,h,theta for the throttle)")
+                   "u,h,theta for the throttle; p,phi,beta,r for the aileron and r,beta,p,phi "
+                   "for the rudder, psi and ay on request)")
     p.add_argument("--max-cost", type=float, default=None, metavar="J",
                    help="largest cost J that passes (default 50)")
     p.add_argument("--gain-tol", type=float, default=None, metavar="DB",
