@@ -247,3 +247,29 @@ def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeyp
     rot = json.loads(capsys.readouterr().out)
     for ch in ("beta", "p", "r", "phi", "psi", "ay"):
         assert 1.9 <= rot["slope_even"][ch] <= 2.1, (ch, rot["slope_even"][ch])
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("inp", ["aileron", "rudder"])
+def test_cli_lateral_json_channels_on_the_generated_aircraft(capsys, inp):
+    """The contract as a new user meets it: validate, sweep and freq --input aileron|rudder
+    --json give the channels beta, p, r, phi, psi, ay (freq: its four defaults, all six with
+    --outputs)."""
+    from linval.cli import main
+
+    spec = _spec()
+    where = [spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}", "--input", inp]
+    lateral = ["beta", "p", "r", "phi", "psi", "ay"]
+    assert main(["validate", *where, "--amplitude", "0.2deg", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [c["name"] for c in out["channels"]] == lateral and out["pass"] is True
+    assert main(["sweep", *where, "--json"]) in (0, 1)
+    out = json.loads(capsys.readouterr().out)
+    assert list(out["errors"]) == lateral and list(out["validity_limits"]) == lateral
+    band = ["--band", "0.5,10"]  # a shorter excitation (20 periods of 0.5 rad/s)
+    assert main(["freq", *where, *band, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert sorted(r["output"] for r in out["responses"]) == ["beta", "p", "phi", "r"]
+    assert main(["freq", *where, *band, "--outputs", ",".join(lateral), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["output"] for r in out["responses"]] == lateral and out["pass"] is True
