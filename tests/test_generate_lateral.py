@@ -32,12 +32,14 @@ NAVION_LATERAL = TABLES / "nelson_navion_lateral.toml"
 #: Earth's rotation rate [rad/s] (WGS84), for the symmetry-breaking variant.
 EARTH_RATE = 7.292115e-5
 #: The aerodynamics are linear in v, p, r, ξ, ζ, so JSBSim's central differences return the
-#: table up to rounding and the kinematics of the trim actually reached (measured: rows 3e-10
-#: relative, the v̇ row's gravity term; roots 5e-11 Dutch roll, 1.6e-9 spiral, the smallest
-#: root taking the relative error of the others' absolute one). 1e-8 / 1e-7 as the
-#: longitudinal test (tests/test_generate.py).
-ROW_RTOL = 1e-8
-ROOT_RTOL = 1e-7
+#: table at the trim actually reached up to one term: gravity's g cos θ sin φ differenced over
+#: ±h (h = THETA_STEP = 1e-4 rad) gives g (1 − h²/6), 5.4e-8 ft/s² short of g (1.7e-9
+#: relative), which moves the spiral root by 1.6e-9 relative and the others by ≤ 5e-11.
+#: With that term corrected, every entry agrees to 3e-14 and the roots to 6e-15 (rounding).
+ROW_RTOL = 1e-12
+ROOT_RTOL = 1e-13
+#: The roots of the uncorrected table model: the spiral's 1.6e-9 with a margin.
+ROOT_RTOL_TABLE = 1e-8
 
 
 def _spec(**changes):
@@ -175,6 +177,7 @@ def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
     at the trim reached, with and without a product of inertia (which also checks that the
     generator writes JSBSim's <ixz> as −Ixz)."""
     from linval.nonlinear.lateral import linearize_axis
+    from linval.nonlinear.linearize import THETA_STEP
 
     monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
     spec, s, op = _generated(tmp_path, "navixz", **({"Ixz": ixz} if ixz else {}))
@@ -182,13 +185,19 @@ def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
     lm = linearize_axis(s, op, "lateral")
     ref = spec.lateral_model(V0=op.V0, theta_e=op.theta_e, gamma_e=op.gamma_e)
     assert lm.states == ref.states and lm.inputs == ref.inputs
-    scale = np.abs(ref.A[:3]).max(axis=1, keepdims=True)
-    assert_allclose(lm.A[:3] / scale, ref.A[:3] / scale, atol=ROW_RTOL)
-    assert_allclose(lm.A[3], ref.A[3], atol=1e-12)
-    assert_allclose(lm.B, ref.B, rtol=ROW_RTOL, atol=1e-12)
     ours = np.sort_complex(np.linalg.eigvals(lm.A))
     theirs = np.sort_complex(np.linalg.eigvals(ref.A))
-    assert_allclose(ours, theirs, rtol=ROOT_RTOL)
+    assert_allclose(ours, theirs, rtol=ROOT_RTOL_TABLE)
+    # the one difference: the finite-difference truncation of sin φ in the gravity term
+    truncation = ref.A[0, 3] * THETA_STEP ** 2 / 6
+    assert ref.A[0, 3] - lm.A[0, 3] == pytest.approx(truncation, rel=1e-3)
+    exact = ref.A.copy()
+    exact[0, 3] -= truncation
+    scale = np.abs(ref.A[:3]).max(axis=1, keepdims=True)
+    assert_allclose(lm.A[:3] / scale, exact[:3] / scale, atol=ROW_RTOL)
+    assert_allclose(lm.A[3], ref.A[3], atol=1e-15)
+    assert_allclose(lm.B, ref.B, rtol=ROW_RTOL, atol=1e-12)
+    assert_allclose(ours, np.sort_complex(np.linalg.eigvals(exact)), rtol=ROOT_RTOL)
     if ixz:  # the product of inertia matters: 1-5 % on the roots
         plain = dataclasses.replace(spec, Ixz=0.0).lateral_model()
         assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(plain.A)) - theirs)) > 1e-2
@@ -246,7 +255,7 @@ def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeyp
     assert main([*args, "--aircraft-path", str(tmp_path)]) in (0, 1)
     rot = json.loads(capsys.readouterr().out)
     for ch in ("beta", "p", "r", "phi", "psi", "ay"):
-        assert 1.9 <= rot["slope_even"][ch] <= 2.1, (ch, rot["slope_even"][ch])
+        assert 1.98 <= rot["slope_even"][ch] <= 2.02, (ch, rot["slope_even"][ch])
 
 
 @pytest.mark.jsbsim
@@ -273,3 +282,24 @@ def test_cli_lateral_json_channels_on_the_generated_aircraft(capsys, inp):
     assert main(["freq", *where, *band, "--outputs", ",".join(lateral), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [r["output"] for r in out["responses"]] == lateral and out["pass"] is True
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("inp", ["aileron", "rudder"])
+def test_lateral_nonlinear_part_is_cubic(capsys, inp):
+    """With the even part zero by symmetry, what small-perturbation theory neglects in the
+    lateral channels is the odd cubic term: the decomposition's nonlinear part grows like a³
+    (slope 3; measured 2.990-2.999 on every lateral channel from 1° to 2° and 2° to 4° aileron)."""
+    from linval.cli import main
+
+    spec = _spec()
+    parts = []
+    for a in ("1deg", "2deg"):
+        code = main(["validate", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
+                     "--input", inp, "--amplitude", a, "--decompose", "--json"])
+        assert code in (0, 1)
+        out = json.loads(capsys.readouterr().out)
+        parts.append({c["name"]: c["error_parts"]["nonlinear"] for c in out["channels"]})
+    for ch in ("beta", "p", "r", "phi", "psi", "ay"):
+        slope = math.log2(parts[1][ch] / parts[0][ch])
+        assert 2.95 <= slope <= 3.05, (ch, slope)
