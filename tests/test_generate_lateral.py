@@ -303,3 +303,23 @@ def test_lateral_nonlinear_part_is_cubic(capsys, inp):
     for ch in ("beta", "p", "r", "phi", "psi", "ay"):
         slope = math.log2(parts[1][ch] / parts[0][ch])
         assert 2.95 <= slope <= 3.05, (ch, slope)
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("inp", ["xi", "zeta"])
+def test_longitudinal_response_to_a_lateral_input_is_even_and_quadratic(inp):
+    """Where the even part of a lateral input's response lives on the symmetric aircraft: the
+    longitudinal channels, exactly even (−a gives the +a response to the last bit) and, the
+    aircraft being smooth, quadratic (slope 2; measured 1.9998-2.0000 on u, α, q, θ, h)."""
+    from linval.manoeuvres import Doublet, Manoeuvre
+    from linval.nonlinear.fly import fly
+
+    spec, s, op = _generated(None, "")
+    base = fly(s, op, Manoeuvre({}, 10.0), record_dt=2 * s.dt, baseline=True, lateral=True)
+    runs = {a: fly(s, op, Manoeuvre({inp: Doublet(math.radians(a), 1.0, 1.0)}, 10.0),
+                   record_dt=2 * s.dt) for a in (0.2, -0.2, 0.4)}
+    for ch in ("u", "alpha", "q", "theta", "h"):
+        y = {a: r[ch] - base[ch] for a, r in runs.items()}
+        assert np.max(np.abs(y[0.2] - y[-0.2])) == 0.0, ch
+        slope = math.log2(np.max(np.abs(y[0.4])) / np.max(np.abs(y[0.2])))
+        assert 1.99 <= slope <= 2.01, (ch, slope)
