@@ -314,7 +314,7 @@ def test_longitudinal_response_to_a_lateral_input_is_even_and_quadratic(inp):
     from linval.manoeuvres import Doublet, Manoeuvre
     from linval.nonlinear.fly import fly
 
-    spec, s, op = _generated(None, "")
+    _, s, op = _generated(None, "")
     base = fly(s, op, Manoeuvre({}, 10.0), record_dt=2 * s.dt, baseline=True, lateral=True)
     runs = {a: fly(s, op, Manoeuvre({inp: Doublet(math.radians(a), 1.0, 1.0)}, 10.0),
                    record_dt=2 * s.dt) for a in (0.2, -0.2, 0.4)}
