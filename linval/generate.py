@@ -320,7 +320,7 @@ class AircraftSpec:
     def lateral_jsbsim(self) -> dict[str, float]:
         """The lateral derivatives with ξ and ζ in JSBSim's (and linval's) signs."""
         sign = {"xi": self.xi_sign, "zeta": self.zeta_sign}
-        return {k: v * sign.get(k[1:], 1.0) for k, v in self.lateral.items()}
+        return {k: v * sign.get(k[1:], 1.0) if v else 0.0 for k, v in self.lateral.items()}
 
     def lateral_model(self, *, V0: float | None = None, theta_e: float | None = None,
                       gamma_e: float | None = None, heading: bool = False,

@@ -145,6 +145,18 @@ def test_bad_lateral_tables_name_file_and_key(tmp_path, where, old, new, key, re
     assert Path(err.value.file).name == bad
 
 
+def test_cli_reports_the_lateral_axis(tmp_path, capsys):
+    from linval.cli import main
+
+    assert main(["jsbsim-model", str(NAVION), "--out", str(tmp_path / "nav"), "--json"]) == 0
+    lat = json.loads(capsys.readouterr().out)["lateral"]
+    assert lat["source"] == "nelson_navion_lateral.toml" and lat["xi_sign"] == -1.0
+    assert lat["derivatives"]["Lxi"] == 28.916 and lat["derivatives"]["Nzeta"] == -4.597
+    assert main(["jsbsim-model", str(TABLES / "cook_f104.toml"), "--out",
+                 str(tmp_path / "f104"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["lateral"] is None
+
+
 def test_file_and_inline_lateral_tables_are_exclusive(tmp_path):
     (tmp_path / "nelson_navion_lateral.toml").write_text(NAVION_LATERAL.read_text())
     table = tmp_path / "t.toml"

@@ -48,7 +48,11 @@ def run(args: argparse.Namespace) -> int:
                                    "X_lbf": loads.X_lbf, "Z_lbf": loads.Z_lbf,
                                    "M_lbfft": loads.M_lbfft},
                           "engine": {"k_tau": s.engine.k_tau, "T_tau": s.engine.T_tau},
-                          "thrust_derivatives": s.thrust_derivatives()}, indent=2))
+                          "thrust_derivatives": s.thrust_derivatives(),
+                          "lateral": None if not s.has_lateral else {
+                              "source": s.lateral_source, "xi_sign": s.xi_sign,
+                              "zeta_sign": s.zeta_sign,
+                              "derivatives": s.lateral_jsbsim()}}, indent=2))
         return 0
     print(f"wrote {ga.xml}")
     print(f"  aircraft {ga.name!r}: mass {s.mass_slug:.2f} slug, Iyy {s.Iyy:.1f} slug·ft²")
@@ -57,6 +61,12 @@ def run(args: argparse.Namespace) -> int:
           f"altitude {s.altitude_ft:.0f} ft, g {s.g} ft/s²")
     print(f"  engine: k_tau {s.engine.k_tau:.1f} lbf, T_tau {s.engine.T_tau:.3f} s, "
           f"trim throttle {loads.throttle:.4f} ({loads.thrust_lbf:.1f} lbf)")
+    if s.has_lateral:
+        print(f"  lateral: from {s.lateral_source} (table's aileron = {s.xi_sign:+g} x JSBSim's, "
+              f"rudder = {s.zeta_sign:+g} x JSBSim's; Ixx {s.Ixx:.1f}, Izz {s.Izz:.1f}, "
+              f"Ixz {s.Ixz:.1f} slug·ft²)")
+    else:
+        print("  lateral: none (no lateral table: no lateral aerodynamics)")
     flag = _path_flag(Path(ga.directory))
     print(f"  trim it with: linval trim {ga.name}{flag} --altitude {s.altitude_ft:g} "
           f"--ktas {s.ktas:.4f} --gamma {math.degrees(s.gamma_e):g}")
