@@ -228,3 +228,11 @@ def campaign_file(tmp_path: Path, runner: str = "run_case", *, throttle=("2%",),
     path = tmp_path / f"{name}-{runner}.toml"
     path.write_text(textwrap.dedent(text))
     return path
+
+
+def stamped(case, cache):
+    """:func:`run_case`, reporting when (wall clock) and where this case started."""
+    started = time.time()
+    out = run_case(case, cache)
+    return FakeOutcome("ok", {**out.summary, "started": started, "pid": os.getpid()},
+                       out.histories, None)

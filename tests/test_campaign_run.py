@@ -291,3 +291,28 @@ def test_progress_lines_off_a_terminal_and_a_bar_on_one():
     bar.update("a", "failed", "x")
     bar.close()
     assert "failed=1 remaining=2" in t.getvalue() and "1/3" in t.getvalue()
+
+
+def test_a_worker_gets_its_next_case_before_the_parent_has_stored_the_last(tmp_path):
+    # The parent stores each record (and fsyncs it) after handing the worker its next case:
+    # with a store that takes 0.3 s a record, every case after the first starts before the
+    # parent is done with the one before it (before: only after, so the worker waited).
+    camp = load_campaign(campaign_file(tmp_path, "stamped", aircraft=("A4",)))
+    done_at: dict[str, float] = {}
+    real = ResultStore.stage_record
+
+    def slow_stage(self, record):
+        time.sleep(0.3)
+        out = real(self, record)
+        done_at[record["case_id"]] = time.time()
+        return out
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(ResultStore, "stage_record", slow_stage)
+        res = run_campaign(camp, tmp_path / "out", workers=1, progress=False,
+                           allow_runner=True)
+    df = pd.read_parquet(res.summary_path).sort_values("started")
+    assert len(df) == 6 and df["pid"].nunique() == 1
+    ids, started = list(df["case_id"]), list(df["started"])
+    for prev, nxt in zip(ids, started[1:], strict=False):
+        assert nxt < done_at[prev], (prev, nxt - done_at[prev])

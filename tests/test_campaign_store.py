@@ -160,3 +160,103 @@ def test_compaction_in_row_groups_gives_the_same_table(tmp_path, monkeypatch):
     pd.testing.assert_frame_equal(chunked, whole)
     assert whole["k_tau"].dtype == np.float64 and whole["k_tau"].isna().sum() == 7
     assert whole["n"].tolist() == list(range(12)) and whole["pass"].dtype == bool
+
+
+def _record(cid, payload=None):
+    rec = {"case_id": cid, "status": "ok", "case": {"a": 1}, "summary": {"x": np.float64(2.5)}}
+    if payload is not None:
+        rec["histories_payload"] = payload
+    return rec
+
+
+def _payload():
+    t = np.linspace(0.0, 1.0, 5)
+    return store_mod.histories_payload(Response(t, np.vstack([t, t * t]), ("a", "b"),
+                                                ("rad", "rad"), "case"))
+
+
+def test_committer_makes_each_file_durable_before_it_appears_histories_first(
+        tmp_path, monkeypatch):
+    import os
+
+    store = ResultStore(tmp_path / "out")
+    store.prepare()
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        import stat
+
+        if not stat.S_ISDIR(os.fstat(fd).st_mode):
+            events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}").rsplit("/", 1)[1]))
+        real_fsync(fd)
+
+    def replace(a, b):
+        events.append(("replace", str(b).rsplit("/", 2)[1]))
+        real_replace(a, b)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    with store.committer() as c:
+        c.put(_record("c1", _payload()))
+        c.put(_record("c2"))
+    # per case: histories fsynced, moved; then the record fsynced, moved; cases in order
+    kinds = [(e[0], e[1] if e[0] == "replace" else e[1].split(".")[2]) for e in events]
+    assert kinds == [("fsync", "parquet"), ("replace", "histories"), ("fsync", "json"),
+                     ("replace", "cases"), ("fsync", "json"), ("replace", "cases")]
+    rec = store.read_record("c1")  # checksum verified
+    assert rec["summary"]["x"] == 2.5 and store.check_histories(rec) is None
+    assert_array_equal(read_histories(tmp_path / "out" / rec["histories"]).values[1],
+                       np.linspace(0.0, 1.0, 5) ** 2)
+    leftovers = [p.name for d in (store.cases_dir, store.histories_dir) for p in d.iterdir()
+                 if p.name.endswith(".tmp")]
+    assert leftovers == []
+
+
+def test_committer_stores_what_was_put_when_the_run_is_interrupted(tmp_path):
+    store = ResultStore(tmp_path / "out")
+    store.prepare()
+    with pytest.raises(KeyboardInterrupt), store.committer() as c:
+        for k in range(20):
+            c.put(_record(f"c{k:02d}", _payload()))
+        raise KeyboardInterrupt  # the results already in hand are not lost
+    assert store.done_ids() == {f"c{k:02d}" for k in range(20)}
+    assert store.verify() == []
+
+
+def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, monkeypatch):
+    import os
+
+    store = ResultStore(tmp_path / "out")
+    store.prepare()
+
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(OSError, match="No space left"), store.committer() as c:
+        c.put(_record("c1", _payload()))
+        c.put(_record("c2"))
+    assert store.done_ids() == set()
+    assert [p for d in (store.cases_dir, store.histories_dir) for p in d.iterdir()] == []
+
+
+def test_a_worker_staged_histories_file_is_committed_by_the_parent(tmp_path):
+    from linval.campaign.worker import execute_case
+
+    store = ResultStore(tmp_path / "out")
+    store.prepare()
+    rec = execute_case("c1", {"kind": "x"}, "test_campaign_store:_histories_runner",
+                       str(store.histories_dir))
+    assert rec["status"] == "ok", rec["error"]
+    tmp = store.histories_dir / rec["histories_tmp"]
+    assert tmp.is_file() and not store.histories_path("c1").exists()  # staged, not in place
+    store.write_record({**rec, "case": {"kind": "x"}})
+    assert not tmp.exists() and store.check_histories(store.read_record("c1")) is None
+    assert "histories_tmp" not in store.read_record("c1")
+
+
+def _histories_runner(case, cache):
+    t = np.linspace(0.0, 1.0, 5)
+    return {"status": "ok", "summary": {}, "error": None,
+            "histories": Response(t, np.vstack([t]), ("a",), ("rad",), "case")}

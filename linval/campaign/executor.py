@@ -275,6 +275,8 @@ class LocalExecutor:
                         slots[k] = _Slot(ctx, self.runner, self.histories_dir)
                         continue
                     slot.task = None
+                    if groups:  # its next case first: the worker does not wait for the parent
+                        self._give(slot, groups, slots, STEAL_MIN)
                     yield rec
         except BaseException:
             failed = True
@@ -1009,19 +1011,21 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
     bar = progress if isinstance(progress, Progress) else Progress(
         len(campaign), len(done), enabled=bool(progress))
     try:
-        with contextlib.closing(executor.run(todo)) as records:
+        # finished cases are committed (fsynced, renamed) by the committer's thread: the
+        # loop hands the workers their next cases without waiting for the disk
+        with store.committer() as committer, contextlib.closing(executor.run(todo)) as records:
             for rec in records:
                 case = by_id[rec["case_id"]]
                 rec["case"] = dict(case.content)
                 rec["labels"] = dict(case.labels)
-                store.write_record(rec)
+                committer.put(rec)
                 bar.update(rec["case_id"], rec["status"], rec.get("error"))
     finally:
         bar.close()
     store.compact(campaign.ids)
     counts: dict[str, int] = {}
     recs = []
-    for rec in store.iter_records(wanted, []):
+    for rec in store.iter_records(wanted, [], verify=False):
         counts[rec["status"]] = counts.get(rec["status"], 0) + 1
         recs.append(rec)
     verdicts = count_verdicts(recs, total=len(campaign))

@@ -53,6 +53,8 @@ BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name
 #: Columns after the axes and before the metrics.
 RESULT_COLUMNS = ("status", "error", "histories")
 _TMP_SUFFIX = ".tmp"
+#: Parquet compression of the histories files (see :func:`stage_histories`).
+HISTORIES_COMPRESSION = "lz4"
 #: Rows of summary.parquet built and written at a time (memory stays flat past this).
 ROWS_PER_GROUP = 1000
 
@@ -116,19 +118,41 @@ def _replace(tmp: str, path: Path) -> None:
     fsync_dir(path.parent, throttle=path.parent.name in ("cases", "histories"))
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and :func:`os.replace` (the file is
-    fsynced before the rename and the directory after it; the mode follows the umask)."""
+def stage_bytes(path: Path, data: bytes) -> str:
+    """Write ``data`` to a temporary file beside ``path`` (not fsynced, not renamed); its
+    path. :func:`commit` (or :class:`Committer`) moves it into place."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
-        _replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    return tmp
+
+
+def commit(staged: Iterable[tuple[str | Path, Path]]) -> None:
+    """Make staged files durable and move them into place, in order: each temporary file is
+    fsynced, then renamed over its final path (see :func:`fsync_dir` for the directory). A
+    failure removes the temporaries not yet moved and raises."""
+    staged, done = list(staged), 0
+    try:
+        for tmp, final in staged:
+            _replace(str(tmp), Path(final))
+            done += 1
+    except BaseException:
+        for tmp, _ in staged[done:]:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        raise
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and :func:`os.replace` (the file is
+    fsynced before the rename and the directory after it; the mode follows the umask)."""
+    commit([(stage_bytes(path, data), Path(path))])
 
 
 def atomic_write_table(path: Path, table: pa.Table, **options: Any) -> None:
@@ -171,10 +195,15 @@ def file_sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def record_checksum(record: Mapping[str, Any]) -> str:
-    """SHA-256 of a record's canonical JSON without its own ``checksum`` key."""
+def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
+    """SHA-256 of a record's canonical JSON without its own ``checksum`` key.
+
+    ``parsed``: the record was read from JSON, so it holds plain JSON types already (the
+    conversion to them, the larger part of the cost, is skipped; the text is the same).
+    """
     body = {k: v for k, v in record.items() if k != "checksum"}
-    text = json.dumps(_jsonable(body), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    text = json.dumps(body if parsed else _jsonable(body), sort_keys=True,
+                      separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -206,6 +235,12 @@ def write_histories(path: Path, payload: Mapping[str, Any]) -> str:
     str
         SHA-256 of the file written (stored in the case record: ``histories_sha256``).
     """
+    tmp, sha = stage_histories(path, payload)
+    commit([(tmp, Path(path))])
+    return sha
+
+
+def _histories_table(payload: Mapping[str, Any]) -> pa.Table:
     fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
     arrays = [_float64_array(payload["time"])]
     for name, unit, row in zip(payload["names"], payload["units"], payload["values"],
@@ -214,14 +249,38 @@ def write_histories(path: Path, payload: Mapping[str, Any]) -> str:
         arrays.append(_float64_array(row))
     meta = {"linval.source": payload.get("source", ""),
             "linval.meta": json.dumps(payload.get("meta", {}), sort_keys=True, default=str)}
+    return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+
+
+def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
+    """Write one case's histories (as :func:`write_histories`) to a temporary file beside
+    ``path``, neither fsynced nor renamed: (temporary path, SHA-256 of its bytes).
+
+    A campaign worker stages its histories so that the case's own time is not spent waiting
+    for the disk; the run's parent makes them durable and moves them into place before the
+    case's record (:class:`Committer`). A temporary file left by a killed worker or run is
+    removed by :meth:`ResultStore.prepare`.
+    """
     # Every column is float64 time-history data: dictionary encoding never pays (pyarrow
     # tries it, then falls back, and the file is bigger and 2.5x slower to write), while
-    # byte-stream-split lets zstd find the slowly varying exponent bytes. Measured on a 20 s
-    # A4 case (21 columns x 2401 rows): 5.2 ms and 364 KB before, 1.8 ms and 245 KB now.
-    atomic_write_table(path, pa.Table.from_arrays(arrays, schema=pa.schema(fields,
-                                                                            metadata=meta)),
-                       use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT")
-    return file_sha256(path)
+    # byte-stream-split lets the compressor find the slowly varying exponent bytes. LZ4 on
+    # byte-stream-split columns is as small as zstd here at half its cost (a 20 s A4 case,
+    # 21 columns x 2401 rows: zstd 1.44 ms and 237 kB, LZ4 0.69 ms and 242 kB; before either,
+    # 5.2 ms and 364 kB). The bytes are hashed in memory, not read back from the file.
+    sink = pa.BufferOutputStream()
+    pq.write_table(_histories_table(payload), sink, compression=HISTORIES_COMPRESSION,
+                   use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT")
+    data = sink.getvalue()
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return tmp, hashlib.sha256(data).hexdigest()
 
 
 def read_histories(path: str | Path):
@@ -294,7 +353,7 @@ def check_record(rec: Any, case_id: str | None = None) -> str | None:
     if not isinstance(rec["case"], dict):
         return "its case is not a JSON object"
     want = rec.get("checksum")
-    if want is not None and want != record_checksum(rec):
+    if want is not None and want != record_checksum(rec, parsed=True):
         return "checksum mismatch (edited or damaged after it was written)"
     return None
 
@@ -322,6 +381,63 @@ def _pid_alive(pid: int) -> bool:
 
 
 # -- the store -------------------------------------------------------------------------------
+class Committer:
+    """Makes a run's finished cases durable off its critical path.
+
+    :meth:`put` stages a record's files (:meth:`ResultStore.stage_record`: temporaries, no
+    fsync) and returns; a thread fsyncs and renames them in order, so that a file appears
+    under its final name only whole and on the disk, as :func:`atomic_write_bytes` does, but
+    neither the parent's loop nor the worker waiting for its next case waits for the disk (an
+    fsync costs 2-7 ms here, the record and the histories of one case two of them). On
+    :meth:`close` (a finished, failed or interrupted run) everything put is committed; a
+    process killed outright loses what was not yet committed, and those cases run again on
+    ``--resume``. A failure to commit (a full disk) is raised by the next :meth:`put` or by
+    :meth:`close`.
+    """
+
+    def __init__(self, store: ResultStore):
+        import queue
+        import threading
+
+        self.store = store
+        self._queue: queue.Queue = queue.Queue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._loop, name="linval-committer",
+                                        daemon=True)
+        self._thread.start()
+
+    def put(self, record: Mapping[str, Any]) -> None:
+        self._raise()
+        self._queue.put(self.store.stage_record(record))
+
+    def _loop(self) -> None:
+        while (staged := self._queue.get()) is not None:
+            if self._error is not None:  # after a failure: leave the rest to prepare()
+                for tmp, _ in staged:
+                    with contextlib.suppress(FileNotFoundError):
+                        os.unlink(tmp)
+                continue
+            try:
+                commit(staged)
+            except BaseException as exc:  # raised in the run's thread by put / close
+                self._error = exc
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            exc, self._error = self._error, None
+            raise exc
+
+    def close(self) -> None:
+        """Commit everything put, stop the thread, and raise a failure to commit."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        for d in (self.store.cases_dir, self.store.histories_dir):
+            if d.is_dir():  # the renames the directory-fsync throttle skipped
+                fsync_dir(d)
+        self._raise()
+
+
 class ResultStore:
     """A campaign's results directory (see the module docstring for its layout).
 
@@ -376,8 +492,9 @@ class ResultStore:
         """Ids of the cases whose record is on disk (whatever its state)."""
         return {p.stem for p in self.iter_record_paths()}
 
-    def read_record(self, case_id: str) -> dict[str, Any]:
-        """One record, checked (:meth:`check_record`).
+    def read_record(self, case_id: str, verify: bool = True) -> dict[str, Any]:
+        """One record, checked (:meth:`check_record`; without ``verify``, only that it is
+        readable JSON: for a record checked earlier in the same pass of work).
 
         Raises
         ------
@@ -389,22 +506,23 @@ class ResultStore:
             rec = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError) as exc:
             raise DamagedStoreError(path, f"not readable JSON ({_short(exc)})") from None
-        problem = check_record(rec, case_id)
+        problem = check_record(rec, case_id) if verify else None
         if problem:
             raise DamagedStoreError(path, problem)
         return rec
 
     def iter_records(self, ids: Iterable[str] | None = None,
-                     damaged: list[DamagedFile] | None = None) -> Iterator[dict[str, Any]]:
+                     damaged: list[DamagedFile] | None = None,
+                     verify: bool = True) -> Iterator[dict[str, Any]]:
         """Stored records (all, or those of ``ids`` that exist), one at a time.
 
         A damaged record is skipped and appended to ``damaged`` when a list is given; without
-        one, :class:`DamagedStoreError` is raised.
+        one, :class:`DamagedStoreError` is raised. ``verify``: see :meth:`read_record`.
         """
         wanted = sorted(self.done_ids() if ids is None else set(ids) & self.done_ids())
         for cid in wanted:
             try:
-                yield self.read_record(cid)
+                yield self.read_record(cid, verify)
             except DamagedStoreError as exc:
                 if damaged is None:
                     raise
@@ -561,16 +679,50 @@ class ResultStore:
     def write_record(self, record: Mapping[str, Any]) -> None:
         """Store one finished case (histories, if carried in the record, first); the record
         carries the SHA-256 of its histories file and a checksum of itself."""
+        commit(self.stage_record(record))
+
+    def stage_record(self, record: Mapping[str, Any]) -> list[tuple[str, Path]]:
+        """Write one finished case's files to temporaries: the (temporary, final) pairs to
+        :func:`commit`, histories before the record, so that a record never points at a
+        missing histories file.
+
+        The histories come in the record as ``histories_payload`` (written here) or already
+        staged by the worker as ``histories_tmp`` (a temporary in ``histories/``).
+        """
         record = dict(record)
+        cid = record["case_id"]
+        staged: list[tuple[str, Path]] = []
+        tmp = record.pop("histories_tmp", None)
         payload = record.pop("histories_payload", None)
-        if payload is not None:
-            record["histories_sha256"] = write_histories(
-                self.histories_path(record["case_id"]), payload)
-            record["histories"] = f"histories/{record['case_id']}.parquet"
-        record = _jsonable(record)
-        record["checksum"] = record_checksum(record)
-        text = json.dumps(record, sort_keys=True, indent=1, allow_nan=True)
-        atomic_write_bytes(self.record_path(record["case_id"]), text.encode())
+        try:
+            if tmp is not None:
+                staged.append((str(self.histories_dir / Path(tmp).name),
+                               self.histories_path(cid)))
+            elif payload is not None:
+                tmp, record["histories_sha256"] = stage_histories(self.histories_path(cid),
+                                                                  payload)
+                staged.append((tmp, self.histories_path(cid)))
+                record["histories"] = f"histories/{cid}.parquet"
+            record = _jsonable(record)
+            record["checksum"] = record_checksum(record)
+            text = json.dumps(record, sort_keys=True, indent=1, allow_nan=True)
+            staged.append((stage_bytes(self.record_path(cid), text.encode()),
+                           self.record_path(cid)))
+        except BaseException:
+            for t, _ in staged:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(t)
+            raise
+        return staged
+
+    @contextlib.contextmanager
+    def committer(self) -> Iterator[Committer]:
+        """A :class:`Committer` for this store, drained and stopped on leaving."""
+        c = Committer(self)
+        try:
+            yield c
+        finally:
+            c.close()
 
     def write_text(self, name: str, text: str) -> None:
         atomic_write_bytes(self.root / name, text.encode())
@@ -616,15 +768,18 @@ class ResultStore:
             return {"case_id": rec["case_id"], "elapsed_s": rec.get("elapsed_s"),
                     "cpu_s": rec.get("cpu_s"), "worker": rec.get("worker")}
 
-        for path, make in ((self.summary_path, summary_row),
-                           (self.root / "timing.parquet", timing)):
-            kinds: dict[str, set[str]] = {}
-            for rec in self.iter_records(ids):
+        # the records were checked by the pass above: the passes below only parse them
+        kinds: dict[str, dict[str, set[str]]] = {"summary": {}, "timing": {}}
+        for rec in self.iter_records(ids, verify=False):  # both files' columns in one pass
+            for which, make in (("summary", summary_row), ("timing", timing)):
                 for key, value in make(rec).items():
-                    kinds.setdefault(key, set()).add(_value_kind(value))
-            schema = pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds.items()])
+                    kinds[which].setdefault(key, set()).add(_value_kind(value))
+        for path, which, make in ((self.summary_path, "summary", summary_row),
+                                  (self.root / "timing.parquet", "timing", timing)):
+            schema = pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds[which].items()])
             batches = (rows_to_table([make(r) for r in chunk], schema)
-                       for chunk in _batched(self.iter_records(ids), ROWS_PER_GROUP))
+                       for chunk in _batched(self.iter_records(ids, verify=False),
+                                             ROWS_PER_GROUP))
             atomic_write_batches(path, schema, batches)
         return self.summary_path
 
@@ -726,8 +881,15 @@ def _batched(it: Iterable[Any], n: int) -> Iterator[list[Any]]:
         yield chunk
 
 
+_PLAIN = frozenset((str, float, int, bool, type(None)))
+
+
 def _jsonable(v: Any) -> Any:
     """Plain JSON types: numpy scalars → Python, tuples → lists, unknown → str."""
+    if type(v) in _PLAIN:  # the leaves of almost every record: no isinstance chain
+        return v
+    if type(v) is dict:
+        return {k if type(k) is str else str(k): _jsonable(x) for k, x in v.items()}
     if isinstance(v, Mapping):
         return {str(k): _jsonable(x) for k, x in v.items()}
     if isinstance(v, list | tuple):

@@ -117,8 +117,10 @@ def execute_case(case_id: str, case: Mapping[str, Any], runner: str,
     runner : str
         ``"module:function"``; called as ``runner(case, cache)``.
     histories_dir : str, optional
-        Write ``<case_id>.parquet`` there; if ``None``, the histories travel in the record
-        under ``histories_payload``.
+        Stage ``<case_id>.parquet`` there (a temporary file, named in the record as
+        ``histories_tmp``, that the run's parent commits before the record:
+        :meth:`linval.campaign.store.ResultStore.stage_record`); if ``None``, the histories
+        travel in the record under ``histories_payload``.
 
     Returns
     -------
@@ -140,8 +142,10 @@ def execute_case(case_id: str, case: Mapping[str, Any], runner: str,
             if histories_dir is None:
                 rec["histories_payload"] = payload
             else:
-                rec["histories_sha256"] = store.write_histories(
+                # staged: the parent commits it before the record (store.Committer)
+                tmp, rec["histories_sha256"] = store.stage_histories(
                     Path(histories_dir) / f"{case_id}.parquet", payload)
+                rec["histories_tmp"] = Path(tmp).name
                 rec["histories"] = f"histories/{case_id}.parquet"
     except EnvelopeError as exc:
         rec.update(status="out-of-envelope", error=f"{exc} [{exc.kind} at t = {exc.time:.3g} s]")
