@@ -139,12 +139,43 @@ def test_a_restore_that_misses_the_trim_falls_back_to_retrimming():
     assert fly(fresh, trim(fresh, A4), Manoeuvre({}, 0.5)).meta["start"] == "restore"
 
 
-def test_an_aircraft_the_restore_cannot_reproduce_is_retrimmed():
-    """The c310's governed propellers come back from the reset ~290 lbf off their trimmed
-    thrust: the first restore's check catches it and every flight of that trim re-trims."""
+def test_governed_propellers_are_restored_since_the_engines_start_at_the_trim_throttle():
+    """The c310's governed propellers came back from a reset ~290 lbf off their trimmed
+    thrust when JSBSim's full-throttle steady state ran first (the governor's blade pitch
+    depends on the path), and every flight of the trim re-trimmed. Started without it, the
+    restore reproduces the trim's thrust and flies what a re-trim flies (the c310's trim is
+    not steady in flight: 130 lbf of thrust go in the first second, either way)."""
+    from linval.nonlinear import trim as trim_mod
+
     s = Session("c310")
     op = trim(s, FlightCondition("c310", 8000, ktas=180))
-    assert restore_trim(s, op) == "re-trim"
-    assert s.get("velocities/u-fps") == op.states["u"]
-    assert s.get("propulsion/engine[0]/thrust-lbs") == op.controls["thrust_lbf"][0]
-    assert restore_trim(s, op) == "re-trim"  # decided once, kept
+    assert restore_trim(s, op) == "restore"
+    assert abs(s.get("propulsion/engine[0]/thrust-lbs") - op.controls["thrust_lbf"][0]) < 1e-9
+    restored = fly(s, op, Manoeuvre({}, 5.0))
+    s.cache[("restore_by_retrim", trim_mod._restore_key(op))] = "test"  # force re-trims
+    retrimmed = fly(s, op, Manoeuvre({}, 5.0))
+    assert (restored.meta["start"], retrimmed.meta["start"]) == ("restore", "re-trim")
+    np.testing.assert_allclose(restored["u"], retrimmed["u"], rtol=0, atol=1e-6)
+    assert retrimmed["u"][-1] < -8.0  # the drift is the c310's own
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cond", [A4, C172, FlightCondition("DHC6", 8000, ktas=150)],
+                         ids=["A4", "c172p", "DHC6"])
+def test_restore_without_the_full_throttle_steady_state_flies_the_same_bits(cond, monkeypatch):
+    # restore_trim starts the engines without JSBSim's full-throttle steady state (1.87 ms on
+    # the DHC6's governed turboprops) and finds the steady state at the trimmed throttle: the
+    # same state, to the bit, as with the full-throttle iteration first
+    man = Manoeuvre({"eta": Doublet(math.radians(0.3), 1.0, 1.0),
+                     "epsilon": Step(0.02, 2.0)}, 10.0)
+    s = Session(cond.aircraft)
+    op = trim(s, cond)
+    fast = fly(s, op, man)
+    full = Session.reset
+    monkeypatch.setattr(Session, "reset", lambda self, steady=True: full(self, True))
+    s2 = Session(cond.aircraft)
+    op2 = trim(s2, cond)
+    assert op2.states == op.states
+    slow = fly(s2, op2, man)
+    np.testing.assert_array_equal(fast.values, slow.values)
+    assert np.ptp(fast["tau"]) > 1.0  # the throttle step moved the engine

@@ -837,15 +837,26 @@ class Session:
                 return False
         return True
 
-    def reset(self) -> None:
+    def reset(self, steady: bool = True) -> None:
         """Back to the initial conditions (``ic/…``) with the engines running again.
 
-        ``reset_to_initial_conditions`` stops the engines, so ``propulsion/set-running = -1``
-        is written again afterwards.
+        ``reset_to_initial_conditions`` stops the engines, so they are started again:
+        ``propulsion/set-running = -1``, which also sets every throttle and mixture to 1 and
+        iterates the engines to their steady state there. With ``steady=False`` each engine
+        is only started (``FGEngine::InitRunning``), for a caller that writes its own
+        commands and finds the engines' steady state itself (:func:`restore_trim`): the
+        full-throttle iteration is then wasted, and on a governed turboprop it is the largest
+        part of a flight's start (DHC6: 1.87 of 1.99 ms; the flights are bit-identical
+        either way on the A4, 737, c172p and DHC6, tests/test_restore.py).
         """
         self.fdm.set_dt(self.dt)
         self.fdm.reset_to_initial_conditions(0)
-        self.fdm["propulsion/set-running"] = -1
+        if steady:
+            self.fdm["propulsion/set-running"] = -1
+        else:
+            prop = self.fdm.get_propulsion()
+            for i in range(prop.get_num_engines()):
+                prop.get_engine(i).init_running()
         self.apply_integrators()
 
     def apply_integrators(self) -> None:

@@ -471,8 +471,9 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
 #: aircraft: velocities and thrust within 1e-12 relative; θ within 1e-13 rad on jets but up to
 #: 1.8e-8 rad after a full trim (pa28; c182 3.7e-9, c172p 1.2e-10), whose bank and sideslip are
 #: written back in another order than FGTrim set them — with the residuals unchanged: 1e-6 rad
-#: of attitude moves the gravity components by 3e-5 ft/s², against the trim's 1e-3. The c310
-#: misses by 291 lbf of thrust (its governed propellers) and is re-trimmed.
+#: of attitude moves the gravity components by 3e-5 ft/s², against the trim's 1e-3. (The c310
+#: missed by 291 lbf of thrust, its governed propellers, while the engines were iterated at full
+#: throttle before the trimmed one: see Session.reset.)
 RESTORE_TOL = {"velocity": 1e-8, "angle": 1e-6, "h": 1e-6, "thrust": 1e-6}
 
 
@@ -530,7 +531,8 @@ def restore_trim(session: Session, op: OperatingPoint) -> str:
     fdm.set_dt(session.dt)
     for node, value in writes:  # the trimmed commands (the reset keeps them)
         node.set_double_value(value)
-    session.reset()  # every model back to the IC; engines restarted, integrators re-applied
+    session.reset(steady=False)  # every model back to the IC; engines restarted, integrators
+    #                              re-applied; their steady state is found below, at the trim
     for node, value in writes:  # configuration, then the trimmed commands over the guesses
         node.set_double_value(value)
     _settle(fdm, watch)
