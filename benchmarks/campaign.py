@@ -20,6 +20,7 @@ in this process, so that the run's own elapsed time is used and not the interpre
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import tempfile
@@ -123,6 +124,25 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
             "parent_cpu_s": time.process_time() - c0}
 
 
+def bare_flight_s(duration: float, repeats: int = 5) -> float:
+    """The floor a campaign case is measured against: the best of ``repeats`` bare ``run()``
+    loops of ``duration`` seconds from the A4 trim of the throughput cases, in this process
+    (between the campaign runs, so that nothing else of linval's runs beside it) [s]."""
+    from linval.nonlinear.session import Session
+    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
+
+    s = Session("A4")
+    op = trim(s, FlightCondition("A4", 15000, mach=0.7))
+    run, n, best = s.fdm.run, round(duration / s.dt), math.inf
+    for _ in range(repeats):
+        restore_trim(s, op)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            run()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", type=int, default=160, help="real cases for the throughput")
@@ -153,20 +173,31 @@ def main(argv=None) -> int:
         # workers (the memory runs below sample every 20 ms).
         best: dict[int, dict] = {}
         every: dict[int, list[float]] = {1: [], 2: []}
+        floors = [bare_flight_s(20.0)]
         for _ in range(args.repeats):
             for w in (1, 2):
                 r = run(tmp, "throughput", args.cases, w, rss_every_s=0.5)
+                floors.append(bare_flight_s(20.0))
                 every[w].append(r["elapsed_s"])
                 if w not in best or r["elapsed_s"] < best[w]["elapsed_s"]:
                     best[w] = r
+        floor = min(floors)
         for w in (1, 2):
             r = best[w]
             r["scaling"] = r["cases_per_s"] / best[1]["cases_per_s"]
             r["all_elapsed_s"] = every[w]
+            r["case_over_bare"] = r["elapsed_s"] / r["cases"] / floor
             out["throughput"].append(r)
             print(f"{w:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.2f} "
                   f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x   (all runs: "
                   + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
+        one = best[1]
+        out["bare_flight_ms"] = floor * 1e3
+        print(f"\nper case, 1 worker: {1e3 * one['elapsed_s'] / one['cases']:.1f} ms wall (the "
+              "whole run over its cases: preparing the condition, the unforced baseline, "
+              f"storing, compacting) = {one['case_over_bare']:.2f}x the bare 20 s flight "
+              f"({floor * 1e3:.2f} ms, best of {len(floors)} side by side); 2 workers / 1: "
+              f"{best[2]['scaling']:.2f}x")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")
         print(f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
               f"{'RSS / first':>12}")

@@ -909,7 +909,8 @@ def estimate_poles(y: np.ndarray, dt: float, order: int) -> np.ndarray:
 def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, complex]],
                    t_start: float, tolerance: ToleranceSet,
                    channels: Iterable[str] = ("u", "alpha", "q", "theta"),
-                   judge: Iterable[str] | None = None) -> list[ModeEstimate]:
+                   judge: Iterable[str] | None = None,
+                   judged_only: bool = False) -> list[ModeEstimate]:
     """Estimate the modes of the free response after ``t_start`` and match them.
 
     Oscillatory linear poles are judged against the tolerance; real ones (given by a lateral
@@ -924,21 +925,35 @@ def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, comple
     t_start : float
         When the input has ended and the response is free [s].
 
-    A mode is only estimated when the free window holds at least one of its periods.
+    A mode is only estimated when the free window holds at least one of its periods. With
+    ``judged_only``, the modes outside ``judge`` are left out (and nothing is estimated when
+    no judged mode remains); those estimated are the same as without.
     """
     mask = reference.time >= t_start
     window = reference.time[mask]
     chans = [c for c in channels if c in reference]
-    if window.size < 20 or not chans or not linear_poles:
+    if window.size < 20 or not chans:
+        return []
+    span = float(window[-1] - window[0])
+    # the pencil's order follows every mode asked for (so that an estimate does not depend on
+    # which of them the window can show) ...
+    order = min(2 * len(linear_poles) + 4, 12)
+    # ... but only the modes the window can show (one period, or one time constant) are
+    # matched below, and without any the estimate is not made at all
+    linear_poles = [(n, p) for n, p in linear_poles if p.real != 0 or p.imag != 0]
+    linear_poles = [(n, p) for n, p in linear_poles
+                    if (2 * math.pi / abs(p.imag) if p.imag else 1.0 / abs(p.real)) <= span]
+    if judged_only and judge is not None:
+        linear_poles = [(n, p) for n, p in linear_poles if n in judge]
+    if not linear_poles:
         return []
     # Decimate so the window holds about MODE_SAMPLES samples: the pencil's cost grows fast
     # with n, and 200 samples still resolve a short period over a 20 s window.
     step = max(1, window.size // MODE_SAMPLES)
     y = np.array([reference[c][mask][::step] for c in chans])
     dt = reference.dt * step
-    poles = estimate_poles(y, dt, order=min(2 * len(linear_poles) + 4, 12))
+    poles = estimate_poles(y, dt, order=order)
     out = []
-    span = float(window[-1] - window[0])
     for name, p in linear_poles:
         if p.imag == 0:  # a real mode (roll subsidence, spiral): reported, not judged
             est = _real_mode(name, complex(p), poles, span)
@@ -1160,7 +1175,8 @@ def compare(reference: Response, prediction: Response, *,
             linear_poles: Sequence[tuple[str, complex]] = (),
             free_from: float | None = None, judge_modes: Iterable[str] | None = None,
             meta: Mapping[str, Any] | None = None,
-            mode_channels: Iterable[str] | None = None) -> Comparison:
+            mode_channels: Iterable[str] | None = None,
+            report_modes: bool = True) -> Comparison:
     """Compare a reference (nonlinear) response with a prediction (linear) channel by channel.
 
     Parameters
@@ -1184,6 +1200,11 @@ def compare(reference: Response, prediction: Response, *,
     mode_channels : iterable of str, optional
         Channels whose free response the mode estimate reads (default the longitudinal
         ``u, alpha, q, theta``; the lateral axis passes ``beta, p, r, phi``).
+    report_modes : bool
+        Also estimate the modes that are reported but not judged (default). Without, only
+        the judged modes are estimated, and nothing when none is (a campaign case: its
+        record keeps the verdict, and the report estimates every mode from the stored
+        histories; the estimate is 4 % of an A4 case).
     """
     if reference.n != prediction.n or not np.allclose(reference.time, prediction.time,
                                                        rtol=0, atol=1e-9):
@@ -1220,6 +1241,7 @@ def compare(reference: Response, prediction: Response, *,
         if tol.judged_modes is not None:
             judge = set(tol.judged_modes) if judge is None else judge & set(tol.judged_modes)
         modes = estimate_modes(reference, linear_poles, free_from, tol, judge=judge,
+                               judged_only=not report_modes,
                                **({"channels": mode_channels} if mode_channels else {}))
     return Comparison(reference, prediction, tuple(results), tol, tuple(modes), dict(meta or {}))
 

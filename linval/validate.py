@@ -551,7 +551,8 @@ class Validator:
                  case: Mapping[str, Any] | None = None,
                  model: str | LinearModel | None = None,
                  decompose: bool = False,
-                 model_threshold: float | None = None) -> ValidationResult:
+                 model_threshold: float | None = None,
+                 report_modes: bool = True) -> ValidationResult:
         """Fly one case and compare; leaving the envelope is reported in ``event``.
 
         Parameters
@@ -564,16 +565,20 @@ class Validator:
         model_threshold : float, optional
             Fraction of a channel's linear peak above which its model part is diagnosed
             "model" (default :data:`linval.decompose.MODEL_ERROR_FRACTION`).
+        report_modes : bool
+            Also estimate the modes the tolerance reports but does not judge (see
+            :func:`linval.compare.compare`; campaign cases do not).
         """
         from linval._blas import single_thread
 
         with single_thread():
             return self._validate(condition, manoeuvre, tolerance=tolerance,
                                   channels=channels, case=case, model=model,
-                                  decompose=decompose, model_threshold=model_threshold)
+                                  decompose=decompose, model_threshold=model_threshold,
+                                  report_modes=report_modes)
 
     def _validate(self, condition, manoeuvre: Manoeuvre, *, tolerance, channels, case, model,
-                  decompose, model_threshold) -> ValidationResult:
+                  decompose, model_threshold, report_modes=True) -> ValidationResult:
         from linval.decompose import check_threshold
         from linval.inputs import check_flight, mirrored
 
@@ -585,7 +590,8 @@ class Validator:
                          "flies the input at the opposite sign")
         nonlinear, linear, event = self.fly_pair(condition, manoeuvre, model=model)
         chans = _channels_of(cm, channels, nonlinear, manoeuvre.inputs)
-        comparison = self._compare(cm, manoeuvre, nonlinear, linear, event, tolerance, chans)
+        comparison = self._compare(cm, manoeuvre, nonlinear, linear, event, tolerance, chans,
+                                   report_modes)
         result = ValidationResult(dict(case or {}), cm, comparison, nonlinear, linear, event)
         if decompose:
             result = replace(result, decomposition=self._decompose(
@@ -593,7 +599,8 @@ class Validator:
         return result
 
     def _compare(self, cm: ConditionModel, manoeuvre: Manoeuvre, nonlinear: Response,
-                 linear: Response, event, tolerance, chans: Sequence[str]) -> Comparison:
+                 linear: Response, event, tolerance, chans: Sequence[str],
+                 report_modes: bool = True) -> Comparison:
         driven = set(manoeuvre.inputs)
         tol = effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)
         judge = set().union(*(JUDGED_MODES[i] for i in driven)) if driven else set()
@@ -602,7 +609,7 @@ class Validator:
             linear_poles=axes.poles_for(cm.oscillatory_poles(), driven, cm.modes),
             free_from=_input_end(manoeuvre),
             judge_modes=judge, meta={"event": event} if event else None,
-            mode_channels=axes.mode_channels(driven),
+            mode_channels=axes.mode_channels(driven), report_modes=report_modes,
         )
 
     def _decompose(self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model,
@@ -869,8 +876,9 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
 
             return run_frequency_case(v, condition, case)
         m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
+        # the record keeps the verdict; the report estimates every mode from the histories
         r = v.validate(condition, m, tolerance=case.get("tolerance"), case=case,
-                       model=_case_model(case))
+                       model=_case_model(case), report_modes=False)
     except LinvalError as exc:
         return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
     except Exception as exc:  # a bug or a JSBSim exception: record it, keep the campaign going

@@ -63,6 +63,10 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
     _stdout, data = _run("campaign.py", tmp_path)
     assert [r["workers"] for r in data["throughput"]] == [1, 2]
     assert [r["cases"] for r in data["memory"]] == [20, 60]
+    for r in data["throughput"]:  # per case against the bare flight measured beside it
+        assert r["case_over_bare"] == pytest.approx(
+            r["elapsed_s"] / r["cases"] / (data["bare_flight_ms"] / 1e3))
+    assert 1.0 < data["bare_flight_ms"] < 1e3  # 4800 run() calls of a few µs each
     for r in data["throughput"] + data["memory"]:
         assert r["cases_per_s"] == pytest.approx(r["cases"] / r["elapsed_s"])
         # a Python process with numpy and jsbsim loaded is tens of MB; workers add more

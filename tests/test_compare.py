@@ -90,3 +90,32 @@ def test_tolerance_files_and_errors(tmp_path):
         get_tolerance(str(f))
     with pytest.raises(ConfigError, match="did you mean 'part60'"):
         get_tolerance("part6")
+
+
+def _two_mode_flight():
+    """A free response holding a 'short period' (1 s period) and a 'fast' mode (0.5 s), both
+    recovered by the pencil, after an input that ends at t = 1 s."""
+    sp, fast = complex(-0.6, 2 * math.pi), complex(-0.9, 4 * math.pi)
+    s = np.clip(T - 1.0, 0.0, None)
+    y = (np.exp(sp.real * s) * np.sin(sp.imag * s)
+         + 0.5 * np.exp(fast.real * s) * np.sin(fast.imag * s + 0.3)) * (T > 1.0)
+    r = _resp(q=0.01 * y, theta=0.004 * np.gradient(y, T), u=0.3 * y)
+    return r, [("short period", sp), ("fast", fast), ("phugoid", complex(-0.01, 0.05))]
+
+
+def test_modes_reported_not_judged_are_left_out_when_not_asked_for():
+    r, poles = _two_mode_flight()
+    kw = dict(channels=["q"], tolerance="part60", linear_poles=poles, free_from=1.0,
+              mode_channels=["q", "theta", "u"])
+    everything = compare(r, r, judge_modes={"short period"}, **kw)
+    # the phugoid's 126 s period does not fit the 9 s window: never estimated
+    assert [m.name for m in everything.modes] == ["short period", "fast"]
+    sp = everything.modes[0]
+    assert sp.passed is True and everything.modes[1].passed is None  # reported only
+    assert abs(sp.wn_nonlinear - abs(poles[0][1])) < 1e-3 * abs(poles[0][1])
+    judged = compare(r, r, judge_modes={"short period"}, report_modes=False, **kw)
+    assert [m.name for m in judged.modes] == ["short period"]
+    assert judged.modes[0] == sp  # the same estimate: the pencil's order is kept
+    assert judged.passed == everything.passed
+    none = compare(r, r, judge_modes=set(), report_modes=False, **kw)
+    assert none.modes == ()
