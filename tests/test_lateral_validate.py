@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -258,3 +259,46 @@ def test_part60_roll_rate_is_the_less_restrictive_of_its_two_bounds():
     ref, pred = _synthetic(2.5, 10.0)
     c = compare(ref, pred, channels=["p", "phi"], tolerance="part60")
     assert next(r for r in c.channels if r.name == "p").passed is False
+
+
+#: Earth-fixed WGS84 planet that does not rotate (JSBSim's default rotates at 7.292115e-5).
+_STILL_PLANET = """    </mass_balance>
+    <planet name="wgs84-still">
+      <equatorial_radius unit="FT">20925646.32</equatorial_radius>
+      <polar_radius unit="FT">20855486.5951</polar_radius>
+      <rotation_rate unit="RAD/SEC">0</rotation_rate>
+      <GM unit="FT3/SEC2">14076443110000000</GM>
+      <J2>0.00108262982</J2>
+    </planet>"""
+
+
+def test_a_jets_even_lateral_part_is_the_earths_rotation(tmp_path, monkeypatch):
+    """The 737's lateral channels have an even part (a few 1e-6 of the peak, growing like |a|:
+    the sweep's even slope near 1) only because JSBSim's Earth rotates: the same 737 over a
+    planet that does not rotate responds exactly oddly, to round-off (measured 1e-16)."""
+    import jsbsim
+
+    from linval.paths import add_aircraft_path
+
+    monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
+    root = Path(jsbsim.get_default_root_dir())
+    (tmp_path / "aircraft" / "b737still").mkdir(parents=True)
+    for d in ("engine", "systems"):
+        (tmp_path / d).symlink_to(root / d)
+    xml = (root / "aircraft" / "737" / "737.xml").read_text()
+    assert xml.count("    </mass_balance>") == 1 and "<planet" not in xml
+    xml = xml.replace("    </mass_balance>", _STILL_PLANET).replace(
+        '<fdm_config name="737"', '<fdm_config name="b737still"', 1)
+    (tmp_path / "aircraft" / "b737still" / "b737still.xml").write_text(xml)
+    add_aircraft_path([tmp_path])
+    even = {}
+    for ac in ("737", "b737still"):
+        s = Session(ac)
+        op = trim(s, FlightCondition(ac, 30000, mach=0.78))
+        base = fly(s, op, Manoeuvre({}, 20.0), record_dt=2 * s.dt, baseline=True, lateral=True)
+        runs = {a: fly(s, op, Manoeuvre({"zeta": Doublet(math.radians(a), 1.0, 1.0)}, 20.0),
+                       record_dt=2 * s.dt) for a in (1.0, -1.0)}
+        even[ac] = {ch: np.max(np.abs(runs[1.0][ch] + runs[-1.0][ch] - 2 * base[ch])) / 2
+                    / np.max(np.abs(runs[1.0][ch] - base[ch])) for ch in ("beta", "p", "r", "phi")}
+    assert all(1e-6 < v < 1e-4 for v in even["737"].values()), even
+    assert all(v < 1e-13 for v in even["b737still"].values()), even
