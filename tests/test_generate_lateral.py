@@ -260,7 +260,10 @@ def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeyp
             "--input", inp, "--json"]
     assert main(args) in (0, 1)
     flat = json.loads(capsys.readouterr().out)
-    assert flat["slope_even"]["beta"] is None and flat["slope_even"]["p"] is None
+    for ch in ("beta", "p", "r", "phi", "ay"):  # even part exactly zero: nothing to fit
+        assert flat["slope_even"][ch] is None, (ch, flat["slope_even"][ch])
+    psi = flat["slope_even"]["psi"]  # a constant round-off offset of the heading, if any
+    assert psi is None or abs(psi) < 0.1
     write_aircraft(dataclasses.replace(spec, name="navrot", planet_rotation_rad_s=EARTH_RATE),
                    tmp_path / "navrot")
     args[1] = "navrot"
