@@ -450,12 +450,7 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
     """
     path = Path(path)
     f = str(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f, None, "no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f, None, f"not valid TOML ({exc})") from None
+    data = _read_toml(path)
     der = data.get("derivatives")
     if not isinstance(der, dict):
         raise ConfigError(f, "derivatives", "a derivative table needs a [derivatives] table "
@@ -570,12 +565,7 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
                               f"table, relative to {path.name}), got {ref!r}")
         lpath = path.parent / ref
         lf, prefix, source = str(lpath), "derivatives", Path(ref).name
-        try:
-            t = tomllib.loads(lpath.read_text()).get("derivatives")
-        except FileNotFoundError:
-            raise ConfigError(f, "jsbsim.lateral", f"no such file {lpath}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(lf, None, f"not valid TOML ({exc})") from None
+        t = _read_toml(lpath, referenced_by=(f, "jsbsim.lateral")).get("derivatives")
         if not isinstance(t, dict):
             raise ConfigError(lf, "derivatives", "a lateral derivative table needs a "
                               "[derivatives] table with axis = \"lateral\"")
@@ -622,13 +612,9 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
                 raise ConfigError(lf, f"{prefix}.{key}", f"{key} = {have!r} differs from "
                                   f"jsbsim.{jkey} = {inertia[jkey]!r} in {path.name}")
             inertia[jkey] = have
-    V0 = condition["V0"]
-    for r in "YLN":
-        if f"{r}beta" in got:
-            if f"{r}v" in got:
-                raise ConfigError(lf, f"{prefix}.{r}beta", f"give {r}v or {r}beta, not both "
-                                  f"({r}beta = V0·{r}v)")
-            got[f"{r}v"] = got.pop(f"{r}beta") / V0
+    from linval.linear.lateral import per_side_velocity
+
+    got = per_side_velocity(got, condition["V0"], file=lf, prefix=f"{prefix}.")
     primed = t.get("primed", False)
     if not isinstance(primed, bool):
         raise ConfigError(lf, f"{prefix}.primed", f"must be true or false, got {primed!r}")
@@ -642,6 +628,19 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
             lp, np_ = got.get(f"L{c}", 0.0), got.get(f"N{c}", 0.0)
             got[f"L{c}"], got[f"N{c}"] = lp - ixz / ix * np_, np_ - ixz / iz * lp
     return {k: got.get(k, 0.0) for k in LATERAL_KEYS}, source
+
+
+def _read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict[str, Any]:
+    """The TOML file ``path``; a missing one is reported against ``referenced_by`` (the file
+    and key naming it) when given."""
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        where = referenced_by or (str(path), None)
+        raise ConfigError(*where, f"no such file {path}" if referenced_by else "no such file"
+                          ) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(path), None, f"not valid TOML ({exc})") from None
 
 
 def _aircraft_name(file: str | None, name: str) -> str:

@@ -58,6 +58,26 @@ def american_lateral_keys(inputs: Sequence[str] = LATERAL_INPUTS) -> tuple[str, 
                  for c in (*cols, *inputs))
 
 
+def per_side_velocity(derivs: Mapping[str, float], V0: float, *, file: str | None = None,
+                      prefix: str = "") -> dict[str, float]:
+    """``derivs`` with the per-radian-of-sideslip derivatives ``Ybeta, Lbeta, Nbeta`` turned
+    into the per-ft/s-of-v ones (``Yv = Ybeta / V0``, ...).
+
+    Raises
+    ------
+    ModelError
+        A derivative given both per v and per β (naming ``file`` and ``prefix + key``).
+    """
+    x = dict(derivs)
+    for r in "YLN":
+        if f"{r}beta" in x:
+            if f"{r}v" in x:
+                raise ModelError(file, f"{prefix}{r}beta", f"give {r}v or {r}beta, not both "
+                                 f"({r}beta = V0·{r}v)")
+            x[f"{r}v"] = x.pop(f"{r}beta") / V0
+    return x
+
+
 def primed(L: float, N: float, Ix: float, Iz: float, Ixz: float) -> tuple[float, float]:
     """The primed rolling and yawing derivatives ``(L′, N′)`` of one variable.
 
@@ -159,12 +179,7 @@ def from_american_lateral(derivs: Mapping[str, float], *, V0: float, theta_e: fl
     V0, theta_e, gamma_e = float(V0), float(theta_e), float(gamma_e)
     if not V0 > 0:
         raise ModelError(None, "V0", f"trim airspeed must be positive, got {V0}")
-    for r in "YLN":
-        if f"{r}beta" in x:
-            if f"{r}v" in x:
-                raise ModelError(None, f"{r}beta", f"give {r}v or {r}beta, not both "
-                                 f"({r}beta = V0·{r}v)")
-            x[f"{r}v"] = x.pop(f"{r}beta") / V0
+    x = per_side_velocity(x, V0)
     get = lambda k: x.get(k, 0.0)  # noqa: E731
     alpha_e = theta_e - gamma_e
     Ue, We = V0 * math.cos(alpha_e), V0 * math.sin(alpha_e)
