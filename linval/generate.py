@@ -13,6 +13,15 @@ with ``Δu = u − Ue`` and ``Δw = w − We`` (body axes, relative to the air) 
 thrust. Comparing this aircraft with its own linear model isolates the kinematic and
 gravitational nonlinearity of the equations of motion: nothing else differs.
 
+A table may carry lateral derivatives too (``[jsbsim] lateral = "FILE"``, a ``linval tf``
+lateral table at the same flight condition, or an inline ``[lateral]`` table); then::
+
+    Y = m  (Y_v v + Y_p p + Y_r r + Y_ξ ξ + Y_ζ ζ)
+    L = Ix (L_v v + L_p p + L_r r + L_ξ ξ + L_ζ ζ)
+    N = Iz (N_v v + N_p p + N_r r + N_ξ ξ + N_ζ ζ)
+
+(unprimed, per ft/s of v, with aileron and rudder channels in JSBSim's signs; docs/generate.md).
+
 Other parts of the aircraft:
 
 * **Engine**: thrust follows ``τ/ε = k_τ/(1 + sT_τ)`` exactly. An FCS channel holds the lag
@@ -435,6 +444,10 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
     ``mass_slug``, ``Iyy`` (and ``Ixx``, ``Izz``, ``Ixz``) [slug·ft²], ``wing_area_ft2``,
     ``wing_span_ft``, ``chord_ft``, ``altitude_ft``, ``elevator_gain_rad``; ``[jsbsim.engine]``
     gives ``k_tau`` [lbf], ``T_tau`` [s], ``trim_thrust_lbf``, ``kappa_deg``, ``z_T_ft``.
+    Lateral (optional): ``[jsbsim] lateral`` names a lateral derivative table relative to this
+    one (or ``[lateral]`` holds one inline), whose flight condition and inertia must be this
+    table's; ``xi_sign``, ``zeta_sign``, ``aileron_gain_rad``, ``rudder_gain_rad`` and
+    ``planet_rotation_rad_s`` go in ``[jsbsim]``.
 
     Parameters
     ----------
