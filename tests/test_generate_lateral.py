@@ -338,3 +338,24 @@ def test_longitudinal_response_to_a_lateral_input_is_even_and_quadratic(inp):
         assert np.max(np.abs(y[0.2] - y[-0.2])) == 0.0, ch
         slope = math.log2(np.max(np.abs(y[0.4])) / np.max(np.abs(y[0.2])))
         assert 1.99 <= slope <= 2.01, (ch, slope)
+
+
+@pytest.mark.jsbsim
+def test_the_lateral_table_itself_as_the_model(capsys):
+    """The book's data against JSBSim's flight, with no linearisation in between: Nelson's
+    lateral table as --model fits a rudder doublet like linval's own model (≥ 99 %), and shows
+    its aileron sign convention as a fit of −100 % — which Part 60's absolute bounds (±2°/s,
+    ±2°) still pass at 0.2°."""
+    from linval.cli import main
+
+    spec = _spec()
+    fits = {}
+    for inp in ("rudder", "aileron"):
+        code = main(["validate", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
+                     "--input", inp, "--amplitude", "0.2deg", "--model", str(NAVION_LATERAL),
+                     "--json"])
+        out = json.loads(capsys.readouterr().out)
+        assert code == 0 and out["pass"] is True
+        fits[inp] = {c["name"]: c["fit_percent"] for c in out["channels"]}
+    assert min(fits["rudder"][ch] for ch in ("beta", "p", "r", "phi")) >= 99.0
+    assert max(fits["aileron"][ch] for ch in ("beta", "p", "r", "phi")) < -99.0
