@@ -287,6 +287,9 @@ def test_cli_lateral_json_channels_on_the_generated_aircraft(capsys, inp):
     assert main(["validate", *where, "--amplitude", "0.2deg", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [c["name"] for c in out["channels"]] == lateral and out["pass"] is True
+    dutch = next(m for m in out["estimated_modes"] if m["name"] == "dutch roll")
+    assert dutch["passed"] and "period ±0.5 s or ±10 %, the larger" in dutch["rule"]
+    assert dutch["period_nonlinear"] == pytest.approx(dutch["period_linear"], rel=1e-3)
     assert main(["sweep", *where, "--json"]) in (0, 1)
     out = json.loads(capsys.readouterr().out)
     assert list(out["errors"]) == lateral and list(out["validity_limits"]) == lateral
