@@ -472,7 +472,13 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
     if notation != "american":
         raise ConfigError(f, "derivatives.notation",
                           unknown("notation", str(notation), ["american"]))
+    if der.get("axis", "longitudinal") != "longitudinal":
+        raise ConfigError(f, "derivatives.axis", f"a generator table is longitudinal (got axis "
+                          f"= {der.get('axis')!r}); name a lateral table from one with "
+                          "[jsbsim] lateral = \"FILE\" (docs/generate.md)")
     for key in der:
+        if key == "axis":
+            continue
         if key not in DERIVATIVE_KEYS and key not in CONDITION_KEYS:
             raise ConfigError(f, f"derivatives.{key}",
                               unknown("key", key, (*DERIVATIVE_KEYS, *CONDITION_KEYS)))

@@ -157,6 +157,12 @@ def test_cli_reports_the_lateral_axis(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["lateral"] is None
 
 
+def test_a_lateral_table_alone_is_pointed_to_its_place():
+    with pytest.raises(ConfigError, match="lateral = ") as err:
+        load_spec(NAVION_LATERAL)
+    assert err.value.key == "derivatives.axis"
+
+
 def test_file_and_inline_lateral_tables_are_exclusive(tmp_path):
     (tmp_path / "nelson_navion_lateral.toml").write_text(NAVION_LATERAL.read_text())
     table = tmp_path / "t.toml"
