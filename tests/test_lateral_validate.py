@@ -292,13 +292,17 @@ def test_a_jets_even_lateral_part_is_the_earths_rotation(tmp_path, monkeypatch):
     (tmp_path / "aircraft" / "b737still" / "b737still.xml").write_text(xml)
     add_aircraft_path([tmp_path])
     even = {}
+    chans = ("beta", "p", "r", "phi")
     for ac in ("737", "b737still"):
         s = Session(ac)
         op = trim(s, FlightCondition(ac, 30000, mach=0.78))
         base = fly(s, op, Manoeuvre({}, 20.0), record_dt=2 * s.dt, baseline=True, lateral=True)
-        runs = {a: fly(s, op, Manoeuvre({"zeta": Doublet(math.radians(a), 1.0, 1.0)}, 20.0),
-                       record_dt=2 * s.dt) for a in (1.0, -1.0)}
-        even[ac] = {ch: np.max(np.abs(runs[1.0][ch] + runs[-1.0][ch] - 2 * base[ch])) / 2
-                    / np.max(np.abs(runs[1.0][ch] - base[ch])) for ch in ("beta", "p", "r", "phi")}
-    assert all(1e-6 < v < 1e-4 for v in even["737"].values()), even
-    assert all(v < 1e-13 for v in even["b737still"].values()), even
+        for deg in (1.0, 2.0):
+            runs = {a: fly(s, op, Manoeuvre({"zeta": Doublet(math.radians(a), 1.0, 1.0)}, 20.0),
+                           record_dt=2 * s.dt) for a in (deg, -deg)}
+            even[ac, deg] = [np.max(np.abs(runs[deg][ch] + runs[-deg][ch] - 2 * base[ch])) / 2
+                             / np.max(np.abs(runs[deg][ch] - base[ch])) for ch in chans]
+    # docs/lateral.md quotes these fractions of the peak (the same at 1° and 2°: ∝ |a|)
+    np.testing.assert_allclose(even["737", 1.0], [3.8e-6, 4.9e-6, 3.8e-6, 2.0e-5], rtol=0.05)
+    np.testing.assert_allclose(even["737", 2.0], [4.1e-6, 5.0e-6, 3.6e-6, 1.4e-5], rtol=0.05)
+    assert max(even["b737still", 1.0] + even["b737still", 2.0]) < 1e-13, even
