@@ -206,6 +206,10 @@ def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
     ours = np.sort_complex(np.linalg.eigvals(lm.A))
     theirs = np.sort_complex(np.linalg.eigvals(ref.A))
     assert_allclose(ours, theirs, rtol=ROOT_RTOL_TABLE)
+    rel = np.abs(ours - theirs) / np.abs(theirs)
+    spiral = np.argmin(np.abs(theirs))
+    assert 1e-9 < rel[spiral] < 3e-9  # the g h²/6 below, on the root most sensitive to it
+    assert np.max(np.delete(rel, spiral)) < 1e-10
     # the one difference: the finite-difference truncation of sin φ in the gravity term
     truncation = ref.A[0, 3] * THETA_STEP ** 2 / 6
     assert ref.A[0, 3] - lm.A[0, 3] == pytest.approx(truncation, rel=1e-3)
@@ -216,9 +220,10 @@ def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
     assert_allclose(lm.A[3], ref.A[3], atol=1e-15)
     assert_allclose(lm.B, ref.B, rtol=ROW_RTOL, atol=1e-12)
     assert_allclose(ours, np.sort_complex(np.linalg.eigvals(exact)), rtol=ROOT_RTOL)
-    if ixz:  # the product of inertia matters: 1-5 % on the roots
+    if ixz:  # the product of inertia matters: 0.3-2.1 % on the roots
         plain = dataclasses.replace(spec, Ixz=0.0).lateral_model()
-        assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(plain.A)) - theirs)) > 1e-2
+        moved = np.abs(np.sort_complex(np.linalg.eigvals(plain.A)) - theirs) / np.abs(theirs)
+        assert 0.002 < moved.min() and moved.max() < 0.03
 
 
 @pytest.mark.jsbsim
