@@ -373,3 +373,30 @@ def test_the_lateral_table_itself_as_the_model(capsys):
         fits[inp] = {c["name"]: c["fit_percent"] for c in out["channels"]}
     assert min(fits["rudder"][ch] for ch in ("beta", "p", "r", "phi")) >= 99.0
     assert max(fits["aileron"][ch] for ch in ("beta", "p", "r", "phi")) < -99.0
+
+
+@pytest.mark.jsbsim
+def test_six_dof_model_is_block_diagonal_but_for_the_earths_rotation(tmp_path, monkeypatch):
+    """--axis both on the generated Navion: over the non-rotating planet the coupling blocks
+    vanish (lateral rows from longitudinal states exactly, the other block to round-off); over a
+    planet rotating at Ω the Coriolis term appears exactly: ∂v̇/∂θ = −2ΩV0 and ∂v̇/∂w = 2Ω
+    (flying north on the equator) — the path by which the quadratic longitudinal response
+    reaches the lateral channels as their slope-2 even part."""
+    from linval.nonlinear.lateral import linearize_axis
+
+    monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
+    for rate in (0.0, EARTH_RATE):
+        changes = {"planet_rotation_rad_s": rate} if rate else {}
+        _, s, op = _generated(tmp_path, "navrot6", **changes)
+        lm = linearize_axis(s, op, "both")
+        lon = [lm.states.index(x) for x in ("u", "w", "q", "theta")]
+        lat = [lm.states.index(x) for x in ("v", "p", "r", "phi")]
+        A = lm.A
+        if not rate:
+            assert np.max(np.abs(A[np.ix_(lat, lon)])) == 0.0
+            assert np.max(np.abs(A[np.ix_(lon, lat)])) < 1e-11 * np.max(np.abs(A))
+        else:
+            assert s.get("position/lat-geod-deg") == 0.0 and s.get("attitude/psi-deg") == 0.0
+            v, w, theta = (lm.states.index(x) for x in ("v", "w", "theta"))
+            assert A[v, theta] == pytest.approx(-2 * rate * op.V0, rel=1e-6)
+            assert A[v, w] == pytest.approx(2 * rate, rel=1e-6)
