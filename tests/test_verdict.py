@@ -526,3 +526,9 @@ def test_dutch_roll_damping_time_to_half_or_zeta(zeta_est, ok, used):
     passed, why, got = _judge_mode(tol, p, q, "dutch roll")
     assert passed is ok, why
     assert got == used
+
+
+def test_custom_sets_inherit_the_dutch_roll_period_alternative():
+    assert get_tolerance({"based_on": "part60"}).mode_period_abs == {"dutch roll": 0.5}
+    assert get_tolerance({"based_on": "fit95"}).mode_period_abs == {}
+    assert get_tolerance({"channels": {"q": {"peak_deg": 1.0}}}).mode_period_abs == {}
