@@ -266,10 +266,13 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
     # byte-stream-split lets the compressor find the slowly varying exponent bytes. LZ4 on
     # byte-stream-split columns is as small as zstd here at half its cost (a 20 s A4 case,
     # 21 columns x 2401 rows: zstd 1.44 ms and 237 kB, LZ4 0.69 ms and 242 kB; before either,
-    # 5.2 ms and 364 kB). The bytes are hashed in memory, not read back from the file.
+    # 5.2 ms and 364 kB). Column statistics (min/max per page, for filtered reads) are not
+    # written: a histories file is read whole (0.11 ms less). The bytes are hashed in memory,
+    # not read back from the file.
     sink = pa.BufferOutputStream()
     pq.write_table(_histories_table(payload), sink, compression=HISTORIES_COMPRESSION,
-                   use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT")
+                   use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT",
+                   write_statistics=False)
     data = sink.getvalue()
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
@@ -754,26 +757,28 @@ class ResultStore:
         """Write ``summary.parquet`` (and ``timing.parquet``) from the records of ``ids``.
 
         Rows are sorted by case id and columns ordered deterministically, so the same results
-        give the same file. Two passes over ``cases/`` (one for the columns and their types,
-        one writing :data:`ROWS_PER_GROUP` rows at a time) keep memory flat however many
+        give the same file. Passes over ``cases/`` (one for the columns and their types, one
+        per file writing :data:`ROWS_PER_GROUP` rows at a time) keep memory flat however many
         cases there are. Timing goes to ``timing.parquet`` only.
         """
         for d in (self.cases_dir, self.histories_dir):  # the renames a throttle skipped
             if d.is_dir():
                 fsync_dir(d)
-        damaged: list[DamagedFile] = []
-        ids = sorted(r["case_id"] for r in self.iter_records(ids, damaged))
-
         def timing(rec):
             return {"case_id": rec["case_id"], "elapsed_s": rec.get("elapsed_s"),
                     "cpu_s": rec.get("cpu_s"), "worker": rec.get("worker")}
 
-        # the records were checked by the pass above: the passes below only parse them
+        # one checked pass finds the whole records and both files' columns and their types;
+        # the writing passes below only parse the records it found
+        damaged: list[DamagedFile] = []
+        whole: list[str] = []
         kinds: dict[str, dict[str, set[str]]] = {"summary": {}, "timing": {}}
-        for rec in self.iter_records(ids, verify=False):  # both files' columns in one pass
+        for rec in self.iter_records(ids, damaged):
+            whole.append(rec["case_id"])
             for which, make in (("summary", summary_row), ("timing", timing)):
                 for key, value in make(rec).items():
                     kinds[which].setdefault(key, set()).add(_value_kind(value))
+        ids = whole
         for path, which, make in ((self.summary_path, "summary", summary_row),
                                   (self.root / "timing.parquet", "timing", timing)):
             schema = pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds[which].items()])
