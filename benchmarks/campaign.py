@@ -174,7 +174,10 @@ def main(argv=None) -> int:
         best: dict[int, dict] = {}
         every: dict[int, list[float]] = {1: [], 2: []}
         floors = [bare_flight_s(20.0)]
+        quarter = max(1, args.cases // 4)
+        small: list[float] = []  # a quarter of the cases on 1 worker: the costs of a run
         for _ in range(args.repeats):
+            small.append(run(tmp, "quarter", quarter, 1, rss_every_s=0.5)["elapsed_s"])
             for w in (1, 2):
                 r = run(tmp, "throughput", args.cases, w, rss_every_s=0.5)
                 floors.append(bare_flight_s(20.0))
@@ -193,11 +196,20 @@ def main(argv=None) -> int:
                   + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
         one = best[1]
         out["bare_flight_ms"] = floor * 1e3
+        if args.cases > quarter:  # what one more case costs, the run's own costs apart
+            marginal = (one["elapsed_s"] - min(small)) / (args.cases - quarter)
+            out["marginal_case_ms"] = marginal * 1e3
+            out["marginal_over_bare"] = marginal / floor
         print(f"\nper case, 1 worker: {1e3 * one['elapsed_s'] / one['cases']:.1f} ms wall (the "
               "whole run over its cases: preparing the condition, the unforced baseline, "
               f"storing, compacting) = {one['case_over_bare']:.2f}x the bare 20 s flight "
               f"({floor * 1e3:.2f} ms, best of {len(floors)} side by side); 2 workers / 1: "
               f"{best[2]['scaling']:.2f}x")
+        if "marginal_case_ms" in out:
+            print(f"one more case, 1 worker: {out['marginal_case_ms']:.1f} ms = "
+                  f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
+                  f"{quarter}: the run's start, its condition's preparation and the compaction "
+                  "apart)")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")
         print(f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
               f"{'RSS / first':>12}")
