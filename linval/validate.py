@@ -18,6 +18,7 @@ step (zero-order hold), discretised exactly so that its own error is nil
 
 from __future__ import annotations
 
+import functools
 import math
 import traceback
 from collections.abc import Iterable, Mapping, Sequence
@@ -398,9 +399,10 @@ class Validator:
 
     @staticmethod
     def _key(condition) -> str:
-        import json
-
-        return json.dumps(condition.to_dict(), sort_keys=True)
+        try:
+            return _condition_key(condition)
+        except TypeError:  # an unhashable condition-like object: no memo
+            return _condition_key.__wrapped__(condition)
 
     def refined(self) -> Validator:
         """This validator at half the time step, recording on the same time grid.
@@ -848,6 +850,15 @@ class CaseOutcome:
     summary: dict[str, Any]
     histories: Response | None
     error: str | None
+
+
+@functools.lru_cache(maxsize=1024)
+def _condition_key(condition) -> str:
+    """The cache key of a (frozen, hashable) flight condition: its canonical JSON, computed
+    once per condition (five times a case otherwise: 0.4 ms of an A4 case)."""
+    import json
+
+    return json.dumps(condition.to_dict(), sort_keys=True)
 
 
 def condition_from_case(case: Mapping[str, Any]):
