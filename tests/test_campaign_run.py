@@ -127,10 +127,14 @@ def test_two_runs_cannot_share_a_directory(reference, tmp_path):
     assert run_campaign(camp, out, workers=1, progress=False, allow_runner=True).ran == 12
 
 
-def test_failures_and_crashes_are_recorded_and_do_not_stop_the_rest(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_failures_and_crashes_are_recorded_and_do_not_stop_the_rest(tmp_path, workers):
+    # on one worker the case sent behind a crashing one is always waiting in its pipe: it
+    # goes back to the queue and runs on the new worker (it is not blamed for the crash)
     camp = load_campaign(campaign_file(tmp_path, "crashy", aircraft=("A4",),
                                        throttle=("2%", "3%", "4%", "6%", "7%", "8%")))
-    result = run_campaign(camp, tmp_path / "out", workers=2, progress=False, allow_runner=True)
+    result = run_campaign(camp, tmp_path / "out", workers=workers, progress=False,
+                          allow_runner=True)
     df = pd.read_parquet(result.summary_path).set_index("case_id")
     assert len(df) == result.total == 2 * (2 + 6)
     amp = df["manoeuvre.amplitude"].round(6)
@@ -148,6 +152,7 @@ def test_failures_and_crashes_are_recorded_and_do_not_stop_the_rest(tmp_path):
     # a rerun gives the same table, crashes included
     again = run_campaign(camp, tmp_path / "again", workers=2, progress=False, allow_runner=True)
     assert again.summary_path.read_bytes() == result.summary_path.read_bytes()
+    assert pd.read_parquet(result.summary_path)["case_id"].is_unique
 
 
 def test_workers_keep_their_cache_and_get_cases_they_are_warm_for(tmp_path):

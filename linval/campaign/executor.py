@@ -171,6 +171,8 @@ def _describe_exit(code: int | None) -> str:
 #: idle worker prepare it too. Preparing (trim, linearise, fit the engine) costs 0.4-1.5 s and
 #: a case 0.05-0.3 s (A4, c172p, 2 cores): helping with the last one or two cases does not pay.
 STEAL_MIN = 4
+#: Cases sent ahead to each local worker: the one it runs and the next.
+PIPELINE = 2
 
 
 class _Slot:
@@ -186,9 +188,16 @@ class _Slot:
         with _single_threaded_children():  # the first start also launches the fork server
             self.proc.start()
         child.close()
-        self.task: Task | None = None
+        #: cases sent, in order: the first is running (since ``started``), the rest wait in
+        #: the pipe (the worker reads one only when it has finished the one before)
+        self.queue: collections.deque[Task] = collections.deque()
         self.started = 0.0
         self.warm: set[str] = set()
+
+    @property
+    def task(self) -> Task | None:
+        """The case the worker is running, if any."""
+        return self.queue[0] if self.queue else None
 
     def stop(self, kill: bool = False) -> None:
         if kill and self.proc.is_alive():
@@ -205,10 +214,12 @@ class LocalExecutor:
 
     Each worker keeps its cache across cases, and is preferably given cases of an aircraft and
     condition it has already prepared (affinity), so a trim, a linearisation and an engine fit
-    are done about once per condition rather than once per worker. Because a worker holds one
-    case at a time, a worker that dies (``os._exit``, a crash in native code, the OOM killer)
-    is known to have died of that case: the case is recorded as failed with the exit status,
-    a new worker takes the dead one's place, and the other cases carry on.
+    are done about once per condition rather than once per worker. A worker runs one case at
+    a time, in the order sent, with the next one waiting in its pipe (:data:`PIPELINE`), so a
+    worker that dies (``os._exit``, a crash in native code, the OOM killer) is known to have
+    died of the first case it has not answered: that case is recorded as failed with the exit
+    status, the one waiting goes back to the queue, a new worker takes the dead one's place,
+    and the other cases carry on.
 
     Parameters
     ----------
@@ -248,8 +259,7 @@ class LocalExecutor:
         try:
             while True:
                 for slot in slots:
-                    if slot.task is None and groups:
-                        self._give(slot, groups, slots, STEAL_MIN)
+                    self._fill(slot, groups, slots)
                 busy = [s for s in slots if s.task is not None]
                 if not busy and groups:  # only small groups warm elsewhere: take one anyway
                     self._give(slots[0], groups, slots, steal_min=0)
@@ -264,6 +274,7 @@ class LocalExecutor:
                     if slot.conn not in ready and slot.proc.sentinel not in ready:
                         if self._overdue(slot):
                             yield self._timed_out(slot)
+                            self._requeue(slot, groups)
                             slots[k] = _Slot(ctx, self.runner, self.histories_dir)
                         continue
                     try:
@@ -271,12 +282,13 @@ class LocalExecutor:
                     except (EOFError, OSError):  # died inside the case
                         slot.proc.join()
                         yield self._crashed(slot)
+                        self._requeue(slot, groups)
                         slot.conn.close()
                         slots[k] = _Slot(ctx, self.runner, self.histories_dir)
                         continue
-                    slot.task = None
-                    if groups:  # its next case first: the worker does not wait for the parent
-                        self._give(slot, groups, slots, STEAL_MIN)
+                    slot.queue.popleft()
+                    slot.started = time.perf_counter()  # the next case (sent) starts now
+                    self._fill(slot, groups, slots)  # before the parent stores this one
                     yield rec
         except BaseException:
             failed = True
@@ -315,9 +327,27 @@ class LocalExecutor:
                          "the other cases carried on",
                 "elapsed_s": elapsed, "worker": f"local:{slot.proc.pid}"}
 
+    @classmethod
+    def _fill(cls, slot: _Slot, groups: dict[str, collections.deque[Task]],
+              slots: list[_Slot]) -> None:
+        """Keep :data:`PIPELINE` cases sent to ``slot``: the worker finds its next case in
+        its pipe when it finishes one, without waiting for the parent to wake, read the
+        record and answer (1-3 ms a case on 2 busy cores)."""
+        while len(slot.queue) < PIPELINE and groups:
+            if not cls._give(slot, groups, slots, STEAL_MIN):
+                return
+
+    @staticmethod
+    def _requeue(slot: _Slot, groups: dict[str, collections.deque[Task]]) -> None:
+        """The cases sent to a worker that was lost behind the one it was running: they
+        never started, so they go back to the front of their groups."""
+        for task in reversed(list(slot.queue)[1:]):
+            groups.setdefault(affinity_key(task[1]), collections.deque()).appendleft(task)
+        slot.queue.clear()
+
     @staticmethod
     def _give(slot: _Slot, groups: dict[str, collections.deque[Task]], slots: list[_Slot],
-              steal_min: int = 0) -> None:
+              steal_min: int = 0) -> bool:
         """Its own warm group first, then a group no worker has prepared, then (helping
         another worker finish) the largest group, if it has at least ``steal_min`` cases."""
         warm_elsewhere = set().union(*(s.warm for s in slots if s is not slot))
@@ -326,13 +356,16 @@ class LocalExecutor:
             cold = [k for k in groups if k not in warm_elsewhere]
             key = max(cold or groups, key=lambda k: len(groups[k]))
             if not cold and len(groups[key]) < steal_min:
-                return  # preparing it would cost more than waiting for its worker
+                return False  # preparing it would cost more than waiting for its worker
         task = groups[key].popleft()
         if not groups[key]:
             del groups[key]
         slot.conn.send(task)
-        slot.task, slot.started = task, time.perf_counter()
+        if not slot.queue:
+            slot.started = time.perf_counter()
+        slot.queue.append(task)
         slot.warm.add(key)
+        return True
 
     def _crashed(self, slot: _Slot) -> dict[str, Any]:
         self.crashes += 1
