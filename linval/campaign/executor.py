@@ -193,6 +193,8 @@ class _Slot:
         self.queue: collections.deque[Task] = collections.deque()
         self.started = 0.0
         self.warm: set[str] = set()
+        #: a send to the worker failed: it is gone (of the case it runs, or killed while idle)
+        self.broken = False
 
     @property
     def task(self) -> Task | None:
@@ -258,7 +260,10 @@ class LocalExecutor:
         failed = False
         try:
             while True:
-                for slot in slots:
+                for k, slot in enumerate(slots):
+                    if slot.broken and not slot.queue:  # died idle: nothing of it to record
+                        slot.stop(kill=True)
+                        slots[k] = slot = _Slot(ctx, self.runner, self.histories_dir)
                     self._fill(slot, groups, slots)
                 busy = [s for s in slots if s.task is not None]
                 if not busy and groups:  # only small groups warm elsewhere: take one anyway
@@ -333,7 +338,7 @@ class LocalExecutor:
         """Keep :data:`PIPELINE` cases sent to ``slot``: the worker finds its next case in
         its pipe when it finishes one, without waiting for the parent to wake, read the
         record and answer (1-3 ms a case on 2 busy cores)."""
-        while len(slot.queue) < PIPELINE and groups:
+        while len(slot.queue) < PIPELINE and groups and not slot.broken:
             if not cls._give(slot, groups, slots, STEAL_MIN):
                 return
 
@@ -360,7 +365,12 @@ class LocalExecutor:
         task = groups[key].popleft()
         if not groups[key]:
             del groups[key]
-        slot.conn.send(task)
+        try:
+            slot.conn.send(task)
+        except OSError:  # the worker is gone; the loop finds out how (its sentinel)
+            groups.setdefault(key, collections.deque()).appendleft(task)
+            slot.broken = True
+            return False
         if not slot.queue:
             slot.started = time.perf_counter()
         slot.queue.append(task)
