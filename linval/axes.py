@@ -102,6 +102,26 @@ def lateral_validation_model(session, op) -> LinearModel:
     from linval.nonlinear.lateral import linearize_axis
 
     m = linearize_axis(session, op, "lateral", heading=True, in_place=True)
+    outputs, C, D, units = lateral_outputs(m, op)
+    return LinearModel.from_matrices(m.A, m.B, C, D, states=m.states, inputs=m.inputs,
+                                     outputs=outputs, units=units, name=m.name,
+                                     condition=m.condition)
+
+
+#: The lateral outputs of linval's models, in order (:func:`lateral_outputs`).
+LATERAL_OUTPUTS: tuple[str, ...] = ("beta", "p", "r", "phi", "psi", "ay")
+
+
+def lateral_outputs(m: LinearModel, op) -> tuple[list[str], np.ndarray, np.ndarray, dict]:
+    """The C and D rows of :data:`LATERAL_OUTPUTS` for a model with the states ``v, p, r,
+    phi, psi`` (lateral or 6-DoF, engine states or not): ``beta = v/V0``, the rates and
+    angles, and ``a_y = v̇ + Ue r − We p − g′ cos θe φ`` from the model's *final* ``v̇`` row
+    (θ and φ enter v̇ through gravity only, which an accelerometer does not feel).
+
+    Returns
+    -------
+    outputs, C, D, units
+    """
     A, B = m.A, m.B
     iv, ip, ir, iphi = (m.state_index(s) for s in ("v", "p", "r", "phi"))
     n = len(m.states)
@@ -112,13 +132,23 @@ def lateral_validation_model(session, op) -> LinearModel:
     ay[ir] += op.Ue
     ay[ip] -= op.We
     ay[iphi] = 0.0
-    outputs = ["beta", "p", "r", "phi", "psi", "ay"]
+    if "theta" in m.states:
+        ay[m.state_index("theta")] = 0.0
     C = np.array([beta, rows["p"], rows["r"], rows["phi"], rows["psi"], ay])
-    D = np.zeros((6, len(m.inputs)))
-    D[5] = B[iv]
-    return LinearModel.from_matrices(A, B, C, D, states=m.states, inputs=m.inputs,
-                                     outputs=outputs, units={"ay": "ft/s^2", "beta": "rad"},
-                                     name=m.name, condition=m.condition)
+    D = np.zeros((len(LATERAL_OUTPUTS), len(m.inputs)))
+    D[-1] = B[iv]
+    return list(LATERAL_OUTPUTS), C, D, {"ay": "ft/s^2", "beta": "rad"}
+
+
+def with_lateral_outputs(model: LinearModel, op) -> LinearModel:
+    """``model`` (6-DoF) with the outputs :data:`LATERAL_OUTPUTS` appended; build it after
+    every augmentation that touches A, as ``az``."""
+    from linval.linear.augment import add_output
+
+    names, C, D, units = lateral_outputs(model, op)
+    for name, c, d in zip(names, C, D, strict=True):
+        model = add_output(model, name, c, d, unit=units.get(name, ""))
+    return model
 
 
 def with_lateral(longitudinal: LinearModel, lateral: LinearModel) -> LinearModel:

@@ -273,6 +273,9 @@ def describe(result) -> str:
                    "propeller or non-minimum-phase response): throttle results are not "
                    "meaningful")
     lines = [head, engine]
+    if cm.model.condition.get("axes_coupled") and not cm.source:
+        lines.append("linear model: 6-DoF with the engine states — the propeller's torque "
+                     "reaction, gyroscopic moment and P-factor couple the axes")
     if cm.source:
         lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
     lines.append(result.comparison.table())

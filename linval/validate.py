@@ -127,6 +127,10 @@ class ConditionModel:
             "engine_model": str(getattr(self.engine, "model", "first-order lag")),
             "engine_dt": float(getattr(self.engine, "dt", 0.0) or 0.0) or None,
             "engine_step": float(getattr(self.engine, "step", 0.0) or 0.0) or None,
+            # the 6-DoF model of a turning propeller (linval.nonlinear.engine.
+            # torque_couples_axes): its name says so in reports
+            "linear_model": self.model.name,
+            "axes_coupled": bool(self.model.condition.get("axes_coupled", False)),
         }
         for m in self.modes:
             key = m.name.replace(" ", "_")
@@ -136,31 +140,38 @@ class ConditionModel:
 
 
 def validation_model(session, op, airframe: LinearModel, engine, *,
-                     coupling: bool = True) -> LinearModel:
+                     coupling: bool = True, both_axes: LinearModel | None = None) -> LinearModel:
     """The augmented model linval validates with, from the airframe model and the engine fit.
 
     Cook's eq. 5.133 plus height (:func:`linval.nonlinear.linearize.augmented_model`) with
     the measured thrust derivatives, the output ``az`` and, with ``coupling``, JSBSim's height
     coupling and total-thrust output (:func:`atmosphere_coupling`). States ``u, w, q, theta,
     h, tau``; inputs ``eta, epsilon``; outputs :data:`CHANNELS`.
+
+    ``both_axes`` (a 6-DoF airframe, :func:`linval.nonlinear.lateral.linearize_axis` with
+    ``axis="both", heading=True``) replaces ``airframe`` for a propeller-speed engine whose
+    torque couples the axes (:func:`linval.nonlinear.engine.torque_couples_axes`): the model
+    then also has the lateral states, inputs and outputs (:data:`linval.axes.LATERAL_OUTPUTS`).
     """
     from linval.nonlinear.linearize import augmented_model
 
     if getattr(engine, "propeller", None) is not None:  # the engine model of issue 14
         from linval.nonlinear.engine import augmented_propeller_model
 
-        model = augmented_propeller_model(op, airframe, engine.propeller)
+        model = augmented_propeller_model(op, both_axes or airframe, engine.propeller)
     else:
+        both_axes = None
         airframe = with_measured_thrust_derivatives(airframe, engine)
         model = augmented_model(session, op, engine, model=airframe)
     dg_dh = 0.0
     if coupling:
-        terms = atmosphere_coupling(session, op)
+        terms = atmosphere_coupling(session, op, lateral=both_axes is not None)
         model = with_atmosphere_coupling(model, terms)
         dg_dh = terms["g_h"]
     # Output rows last: a_z is built from the final ẇ row (height column and thrust terms
     # included), so it cannot miss a term that an augmentation added to A after it.
-    return with_normal_acceleration(model, op, dg_dh=dg_dh)
+    model = with_normal_acceleration(model, op, dg_dh=dg_dh)
+    return model if both_axes is None else axes.with_lateral_outputs(model, op)
 
 
 def with_measured_thrust_derivatives(airframe: LinearModel, engine) -> LinearModel:
@@ -216,7 +227,7 @@ HEIGHT_STEP_FT = 5.0
 VELOCITY_STEP_REL = 1e-4
 
 
-def atmosphere_coupling(session, op) -> dict[str, float]:
+def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, float]:
     """Sensitivities JSBSim has that Cook's model leaves out, by central differences at trim.
 
     * ``x_h, z_h, m_h``: ∂(u̇, ẇ, q̇)/∂h [1/s², 1/s², rad/(ft·s²)] — the density and gravity
@@ -228,11 +239,17 @@ def atmosphere_coupling(session, op) -> dict[str, float]:
       JSBSim reports, not only the throttle-driven lag state τ.
     * ``g_h``: ∂g/∂h [1/s²], the gravity gradient alone (about −2g/R), which an accelerometer
       does not feel: :func:`with_normal_acceleration` takes it out of ``z_h``.
+    * with ``lateral``: ``y_h, l_h, n_h`` too, ∂(v̇, ṗ, ṙ)/∂h (a propeller's torque thins
+      with the air).
     """
-    from linval.nonlinear.linearize import TrimSnapshot, ensure_at_trim
+    from linval.nonlinear.lateral import _ACC6, _ROW
+    from linval.nonlinear.linearize import _ACC, TrimSnapshot, ensure_at_trim
 
     ensure_at_trim(session, op)
-    snap = TrimSnapshot(session)
+    snap = TrimSnapshot(session, _ACC6 if lateral else _ACC)
+    rows = ({k: _ROW[s] for k, s in (("x_h", "u"), ("z_h", "w"), ("m_h", "q"), ("y_h", "v"),
+                                     ("l_h", "p"), ("n_h", "r"))} if lateral
+            else {"x_h": 0, "z_h": 1, "m_h": 2})
     thrust_nodes = [session.node(f"propulsion/engine[{i}]/thrust-lbs")
                     for i in range(session.n_engines)]
     gravity = session.node("accelerations/gravity-ft_sec2")
@@ -251,8 +268,8 @@ def atmosphere_coupling(session, op) -> dict[str, float]:
             am, tm = both({ic: -step})
             if state == "h":
                 dacc = (ap - am) / (2 * step)
-                out.update(x_h=float(dacc[0]), z_h=float(dacc[1]), m_h=float(dacc[2]),
-                           g_h=float((gp - gravity.get_double_value()) / (2 * step)))
+                out.update({k: float(dacc[i]) for k, i in rows.items()})
+                out["g_h"] = float((gp - gravity.get_double_value()) / (2 * step))
             out[f"T_{state}"] = float((tp - tm) / (2 * step))
     finally:
         snap.restore()
@@ -263,8 +280,10 @@ def with_atmosphere_coupling(model: LinearModel, coupling: Mapping[str, float]) 
     """Put the height column (x_h, z_h, m_h) into A and the speed/height terms into ``tau``."""
     A, C = model.A, model.C
     ih = model.state_index("h")
-    for row, key in (("u", "x_h"), ("w", "z_h"), ("q", "m_h")):
-        A[model.state_index(row), ih] = coupling[key]
+    for row, key in (("u", "x_h"), ("w", "z_h"), ("q", "m_h"), ("v", "y_h"), ("p", "l_h"),
+                     ("r", "n_h")):
+        if key in coupling and row in model.states:
+            A[model.state_index(row), ih] = coupling[key]
     if "tau" in model.outputs:
         it = model.output_index("tau")
         for st in ("u", "w", "h"):
@@ -434,7 +453,7 @@ class Validator:
             if key not in self._models:
                 self._models[key] = user_condition_model(self.prepare(condition), model)
             return self._models[key]
-        from linval.nonlinear.engine import identify_engine_model
+        from linval.nonlinear.engine import identify_engine_model, torque_couples_axes
         from linval.nonlinear.linearize import linearize
 
         key = self._key(condition)
@@ -453,7 +472,13 @@ class Validator:
                 step = -step
             # turbines: rate limits yes, the T_τ(a) curve (0.5 s) only in `linval engine`
             engine = identify_engine_model(s, op, step=step, curve=False, in_place=True)
-            model = validation_model(s, op, airframe, engine, coupling=self.coupling)
+            both = None
+            if torque_couples_axes(s, engine):  # a propeller's torque: the 6-DoF model
+                from linval.nonlinear.lateral import linearize_axis
+
+                both = linearize_axis(s, op, "both", heading=True, in_place=True)
+            model = validation_model(s, op, airframe, engine, coupling=self.coupling,
+                                     both_axes=both)
             self._models[key] = ConditionModel(op, airframe, model, engine, modes(model))
         return self._models[key]
 
@@ -462,6 +487,8 @@ class Validator:
         key = ("lateral", self._key(condition))
         if key not in self._models:
             cm = self.prepare(condition)
+            if "p" in cm.model.states:  # already of both axes (a propeller's torque)
+                return cm
             s = self.analysis_session(condition.aircraft)  # fresh, as prepare() explains
             lateral = axes.lateral_validation_model(s, self._trim(s, condition))
             model = axes.with_lateral(cm.model, lateral)

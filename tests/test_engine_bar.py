@@ -1,17 +1,19 @@
 """Issue 14's bar, measured (tests/engine_bar.py): model error with JSBSim's integration
 error extrapolated away, for fixed-pitch propeller aircraft.
 
-What passes: small elevator doublets on the c172p and J3Cub, and throttle steps once the
-propeller's torque reaction and gyroscopic moment are switched off in JSBSim. What does not:
-throttle steps with them on — the torque change rolls and yaws the aeroplane and the
-gyroscopic moment (r × I_p Ω) pitches it, a lateral-longitudinal coupling that no
-longitudinal model holds (xfail, strict, so that it is noticed when it changes).
+linval validates them with the 6-DoF model plus the propeller-speed engine (the propeller's
+torque reaction, gyroscopic moment and P-factor couple the axes: a throttle step rolls and
+yaws the aeroplane and ``r × I_p Ω`` pitches it). Small elevator doublets and throttle steps
+then meet the bar on the c172p and the J3Cub; the longitudinal model alone misses the throttle
+step (c172p u 5.8 %, J3Cub u 10 %), and with the propeller's sense set to 0 in JSBSim the
+longitudinal model suffices, which shows where the error came from.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from engine_bar import BAR_CHANNELS, odd_errors
 
@@ -34,6 +36,9 @@ def _assert_bar(res):
 @pytest.mark.slow
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
 def test_small_elevator_doublet_meets_the_bar(cond):
+    """c172p u 1.98 %, h 0.36 %, θ 0.26 %; J3Cub 0.09 / 0.08 / 0.02 % (docs/linearize.md).
+    The c172p's u is close to the bar because its drag table has a breakpoint 0.014 ft/s of
+    w above the trim (tests/test_nonsmooth_tables.py); 0.01° doublets stay inside it."""
     res = odd_errors(cond, DOUBLET)
     _assert_bar(res)
     # the extrapolation removed something real: JSBSim's θ error at dt is above dt/2's
@@ -72,13 +77,40 @@ def test_throttle_step_meets_the_bar_without_propeller_torque(cond, no_propeller
     _assert_bar(odd_errors(cond, STEP))
 
 
+@pytest.fixture
+def longitudinal_only(monkeypatch):
+    """linval's validation with the longitudinal model alone (the torque coupling ignored)."""
+    from linval.nonlinear import engine
+
+    monkeypatch.setattr(engine, "torque_couples_axes", lambda session, eng: False)
+
+
 @pytest.mark.jsbsim
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="propeller torque and gyroscopic moment couple the "
-                   "lateral motion into u, h, theta: c172p u 5.8 %, J3Cub u 10 %, theta 2.7 %")
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
-def test_throttle_step_with_propeller_torque(cond):
-    _assert_bar(odd_errors(cond, STEP))
+def test_throttle_step_with_propeller_torque_meets_the_bar(cond):
+    """The 6-DoF model with the engine's lateral rows: c172p u 1.07 %, J3Cub u 0.89 %
+    (docs/linearize.md); the longitudinal model missed with 5.8 % and 10.1 %."""
+    from linval.validate import Validator
+
+    assert "p" in Validator().prepare(cond).model.states  # chosen automatically
+    res = odd_errors(cond, STEP)
+    _assert_bar(res)
+    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
+                               {"c172p": [1.07, 0.27, 0.44], "J3Cub": [0.89, 0.33, 0.48]}
+                               [cond.aircraft], atol=0.05)
+
+
+@pytest.mark.jsbsim
+@pytest.mark.slow
+@pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
+def test_longitudinal_model_misses_the_throttle_step(cond, longitudinal_only):
+    """Without the lateral states the torque coupling is missing: the bar fails on u."""
+    from linval.validate import Validator
+
+    assert "p" not in Validator().prepare(cond).model.states
+    res = odd_errors(cond, STEP)
+    assert res["u"]["model"] > {"c172p": 5.0, "J3Cub": 9.0}[cond.aircraft], res
 
 
 @pytest.mark.jsbsim

@@ -215,14 +215,18 @@ ENGINE_DRIVERS: tuple[str, ...] = ("u", "w", "q", "h")
 
 def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K, c_tau, *,
                       units: Mapping[str, str] | None = None, thrust_input: str = "tau",
-                      throttle_input: str = "epsilon", kind: str = "engine") -> LinearModel:
+                      throttle_input: str = "epsilon", kind: str = "engine",
+                      K_rows: Sequence[str] = ("u", "w", "q"),
+                      direct=None) -> LinearModel:
     """Append a realised LTI engine (Cook §5.7.4) with its own states and the output ``tau``.
 
     The engine states ``x_e`` (propeller speed, manifold pressure, ...) obey
 
         ẋ_e = A_e x_e + B_e ε + E [u, w, q, h]ᵀ
 
-    and act on the airframe through ``K``: ``[u̇, ẇ, q̇] += K x_e``. The thrust output is
+    and act on the airframe through ``K``: ``[u̇, ẇ, q̇] += K x_e`` (or the rows ``K_rows``
+    name: a 6-DoF model's ``u, v, w, p, q, r``, where the propeller's torque rolls and yaws
+    it). The thrust output is
     ``τ = c_τ · x_e`` (the thrust change the engine states cause at fixed u, w, h; a model's
     speed and height dependence of thrust at fixed engine state is added to ``tau`` by the
     caller, as for the first-order lag).
@@ -242,8 +246,9 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
     E : array_like, (n_e, 4)
         Dependence on ``u, w`` [state unit/(ft/s)/s], ``q`` [state unit/(rad/s)/s] and ``h``
         [state unit/ft/s].
-    K : array_like, (3, n_e)
-        ``u̇, ẇ`` [ft/s² per state unit] and ``q̇`` [rad/s² per state unit] rows.
+    K : array_like, (len(K_rows), n_e)
+        ``u̇, ẇ`` [ft/s² per state unit] and ``q̇`` [rad/s² per state unit] rows (by default;
+        in the order of ``K_rows``).
     c_tau : array_like, (n_e,)
         Thrust per unit of each engine state [lbf per state unit].
     units : mapping, optional
@@ -252,6 +257,10 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
         Name of the thrust input to remove and of the throttle input to append.
     kind : str
         Recorded as ``condition["engine_model"]``.
+    K_rows : sequence of str
+        The states whose rows ``K`` adds to (default ``u, w, q``).
+    direct : array_like, (len(K_rows),), optional
+        Direct throttle terms of those rows [per unit throttle] (B entries; default none).
 
     Returns
     -------
@@ -265,7 +274,8 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
     A_e = np.asarray(A_e, dtype=float).reshape(ne, ne)
     B_e = np.asarray(B_e, dtype=float).reshape(ne)
     E = np.asarray(E, dtype=float).reshape(ne, len(ENGINE_DRIVERS))
-    K = np.asarray(K, dtype=float).reshape(3, ne)
+    K_rows = tuple(K_rows)
+    K = np.asarray(K, dtype=float).reshape(len(K_rows), ne)
     c_tau = np.asarray(c_tau, dtype=float).reshape(ne)
     if "tau" in model.states or "tau" in model.outputs:
         raise ModelError(None, "tau", "the model already has a thrust state or output tau")
@@ -284,7 +294,7 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
         j = len(inputs)
     A = np.zeros((n + ne, n + ne))
     A[:n, :n] = A0
-    for r, s in enumerate(("u", "w", "q")):
+    for r, s in enumerate(K_rows):
         A[_state(model, s, "add_engine_states"), n:] = K[r]
     A[n:, n:] = A_e
     for c, s in enumerate(ENGINE_DRIVERS):
@@ -292,11 +302,14 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
             A[n:, _state(model, s, f"an engine driven by {s}")] = E[:, c]
     B = np.insert(np.vstack([B0, np.zeros((ne, B0.shape[1]))]), j, 0.0, axis=1)
     B[n:, j] = B_e
+    if direct is not None:
+        for r, s in enumerate(K_rows):
+            B[_state(model, s, "add_engine_states"), j] = float(np.ravel(direct)[r])
     C = np.vstack([np.column_stack([C0, np.zeros((C0.shape[0], ne))]),
                    np.eye(n + ne)[n:], np.concatenate([np.zeros(n), c_tau])])
     D = np.insert(np.vstack([D0, np.zeros((ne + 1, D0.shape[1]))]), j, 0.0, axis=1)
     if "az" in model.outputs:  # a_z = ẇ − Ue q + g sin θe θ picks up K's ẇ row
-        C[model.output_index("az"), n:] = K[1]
+        C[model.output_index("az"), n:] = K[K_rows.index("w")]
     inputs.insert(j, throttle_input)
     u = {**(units or {}), "tau": "lbf", throttle_input: "1"}
     return _new(model, A, B, C, D, states=[*model.states, *names], inputs=inputs,

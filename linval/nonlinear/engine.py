@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from linval.errors import ConfigError, LinvalError
+from linval.nonlinear.lateral import _ACC6, _ROW
 from linval.nonlinear.linearize import _ACC, ensure_at_trim, scratch_session
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import OperatingPoint
@@ -420,6 +421,7 @@ SPOOL_RATE_STEP: float = 0.05
 SPOOL_RATE_DURATION: float = 0.6
 
 _PISTON_STATES = ("rpm", "map")
+_ROW6 = _ROW  # row of each body acceleration in _ACC6
 _RPM = "propulsion/engine[{i}]/propeller-rpm"
 _MAP = "propulsion/engine[{i}]/map-inhg"
 _BLADE = "propulsion/engine[{i}]/blade-angle"
@@ -528,6 +530,16 @@ class PropellerSpeedFit:
     n_engines : int
         Engines lumped into the model (identical engines, symmetric throttle: the states
         are engine 0's, the thrust and accelerations those of all engines together).
+    K_lat : ndarray (3, n), optional
+        ``v̇`` [ft/s²] and ``ṗ, ṙ`` [rad/s²] per state unit: the propeller's torque reaction
+        ``−sense·P/Ω`` (through the engine power, hence the manifold-pressure column) and the
+        thrust's yawing and rolling arms (P-factor shifts the thrust line with α).
+    b_lat : ndarray (3,), optional
+        Direct throttle terms of ``v̇, ṗ, ṙ`` [per unit throttle] (an electric engine's power
+        follows the throttle within the frame; ~0 for a piston engine).
+    accel_lat_uwqh : ndarray (3, 4), optional
+        ``v̇, ṗ, ṙ`` per ``u, w, q, h`` at fixed engine state (a cross-check of the 6-DoF
+        linearisation; its h column is the torque's density dependence).
     """
 
     states: tuple[str, ...]
@@ -544,6 +556,19 @@ class PropellerSpeedFit:
     amplitudes: dict
     dt: float
     n_engines: int = 1
+    K_lat: np.ndarray | None = None
+    b_lat: np.ndarray | None = None
+    accel_lat_uwqh: np.ndarray | None = None
+
+    @property
+    def K6(self) -> np.ndarray:
+        """``K`` of all six body accelerations, rows ``u̇, v̇, ẇ, ṗ, q̇, ṙ`` (the lateral rows
+        zero when they were not identified)."""
+        K6 = np.zeros((6, len(self.states)))
+        K6[[_ROW6["u"], _ROW6["w"], _ROW6["q"]]] = self.K
+        if self.K_lat is not None:
+            K6[[_ROW6["v"], _ROW6["p"], _ROW6["r"]]] = self.K_lat
+        return K6
 
     @property
     def eigenvalues(self) -> np.ndarray:
@@ -593,6 +618,8 @@ class PropellerSpeedFit:
                 "residual": self.residual, "x_e": dict(self.x_e),
                 "amplitudes": dict(self.amplitudes), "dt": self.dt,
                 "n_engines": self.n_engines, "k_tau": self.k_tau,
+                "K_lat": None if self.K_lat is None else self.K_lat.tolist(),
+                "b_lat": None if self.b_lat is None else self.b_lat.tolist(),
                 "rpm_per_throttle": self.rpm_per_throttle,
                 "rpm_per_speed": self.rpm_per_speed,
                 "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues]}
@@ -663,11 +690,11 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         x_e.update({s: float(x.get_double_value()) for s, x in zip(states, xnodes,
                                                                     strict=True)})
         thrust = _thrust_reader(w)
-        acc_nodes = [w.node(p) for p in _ACC]
+        acc_nodes = [w.node(p) for p in _ACC6]  # u̇ v̇ ẇ ṗ q̇ ṙ: the torque rolls and yaws
         w.set_if_present(_FUEL_FREEZE, 1.0)
         snap = TrimSnapshot(w)
         total = frames * len(amps)
-        rows = np.empty((total + 1, len(states) + 4))
+        rows = np.empty((total + 1, len(states) + 1 + len(_ACC6)))
         v = np.zeros((total + 1, len(amps)))
         run = w.fdm.run
         offsets: dict[str, float] = {}
@@ -718,19 +745,26 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         reg_rpm = [np.column_stack([prev[:, 0], vk])]
     d_rpm = [(cur[:, 0] - prev[:, 0]) / dt]
     reg_out = [np.column_stack([prev[:, 0], vk])]
-    out = [r[1:, ne:]]
+    # thrust, u̇, ẇ, q̇ (from the previous rpm), and v̇, ṗ, ṙ: the propeller's torque reaction
+    # −sense·P/Ω reads this frame's engine power, so the lateral rows regress on this frame's
+    # manifold pressure too (the rpm row's regressors); their ε column is a direct term
+    acc = r[1:, ne + 1:]
+    out = [np.column_stack([r[1:, ne], acc[:, [_ROW6["u"], _ROW6["w"], _ROW6["q"]]]])]
+    out_lat = [acc[:, [_ROW6["v"], _ROW6["p"], _ROW6["r"]]]]
+    reg_lat = reg_rpm
     res_sq, tot_sq = 0.0, 0.0
 
-    def lsq(X, y):
+    def lsq(X, y, judged=True):
         nonlocal res_sq, tot_sq
         X, y = np.vstack(X), np.concatenate(y) if y[0].ndim == 1 else np.vstack(y)
         scale = np.max(np.abs(X), axis=0)
         scale[scale == 0] = 1.0
         coef = np.linalg.lstsq(X / scale, y, rcond=None)[0]
         coef = (coef.T / scale).T
-        fit = X @ coef
-        res_sq += float(np.sum((fit - y) ** 2 / np.maximum(np.sum(y**2, axis=0), 1e-300)))
-        tot_sq += 1.0 if y.ndim == 1 else y.shape[1]
+        if judged:
+            fit = X @ coef
+            res_sq += float(np.sum((fit - y) ** 2 / np.maximum(np.sum(y**2, axis=0), 1e-300)))
+            tot_sq += 1.0 if y.ndim == 1 else y.shape[1]
         return coef
 
     from linval._blas import single_thread
@@ -738,6 +772,9 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
     with single_thread():  # small least squares: a multi-threaded BLAS only spins (36 ms each)
         c_rpm = lsq(reg_rpm, d_rpm)
         c_out = lsq(reg_out, out)  # (1 + 5, 4): rows rpm, eps, u, w, q, h; cols T, u̇, ẇ, q̇
+        # not judged: without propeller sense (or torque) these rows are round-off;
+        # rows rpm[, map], eps, u, w, q, h; cols v̇, ṗ, ṙ
+        c_lat = lsq(reg_lat, out_lat, judged=False)
         c_map = lsq(reg_map, d_map) if piston else None
     A = np.zeros((ne, ne))
     Bv = np.zeros((ne, len(drivers)))
@@ -758,6 +795,8 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
             "for it")
     K = np.zeros((3, ne))
     K[:, 0] = c_out[0, 1:]
+    K_lat = np.zeros((3, ne))
+    K_lat[:, :ne] = c_lat[:ne].T
     c_tau = np.zeros(ne)
     c_tau[0] = c_out[0, 0]
     units = {"rpm": "rpm", "map": "inHg"}
@@ -765,7 +804,21 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         states=states, units={s: units[s] for s in states}, A=A, b=Bv[:, 0].copy(),
         E=Bv[:, 1:].copy(), K=K, c_tau=c_tau, thrust_uwqh=c_out[2:, 0].copy(),
         accel_uwqh=c_out[2:, 1:].T.copy(), residual=residual, x_e=x_e, amplitudes=amps,
-        dt=dt, n_engines=n)
+        dt=dt, n_engines=n, K_lat=K_lat, b_lat=c_lat[ne].copy(),
+        accel_lat_uwqh=c_lat[ne + 1:].T.copy())
+
+
+def torque_couples_axes(session: Session, engine: EngineModel) -> bool:
+    """True when the propeller-speed engine's torque couples the lateral motion into the
+    longitudinal one: some propeller turns with ``propeller-sense`` ≠ 0 (JSBSim multiplies the
+    torque reaction, gyroscopic moment and P-factor by it). A throttle input then rolls and
+    yaws the aeroplane, and the gyroscopic moment ``Ω × I_p Ω`` pitches it back; linval
+    validates such an aircraft with the 6-DoF model (docs/linearize.md)."""
+    if getattr(engine, "propeller", None) is None:
+        return False
+    return any(session.get(f"propulsion/engine[{i}]/propeller-sense") != 0
+               for i in range(session.n_engines)
+               if session.has(f"propulsion/engine[{i}]/propeller-sense"))
 
 
 def check_propeller_model(session: Session) -> None:
@@ -1093,6 +1146,13 @@ def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedF
     rpm[, map]``; inputs ``eta, epsilon``; outputs ``u, w, alpha, q, theta, h, gamma, tau``
     and the engine states).
 
+    A 6-DoF ``airframe`` (:func:`linval.nonlinear.lateral.linearize_axis` with ``axis="both"``:
+    states ``v, p, r, phi[, psi]`` too, inputs ``xi, zeta`` too) gets the engine's lateral rows
+    as well (:attr:`PropellerSpeedFit.K6`: the torque reaction through the engine power and
+    the thrust's arms), so that a throttle input rolls and yaws the aeroplane and the
+    airframe's cross terms (the propeller's gyroscopic moment, P-factor) bring that back into
+    the longitudinal states; the lateral states stay in the model, not in its outputs.
+
     The airframe derivatives of :func:`linval.nonlinear.linearize.linearize` are taken with
     the engine state held (``run_ic`` keeps rpm and manifold pressure), which is what this
     model needs: the speed dependence of thrust at fixed Ω is in the airframe's ``x_u``, the
@@ -1104,8 +1164,16 @@ def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedF
 
     m = add_height(airframe)
     E = fit.E if height else np.column_stack([fit.E[:, :3], np.zeros(len(fit.states))])
-    m = add_engine_states(m, fit.states, fit.A, fit.b, E, fit.K, fit.c_tau,
-                          units=fit.units, kind=MODEL_PROPELLER)
+    if "p" in airframe.states and fit.K_lat is not None:  # 6-DoF: the torque rolls and yaws
+        rows = tuple(sorted(_ROW6, key=_ROW6.get))
+        direct = np.zeros(6)
+        direct[[_ROW6["v"], _ROW6["p"], _ROW6["r"]]] = fit.b_lat
+        m = add_engine_states(m, fit.states, fit.A, fit.b, E, fit.K6, fit.c_tau,
+                              units=fit.units, kind=MODEL_PROPELLER, K_rows=rows,
+                              direct=direct)
+    else:
+        m = add_engine_states(m, fit.states, fit.A, fit.b, E, fit.K, fit.c_tau,
+                              units=fit.units, kind=MODEL_PROPELLER)
     # the propeller's thrust at fixed rpm changes with q too (it sees u + q z_p); u, w and h
     # terms are added with the rest of JSBSim's coupling (linval.validate)
     C = m.C
@@ -1120,5 +1188,7 @@ def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedF
     rows = [m.output_index(o) for o in order]
     return LinearModel.from_matrices(
         m.A, m.B, m.C[rows], m.D[rows], states=m.states, inputs=m.inputs, outputs=order,
-        units=m.units, name=f"{op.label} (JSBSim, augmented, propeller speed)",
-        condition={**m.condition, "engine": fit})
+        units=m.units, name=f"{op.label} (JSBSim, augmented, propeller speed)" if "p" not in
+        m.states else f"{op.label} (JSBSim, 6-DoF augmented, propeller speed; the propeller's "
+        "torque couples the axes)",
+        condition={**m.condition, "engine": fit, "axes_coupled": "p" in m.states})

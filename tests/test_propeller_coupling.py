@@ -1,0 +1,127 @@
+"""The propeller's torque couples the axes: linval's 6-DoF model with the propeller-speed
+engine (docs/linearize.md, "The propeller's torque couples the axes").
+
+JSBSim's FGPropeller puts the torque reaction ``−sense·P/Ω`` on the body x axis, a gyroscopic
+moment ``(p, q, r) × I_p Ω`` and the P-factor's shift of the thrust line on the airframe. The
+engine's lateral rows (``PropellerSpeedFit.K6``) come from the same frozen-airframe regression
+as its longitudinal ones; the gyroscopic and P-factor terms at fixed propeller speed are in the
+6-DoF airframe derivatives. These tests check the lateral rows against the torque balance the
+rpm row measures, the modes against the separate longitudinal and lateral models, and that
+aircraft without a turning propeller keep the longitudinal model.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from linval.nonlinear.trim import FlightCondition
+
+C172 = FlightCondition("c172p", 5000, ktas=100)
+J3 = FlightCondition("J3Cub", 3000, ktas=65)
+
+
+@pytest.fixture(scope="module")
+def models():
+    """Per aircraft: the coupled condition model, and the longitudinal-only and lateral-only
+    condition models linval would use without the coupling."""
+    from linval.nonlinear import engine
+    from linval.validate import Validator
+
+    out = {}
+    for cond in (C172, J3):
+        v = Validator()
+        coupled = v.prepare(cond)
+        keep = engine.torque_couples_axes
+        engine.torque_couples_axes = lambda session, eng: False
+        try:
+            w = Validator()
+            lon, lat = w.prepare(cond), w.prepare(cond, axis="lateral")
+        finally:
+            engine.torque_couples_axes = keep
+        out[cond.aircraft] = (v, coupled, lon, lat)
+    return out
+
+
+def _propeller_ixx(session) -> float:
+    from pathlib import Path
+
+    from linval.nonlinear.session import _find_file, _search_dirs
+
+    eng = session.engines[0]
+    path = _find_file(eng.thruster, _search_dirs(Path(session.info.path),
+                                                 session.info.based_on, "Engines", "engine"))
+    return float(ET.parse(path).getroot().findtext("ixx"))
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("ac", ["c172p", "J3Cub"])
+def test_manifold_pressure_rolls_the_aeroplane_by_the_torque_balance(models, ac):
+    """Two rows regressed separately agree with FGPropeller's physics: the rpm row gives
+    ∂P/∂map through ``I_p Ω̇ = (P − P_req)/Ω``, and the torque reaction ``L = −sense·P/Ω``
+    then predicts the ṗ, ṙ columns of map through the inverse inertia (pure rolling moment:
+    ṙ/ṗ is J⁻¹'s ratio)."""
+    from linval.nonlinear.lateral import inverse_inertia
+    from linval.nonlinear.trim import trim
+
+    v, cm, _, _ = models[ac]
+    p = cm.engine.propeller
+    s = v.analysis_session(ac)
+    trim(s, {"c172p": C172, "J3Cub": J3}[ac])  # the inertia of the trimmed mass
+    sense = s.get("propulsion/engine[0]/propeller-sense")
+    ip = _propeller_ixx(s)
+    dP_over_omega = p.A[0, 1] * 2 * math.pi / 60 * ip  # [lbf·ft per inHg]
+    pdot, rdot = inverse_inertia(s) @ np.array([-sense * dP_over_omega, 0.0])
+    K = p.K6
+    np.testing.assert_allclose([K[3, 1], K[5, 1]], [pdot, rdot], rtol=2e-3)
+    assert K[3, 1] < 0  # more power, more reaction: rolls left for a right-hand propeller
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("ac", ["c172p", "J3Cub"])
+def test_coupled_model_has_the_book_modes_of_both_axes(models, ac):
+    """Short period, phugoid, Dutch roll and roll of the coupled model are those of the
+    separate models within 0.4 % (measured ≤ 0.33 %); the spiral, a root near zero, moves
+    more (c172p −0.0190 → −0.0197, J3Cub −0.0012 → −0.0006 1/s) but stays a slow real root;
+    the engine, height and heading roots are there too."""
+    _, cm, lon, lat = models[ac]
+    got = {m.name: m for m in cm.modes}
+    assert {"short period", "phugoid", "dutch roll", "roll", "spiral", "engine", "height",
+            "heading"} <= set(got)
+    ref = {**{m.name: m for m in lat.modes}, **{m.name: m for m in lon.modes}}
+    for name in ("short period", "phugoid", "dutch roll", "roll"):
+        a, b = complex(got[name].eigenvalues[0]), complex(ref[name].eigenvalues[0])
+        assert abs(a - b) <= 4e-3 * abs(b), (name, a, b)
+    sp = complex(got["spiral"].eigenvalues[0])
+    assert sp.imag == 0 and -0.05 < sp.real < 0
+    assert all(complex(z).real < 0 for m in cm.modes if m.name != "heading"
+               for z in m.eigenvalues)
+
+
+@pytest.mark.jsbsim
+def test_lateral_validation_of_a_propeller_aircraft_uses_the_same_model(models):
+    v, cm, _, _ = models["c172p"]
+    assert v.prepare(C172, axis="lateral") is cm
+    assert "torque couples the axes" in cm.model.name
+    assert cm.summary()["axes_coupled"] is True
+
+
+@pytest.mark.jsbsim
+def test_jets_keep_the_longitudinal_model_and_uncoupled_axes():
+    """No propeller: nothing couples at a symmetric trim, the longitudinal validation model
+    has no lateral states and the lateral one is block-diagonal (exact zeros)."""
+    from linval.nonlinear import engine
+    from linval.validate import Validator
+
+    cond = FlightCondition("A4", 15000, mach=0.7)
+    v = Validator()
+    cm = v.prepare(cond)
+    assert not engine.torque_couples_axes(v.session("A4"), cm.engine)
+    assert "p" not in cm.model.states and cm.summary()["axes_coupled"] is False
+    both = v.prepare(cond, axis="lateral").model
+    lon = [both.state_index(s) for s in cm.model.states]
+    lat = [i for i in range(len(both.states)) if i not in lon]
+    assert not np.any(both.A[np.ix_(lon, lat)]) and not np.any(both.A[np.ix_(lat, lon)])
