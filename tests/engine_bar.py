@@ -44,19 +44,12 @@ def odd_errors(condition, spec: dict, *, dt: float | None = None,
         Base time step [s] (default linval's).
     """
     from linval.nonlinear.session import DEFAULT_DT
-    from linval.validate import manoeuvre_from_spec
 
     dt = dt or DEFAULT_DT
     errs = {}
     pred = None
     for tag, v in zip(("dt", "dt/2"), _validators(dt), strict=True):
-        a = float(spec["amplitude"])
-        ys = {}
-        for sign in (1.0, -1.0):
-            m = manoeuvre_from_spec({**spec, "amplitude": sign * a})
-            nl, lin, _ = v.fly_pair(condition, m)
-            ys[sign] = (nl, lin)
-        (yp, lp), (ym, _) = ys[1.0], ys[-1.0]
+        (yp, lp), (ym, _) = _both_signs(v, condition, spec)
         errs[tag] = {c: (yp[c] - ym[c]) / 2 - lp[c] for c in channels}
         if pred is None:
             pred = {c: lp[c] for c in channels}
@@ -70,6 +63,37 @@ def odd_errors(condition, spec: dict, *, dt: float | None = None,
                   "dt/2": 100 * float(np.max(np.abs(e2))) / scale,
                   "model": 100 * float(np.max(np.abs(e0))) / scale}
     return out
+
+
+def _both_signs(v, condition, spec: dict):
+    """``((JSBSim, linear) at +a, (JSBSim, linear) at −a)``."""
+    from linval.validate import manoeuvre_from_spec
+
+    a = float(spec["amplitude"])
+    return tuple(v.fly_pair(condition, manoeuvre_from_spec({**spec, "amplitude": sign * a}))[:2]
+                 for sign in (1.0, -1.0))
+
+
+def even_parts(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
+    """``max|(y(a) + y(−a))/2| / max|ŷ|`` per channel [%] at linval's dt: the part of JSBSim's
+    response no linear model holds. Smooth dynamics make it second order in a (this ratio
+    then grows like a); a kink at the trim (a V-shaped table, |β|) makes it first order (the
+    ratio stays put)."""
+    from linval.validate import Validator
+
+    (yp, lp), (ym, _) = _both_signs(Validator(), condition, spec)
+    return {c: 100 * float(np.max(np.abs((yp[c] + ym[c]) / 2)) / np.max(np.abs(lp[c])))
+            for c in channels}
+
+
+def fits(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
+    """Normalised fit [%] of the linear model to JSBSim's response, per channel, as validate
+    computes it (whole record, one flight at +a)."""
+    from linval.compare import channel_metrics
+    from linval.validate import Validator, manoeuvre_from_spec
+
+    nl, lin, _ = Validator().fly_pair(condition, manoeuvre_from_spec(spec))
+    return {c: channel_metrics(c, "", nl.time, nl[c], lin[c]).fit_percent for c in channels}
 
 
 def main(argv: list[str]) -> None:
@@ -90,6 +114,9 @@ def main(argv: list[str]) -> None:
         print(f"  {name:28s} " + "  ".join(
             f"{c}: dt {r['dt']:.2f} dt/2 {r['dt/2']:.2f} model {r['model']:.2f}"
             for c, r in res.items()))
+        even, fit = even_parts(cond, spec), fits(cond, spec)
+        print(f"  {'':28s} " + "  ".join(f"{c}: even {even[c]:.2f} fit {fit[c]:.1f}"
+                                         for c in BAR_CHANNELS))
 
 
 if __name__ == "__main__":

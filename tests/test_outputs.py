@@ -45,6 +45,9 @@ def _states_from_jsbsim(model, nl):
     """
     coupling = model.condition.get("atmosphere_coupling", {})
     x = {s: nl[s] for s in ("u", "w", "q", "theta", "h")}
+    if "v" in model.states:  # the 6-DoF model of a turning propeller: v = V0 β to first order
+        x.update({s: nl[s] for s in ("p", "r", "phi", "psi")}, v=model.condition["V0"]
+                 * nl["beta"])
     engine_thrust = nl["tau"] - sum(coupling.get(f"T_{s}", 0.0) * nl[s]
                                     for s in ("u", "w", "h"))
     if "tau" in model.states:
@@ -53,12 +56,29 @@ def _states_from_jsbsim(model, nl):
         it = model.output_index("tau")
         c = {s: model.C[it, model.state_index(s)] for s in ("rpm", "map")}
         assert c["map"] == 0.0
-        for out in model.outputs:  # the manifold pressure acts on no output but its own
+        for out in LONGITUDINAL:  # the manifold pressure acts on no output but its own
             if out not in ("map", "tau"):
                 assert model.C[model.output_index(out), model.state_index("map")] == 0.0
         x["rpm"] = engine_thrust / c["rpm"]
         x["map"] = np.zeros_like(engine_thrust)
-    return np.array([x[s] for s in model.states]), np.array([nl[i] for i in model.inputs])
+    return (np.array([x[s] for s in model.states]),
+            np.array([nl[i] if i in nl.names else np.zeros(nl.n) for i in model.inputs]))
+
+
+#: The output rows checked (the lateral ones of a 6-DoF model are its states but a_y).
+LONGITUDINAL = ("u", "w", "alpha", "q", "theta", "h", "gamma", "az")
+
+
+def _fly(validator, cond, spec):
+    """JSBSim's perturbations with the lateral channels recorded too (a 6-DoF model's
+    longitudinal rows read the lateral states)."""
+    from linval.nonlinear.fly import fly
+
+    m = manoeuvre_from_spec(spec)
+    forced = fly(validator.session(cond.aircraft), validator._flight_trim(cond), m,
+                 record_dt=validator.record_dt, lateral=True)
+    assert forced.meta.get("event") is None
+    return forced.minus(validator.baseline(cond, m.duration, lateral=True))
 
 
 @pytest.mark.parametrize("aircraft", sorted(CONDITIONS))
@@ -66,12 +86,12 @@ def _states_from_jsbsim(model, nl):
 def test_output_rows_hold_on_jsbsims_own_states(validator, aircraft, kind):
     cond = CONDITIONS[aircraft]
     model = validator.prepare(cond).model
-    engine = {"c172p": {"rpm", "map"}}.get(aircraft, {"tau"})  # the engine models chosen
-    assert set(model.states) == {"u", "w", "q", "theta", "h"} | engine
-    nl, _, event = validator.fly_pair(cond, manoeuvre_from_spec(MANOEUVRES[kind]))
-    assert event is None
+    # the engine models chosen; the c172p's propeller torque couples the axes (6-DoF)
+    extra = {"c172p": {"rpm", "map", "v", "p", "r", "phi", "psi"}}.get(aircraft, {"tau"})
+    assert set(model.states) == {"u", "w", "q", "theta", "h"} | extra
+    nl = _fly(validator, cond, MANOEUVRES[kind])
     x, u = _states_from_jsbsim(model, nl)
-    for out in ("u", "w", "alpha", "q", "theta", "h", "gamma", "az"):
+    for out in LONGITUDINAL:
         k = model.output_index(out)
         y = model.C[k] @ x + model.D[k] @ u
         ref = nl[out]
