@@ -23,6 +23,7 @@ from linval.nonlinear.trim import FlightCondition
 BAR_PERCENT = 2.0
 C172 = FlightCondition("c172p", 5000, ktas=100)
 J3 = FlightCondition("J3Cub", 3000, ktas=65)
+C172_95 = FlightCondition("c172p", 5000, ktas=95)
 DOUBLET = {"input": "eta", "shape": "doublet", "amplitude": math.radians(0.02)}
 STEP = {"input": "epsilon", "shape": "step", "amplitude": 0.005}
 
@@ -74,7 +75,15 @@ def no_propeller_torque(monkeypatch):
 @pytest.mark.slow
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
 def test_throttle_step_meets_the_bar_without_propeller_torque(cond, no_propeller_torque):
-    _assert_bar(odd_errors(cond, STEP))
+    """Nothing couples, so linval's model is the longitudinal one (docs: c172p 0.20 / 0.08 /
+    0.14 %, J3Cub 0.15 / 0.03 / 0.05 %)."""
+    from linval.validate import Validator
+
+    assert "p" not in Validator().prepare(cond).model.states
+    res = odd_errors(cond, STEP)
+    _assert_bar(res)
+    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
+                               TORQUE_OFF[cond.aircraft], atol=0.05)
 
 
 @pytest.fixture
@@ -110,7 +119,33 @@ def test_longitudinal_model_misses_the_throttle_step(cond, longitudinal_only):
 
     assert "p" not in Validator().prepare(cond).model.states
     res = odd_errors(cond, STEP)
-    assert res["u"]["model"] > {"c172p": 5.0, "J3Cub": 9.0}[cond.aircraft], res
+    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
+                               {"c172p": [5.77, 1.25, 1.41], "J3Cub": [10.1, 1.64, 2.71]}
+                               [cond.aircraft], rtol=0.03)
+    assert res["u"]["model"] > 2 * BAR_PERCENT
+
+
+#: docs/linearize.md's table: model error of u, h, θ [%] (odd part, dt → 0), measured.
+DOUBLET_05 = {**DOUBLET, "amplitude": math.radians(0.05)}
+TABLE = {
+    ("c172p", "doublet 0.02"): (C172, DOUBLET, (1.98, 0.36, 0.26)),
+    ("c172p", "doublet 0.05"): (C172, DOUBLET_05, (3.48, 0.71, 0.43)),
+    ("J3Cub", "doublet 0.02"): (J3, DOUBLET, (0.09, 0.08, 0.02)),
+    ("J3Cub", "doublet 0.05"): (J3, DOUBLET_05, (0.08, 0.05, 0.02)),
+    # between two rows of the c172p's CDwbh table the amplitude dependence goes
+    ("c172p 95 KTAS", "doublet 0.02"): (C172_95, DOUBLET, (0.38, 0.05, 0.03)),
+    ("c172p 95 KTAS", "doublet 0.05"): (C172_95, DOUBLET_05, (0.22, 0.02, 0.01)),
+}
+TORQUE_OFF = {"c172p": (0.20, 0.08, 0.14), "J3Cub": (0.15, 0.03, 0.05)}
+
+
+@pytest.mark.jsbsim
+@pytest.mark.slow
+@pytest.mark.parametrize("row", sorted(TABLE), ids=lambda r: " ".join(r))
+def test_docs_table_rows(row):
+    cond, spec, expect = TABLE[row]
+    res = odd_errors(cond, spec)
+    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS], expect, atol=0.05)
 
 
 @pytest.mark.jsbsim

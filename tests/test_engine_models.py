@@ -240,8 +240,9 @@ def test_fglinearization_cross_check(c172):
     ours = {m.name: complex(m.eigenvalues[0]) for m in modes(cm.model)}
     ours = {k: complex(v.real, abs(v.imag)) for k, v in ours.items()}
     np.testing.assert_allclose(ours["phugoid"], fgl_phugoid, rtol=0.01)
-    # docs/linearize.md: −0.0252 ± 0.2506j (ζ 0.100)
-    np.testing.assert_allclose(ours["phugoid"], -0.0252 + 0.2506j, atol=3e-4)
+    # docs/linearize.md: −0.0250 ± 0.2506j (ζ 0.0993; the 6-DoF model validate uses)
+    np.testing.assert_allclose(ours["phugoid"], -0.0250 + 0.2506j, atol=1e-4)
+    assert ours["phugoid"].real / abs(ours["phugoid"]) == pytest.approx(-0.0993, abs=5e-4)
     np.testing.assert_allclose(ours["short period"], fgl_sp, rtol=0.01)
     assert "engine" in ours  # the propeller-speed roots, named as such
 

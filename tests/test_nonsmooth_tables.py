@@ -107,11 +107,10 @@ def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(sm
     ~0.1 % at 0.02° and grows in proportion to the amplitude (second order)."""
     cond = FlightCondition("c172p", 5000, ktas=95)
     stock = [even_parts(cond, {**DOUBLET, "amplitude": math.radians(a)}) for a in (0.02, 0.1)]
-    assert stock[0]["u"] > 5.0 and stock[0]["h"] > 10.0
-    assert abs(stock[1]["u"] / stock[0]["u"] - 1) < 0.15
+    np.testing.assert_allclose([stock[0]["u"], stock[1]["u"]], [7.9, 7.7], atol=0.1)
     monkeypatch.setenv("LINVAL_AIRCRAFT_PATH", str(smooth_dir))
     smooth = [even_parts(cond, {**DOUBLET, "amplitude": math.radians(a)}) for a in (0.02, 0.1)]
-    assert smooth[0]["u"] < 0.3 and smooth[0]["h"] < 0.3
+    np.testing.assert_allclose([smooth[0]["u"], smooth[1]["u"]], [0.10, 0.48], atol=0.01)
     for c in ("u", "h"):
         np.testing.assert_allclose(smooth[1][c] / smooth[0][c], 5.0, rtol=0.15)
 
@@ -122,20 +121,48 @@ def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(sm
                                   FlightCondition("J3Cub", 3000, ktas=65)],
                          ids=["c172p-95", "J3Cub"])
 def test_fit_bar_is_met_where_the_tables_are_smooth(cond, smooth):
-    """u, h, θ fit ≥ 92 % at a 0.05° doublet and a 0.5 % throttle step (measured: doublet
-    ≥ 99.5 %, step u 94.4 % / 94.6 %, h and θ ≥ 98.6 %)."""
-    for spec in (DOUBLET, STEP):
+    """u, h, θ fit ≥ 92 % at a 0.05° doublet and a 0.5 % throttle step (docs/linearize.md)."""
+    expect = {"c172p": ((99.8, 99.7, 99.5), (94.4, 99.2, 98.6)),
+              "J3Cub": ((99.9, 99.8, 99.6), (94.6, 99.6, 99.1))}[cond.aircraft]
+    for spec, want in zip((DOUBLET, STEP), expect, strict=True):
         f = fits(cond, spec)
         assert min(f.values()) >= FIT_BAR, (spec["input"], f)
+        np.testing.assert_allclose([f[c] for c in BAR_CHANNELS], want, atol=0.15)
+
+
+#: docs/linearize.md's table on the stock aircraft: u, h, θ fit [%] and the even part of u, h
+#: [% of peak].
+STOCK = {
+    "c172p 100 doublet": (FlightCondition("c172p", 5000, ktas=100), DOUBLET,
+                          (77.7, 65.1, 91.6), (16.7, 28.6)),
+    "c172p 100 throttle": (FlightCondition("c172p", 5000, ktas=100), STEP,
+                           (96.2, 96.5, 93.4), (2.2, 2.5)),
+    "c172p 95 doublet": (FlightCondition("c172p", 5000, ktas=95), DOUBLET,
+                         (90.6, 84.3, 96.0), (7.9, 14.6)),
+    "J3Cub doublet": (FlightCondition("J3Cub", 3000, ktas=65), DOUBLET,
+                      (91.0, 82.4, 95.2), (8.0, 14.2)),
+    "J3Cub throttle": (FlightCondition("J3Cub", 3000, ktas=65), STEP,
+                       (81.9, 88.6, 81.0), (8.0, 7.5)),
+}
 
 
 @pytest.mark.jsbsim
 @pytest.mark.slow
-def test_fit_bar_is_missed_on_the_stock_aircraft():
-    """The same model, JSBSim's own data: c172p 100 KTAS 0.05° doublet u 77.7 %, h 65.1 %;
-    J3Cub 0.5 % step u 81.9 %, θ 81.0 % (docs/linearize.md)."""
-    c172 = fits(FlightCondition("c172p", 5000, ktas=100), DOUBLET)
-    j3 = fits(FlightCondition("J3Cub", 3000, ktas=65), STEP)
-    np.testing.assert_allclose([c172["u"], c172["h"], j3["u"], j3["theta"]],
-                               [77.7, 65.1, 81.9, 81.0], atol=1.0)
-    assert set(c172) == set(BAR_CHANNELS)
+@pytest.mark.parametrize("row", sorted(STOCK))
+def test_fit_bar_is_missed_on_the_stock_aircraft(row):
+    """The same model, JSBSim's own data: the fits that miss 92 % and the even parts that
+    cost them."""
+    cond, spec, fit, even = STOCK[row]
+    f, e = fits(cond, spec), even_parts(cond, spec)
+    np.testing.assert_allclose([f[c] for c in BAR_CHANNELS], fit, atol=0.15)
+    np.testing.assert_allclose([e["u"], e["h"]], even, atol=0.15)
+    # the c172p's throttle step at 100 KTAS is the one stock case that meets the bar
+    assert (min(f.values()) >= FIT_BAR) == (row == "c172p 100 throttle")
+
+
+@pytest.mark.jsbsim
+@pytest.mark.slow
+def test_c172p_with_only_the_beta_kink_removed_still_misses_at_100_ktas(smooth):
+    """The CDwbh row next to the 100 KTAS trim alone keeps u at 89 % and h at 84 %."""
+    f = fits(FlightCondition("c172p", 5000, ktas=100), DOUBLET)
+    np.testing.assert_allclose([f["u"], f["h"]], [89.0, 84.0], atol=0.5)

@@ -77,6 +77,7 @@ def test_manifold_pressure_rolls_the_aeroplane_by_the_torque_balance(models, ac)
     pdot, rdot = inverse_inertia(s) @ np.array([-sense * dP_over_omega, 0.0])
     K = p.K6
     np.testing.assert_allclose([K[3, 1], K[5, 1]], [pdot, rdot], rtol=2e-3)
+    assert K[3, 1] == pytest.approx({"c172p": -0.0140, "J3Cub": -0.0132}[ac], abs=1e-4)
     assert K[3, 1] < 0  # more power, more reaction: rolls left for a right-hand propeller
 
 
@@ -97,8 +98,37 @@ def test_coupled_model_has_the_book_modes_of_both_axes(models, ac):
         assert abs(a - b) <= 4e-3 * abs(b), (name, a, b)
     sp = complex(got["spiral"].eigenvalues[0])
     assert sp.imag == 0 and -0.05 < sp.real < 0
+    docs = {"c172p": {"spiral": (-0.0197, -0.0190), "phugoid": -0.0250 + 0.2506j,
+                      "dutch roll": -0.423 + 2.242j, "roll": -6.25},
+            "J3Cub": {"spiral": (-0.0006, -0.0012)}}[ac]  # docs/linearize.md
+    np.testing.assert_allclose([sp.real, complex(ref["spiral"].eigenvalues[0]).real],
+                               docs["spiral"], atol=5e-5)
+    for name in ("phugoid", "dutch roll", "roll"):
+        if name in docs:
+            z = max(got[name].eigenvalues, key=lambda z: complex(z).imag)
+            assert abs(complex(z) - docs[name]) < 6e-4 * max(1.0, abs(docs[name])), name
     assert all(complex(z).real < 0 for m in cm.modes if m.name != "heading"
                for z in m.eigenvalues)
+
+
+@pytest.mark.jsbsim
+def test_gyroscopic_terms_are_in_the_airframe_derivatives(models):
+    """At fixed propeller speed the gyroscopic moment ``(p, q, r) × (I_p Ω, 0, 0)`` gives
+    ``M = r H``, ``N = −q H``: q̇ per r is ``H/I_yy`` to 1 % (c172p 0.272 against 0.274 1/s)
+    and ṙ per q is the gyroscopic −0.150 plus 0.016 of the other terms (−0.134)."""
+    from linval.nonlinear.lateral import inverse_inertia
+    from linval.nonlinear.trim import trim
+
+    v, cm, _, _ = models["c172p"]
+    s = v.analysis_session("c172p")
+    trim(s, C172)
+    H = _propeller_ixx(s) * s.get("propulsion/engine[0]/propeller-rpm") * 2 * math.pi / 60
+    A, m = cm.model.A, cm.model
+    q, r = m.state_index("q"), m.state_index("r")
+    np.testing.assert_allclose(A[q, r], H / s.get("inertia/iyy-slugs_ft2"), rtol=0.01)
+    gyro_r = (inverse_inertia(s) @ np.array([0.0, -H]))[1]
+    assert abs(A[r, q] - gyro_r) < 0.02
+    np.testing.assert_allclose([A[q, r], A[r, q]], [0.272, -0.134], atol=1e-3)
 
 
 @pytest.mark.jsbsim

@@ -312,7 +312,7 @@ def test_quick_campaign_throttle_steps_as_docs_say():
     # with the propeller-speed engine model the rise time holds (1.92 s against 1.94 s; the
     # first-order lag gave 2.34 s) and the steady change is 3.5 lbf off (the lag: 5.9 lbf)
     assert tau.reason == (
-        "steady thrust change: linear 43 lbf against JSBSim's 46.52 lbf, an error of 3.529 lbf"
+        "steady thrust change: linear 42.99 lbf against JSBSim's 46.52 lbf, an error of 3.539 lbf"
         " beyond the ±2.326 lbf (5 %) allowed")
     assert "linear model rises in 1.92 s" in tau.measured_text
     assert tau.details["steady_window"] == pytest.approx([6.975, 7.967], abs=1e-3)
