@@ -751,6 +751,8 @@ def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
         m = cm.model
         units = m.units
         lines.append("Augmented model  dx/dt = A x + B u")
+        if m.condition.get("axes_coupled"):
+            lines.append("  6-DoF with the engine states: the propeller's torque couples the axes")
         lines.append("  states " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.states))
         lines.append("  inputs " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.inputs))
         lines.append("")
