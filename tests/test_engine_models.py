@@ -87,6 +87,32 @@ def test_engine_states_refuse_clashes_and_missing_height():
         add_engine_states(aug, ["rpm", "map"], A_e, b, E, K, c)
 
 
+def test_engine_states_act_on_the_rows_named_with_their_direct_terms():
+    """K_rows puts each row of K (and of the direct throttle terms) into that state's row,
+    as the 6-DoF model needs for the torque reaction; a row the model lacks is refused."""
+    from linval.axes import with_lateral
+
+    lat = LinearModel.from_matrices(-np.eye(4), np.zeros((4, 1)), states=["v", "p", "r", "phi"],
+                                    inputs=["xi"])
+    m = add_height(with_lateral(_airframe(), lat))
+    A_e, b, E, K, c = _engine()
+    rows = ("u", "v", "w", "p", "q", "r")
+    K6 = np.zeros((6, 2))
+    K6[[0, 2, 4]] = K
+    K6[3] = [1.3e-5, -0.014]  # ṗ per rpm and per inHg
+    direct = [0.0, 0.0, 0.0, -3e-8, 0.0, 2e-8]
+    aug = add_engine_states(m, ["rpm", "map"], A_e, b, E, K6, c, K_rows=rows, direct=direct)
+    ip, imap, j = aug.state_index("p"), aug.state_index("map"), aug.input_index("epsilon")
+    assert aug.A[ip, imap] == -0.014 and aug.B[ip, j] == -3e-8
+    assert aug.B[aug.state_index("r"), j] == 2e-8 and aug.B[aug.state_index("u"), j] == 0.0
+    ref = add_engine_states(m, ["rpm", "map"], A_e, b, E, K, c)  # the u, w, q rows alike
+    lon = [aug.state_index(s) for s in ("u", "w", "q")]
+    np.testing.assert_array_equal(aug.A[lon], ref.A[lon])
+    with pytest.raises(ModelError, match="needs the state 'v'"):
+        add_engine_states(add_height(_airframe()), ["rpm", "map"], A_e, b, E, K6, c,
+                          K_rows=rows)
+
+
 # -- JSBSim: the propeller-speed model ----------------------------------------------------------
 @pytest.fixture(scope="module")
 def c172():
