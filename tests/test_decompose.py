@@ -178,14 +178,15 @@ def test_wrong_derivative_is_flagged_in_a_sweep(validator, a4_model_files):
 def test_c172p_has_no_model_error_with_the_propeller_speed_model(validator):
     """With propeller speed held fixed in the airframe derivatives (the first-order lag) the
     c172p left a 9 % model error in u and 7 % in h at the smallest amplitudes, flagged. The
-    propeller-speed engine model (issue 14) removes it: nothing is flagged, u's model error is
-    1.9 %, h's 0.6 %, and the thrust's under a doublet 2.1 % (15 % without the pitch-rate term
-    of the propeller's inflow) — measured at the sweep's smallest amplitude, 0.02°."""
+    propeller-speed engine model (issue 14, in the 6-DoF model) removes it: nothing is flagged,
+    u's model error is 2.0 %, h's 0.4 %, and the thrust's under a doublet 2.2 % (15 % without
+    the pitch-rate term of the propeller's inflow) — measured at the sweep's smallest
+    amplitude, 0.02°."""
     res = validator.sweep(C172, "eta", "doublet", default_amplitudes("eta")[:2]
                           + default_amplitudes("eta")[8:10])
     assert not any(res.model_error.values()), res.model_error_percent
-    assert 1.0 < res.model_error_percent["u"] < 2.0 and res.model_error_percent["h"] < 1.0
-    assert res.model_error_percent["tau"] < 3.0
+    np.testing.assert_allclose([res.model_error_percent[c] for c in ("u", "h", "tau")],
+                               [1.98, 0.385, 2.22], atol=0.04)
 
 
 def test_model_file_errors_name_the_valid_names(tmp_path, capsys):
