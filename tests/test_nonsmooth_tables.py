@@ -95,6 +95,7 @@ def test_c172p_x_w_kink_is_the_drag_tables_alpha_breakpoint():
     qs = w.get("aero/qbar-psf") * w.get("metrics/Sw-sqft")
     expect = -qs * dcd * math.cos(op.alpha_e) / (op.mass_slug * op.V0)
     np.testing.assert_allclose(above - below, expect, rtol=0.03)  # −0.0473 vs −0.0481
+    np.testing.assert_allclose([below, above, w_bp], [0.098, 0.051, 0.0137], atol=6e-4)
     snap.restore()
 
 

@@ -128,6 +128,8 @@ def test_gyroscopic_terms_are_in_the_airframe_derivatives(models):
     np.testing.assert_allclose(A[q, r], H / s.get("inertia/iyy-slugs_ft2"), rtol=0.01)
     gyro_r = (inverse_inertia(s) @ np.array([0.0, -H]))[1]
     assert abs(A[r, q] - gyro_r) < 0.02
+    np.testing.assert_allclose([H / s.get("inertia/iyy-slugs_ft2"), gyro_r], [0.274, -0.150],
+                               atol=1e-3)
     np.testing.assert_allclose([A[q, r], A[r, q]], [0.272, -0.134], atol=1e-3)
 
 
