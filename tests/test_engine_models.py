@@ -407,10 +407,14 @@ def test_validate_and_linearize_show_the_engine_model(capsys):
     assert e["model"] == MODEL_PROPELLER and e["states"] == ["rpm", "map"]
     assert e["k_tau"] > 0 and e["rise_time_10_90"] > 0  # the keys validate printed before stay
     assert "T_tau" in e
+    assert d["trim"]["axes_coupled"] is True and "6-DoF" in d["trim"]["linear_model"]
+    main(["validate", *args, "--input", "throttle", "--shape", "step", "--amplitude", "0.005"])
+    assert "linear model: 6-DoF with the engine states" in capsys.readouterr().out
     assert main(["linearize", *args]) == 0
     text = capsys.readouterr().out
     assert "model: propeller speed" in text and "engine          " in text  # the mode row
     assert "rpm" in text.split("Augmented model")[1]
+    assert "validate uses this engine in the 6-DoF model" in text
 
 
 @pytest.mark.jsbsim

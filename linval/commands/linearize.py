@@ -85,7 +85,7 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     # one-shot: work in this session (no scratch copy); see linearize(in_place=...)
     base = linearize(session, op, in_place=True)
     t2 = time.perf_counter()
-    from linval.nonlinear.engine import identify_engine_model
+    from linval.nonlinear.engine import identify_engine_model, torque_couples_axes
     from linval.validate import ENGINE_STEP, validation_model
 
     step = args.engine_step or ENGINE_STEP
@@ -132,6 +132,8 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
         "thrust_derivatives": thrust_derivatives(session, op),
         "modes": [_mode_dict(m) for m in modes(aug)],
         "engine": fit.to_dict(),
+        # validate's model of this aircraft is 6-DoF (the propeller's torque): said, not shown
+        "validation_axes_coupled": torque_couples_axes(session, fit),
         "timing_ms": clock,
     }
     if args.sweep:
@@ -237,6 +239,10 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
                   f"{k} {v:.4g}" for k, v in out["thrust_derivatives"].items())
               + "; measured " + ", ".join(f"{k} {v:.4g}"
                                           for k, v in e["accel_per_lbf"].items())]
+    if out.get("validation_axes_coupled"):
+        lines.append("  the propeller's torque couples the axes: validate uses this engine in the "
+                     "6-DoF model (this longitudinal model, with --save too, leaves the coupling "
+                     "out)")
     if not e["adequate"] and e.get("model") != "propeller speed":
         lines.append("  warning: the first-order lag does not describe this engine's response "
                      "(fit below 50 % or gain of the wrong sign); the tau state is unreliable")
