@@ -132,8 +132,9 @@ def lateral_outputs(m: LinearModel, op) -> tuple[list[str], np.ndarray, np.ndarr
     ay[ir] += op.Ue
     ay[ip] -= op.We
     ay[iphi] = 0.0
-    if "theta" in m.states:
+    if "theta" in m.states:  # 6-DoF: θ through gravity, ψ through the Coriolis term only
         ay[m.state_index("theta")] = 0.0
+    ay[m.state_index("psi")] = 0.0
     C = np.array([beta, rows["p"], rows["r"], rows["phi"], rows["psi"], ay])
     D = np.zeros((len(LATERAL_OUTPUTS), len(m.inputs)))
     D[-1] = B[iv]

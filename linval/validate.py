@@ -213,6 +213,8 @@ def with_normal_acceleration(model: LinearModel, op, *, dg_dh: float = 0.0) -> L
     c = model.A[iw].copy()
     c[model.state_index("q")] -= op.Ue
     c[model.state_index("theta")] = 0.0  # θ enters ẇ through gravity only
+    if "psi" in model.states:  # ψ through the Coriolis acceleration only (6-DoF models)
+        c[model.state_index("psi")] = 0.0
     if "h" in model.states:
         c[model.state_index("h")] -= math.cos(op.theta_e) * dg_dh
     d = model.B[iw].copy()

@@ -37,7 +37,7 @@ def _assert_bar(res):
 @pytest.mark.slow
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
 def test_small_elevator_doublet_meets_the_bar(cond):
-    """c172p u 1.98 %, h 0.36 %, θ 0.26 %; J3Cub 0.09 / 0.08 / 0.02 % (docs/linearize.md).
+    """c172p u 1.98 %, h 0.38 %, θ 0.26 %; J3Cub 0.09 / 0.09 / 0.02 % (docs/linearize.md).
     The c172p's u is close to the bar because its drag table has a breakpoint 0.014 ft/s of
     w above the trim (tests/test_nonsmooth_tables.py); 0.01° doublets stay inside it."""
     res = odd_errors(cond, DOUBLET)
@@ -98,15 +98,16 @@ def longitudinal_only(monkeypatch):
 @pytest.mark.slow
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
 def test_throttle_step_with_propeller_torque_meets_the_bar(cond):
-    """The 6-DoF model with the engine's lateral rows: c172p u 1.07 %, J3Cub u 0.89 %
-    (docs/linearize.md); the longitudinal model missed with 5.8 % and 10.1 %."""
+    """The 6-DoF model with the engine's lateral rows and the heading's Coriolis column: c172p
+    u 0.29 %, J3Cub u 0.17 % (docs/linearize.md); the longitudinal model missed with 5.8 % and
+    10.1 %."""
     from linval.validate import Validator
 
     assert "p" in Validator().prepare(cond).model.states  # chosen automatically
     res = odd_errors(cond, STEP)
     _assert_bar(res)
     np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
-                               {"c172p": [1.07, 0.27, 0.44], "J3Cub": [0.89, 0.33, 0.48]}
+                               {"c172p": [0.29, 0.11, 0.25], "J3Cub": [0.17, 0.15, 0.21]}
                                [cond.aircraft], atol=0.05)
 
 
@@ -125,16 +126,46 @@ def test_longitudinal_model_misses_the_throttle_step(cond, longitudinal_only):
     assert res["u"]["model"] > 2 * BAR_PERCENT
 
 
+@pytest.fixture
+def no_heading_column(monkeypatch):
+    """linval's 6-DoF model with the heading column of the dynamic rows zeroed (the Coriolis
+    terms the rotating Earth adds)."""
+    from linval.nonlinear import lateral
+
+    keep = lateral.linearize_axis
+
+    def without(*args, **kwargs):
+        m = keep(*args, **kwargs)
+        if "psi" not in m.states:
+            return m
+        A = m.A
+        A[[m.state_index(s) for s in ("u", "w", "q", "v", "p", "r")], m.state_index("psi")] = 0
+        return m.with_matrices(A=A)
+
+    monkeypatch.setattr(lateral, "linearize_axis", without)
+
+
+@pytest.mark.jsbsim
+@pytest.mark.slow
+@pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
+def test_throttle_step_needs_the_heading_column(cond, no_heading_column):
+    """docs/linearize.md: without the Coriolis column u kept 1.27 % (c172p) and 0.88 %
+    (J3Cub), growing over the minute the propeller's torque turns the aeroplane."""
+    res = odd_errors(cond, STEP)
+    assert res["u"]["model"] == pytest.approx({"c172p": 1.27, "J3Cub": 0.88}[cond.aircraft],
+                                              abs=0.05)
+
+
 #: docs/linearize.md's table: model error of u, h, θ [%] (odd part, dt → 0), measured.
 DOUBLET_05 = {**DOUBLET, "amplitude": math.radians(0.05)}
 TABLE = {
-    ("c172p", "doublet 0.02"): (C172, DOUBLET, (1.98, 0.36, 0.26)),
+    ("c172p", "doublet 0.02"): (C172, DOUBLET, (1.98, 0.38, 0.26)),
     ("c172p", "doublet 0.05"): (C172, DOUBLET_05, (3.48, 0.71, 0.43)),
-    ("J3Cub", "doublet 0.02"): (J3, DOUBLET, (0.09, 0.08, 0.02)),
+    ("J3Cub", "doublet 0.02"): (J3, DOUBLET, (0.09, 0.09, 0.02)),
     ("J3Cub", "doublet 0.05"): (J3, DOUBLET_05, (0.08, 0.05, 0.02)),
     # between two rows of the c172p's CDwbh table the amplitude dependence goes
-    ("c172p 95 KTAS", "doublet 0.02"): (C172_95, DOUBLET, (0.38, 0.05, 0.03)),
-    ("c172p 95 KTAS", "doublet 0.05"): (C172_95, DOUBLET_05, (0.22, 0.02, 0.01)),
+    ("c172p 95 KTAS", "doublet 0.02"): (C172_95, DOUBLET, (0.36, 0.08, 0.03)),
+    ("c172p 95 KTAS", "doublet 0.05"): (C172_95, DOUBLET_05, (0.20, 0.03, 0.02)),
 }
 TORQUE_OFF = {"c172p": (0.20, 0.08, 0.14), "J3Cub": (0.15, 0.03, 0.05)}
 

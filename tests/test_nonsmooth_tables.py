@@ -123,8 +123,8 @@ def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(sm
                          ids=["c172p-95", "J3Cub"])
 def test_fit_bar_is_met_where_the_tables_are_smooth(cond, smooth):
     """u, h, θ fit ≥ 92 % at a 0.05° doublet and a 0.5 % throttle step (docs/linearize.md)."""
-    expect = {"c172p": ((99.8, 99.7, 99.5), (94.4, 99.2, 98.6)),
-              "J3Cub": ((99.9, 99.8, 99.6), (94.6, 99.6, 99.1))}[cond.aircraft]
+    expect = {"c172p": ((99.8, 99.7, 99.5), (95.6, 99.0, 98.6)),
+              "J3Cub": ((99.9, 99.8, 99.6), (96.3, 99.4, 99.2))}[cond.aircraft]
     for spec, want in zip((DOUBLET, STEP), expect, strict=True):
         f = fits(cond, spec)
         assert min(f.values()) >= FIT_BAR, (spec["input"], f)
@@ -137,13 +137,13 @@ STOCK = {
     "c172p 100 doublet": (FlightCondition("c172p", 5000, ktas=100), DOUBLET,
                           (77.7, 65.1, 91.6), (16.7, 28.6)),
     "c172p 100 throttle": (FlightCondition("c172p", 5000, ktas=100), STEP,
-                           (96.2, 96.5, 93.4), (2.2, 2.5)),
+                           (95.5, 96.7, 93.8), (2.2, 2.5)),
     "c172p 95 doublet": (FlightCondition("c172p", 5000, ktas=95), DOUBLET,
                          (90.6, 84.3, 96.0), (7.9, 14.6)),
     "J3Cub doublet": (FlightCondition("J3Cub", 3000, ktas=65), DOUBLET,
                       (91.0, 82.4, 95.2), (8.0, 14.2)),
     "J3Cub throttle": (FlightCondition("J3Cub", 3000, ktas=65), STEP,
-                       (81.9, 88.6, 81.0), (8.0, 7.5)),
+                       (80.3, 88.8, 81.6), (8.0, 7.5)),
 }
 
 

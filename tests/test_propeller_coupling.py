@@ -85,30 +85,61 @@ def test_manifold_pressure_rolls_the_aeroplane_by_the_torque_balance(models, ac)
 @pytest.mark.parametrize("ac", ["c172p", "J3Cub"])
 def test_coupled_model_has_the_book_modes_of_both_axes(models, ac):
     """Short period, phugoid, Dutch roll and roll of the coupled model are those of the
-    separate models within 0.4 % (measured ≤ 0.33 %); the spiral, a root near zero, moves
-    more (c172p −0.0190 → −0.0197, J3Cub −0.0012 → −0.0006 1/s) but stays a slow real root;
-    the engine, height and heading roots are there too."""
+    separate models within 0.4 % (measured ≤ 0.33 %). The slow lateral roots feel the Earth's
+    rotation, which the 6-DoF model's ψ column carries: the c172p's spiral (−0.0190 alone)
+    is −0.0196 and its heading root +4e-5 1/s (hours); the J3Cub's spiral (−0.0012 alone) and
+    heading root couple into a pair −0.00055 ± 0.00144j (period 70 min)."""
     _, cm, lon, lat = models[ac]
     got = {m.name: m for m in cm.modes}
-    assert {"short period", "phugoid", "dutch roll", "roll", "spiral", "engine", "height",
-            "heading"} <= set(got)
+    assert {"short period", "phugoid", "dutch roll", "roll", "engine", "height"} <= set(got)
     ref = {**{m.name: m for m in lat.modes}, **{m.name: m for m in lon.modes}}
     for name in ("short period", "phugoid", "dutch roll", "roll"):
         a, b = complex(got[name].eigenvalues[0]), complex(ref[name].eigenvalues[0])
         assert abs(a - b) <= 4e-3 * abs(b), (name, a, b)
-    sp = complex(got["spiral"].eigenvalues[0])
-    assert sp.imag == 0 and -0.05 < sp.real < 0
-    docs = {"c172p": {"spiral": (-0.0197, -0.0190), "phugoid": -0.0250 + 0.2506j,
-                      "dutch roll": -0.423 + 2.242j, "roll": -6.25},
-            "J3Cub": {"spiral": (-0.0006, -0.0012)}}[ac]  # docs/linearize.md
-    np.testing.assert_allclose([sp.real, complex(ref["spiral"].eigenvalues[0]).real],
-                               docs["spiral"], atol=5e-5)
-    for name in ("phugoid", "dutch roll", "roll"):
-        if name in docs:
+    alone = complex(ref["spiral"].eigenvalues[0]).real
+    if ac == "c172p":
+        np.testing.assert_allclose([complex(got["spiral"].eigenvalues[0]).real, alone],
+                                   [-0.0196, -0.0190], atol=5e-5)
+        assert abs(complex(got["heading"].eigenvalues[0])) < 1e-4
+        docs = {"phugoid": -0.0250 + 0.2506j, "dutch roll": -0.423 + 2.242j, "roll": -6.25}
+        for name, want in docs.items():  # docs/linearize.md
             z = max(got[name].eigenvalues, key=lambda z: complex(z).imag)
-            assert abs(complex(z) - docs[name]) < 6e-4 * max(1.0, abs(docs[name])), name
-    assert all(complex(z).real < 0 for m in cm.modes if m.name != "heading"
-               for z in m.eigenvalues)
+            assert abs(complex(z) - want) < 6e-4 * max(1.0, abs(want)), name
+    else:
+        assert "spiral" not in got and "heading" not in got
+        pair = complex(max(got["oscillatory (phi)"].eigenvalues, key=lambda z: complex(z).imag))
+        np.testing.assert_allclose([pair.real, pair.imag, alone], [-0.00055, 0.00144, -0.00118],
+                                   atol=3e-5)
+    assert all(complex(z).real < 1e-4 for m in cm.modes for z in m.eigenvalues)
+
+
+@pytest.mark.jsbsim
+def test_kinematics_at_the_trims_bank_and_the_heading_column(models):
+    """The c172p's full trim banks it 0.043°: θ̇ = cos φe q − sin φe r, which an aileron
+    doublet in JSBSim confirms (θ̇ regressed on q and r: r's coefficient within 3 % of
+    −sin φe); and ψ moves the Coriolis acceleration, ẇ by about −2 Ω V0 per radian at the
+    equator heading north (measured 1.3 % below it)."""
+    from linval.nonlinear.fly import fly
+    from linval.validate import manoeuvre_from_spec
+
+    v, cm, _, _ = models["c172p"]
+    m, phi_e = cm.model, cm.op.states["phi"]
+    assert m.A[m.state_index("theta"), m.state_index("r")] == pytest.approx(-math.sin(phi_e))
+    np.testing.assert_allclose(m.A[m.state_index("w"), m.state_index("psi")],
+                               -2 * 7.292115e-5 * cm.op.V0, rtol=0.02)
+    odd = []
+    for sign in (1.0, -1.0):
+        man = manoeuvre_from_spec({"input": "xi", "shape": "doublet",
+                                   "amplitude": sign * math.radians(0.2)})
+        f = fly(v.session("c172p"), v._flight_trim(C172), man, record_dt=v.record_dt,
+                lateral=True)
+        odd.append(f.minus(v.baseline(C172, man.duration, lateral=True)))
+    part = {c: (odd[0][c] - odd[1][c]) / 2 for c in ("theta", "q", "r")}
+    k = slice(10, 1200)
+    rate = np.gradient(part["theta"], odd[0].time)[k]
+    coef = np.linalg.lstsq(np.column_stack([part["q"][k], part["r"][k]]), rate, rcond=None)[0]
+    assert coef[0] == pytest.approx(math.cos(phi_e), rel=1e-3)
+    assert coef[1] == pytest.approx(-math.sin(phi_e), rel=0.03)
 
 
 @pytest.mark.jsbsim

@@ -4,9 +4,15 @@ The same method as :mod:`linval.nonlinear.linearize`: about the trim (zero sides
 level), perturb one body-axis state at a time in the initial conditions and read JSBSim's own
 accelerations at ``dt = 0`` after ``run_ic`` (plus the fixed-point passes that settle the α̇
 and β̇ terms), central differences. Lateral states ``v`` [ft/s], ``p, r`` [rad/s], ``phi``
-[rad] (``psi`` on request), rows ``v̇, ṗ, ṙ``; the kinematic rows are exact at ``q = φ = 0``:
-``φ̇ = p + tan θe r``, ``ψ̇ = r / cos θe``. The ψ column is zero: heading enters no force or
-moment in still air (JSBSim's rotating Earth adds terms of order 1e-8 that are dropped).
+[rad] (``psi`` on request), rows ``v̇, ṗ, ṙ``; the kinematic rows are the Euler-angle rates
+linearised at the trim's bank φe (0 on jets; a full trim banks a propeller aircraft slightly):
+``φ̇ = p + tan θe (sin φe q + cos φe r)``, ``θ̇ = cos φe q − sin φe r``, ``ψ̇ = (sin φe q +
+cos φe r) / cos θe``. In the lateral model the ψ column is zero: heading enters no lateral
+force or moment in still air (JSBSim's rotating Earth adds terms of order 1e-5 that are
+dropped). In the 6-DoF model with ψ it is measured like the others: the Coriolis acceleration
+``−2 Ω × V`` turns with the heading (at the equator heading north ``ẇ`` changes by ``−2 Ω V0``
+per radian, −0.024 ft/s² on the c172p at 100 KTAS), which matters once a propeller's torque
+turns the aeroplane.
 
 Inputs ``xi`` (aileron) and ``zeta`` (rudder) [rad] go through the FCS as the elevator does:
 the command ``fcs/aileron-cmd-norm`` (``fcs/rudder-cmd-norm``) is stepped ± and the column is
@@ -223,6 +229,11 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
             key = _STATE_IC[name]
             col = (snap.evaluate({key: h}) - snap.evaluate({key: -h})) / (2 * h)
             A[dyn, j] = col[rows]
+        psi_col = None
+        if heading and axis == "both":  # the rotating Earth's Coriolis terms (see the docstring)
+            h = _step("phi", op.V0, step_scale)
+            psi_col = (snap.evaluate({"ic/psi-true-rad": h})
+                       - snap.evaluate({"ic/psi-true-rad": -h})) / (2 * h)
         for k, inp in enumerate(inputs):
             if inp == "eta":
                 # six accelerations per radian of elevator (the longitudinal checks apply)
@@ -235,11 +246,17 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
     finally:
         snap.restore()
     te = op.theta_e
+    # the trim's bank: 0 on jets; a full trim banks a propeller aircraft slightly against its
+    # torque (c172p 0.043°), and then r enters θ̇ and q enters φ̇ and ψ̇ (−sin φe r in θ̇)
+    pe = float(op.states.get("phi", 0.0))
+    sp, cp = math.sin(pe), math.cos(pe)
     ip, ir, iphi = states.index("p"), states.index("r"), states.index("phi")
     A[iphi, ip] = 1.0
-    A[iphi, ir] = math.tan(te)  # φ̇ = p + tan θe r at q = φ = 0
+    A[iphi, ir] = math.tan(te) * cp  # φ̇ = p + tan θ (q sin φ + r cos φ) at p = q = r = 0
     if axis == "both":
-        A[states.index("theta"), states.index("q")] = 1.0  # θ̇ = q cos φ − r sin φ
+        iq, ith = states.index("q"), states.index("theta")
+        A[iphi, iq] = math.tan(te) * sp
+        A[ith, iq], A[ith, ir] = cp, -sp  # θ̇ = q cos φ − r sin φ
         lon = thrust_derivatives(work, op)
         lat = thrust_lateral_derivatives(work, op)
         kt = inputs.index("tau")
@@ -248,7 +265,10 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
         for s, key in (("v", "y_tau"), ("p", "l_tau"), ("r", "n_tau")):
             B[states.index(s), kt] = lat[key]
     if heading:
-        A[n - 1, ir] = 1.0 / math.cos(te)  # ψ̇ = r / cos θe
+        A[n - 1, ir] = cp / math.cos(te)  # ψ̇ = (q sin φ + r cos φ) / cos θ
+        if axis == "both":
+            A[n - 1, states.index("q")] = sp / math.cos(te)
+            A[dyn, n - 1] = psi_col[rows]
         states.append("psi")
     cond = model_condition(work, op)
     cond.update(axis=axis, step_scale=float(step_scale),
