@@ -65,6 +65,19 @@ def odd_errors(condition, spec: dict, *, dt: float | None = None,
     return out
 
 
+def fly_both_axes(v, condition, spec: dict):
+    """JSBSim's perturbations from the trim with the lateral channels recorded too (a 6-DoF
+    model's rows read the lateral states), flown by validator ``v``."""
+    from linval.nonlinear.fly import fly
+    from linval.validate import manoeuvre_from_spec
+
+    m = manoeuvre_from_spec(spec)
+    forced = fly(v.session(condition.aircraft), v._flight_trim(condition), m,
+                 record_dt=v.record_dt, lateral=True)
+    assert forced.meta.get("event") is None
+    return forced.minus(v.baseline(condition, m.duration, lateral=True))
+
+
 def _both_signs(v, condition, spec: dict):
     """``((JSBSim, linear) at +a, (JSBSim, linear) at −a)``."""
     from linval.validate import manoeuvre_from_spec

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from engine_bar import fly_both_axes
 
 from linval.nonlinear.trim import FlightCondition
 from linval.validate import Validator, manoeuvre_from_spec
@@ -69,18 +70,6 @@ def _states_from_jsbsim(model, nl):
 LONGITUDINAL = ("u", "w", "alpha", "q", "theta", "h", "gamma", "az")
 
 
-def _fly(validator, cond, spec):
-    """JSBSim's perturbations with the lateral channels recorded too (a 6-DoF model's
-    longitudinal rows read the lateral states)."""
-    from linval.nonlinear.fly import fly
-
-    m = manoeuvre_from_spec(spec)
-    forced = fly(validator.session(cond.aircraft), validator._flight_trim(cond), m,
-                 record_dt=validator.record_dt, lateral=True)
-    assert forced.meta.get("event") is None
-    return forced.minus(validator.baseline(cond, m.duration, lateral=True))
-
-
 @pytest.mark.parametrize("aircraft", sorted(CONDITIONS))
 @pytest.mark.parametrize("kind", sorted(MANOEUVRES))
 def test_output_rows_hold_on_jsbsims_own_states(validator, aircraft, kind):
@@ -89,7 +78,7 @@ def test_output_rows_hold_on_jsbsims_own_states(validator, aircraft, kind):
     # the engine models chosen; the c172p's propeller torque couples the axes (6-DoF)
     extra = {"c172p": {"rpm", "map", "v", "p", "r", "phi", "psi"}}.get(aircraft, {"tau"})
     assert set(model.states) == {"u", "w", "q", "theta", "h"} | extra
-    nl = _fly(validator, cond, MANOEUVRES[kind])
+    nl = fly_both_axes(validator, cond, MANOEUVRES[kind])
     x, u = _states_from_jsbsim(model, nl)
     for out in LONGITUDINAL:
         k = model.output_index(out)

@@ -119,21 +119,15 @@ def test_kinematics_at_the_trims_bank_and_the_heading_column(models):
     doublet in JSBSim confirms (θ̇ regressed on q and r: r's coefficient within 3 % of
     −sin φe); and ψ moves the Coriolis acceleration, ẇ by about −2 Ω V0 per radian at the
     equator heading north (measured 1.3 % below it)."""
-    from linval.nonlinear.fly import fly
-    from linval.validate import manoeuvre_from_spec
+    from engine_bar import fly_both_axes
 
     v, cm, _, _ = models["c172p"]
     m, phi_e = cm.model, cm.op.states["phi"]
     assert m.A[m.state_index("theta"), m.state_index("r")] == pytest.approx(-math.sin(phi_e))
     np.testing.assert_allclose(m.A[m.state_index("w"), m.state_index("psi")],
                                -2 * 7.292115e-5 * cm.op.V0, rtol=0.02)
-    odd = []
-    for sign in (1.0, -1.0):
-        man = manoeuvre_from_spec({"input": "xi", "shape": "doublet",
-                                   "amplitude": sign * math.radians(0.2)})
-        f = fly(v.session("c172p"), v._flight_trim(C172), man, record_dt=v.record_dt,
-                lateral=True)
-        odd.append(f.minus(v.baseline(C172, man.duration, lateral=True)))
+    odd = [fly_both_axes(v, C172, {"input": "xi", "shape": "doublet",
+                                   "amplitude": sign * math.radians(0.2)}) for sign in (1, -1)]
     part = {c: (odd[0][c] - odd[1][c]) / 2 for c in ("theta", "q", "r")}
     k = slice(10, 1200)
     rate = np.gradient(part["theta"], odd[0].time)[k]
