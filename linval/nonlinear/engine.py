@@ -795,8 +795,7 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
             "for it")
     K = np.zeros((3, ne))
     K[:, 0] = c_out[0, 1:]
-    K_lat = np.zeros((3, ne))
-    K_lat[:, :ne] = c_lat[:ne].T
+    K_lat = c_lat[:ne].T.copy()  # (3, ne): v̇, ṗ, ṙ per rpm[, map]
     c_tau = np.zeros(ne)
     c_tau[0] = c_out[0, 0]
     units = {"rpm": "rpm", "map": "inHg"}
@@ -812,7 +811,7 @@ def torque_couples_axes(session: Session, engine: EngineModel) -> bool:
     """True when the propeller-speed engine's torque couples the lateral motion into the
     longitudinal one: some propeller turns with ``propeller-sense`` ≠ 0 (JSBSim multiplies the
     torque reaction, gyroscopic moment and P-factor by it). A throttle input then rolls and
-    yaws the aeroplane, and the gyroscopic moment ``Ω × I_p Ω`` pitches it back; linval
+    yaws the aeroplane, and the gyroscopic moment ``(p, q, r) × I_p Ω`` pitches it; linval
     validates such an aircraft with the 6-DoF model (docs/linearize.md)."""
     if getattr(engine, "propeller", None) is None:
         return False
