@@ -87,6 +87,32 @@ def test_engine_states_refuse_clashes_and_missing_height():
         add_engine_states(aug, ["rpm", "map"], A_e, b, E, K, c)
 
 
+def test_engine_states_act_on_the_rows_named_with_their_direct_terms():
+    """K_rows puts each row of K (and of the direct throttle terms) into that state's row,
+    as the 6-DoF model needs for the torque reaction; a row the model lacks is refused."""
+    from linval.axes import with_lateral
+
+    lat = LinearModel.from_matrices(-np.eye(4), np.zeros((4, 1)), states=["v", "p", "r", "phi"],
+                                    inputs=["xi"])
+    m = add_height(with_lateral(_airframe(), lat))
+    A_e, b, E, K, c = _engine()
+    rows = ("u", "v", "w", "p", "q", "r")
+    K6 = np.zeros((6, 2))
+    K6[[0, 2, 4]] = K
+    K6[3] = [1.3e-5, -0.014]  # ṗ per rpm and per inHg
+    direct = [0.0, 0.0, 0.0, -3e-8, 0.0, 2e-8]
+    aug = add_engine_states(m, ["rpm", "map"], A_e, b, E, K6, c, K_rows=rows, direct=direct)
+    ip, imap, j = aug.state_index("p"), aug.state_index("map"), aug.input_index("epsilon")
+    assert aug.A[ip, imap] == -0.014 and aug.B[ip, j] == -3e-8
+    assert aug.B[aug.state_index("r"), j] == 2e-8 and aug.B[aug.state_index("u"), j] == 0.0
+    ref = add_engine_states(m, ["rpm", "map"], A_e, b, E, K, c)  # the u, w, q rows alike
+    lon = [aug.state_index(s) for s in ("u", "w", "q")]
+    np.testing.assert_array_equal(aug.A[lon], ref.A[lon])
+    with pytest.raises(ModelError, match="needs the state 'v'"):
+        add_engine_states(add_height(_airframe()), ["rpm", "map"], A_e, b, E, K6, c,
+                          K_rows=rows)
+
+
 # -- JSBSim: the propeller-speed model ----------------------------------------------------------
 @pytest.fixture(scope="module")
 def c172():
@@ -240,8 +266,9 @@ def test_fglinearization_cross_check(c172):
     ours = {m.name: complex(m.eigenvalues[0]) for m in modes(cm.model)}
     ours = {k: complex(v.real, abs(v.imag)) for k, v in ours.items()}
     np.testing.assert_allclose(ours["phugoid"], fgl_phugoid, rtol=0.01)
-    # docs/linearize.md: −0.0252 ± 0.2506j (ζ 0.100)
-    np.testing.assert_allclose(ours["phugoid"], -0.0252 + 0.2506j, atol=3e-4)
+    # docs/linearize.md: −0.0250 ± 0.2506j (ζ 0.0993; the 6-DoF model validate uses)
+    np.testing.assert_allclose(ours["phugoid"], -0.0250 + 0.2506j, atol=1e-4)
+    assert ours["phugoid"].real / abs(ours["phugoid"]) == pytest.approx(-0.0993, abs=5e-4)
     np.testing.assert_allclose(ours["short period"], fgl_sp, rtol=0.01)
     assert "engine" in ours  # the propeller-speed roots, named as such
 
@@ -380,10 +407,14 @@ def test_validate_and_linearize_show_the_engine_model(capsys):
     assert e["model"] == MODEL_PROPELLER and e["states"] == ["rpm", "map"]
     assert e["k_tau"] > 0 and e["rise_time_10_90"] > 0  # the keys validate printed before stay
     assert "T_tau" in e
+    assert d["trim"]["axes_coupled"] is True and "6-DoF" in d["trim"]["linear_model"]
+    main(["validate", *args, "--input", "throttle", "--shape", "step", "--amplitude", "0.005"])
+    assert "linear model: 6-DoF with the engine states" in capsys.readouterr().out
     assert main(["linearize", *args]) == 0
     text = capsys.readouterr().out
     assert "model: propeller speed" in text and "engine          " in text  # the mode row
     assert "rpm" in text.split("Augmented model")[1]
+    assert "validate uses this engine in the 6-DoF model" in text
 
 
 @pytest.mark.jsbsim
