@@ -202,9 +202,12 @@ def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
     conversion to them, the larger part of the cost, is skipped; the text is the same).
     """
     body = {k: v for k, v in record.items() if k != "checksum"}
-    text = json.dumps(body if parsed else _jsonable(body), sort_keys=True,
-                      separators=(",", ":"), allow_nan=True)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return hashlib.sha256(_canonical(body if parsed else _jsonable(body)).encode()).hexdigest()
+
+
+def _canonical(obj: Any) -> str:
+    """Canonical JSON of plain JSON types: sorted keys, no spaces, NaN kept."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
 # -- histories -------------------------------------------------------------------------------
@@ -706,9 +709,13 @@ class ResultStore:
                                                                   payload)
                 staged.append((tmp, self.histories_path(cid)))
                 record["histories"] = f"histories/{cid}.parquet"
+            # one line of canonical JSON: the text the checksum is taken over, with the
+            # checksum added last (json's C encoder; with an indent it falls back to Python's,
+            # at twice the cost of the whole record in the run's parent)
             record = _jsonable(record)
-            record["checksum"] = record_checksum(record)
-            text = json.dumps(record, sort_keys=True, indent=1, allow_nan=True)
+            record.pop("checksum", None)
+            body = _canonical(record)
+            text = f'{body[:-1]},"checksum":"{hashlib.sha256(body.encode()).hexdigest()}"}}\n'
             staged.append((stage_bytes(self.record_path(cid), text.encode()),
                            self.record_path(cid)))
         except BaseException:
