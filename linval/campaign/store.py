@@ -277,16 +277,7 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
                    use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT",
                    write_statistics=False)
     data = sink.getvalue()
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return tmp, hashlib.sha256(data).hexdigest()
+    return stage_bytes(path, data), hashlib.sha256(data).hexdigest()
 
 
 def read_histories(path: str | Path):
