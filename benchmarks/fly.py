@@ -18,7 +18,12 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
   checks, the Response: what "the nonlinear flight" of one case costs;
 * ``fly() record_dt = 4 dt``: the same, recording every fourth step;
 * ``Validator.validate``: one whole validation case (JSBSim flight, cached baseline, linear
-  simulation, metrics), the condition prepared once beforehand.
+  simulation, metrics), the condition prepared once beforehand;
+* ``bare loop flying the doublet``: the floor flying fly's own elevator commands (written at the
+  steps where they change): what JSBSim itself spends on the manoeuvre rather than on nothing;
+* ``campaign runner`` / ``campaign worker``: a campaign case as ``linval.validate:run_case``
+  runs it (the modes its verdict judges only), then as the worker wraps it
+  (``execute_case``: the summary and the histories file, staged in a temporary directory).
 """
 
 from __future__ import annotations
@@ -63,6 +68,24 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         for _ in range(n):
             run()
 
+    # the same flight as fly's: the doublet's elevator commands written where they change
+    import numpy as np
+
+    from linval.nonlinear.fly import elevator_map
+
+    t_cmd = np.round(np.arange(1, n + 1) * s.dt, 12)
+    e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"]
+                                            + man.sample(t_cmd)["eta"])
+    writes = {0: float(e_cmd[0])}
+    writes.update({int(k): float(e_cmd[k]) for k in np.flatnonzero(np.diff(e_cmd)) + 1})
+    set_elevator = s.node("fcs/elevator-cmd-norm").set_double_value
+
+    def bare_forced():
+        for k in range(n):
+            if k in writes:
+                set_elevator(writes[k])
+            run()
+
     def bare_reads():
         reads(1, n + 1, bytearray(8 * len(getters) * (n + 1)))
 
@@ -83,6 +106,22 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         refused = None
     except LinvalError as exc:  # linval has no linear model of it (the DHC6's governed props)
         refused = str(exc)
+    # a campaign case: the validation as the runner calls it, then in the worker's wrapper
+    # (summary, histories file staged in a temporary directory)
+    import tempfile
+
+    from linval.campaign.worker import execute_case, worker_cache
+    from linval.validate import run_case
+
+    case = {"aircraft": aircraft, "condition": dict(CONDITIONS[aircraft]),
+            "duration": duration, "tolerance": "part60",
+            "manoeuvre": {"input": "elevator", "shape": "doublet", "start": 1.0,
+                          "width": min(1.0, (duration - 1.0) / 2), "amplitude": "0.5deg"}}
+    hist_dir = tempfile.mkdtemp(prefix="linval-bench-")
+    case_rows = {} if refused else {
+        "run_case": lambda: run_case(case, worker_cache()),
+        "execute_case": lambda: execute_case("c", case, "linval.validate:run_case", hist_dir),
+    }
 
     def restore():
         restore_trim(s, op)
@@ -94,6 +133,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
 
     res = interleaved({
         "bare": (restore, bare),
+        "bare_forced": (restore, bare_forced),
         "bare_reads": (restore, bare_reads),
         "bare_reads2": (restore, bare_reads_every),
         "restore": restore,
@@ -102,10 +142,15 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         "fly2": lambda: fly(s, op, man, record_dt=v.record_dt),
         "fly4": lambda: fly(s, op, man, record_dt=4 * s.dt),
         **({} if refused else {"validate": lambda: v.validate(cond, vman)}),
+        **case_rows,
     }, repeats)
+    import shutil
+
+    shutil.rmtree(hist_dir, ignore_errors=True)
     floor = res["bare"]["cpu_min"]
     labels = {
         "bare": f"bare run() loop, {n} steps (floor)",
+        "bare_forced": "bare loop flying the doublet (writes where it changes)",
         "bare_reads": f"bare loop + {len(getters)} reads/step",
         "bare_reads2": f"bare loop + {len(getters)} reads every {every} steps",
         "restore": "restore_trim (where every flight starts)",
@@ -114,6 +159,8 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         "fly2": f"fly(): whole call, record_dt = {v.record_every} dt (what validate flies)",
         "fly4": "fly(): whole call, record_dt = 4 dt",
         "validate": "Validator.validate: one case",
+        "run_case": "campaign runner: validate, judged modes only",
+        "execute_case": "campaign worker: + summary, histories file",
     }
     rows = [(labels[k], t, t["cpu_min"] / floor) for k, t in res.items()]
     print(f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
@@ -121,6 +168,14 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     print(table(rows, ratio_label="/floor"))
     if refused:
         print(f"Validator.validate: not timed, linval refuses this aircraft: {refused[:120]}…")
+    if not refused:
+        ms = {k: t["cpu_min"] * 1e3 for k, t in res.items()}
+        print(f"a campaign case, ms over the floor: the manoeuvre in JSBSim "
+              f"{ms['bare_forced'] - ms['bare']:+.2f}, fly's recording and bookkeeping "
+              f"{ms['fly2'] - ms['bare_forced']:+.2f}, the validation after the flight "
+              f"{ms['run_case'] - ms['fly2']:+.2f}, summary and histories file "
+              f"{ms['execute_case'] - ms['run_case']:+.2f}: "
+              f"{ms['execute_case'] / ms['bare']:.2f}x")
     loop = res["fly2"]["cpu_min"] - res["restore"]["cpu_min"]
     print(f"fly() as validate flies it, without its restore: {loop / floor:.2f}x the floor; "
           f"recording alone "

@@ -6,6 +6,7 @@ import hashlib
 import json
 import shutil
 from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
@@ -175,35 +176,50 @@ def _payload():
                                                 ("rad", "rad"), "case"))
 
 
+@pytest.mark.parametrize("syncfs", [True, False], ids=["syncfs", "fsync"])
 def test_committer_makes_each_file_durable_before_it_appears_histories_first(
-        tmp_path, monkeypatch):
+        tmp_path, monkeypatch, syncfs):
     import os
+    import stat
 
     store = ResultStore(tmp_path / "out")
     store.prepare()
     events = []
-    real_fsync, real_replace = os.fsync, os.replace
+    real_fsync, real_replace, real_syncfs = os.fsync, os.replace, store_mod._syncfs
 
     def fsync(fd):
-        import stat
-
         if not stat.S_ISDIR(os.fstat(fd).st_mode):
-            events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}").rsplit("/", 1)[1]))
+            events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}")))
         real_fsync(fd)
 
     def replace(a, b):
-        events.append(("replace", str(b).rsplit("/", 2)[1]))
+        events.append(("replace", str(a), str(b)))
         real_replace(a, b)
+
+    def fake_syncfs(path):
+        if not syncfs:  # a system without syncfs: each file is fsynced
+            return False
+        events.append(("syncfs", None))
+        return real_syncfs(path)
 
     monkeypatch.setattr(os, "fsync", fsync)
     monkeypatch.setattr(os, "replace", replace)
+    monkeypatch.setattr(store_mod, "_syncfs", fake_syncfs)
     with store.committer() as c:
-        c.put(_record("c1", _payload()))
-        c.put(_record("c2"))
-    # per case: histories fsynced, moved; then the record fsynced, moved; cases in order
-    kinds = [(e[0], e[1] if e[0] == "replace" else e[1].split(".")[2]) for e in events]
-    assert kinds == [("fsync", "parquet"), ("replace", "histories"), ("fsync", "json"),
-                     ("replace", "cases"), ("fsync", "json"), ("replace", "cases")]
+        for k in range(3):
+            c.put(_record(f"c{k}", _payload()))
+        c.put(_record("c3"))
+    moves = [e for e in events if e[0] == "replace"]
+    # every case's files moved into place, its histories before its record, cases in order
+    assert [Path(b).relative_to(tmp_path / "out").as_posix() for _, _, b in moves] == [
+        "histories/c0.parquet", "cases/c0.json", "histories/c1.parquet", "cases/c1.json",
+        "histories/c2.parquet", "cases/c2.json", "cases/c3.json"]
+    # and none before its bytes were on the disk: its own fsync or a syncfs after its write
+    for k, e in enumerate(events):
+        if e[0] == "replace":
+            before = events[:k]
+            assert ("fsync", e[1]) in before or ("syncfs", None) in before, e
+    assert syncfs == any(e[0] == "syncfs" for e in events)
     rec = store.read_record("c1")  # checksum verified
     assert rec["summary"]["x"] == 2.5 and store.check_histories(rec) is None
     assert_array_equal(read_histories(tmp_path / "out" / rec["histories"]).values[1],
@@ -224,7 +240,9 @@ def test_committer_stores_what_was_put_when_the_run_is_interrupted(tmp_path):
     assert store.verify() == []
 
 
-def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, monkeypatch):
+@pytest.mark.parametrize("where", ["syncfs", "fsync"])
+def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, monkeypatch,
+                                                                      where):
     import os
 
     store = ResultStore(tmp_path / "out")
@@ -233,7 +251,11 @@ def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, 
     def full(fd):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(os, "fsync", full)
+    if where == "fsync":
+        monkeypatch.setattr(store_mod, "_syncfs", lambda path: False)
+        monkeypatch.setattr(os, "fsync", full)
+    else:
+        monkeypatch.setattr(store_mod, "_syncfs", full)
     with pytest.raises(OSError, match="No space left"), store.committer() as c:
         c.put(_record("c1", _payload()))
         c.put(_record("c2"))

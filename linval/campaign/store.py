@@ -112,10 +112,39 @@ def fsync_dir(path: Path, throttle: bool = False) -> None:
         os.close(fd)
 
 
-def _replace(tmp: str, path: Path) -> None:
-    _finish_tmp(tmp)
+def _replace(tmp: str, path: Path, synced: bool = False) -> None:
+    """Move a temporary file into place, its bytes on the disk first (``synced``: they are
+    already, by :func:`_syncfs`; only its mode is set)."""
+    if synced:
+        os.chmod(tmp, 0o666 & ~_umask())
+    else:
+        _finish_tmp(tmp)
     os.replace(tmp, path)
     fsync_dir(path.parent, throttle=path.parent.name in ("cases", "histories"))
+
+
+def _syncfs(path: Path) -> bool:
+    """Push every written byte of the file system holding ``path`` to the disk with one
+    ``syncfs`` call (Linux); False where there is none (each file is then fsynced)."""
+    global _SYNCFS
+    if _SYNCFS is None:
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            _SYNCFS = libc.syncfs if hasattr(libc, "syncfs") else False
+        except OSError:  # pragma: no cover - no C library to ask
+            _SYNCFS = False
+    if not _SYNCFS:
+        return False
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        return _SYNCFS(fd) == 0
+    finally:
+        os.close(fd)
+
+
+_SYNCFS = None
 
 
 def stage_bytes(path: Path, data: bytes) -> str:
@@ -382,8 +411,10 @@ class Committer:
     """Makes a run's finished cases durable off its critical path.
 
     :meth:`put` stages a record's files (:meth:`ResultStore.stage_record`: temporaries, no
-    fsync) and returns; a thread fsyncs and renames them in order, so that a file appears
-    under its final name only whole and on the disk, as :func:`atomic_write_bytes` does, but
+    fsync) and returns; a thread makes them durable (the cases put meanwhile with one
+    ``syncfs`` where Linux has it, else an fsync each) and renames them in order, so that a
+    file appears under its final name only whole and on the disk, as
+    :func:`atomic_write_bytes` does, but
     neither the parent's loop nor the worker waiting for its next case waits for the disk (an
     fsync costs 2-7 ms here, the record and the histories of one case two of them). On
     :meth:`close` (a finished, failed or interrupted run) everything put is committed; a
@@ -408,16 +439,46 @@ class Committer:
         self._queue.put(self.store.stage_record(record))
 
     def _loop(self) -> None:
-        while (staged := self._queue.get()) is not None:
+        import queue
+
+        stop = False
+        while not stop:
+            batch = [self._queue.get()]  # every case put meanwhile goes into the same sync
+            while True:
+                try:
+                    batch.append(self._queue.get_nowait())
+                except queue.Empty:
+                    break
+            stop = None in batch
+            staged = [pair for item in batch if item is not None for pair in item]
+            if not staged:
+                continue
             if self._error is not None:  # after a failure: leave the rest to prepare()
                 for tmp, _ in staged:
                     with contextlib.suppress(FileNotFoundError):
                         os.unlink(tmp)
                 continue
             try:
-                commit(staged)
+                self._commit(staged)
             except BaseException as exc:  # raised in the run's thread by put / close
                 self._error = exc
+
+    def _commit(self, staged: list[tuple[str, Path]]) -> None:
+        """One ``syncfs`` for the whole batch where there is one (a journal commit each,
+        rather than two fsyncs a case), then the renames in order; else :func:`commit`."""
+        done = 0
+        try:
+            if len(staged) < 2 or not _syncfs(self.store.root):
+                commit(staged)
+                return
+            for tmp, final in staged:
+                _replace(str(tmp), Path(final), synced=True)
+                done += 1
+        except BaseException:
+            for tmp, _ in staged[done:]:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(tmp)
+            raise
 
     def _raise(self) -> None:
         if self._error is not None:
