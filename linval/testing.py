@@ -276,6 +276,8 @@ def describe(result) -> str:
     if cm.model.condition.get("axes_coupled") and not cm.source:
         lines.append("linear model: 6-DoF with the engine states — the propeller's torque "
                      "reaction, gyroscopic moment and P-factor couple the axes")
+    elif cm.model.condition.get("axes_note") and not cm.source:
+        lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
     if cm.source:
         lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
     lines.append(result.comparison.table())

@@ -476,13 +476,20 @@ class Validator:
                 step = -step
             # turbines: rate limits yes, the T_τ(a) curve (0.5 s) only in `linval engine`
             engine = identify_engine_model(s, op, step=step, curve=False, in_place=True)
-            both = None
+            both, uncoupled = None, None
             if torque_couples_axes(s, engine):  # a propeller's torque: the 6-DoF model
                 from linval.nonlinear.lateral import linearize_axis
 
-                both = linearize_axis(s, op, "both", heading=True, in_place=True)
+                try:
+                    both = linearize_axis(s, op, "both", heading=True, in_place=True)
+                except LinvalError as exc:  # no aileron or rudder linval can move
+                    uncoupled = (f"the propeller's torque couples the axes, but the 6-DoF "
+                                 f"model cannot be built ({exc}): the longitudinal model is "
+                                 "used, without that coupling")
             model = validation_model(s, op, airframe, engine, coupling=self.coupling,
                                      both_axes=both)
+            if uncoupled:
+                model.condition["axes_note"] = uncoupled
             self._models[key] = ConditionModel(op, airframe, model, engine, modes(model))
         return self._models[key]
 

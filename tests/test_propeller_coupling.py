@@ -182,3 +182,26 @@ def test_jets_keep_the_longitudinal_model_and_uncoupled_axes():
     lon = [both.state_index(s) for s in cm.model.states]
     lat = [i for i in range(len(both.states)) if i not in lon]
     assert not np.any(both.A[np.ix_(lon, lat)]) and not np.any(both.A[np.ix_(lat, lon)])
+
+
+@pytest.mark.jsbsim
+def test_without_a_6dof_model_the_longitudinal_one_is_used_and_said(monkeypatch):
+    """A turning propeller on an aircraft whose 6-DoF model cannot be built (no aileron or
+    rudder linval can move): validation goes on with the longitudinal model, and says that
+    the torque coupling is left out (before: the case failed with the surface's error)."""
+    from linval.errors import LinvalError
+    from linval.nonlinear import lateral
+    from linval.testing import describe
+    from linval.validate import Validator, manoeuvre_from_spec
+
+    def no_surfaces(*args, **kw):
+        raise LinvalError("c172p: aileron: the surface does not move when commanded")
+
+    monkeypatch.setattr(lateral, "linearize_axis", no_surfaces)
+    r = Validator().validate(C172, manoeuvre_from_spec(
+        {"input": "throttle", "shape": "step", "amplitude": 0.005}, 30.0))
+    assert "p" not in r.condition_model.model.states
+    note = r.condition_model.model.condition["axes_note"]
+    assert "longitudinal model is used" in note and "does not move" in note
+    assert "WARNING: the propeller's torque couples the axes" in describe(r)
+    assert r.comparison.channel("u").metrics.fit_percent > 50  # a real comparison, not empty

@@ -753,6 +753,8 @@ def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
         lines.append("Augmented model  dx/dt = A x + B u")
         if m.condition.get("axes_coupled"):
             lines.append("  6-DoF with the engine states: the propeller's torque couples the axes")
+        elif m.condition.get("axes_note"):
+            lines.append(f"  WARNING: {m.condition['axes_note']}")
         lines.append("  states " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.states))
         lines.append("  inputs " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.inputs))
         lines.append("")
