@@ -162,14 +162,15 @@ def stage_bytes(path: Path, data: bytes) -> str:
     return tmp
 
 
-def commit(staged: Iterable[tuple[str | Path, Path]]) -> None:
+def commit(staged: Iterable[tuple[str | Path, Path]], synced: bool = False) -> None:
     """Make staged files durable and move them into place, in order: each temporary file is
-    fsynced, then renamed over its final path (see :func:`fsync_dir` for the directory). A
-    failure removes the temporaries not yet moved and raises."""
+    fsynced (unless ``synced``: :func:`_syncfs` has put them on the disk), then renamed over
+    its final path (see :func:`fsync_dir` for the directory). A failure removes the
+    temporaries not yet moved and raises."""
     staged, done = list(staged), 0
     try:
         for tmp, final in staged:
-            _replace(str(tmp), Path(final))
+            _replace(str(tmp), Path(final), synced=synced)
             done += 1
     except BaseException:
         for tmp, _ in staged[done:]:
@@ -466,19 +467,14 @@ class Committer:
     def _commit(self, staged: list[tuple[str, Path]]) -> None:
         """One ``syncfs`` for the whole batch where there is one (a journal commit each,
         rather than two fsyncs a case), then the renames in order; else :func:`commit`."""
-        done = 0
         try:
-            if len(staged) < 2 or not _syncfs(self.store.root):
-                commit(staged)
-                return
-            for tmp, final in staged:
-                _replace(str(tmp), Path(final), synced=True)
-                done += 1
+            synced = len(staged) > 1 and _syncfs(self.store.root)
         except BaseException:
-            for tmp, _ in staged[done:]:
+            for tmp, _ in staged:
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(tmp)
             raise
+        commit(staged, synced=synced)
 
     def _raise(self) -> None:
         if self._error is not None:
