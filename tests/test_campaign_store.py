@@ -155,8 +155,10 @@ def test_compaction_in_row_groups_gives_the_same_table(tmp_path, monkeypatch):
     s.compact(ids)
     chunked = pd.read_parquet(s.summary_path)
     assert pq.ParquetFile(s.summary_path).num_row_groups == 3
-    monkeypatch.setattr(store_mod, "ROWS_PER_GROUP", 1000)
-    s.compact(ids)
+    monkeypatch.setattr(store_mod, "ROWS_PER_GROUP", 1000)  # kept in memory, written at once
+    recs: list = []
+    s.compact(ids, records=recs)
+    assert [r["case_id"] for r in recs] == sorted(ids)  # the checked records, for the counts
     whole = pd.read_parquet(s.summary_path)
     pd.testing.assert_frame_equal(chunked, whole)
     assert whole["k_tau"].dtype == np.float64 and whole["k_tau"].isna().sum() == 7

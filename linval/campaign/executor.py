@@ -1065,12 +1065,12 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
                 bar.update(rec["case_id"], rec["status"], rec.get("error"))
     finally:
         bar.close()
-    store.compact(campaign.ids)
+    recs: list[dict[str, Any]] = []
+    # the old records were checked when the run started and the new ones are its own
+    store.compact(campaign.ids, records=recs, verify=False)
     counts: dict[str, int] = {}
-    recs = []
-    for rec in store.iter_records(wanted, [], verify=False):
+    for rec in recs:
         counts[rec["status"]] = counts.get(rec["status"], 0) + 1
-        recs.append(rec)
     verdicts = count_verdicts(recs, total=len(campaign))
     return RunResult(out_dir=store.root, total=len(campaign), skipped=len(done), ran=len(todo),
                      counts=counts, summary_path=store.summary_path,

@@ -808,38 +808,54 @@ class ResultStore:
         return data
 
     # compaction
-    def compact(self, ids: Iterable[str]) -> Path:
+    def compact(self, ids: Iterable[str], records: list | None = None,
+                verify: bool = True) -> Path:
         """Write ``summary.parquet`` (and ``timing.parquet``) from the records of ``ids``.
 
         Rows are sorted by case id and columns ordered deterministically, so the same results
-        give the same file. Passes over ``cases/`` (one for the columns and their types, one
-        per file writing :data:`ROWS_PER_GROUP` rows at a time) keep memory flat however many
-        cases there are. Timing goes to ``timing.parquet`` only.
+        give the same file. One checked pass over ``cases/`` finds the columns and their
+        types; up to :data:`ROWS_PER_GROUP` cases its rows are kept and written at once, beyond
+        that each file is written by another pass, :data:`ROWS_PER_GROUP` rows at a time, so
+        that memory stays flat however many cases there are (the files are the same either
+        way). Timing goes to ``timing.parquet`` only. ``records``: a list the checked records
+        are appended to, for a caller that needs them too. ``verify=False``: the records were
+        checked (or written) by the caller, so they are only parsed (a run, which checked the
+        old ones when it started and wrote the new ones).
         """
         for d in (self.cases_dir, self.histories_dir):  # the renames a throttle skipped
             if d.is_dir():
                 fsync_dir(d)
+
         def timing(rec):
             return {"case_id": rec["case_id"], "elapsed_s": rec.get("elapsed_s"),
                     "cpu_s": rec.get("cpu_s"), "worker": rec.get("worker")}
 
-        # one checked pass finds the whole records and both files' columns and their types;
-        # the writing passes below only parse the records it found
+        makers = {"summary": summary_row, "timing": timing}
+        ids = sorted(set(ids))
         damaged: list[DamagedFile] = []
         whole: list[str] = []
-        kinds: dict[str, dict[str, set[str]]] = {"summary": {}, "timing": {}}
-        for rec in self.iter_records(ids, damaged):
+        kept: dict[str, list] | None = ({k: [] for k in makers}
+                                        if len(ids) <= ROWS_PER_GROUP else None)
+        kinds: dict[str, dict[str, set[str]]] = {k: {} for k in makers}
+        for rec in self.iter_records(ids, damaged, verify=verify):
             whole.append(rec["case_id"])
-            for which, make in (("summary", summary_row), ("timing", timing)):
-                for key, value in make(rec).items():
+            if records is not None:
+                records.append(rec)
+            for which, make in makers.items():
+                row = make(rec)
+                for key, value in row.items():
                     kinds[which].setdefault(key, set()).add(_value_kind(value))
-        ids = whole
-        for path, which, make in ((self.summary_path, "summary", summary_row),
-                                  (self.root / "timing.parquet", "timing", timing)):
+                if kept is not None:
+                    kept[which].append(row)
+        for path, which in ((self.summary_path, "summary"),
+                            (self.root / "timing.parquet", "timing")):
             schema = pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds[which].items()])
-            batches = (rows_to_table([make(r) for r in chunk], schema)
-                       for chunk in _batched(self.iter_records(ids, verify=False),
-                                             ROWS_PER_GROUP))
+            if kept is not None:
+                batches = iter([rows_to_table(kept[which], schema)] if kept[which] else [])
+            else:  # the records found above, parsed again (they were checked)
+                batches = (rows_to_table([makers[which](r) for r in chunk], schema)
+                           for chunk in _batched(self.iter_records(whole, verify=False),
+                                                 ROWS_PER_GROUP))
             atomic_write_batches(path, schema, batches)
         return self.summary_path
 
@@ -892,12 +908,27 @@ def rows_to_table(rows: list[dict[str, Any]], schema: pa.Schema | None = None) -
             for k, v in r.items():
                 kinds.setdefault(k, set()).add(_value_kind(v))
         schema = pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds.items()])
-    arrays = [pa.array([_convert(r.get(f.name), f.type) for r in rows], type=f.type)
-              for f in schema]
+    arrays = [_column([r.get(f.name) for r in rows], f.type) for f in schema]
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
+def _column(values: list[Any], typ: pa.DataType) -> pa.Array:
+    """One column of :func:`rows_to_table`: numbers as float64, non-strings of a text column
+    as JSON, the rest as they are (one conversion per column type, not per value)."""
+    if typ == pa.float64():
+        values = [None if v is None else float(v) for v in values]
+    elif typ == pa.string():
+        values = [v if v is None or type(v) is str else _convert(v, typ) for v in values]
+    return pa.array(values, type=typ)
+
+
+_KINDS = {type(None): "none", bool: "bool", int: "int", float: "float", str: "text"}
+
+
 def _value_kind(v: Any) -> str:
+    kind = _KINDS.get(type(v))  # the plain JSON types of a parsed record: one lookup
+    if kind is not None:
+        return kind
     if v is None:
         return "none"
     if isinstance(v, bool):
