@@ -140,20 +140,39 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
         out["engine_sweep"] = [f.to_dict() for f in engine_sweep(session, op,
                                                                   delay=args.engine_delay)]
     if args.fgl:
-        # in a session of its own, trimmed alike, so that only FGLinearization is timed
-        scratch = Session(cond.aircraft, dt=session.dt)
-        trim(scratch, cond)
-        t = time.perf_counter()
-        fgl = scratch.fg_linearization()
-        t_fgl = 1e3 * (time.perf_counter() - t)
-        names = list(fgl.x_names)
-        idx = [names.index(n) for n in ("Vt", "Alpha", "Theta", "Q")]
-        eig_fgl = np.linalg.eigvals(fgl.A[np.ix_(idx, idx)])
+        t_fgl, eig_fgl = fgl_eigenvalues(cond, session.dt, [FGL_LONGITUDINAL])
         eig = np.linalg.eigvals(base.A)
         out["fgl"] = {"time_ms": t_fgl, "eigenvalues": _complex_list(eig_fgl),
                       "linval_eigenvalues": _complex_list(eig),
                       "speedup": t_fgl / clock["total"]}
     return out
+
+
+#: FGLinearization's state names of each axis's block (the lateral one in the order of
+#: linval's v, p, r, phi).
+FGL_LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
+FGL_LATERAL = ("Beta", "P", "R", "Phi")
+
+
+def fgl_eigenvalues(cond, dt: float, blocks) -> tuple[float, list[complex]]:
+    """FGLinearization at ``cond`` in a session of its own, trimmed alike (so that only it is
+    timed): (its time [ms], the eigenvalues of its A restricted to each block of states)."""
+    import numpy as np
+
+    from linval.nonlinear.session import Session
+    from linval.nonlinear.trim import trim
+
+    scratch = Session(cond.aircraft, dt=dt)
+    trim(scratch, cond)
+    t = time.perf_counter()
+    fgl = scratch.fg_linearization()
+    t_fgl = 1e3 * (time.perf_counter() - t)
+    names = list(fgl.x_names)
+    eig: list[complex] = []
+    for block in blocks:
+        idx = [names.index(n) for n in block]
+        eig += list(np.linalg.eigvals(fgl.A[np.ix_(idx, idx)]))
+    return t_fgl, eig
 
 
 def _complex_list(z) -> list[list[float]]:

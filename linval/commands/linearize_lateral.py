@@ -16,11 +16,15 @@ from typing import Any
 import numpy as np
 
 from linval.commands._common import condition_from_args
-from linval.commands.linearize import _complex_list, _g, _mode_dict, model_lines
-
-#: FGLinearization state names of the lateral block, in the order of linval's v, p, r, phi.
-FGL_LATERAL = ("Beta", "P", "R", "Phi")
-FGL_LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
+from linval.commands.linearize import (
+    FGL_LATERAL,
+    FGL_LONGITUDINAL,
+    _complex_list,
+    _g,
+    _mode_dict,
+    fgl_eigenvalues,
+    model_lines,
+)
 
 
 def compute_lateral(args: argparse.Namespace) -> dict[str, Any]:
@@ -64,17 +68,8 @@ def compute_lateral(args: argparse.Namespace) -> dict[str, Any]:
                       "total": 1e3 * (t2 - t0)},
     }
     if args.fgl:
-        scratch = Session(cond.aircraft, dt=session.dt)
-        trim(scratch, cond)
-        t = time.perf_counter()
-        fgl = scratch.fg_linearization()
-        t_fgl = 1e3 * (time.perf_counter() - t)
-        names = list(fgl.x_names)
         blocks = [FGL_LATERAL] if args.axis == "lateral" else [FGL_LONGITUDINAL, FGL_LATERAL]
-        eig_fgl: list[complex] = []
-        for block in blocks:
-            idx = [names.index(n) for n in block]
-            eig_fgl += list(np.linalg.eigvals(fgl.A[np.ix_(idx, idx)]))
+        t_fgl, eig_fgl = fgl_eigenvalues(cond, session.dt, blocks)
         ours = model.A
         if args.heading:  # FGLinearization's blocks above have no psi
             ours = ours[:-1, :-1]
