@@ -163,17 +163,11 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
         raise ModelError(None, "T_tau", f"engine time constant must be positive, got {T_tau}")
     if "tau" in model.states:
         raise ModelError(None, "tau", "the model already has the state tau")
-    if throttle_input in model.inputs:
-        raise ModelError(None, throttle_input, f"the model already has the input "
-                         f"{throttle_input!r}")
     n = len(model.states)
-    A0, B0, C0, D0 = model.A, model.B, model.C, model.D
-    inputs = list(model.inputs)
-    if thrust_input in model.inputs:
-        j = model.input_index(thrust_input)
-        col_a, col_c = B0[:, j], D0[:, j]
-        B0, D0 = np.delete(B0, j, axis=1), np.delete(D0, j, axis=1)
-        inputs.pop(j)
+    A0, C0 = model.A, model.C
+    B0, D0, inputs, j, taken = _swap_input(model, thrust_input, throttle_input)
+    if taken is not None:
+        col_a, col_c = taken
     else:
         missing = [k for k, v in (("x_tau", x_tau), ("z_tau", z_tau), ("m_tau", m_tau))
                    if v is None]
@@ -181,7 +175,6 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
             raise ModelError(None, ", ".join(missing), f"the model has no input "
                              f"{thrust_input!r} to take thrust derivatives from; give x_tau, "
                              f"z_tau and m_tau (inputs: {', '.join(model.inputs)})")
-        j = len(inputs)
         col_a = np.zeros(n)
         col_a[_state(model, "u", "add_engine_lag")] = x_tau
         col_a[_state(model, "q", "add_engine_lag")] = m_tau
@@ -280,18 +273,9 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
     if "tau" in model.states or "tau" in model.outputs:
         raise ModelError(None, "tau", "the model already has a thrust state or output tau")
     _check_new(model, names, "state")
-    if throttle_input in model.inputs:
-        raise ModelError(None, throttle_input, f"the model already has the input "
-                         f"{throttle_input!r}")
     n = len(model.states)
-    A0, B0, C0, D0 = model.A, model.B, model.C, model.D
-    inputs = list(model.inputs)
-    if thrust_input in inputs:
-        j = inputs.index(thrust_input)
-        B0, D0 = np.delete(B0, j, axis=1), np.delete(D0, j, axis=1)
-        inputs.pop(j)
-    else:
-        j = len(inputs)
+    A0, C0 = model.A, model.C
+    B0, D0, inputs, j, _ = _swap_input(model, thrust_input, throttle_input)
     A = np.zeros((n + ne, n + ne))
     A[:n, :n] = A0
     for r, s in enumerate(K_rows):
@@ -315,6 +299,28 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
     return _new(model, A, B, C, D, states=[*model.states, *names], inputs=inputs,
                 outputs=[*model.outputs, *names, "tau"], units=u,
                 condition={**model.condition, "engine_model": kind})
+
+
+def _swap_input(model: LinearModel, thrust_input: str, throttle_input: str):
+    """The engine's input in place of the thrust input: (B, D without the thrust input's
+    columns, the other inputs, the index the throttle input takes, the removed (B, D) columns
+    or ``None`` when the model has no thrust input: the throttle input then goes last).
+
+    Raises
+    ------
+    ModelError
+        The model already has the throttle input.
+    """
+    if throttle_input in model.inputs:
+        raise ModelError(None, throttle_input, f"the model already has the input "
+                         f"{throttle_input!r}")
+    B, D, inputs = model.B, model.D, list(model.inputs)
+    if thrust_input not in inputs:
+        return B, D, inputs, len(inputs), None
+    j = inputs.index(thrust_input)
+    taken = (B[:, j], D[:, j])
+    inputs.pop(j)
+    return np.delete(B, j, axis=1), np.delete(D, j, axis=1), inputs, j, taken
 
 
 def series_input(model: LinearModel, input: str, component, *,
