@@ -318,13 +318,10 @@ def decomposition_figure(result, path: str | Path | None = None,
         fig.suptitle(_wrap(f"{result.condition_model.op.label}: where the error comes from "
                            f"— case diagnosis: {d.diagnosis}", 150), fontsize=9.5,
                      fontweight="bold", y=0.98)
-        ncol = min(3, max(1, len(chans)))
-        nrow = max(1, math.ceil(len(chans) / ncol))
-        axes = fig.subplots(nrow, ncol, squeeze=False, gridspec_kw={
+        panels = _channel_axes(fig, len(chans), 3, {
             "left": 0.07, "right": 0.985, "top": 0.88, "bottom": 0.08, "wspace": 0.3,
             "hspace": 0.45})
-        for i, ch in enumerate(chans):
-            ax = axes[i // ncol][i % ncol]
+        for i, (ch, ax) in enumerate(zip(chans, panels, strict=True)):
             cp = d.channel(ch)
             du, k = display(cp.unit)
             n = t.size
@@ -344,11 +341,20 @@ def decomposition_figure(result, path: str | Path | None = None,
             _plain_ticks(ax)
             if i == 0:
                 ax.legend(loc="best", fontsize=6.5)
-        for j in range(len(chans), nrow * ncol):
-            axes[j // ncol][j % ncol].set_axis_off()
         if path is not None:
             fig.savefig(path)
     return fig
+
+
+def _channel_axes(fig: Figure, n: int, max_cols: int, gridspec: dict) -> list:
+    """One panel per channel, ``max_cols`` to a row, in reading order; the cells of the last
+    row left over are blanked."""
+    ncol = min(max_cols, max(1, n))
+    nrow = max(1, math.ceil(n / ncol))
+    axes = fig.subplots(nrow, ncol, squeeze=False, gridspec_kw=gridspec)
+    for j in range(n, nrow * ncol):
+        axes[j // ncol][j % ncol].set_axis_off()
+    return [axes[i // ncol][i % ncol] for i in range(n)]
 
 
 def _draw_case(fig: Figure, view: CaseView) -> None:
@@ -626,24 +632,19 @@ def amplitude_figure(series: AmplitudeSeries | Any, path: str | Path | None = No
         fig = Figure(figsize=A4_LANDSCAPE)
         fig.suptitle(_wrap(f"{series.title}: peak error against amplitude", 150), fontsize=9.5,
                      fontweight="bold", y=0.98)
-        ncol = min(4, max(1, len(chans)))
-        nrow = max(1, math.ceil(len(chans) / ncol))
-        axes = fig.subplots(nrow, ncol, squeeze=False, gridspec_kw={
+        panels = _channel_axes(fig, len(chans), 4, {
             "left": 0.06, "right": 0.985, "top": 0.9, "bottom": 0.09, "wspace": 0.34,
             "hspace": 0.4})
         amp_unit, amp_k = (("deg", 1 / math.radians(1)) if series.input in ANGLE_INPUTS
                            else ("%", 100.0))
         a = series.amplitudes
-        for i, ch in enumerate(chans):
-            ax = axes[i // ncol][i % ncol]
+        for i, (ch, ax) in enumerate(zip(chans, panels, strict=True)):
             _draw_amplitude(ax, series, ch, a, amp_k)
             ax.set_xlabel(f"|{INPUT_WORDS.get(series.input, series.input)} amplitude| "
                           f"[{amp_unit}]")
             ax.set_ylabel(f"peak error [{display(series.units.get(ch, ''))[0]}]")
             if i == 0:
                 ax.legend(loc="upper left", fontsize=6.5)
-        for j in range(len(chans), nrow * ncol):
-            axes[j // ncol][j % ncol].set_axis_off()
         if path is not None:
             fig.savefig(path)
     return fig
