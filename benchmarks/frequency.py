@@ -27,13 +27,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _bench import aircraft_main, interleaved, table
+from fly import CONDITIONS as CRUISE
 
-CONDITIONS = {  # cruise conditions from docs/jsbsim.md
-    "A4": {"altitude_ft": 15000, "mach": 0.7},
-    "737": {"altitude_ft": 30000, "mach": 0.75},
-    "B747": {"altitude_ft": 35000, "kcas": 280},
-    "c172p": {"altitude_ft": 5000, "ktas": 100},
-}
+#: The cruise conditions of fly.py (docs/jsbsim.md) of the aircraft this benchmark offers.
+CONDITIONS = {k: CRUISE[k] for k in ("A4", "737", "B747", "c172p")}
 #: The flight target (sweep flight / bare loop) and the estimate target [s] for 60 s of flight.
 FLIGHT_TARGET = 1.25
 ESTIMATE_TARGET_S = 0.050
