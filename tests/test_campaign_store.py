@@ -38,19 +38,18 @@ def test_histories_round_trip_keeps_values_units_and_meta(tmp_path):
     assert list(pd.read_parquet(path).columns) == ["time", "nonlinear.q", "input.eta"]
 
 
-def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
+def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     path = tmp_path / "summary.parquet"
-    store_mod.atomic_write_table(path, pa.table({"a": [1]}))
+    one = pa.table({"a": [1]})
+    store_mod.atomic_write_batches(path, one.schema, [one])
     before = path.read_bytes()
 
-    def broken(table, where, **kw):
-        with open(where, "wb") as fh:  # half a file, then the "kill"
-            fh.write(b"PAR1\x00")
+    def broken():
+        yield pa.table({"a": [2]})  # a first row group written, then the "kill"
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(store_mod.pq, "write_table", broken)
     with pytest.raises(KeyboardInterrupt):
-        store_mod.atomic_write_table(path, pa.table({"a": [2]}))
+        store_mod.atomic_write_batches(path, one.schema, broken())
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.parquet"]
 

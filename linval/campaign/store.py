@@ -185,21 +185,6 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     commit([(stage_bytes(path, data), Path(path))])
 
 
-def atomic_write_table(path: Path, table: pa.Table, **options: Any) -> None:
-    """Write a Parquet table atomically (temporary file + :func:`os.replace`); ``options``
-    go to :func:`pyarrow.parquet.write_table` (zstd compression unless they say otherwise)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
-    os.close(fd)
-    try:
-        pq.write_table(table, tmp, **{"compression": "zstd", **options})
-        _replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
 def atomic_write_batches(path: Path, schema: pa.Schema, tables: Iterable[pa.Table]) -> None:
     """Write a Parquet file one row group per table, atomically."""
     path = Path(path)
