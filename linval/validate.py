@@ -578,10 +578,15 @@ class Validator:
                   if k in cm.model.inputs or k in manoeuvre.inputs}  # undriven axis: absent
         for v in inputs.values():
             v[0] = 0.0
-        fine = _align_thrust(simulate(cm.model, t_fine, inputs,
-                                      simulator=cm.simulator(self.dt)))
-        values = fine.values[:, ::every]
-        return Response(forced.time, values, fine.names, fine.units, fine.source, fine.meta)
+        # The thrust is taken one step later than the other outputs, to JSBSim's frame order:
+        # its propulsion runs after the FCS within a frame, so the thrust recorded at t_n has
+        # already responded to the throttle applied from t_n (the force acting over
+        # [t_n, t_n+1)): in the discrete model, the lag state after the step, τ[n+1]. (On the
+        # A4 without it a 0.002 throttle step shows a 13.5 lbf "error" of 17 lbf in the very
+        # first sample and nowhere else.) Only the recorded samples are computed.
+        lin = simulate(cm.model, t_fine, inputs, simulator=cm.simulator(self.dt),
+                       every=every, lead=("tau",))
+        return Response(forced.time, lin.values, lin.names, lin.units, lin.source, lin.meta)
 
     def validate(self, condition, manoeuvre: Manoeuvre, *,
                  tolerance: str | ToleranceSet | Mapping | None = None,
@@ -848,24 +853,6 @@ def effective_tolerance(tol: ToleranceSet, driven: Iterable[str],
     thrust for throttle inputs only (:func:`linval.compare.resolve_tolerance`).
     """
     return resolve_tolerance(tol, driven, *manoeuvre_timing(manoeuvre))
-
-
-def _align_thrust(linear: Response) -> Response:
-    """Shift the linear thrust one sample earlier, to JSBSim's convention.
-
-    JSBSim's propulsion runs after the FCS within a frame, so the thrust recorded at ``t_n``
-    has already responded to the throttle applied from ``t_n`` — it is the force that acts over
-    ``[t_n, t_{n+1})``. In the discrete linear model that is the lag state after the step,
-    ``τ[n+1]``. (Measured on the A4: without the shift a 0.002 throttle step shows a 13.5 lbf
-    "error" of 17 lbf in the very first sample and nowhere else.) The last sample is held.
-    """
-    if "tau" not in linear or linear.n < 2:
-        return linear
-    values = linear.values.copy()
-    i = linear.index("tau")
-    values[i, :-1] = values[i, 1:]
-    return Response(linear.time, values, linear.names, linear.units, linear.source,
-                    linear.meta)
 
 
 def _truncate(r: Response, n: int) -> Response:

@@ -91,3 +91,31 @@ def test_superposed_step_responses_equal_the_recursion():
     noise = np.random.default_rng(1).normal(size=(2, 200))
     assert np.count_nonzero(np.diff(noise, axis=1, prepend=0.0)) > MAX_SUPERPOSED_CHANGES
     np.testing.assert_array_equal(sim.run(noise)[0], sim._recursion(noise, None)[0])
+
+
+@pytest.mark.parametrize("every", [1, 2, 3])
+def test_outputs_at_the_recorded_samples_are_those_of_the_whole_run(every):
+    """What a validation keeps — every ``every``-th sample, the thrust row one sample later
+    with the last one held — is what the whole run gives at those samples, to the last bit,
+    for a few-edged input (superposed at the kept samples only, changes at odd and even fine
+    samples) and for a dense one (the recursion)."""
+    A = np.array([[-0.02, 30.0, 0, -32.2, 0.5], [-7.0e-4, -0.44, 1, 0, 0],
+                  [1.2e-4, -4.68, -0.45, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 0, -2.0]])
+    B = np.array([[0, 0.0], [-0.0725, 0], [-4.658, 0.0], [0, 0], [0, 2.0]])
+    m = LinearModel.from_matrices(A, B, states=["u", "alpha", "q", "theta", "tau"],
+                                  inputs=["eta", "epsilon"])
+    sim = DiscreteSimulator(m, 1 / 240)
+    n = 1201 - (1200 % every)  # ends on a kept sample, as a recorded flight does
+    u = np.zeros((2, n))
+    u[0, 241:480], u[0, 480:721], u[1, 301:] = 0.01, -0.01, 0.002
+    lead = (m.outputs.index("tau"),)
+    for inputs in (u, np.random.default_rng(2).normal(size=(2, n))):
+        y = sim.run(inputs)[0]
+        want = y[:, ::every].copy()
+        want[lead[0]] = y[lead[0], np.minimum(np.arange(0, n, every) + 1, n - 1)]
+        np.testing.assert_array_equal(sim.outputs(inputs, every, lead), want)
+    r = simulate(m, np.arange(n) / 240, {"eta": u[0], "epsilon": u[1]}, every=every,
+                 lead=("tau",))
+    assert r.values.shape == (len(m.outputs) + 2, len(range(0, n, every)))
+    np.testing.assert_array_equal(r.time, (np.arange(n) / 240)[::every])
+    np.testing.assert_array_equal(r["epsilon"], u[1, ::every])
