@@ -20,8 +20,10 @@ in this process, so that the run's own elapsed time is used and not the interpre
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import os
+import shutil
 import sys
 import tempfile
 import threading
@@ -113,15 +115,27 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
     path = tmp / f"{name}.toml"
     path.write_text(campaign_toml(name, n, runner, duration))
     campaign = load_campaign(path)
-    out = tmp / f"{name}-w{workers}"
+    # every run into a new directory, as a campaign is first run: --force into the directory
+    # of the run before would also delete its results first (clear_s, timed apart)
+    out = tmp / f"{name}-w{workers}-{next(_RUNS)}"
     c0 = time.process_time()
     with PeakRSS(rss_every_s) as mem:
-        res = run_campaign(campaign, out, workers=workers, progress=False, force=True,
+        res = run_campaign(campaign, out, workers=workers, progress=False,
                            allow_runner=runner is not None)
     assert res.ran == n and not res.counts.get("failed"), res.counts
-    return {"cases": n, "workers": workers, "elapsed_s": res.elapsed_s,
-            "cases_per_s": n / res.elapsed_s, "peak_rss_mb": mem.peak / 2**20,
-            "parent_cpu_s": time.process_time() - c0}
+    out_r = {"cases": n, "workers": workers, "elapsed_s": res.elapsed_s,
+             "cases_per_s": n / res.elapsed_s, "peak_rss_mb": mem.peak / 2**20,
+             "parent_cpu_s": time.process_time() - c0}
+    from linval.campaign.store import ResultStore
+
+    t0 = time.perf_counter()
+    ResultStore(out).clear()  # what --force does first when run again into this directory
+    out_r["clear_s"] = time.perf_counter() - t0
+    shutil.rmtree(out, ignore_errors=True)
+    return out_r
+
+
+_RUNS = itertools.count()
 
 
 def bare_flight_s(duration: float, repeats: int = 5) -> float:
@@ -196,6 +210,7 @@ def main(argv=None) -> int:
                   + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
         one = best[1]
         out["bare_flight_ms"] = floor * 1e3
+        out["clear_s"] = one["clear_s"]
         if args.cases > quarter:  # what one more case costs, the run's own costs apart
             marginal = (one["elapsed_s"] - min(small)) / (args.cases - quarter)
             out["marginal_case_ms"] = marginal * 1e3
@@ -210,6 +225,8 @@ def main(argv=None) -> int:
                   f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
                   f"{quarter}: the run's start, its condition's preparation and the compaction "
                   "apart)")
+        print(f"(each run into a new directory; --force into the last run's directory would "
+              f"first delete its {one['cases']} results: {one['clear_s'] * 1e3:.0f} ms)")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")
         print(f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
               f"{'RSS / first':>12}")

@@ -17,8 +17,17 @@ import os
 from linval.nonlinear.session import _find_models, _missing_external, resolve
 
 for _module in ("linval.nonlinear.engine", "linval.nonlinear.fly", "linval.nonlinear.linearize",
-                "linval.nonlinear.trim"):
+                "linval.nonlinear.trim", "linval.nonlinear._lagfit", "linval.nonlinear.probe",
+                "linval.decompose"):
     importlib.import_module(_module)
+
+# the BLAS thread controller every validation enters: threadpoolctl's scan of the loaded
+# libraries is 6-8 ms of a worker's first case otherwise
+with contextlib.suppress(Exception):
+    from linval._blas import single_thread
+
+    with single_thread():
+        pass
 
 with contextlib.suppress(Exception):  # a failure here is met again, and said, by the case
     _find_models()  # the name → model scan (the header of every aircraft XML, cached)

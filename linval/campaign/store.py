@@ -20,10 +20,12 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import platform
 import shutil
 import tempfile
+import time
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from importlib import metadata
@@ -85,6 +87,12 @@ def _finish_tmp(tmp: str | Path) -> None:
 #: one, since every file is fsynced before its rename).
 DIR_SYNC_INTERVAL_S = 1.0
 _dir_synced: dict[str, float] = {}
+#: Least time between two commits of a run's finished cases [s] (:class:`Committer`): the
+#: cases that finish meanwhile share one sync, and the run's loop hands a case over without
+#: waking the committer's thread each time (on 2 busy cores, a sync and a wake-up per case were
+#: a quarter of the parent's CPU). A run killed outright loses at most this much of its last
+#: results, which ``--resume`` runs again.
+COMMIT_INTERVAL_S = 0.2
 
 
 def fsync_dir(path: Path, throttle: bool = False) -> None:
@@ -93,8 +101,6 @@ def fsync_dir(path: Path, throttle: bool = False) -> None:
     With ``throttle``, skipped when the directory was synced less than
     :data:`DIR_SYNC_INTERVAL_S` ago.
     """
-    import time
-
     key = str(path)
     now = time.monotonic()
     if throttle and now - _dir_synced.get(key, -1e9) < DIR_SYNC_INTERVAL_S:
@@ -397,8 +403,9 @@ class Committer:
     """Makes a run's finished cases durable off its critical path.
 
     :meth:`put` stages a record's files (:meth:`ResultStore.stage_record`: temporaries, no
-    fsync) and returns; a thread makes them durable (the cases put meanwhile with one
-    ``syncfs`` where Linux has it, else an fsync each) and renames them in order, so that a
+    fsync) and returns; a thread makes them durable (the cases put within
+    :data:`COMMIT_INTERVAL_S` with one ``syncfs`` where Linux has it, else an fsync each) and
+    renames them in order, so that a
     file appears under its final name only whole and on the disk, as
     :func:`atomic_write_bytes` does, but
     neither the parent's loop nor the worker waiting for its next case waits for the disk (an
@@ -409,13 +416,16 @@ class Committer:
     :meth:`close`.
     """
 
-    def __init__(self, store: ResultStore):
+    def __init__(self, store: ResultStore, interval_s: float | None = None):
         import queue
         import threading
 
         self.store = store
+        self.interval_s = COMMIT_INTERVAL_S if interval_s is None else float(interval_s)
         self._queue: queue.Queue = queue.Queue()
         self._error: BaseException | None = None
+        self._closing = threading.Event()
+        self._last = -math.inf
         self._thread = threading.Thread(target=self._loop, name="linval-committer",
                                         daemon=True)
         self._thread.start()
@@ -429,7 +439,12 @@ class Committer:
 
         stop = False
         while not stop:
-            batch = [self._queue.get()]  # every case put meanwhile goes into the same sync
+            batch = [self._queue.get()]
+            # the cases put until COMMIT_INTERVAL_S after the last commit join this one: one
+            # sync and one wake-up of this thread for all of them (a put then wakes nobody)
+            wait = self._last + self.interval_s - time.monotonic()
+            if wait > 0 and batch[0] is not None:
+                self._closing.wait(wait)
             while True:
                 try:
                     batch.append(self._queue.get_nowait())
@@ -448,6 +463,7 @@ class Committer:
                 self._commit(staged)
             except BaseException as exc:  # raised in the run's thread by put / close
                 self._error = exc
+            self._last = time.monotonic()
 
     def _commit(self, staged: list[tuple[str, Path]]) -> None:
         """One ``syncfs`` for the whole batch where there is one (a journal commit each,
@@ -469,6 +485,7 @@ class Committer:
     def close(self) -> None:
         """Commit everything put, stop the thread, and raise a failure to commit."""
         if self._thread.is_alive():
+            self._closing.set()  # commit what is in hand now
             self._queue.put(None)
             self._thread.join()
         for d in (self.store.cases_dir, self.store.histories_dir):
