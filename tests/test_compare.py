@@ -119,3 +119,23 @@ def test_modes_reported_not_judged_are_left_out_when_not_asked_for():
     assert judged.passed == everything.passed
     none = compare(r, r, judge_modes=set(), report_modes=False, **kw)
     assert none.modes == ()
+
+
+@pytest.mark.parametrize("n", [1, 7, 2401, 4801])
+def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n):
+    """compare computes every channel's metrics in one pass; they must be the numbers the
+    one-channel function gives (the same reductions, along rows), quiet channels included."""
+    from linval.compare import channel_metrics, channels_metrics
+
+    rng = np.random.default_rng(n)
+    names = ["u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az"]
+    Y = rng.normal(size=(9, n)) * 10.0 ** rng.uniform(-6, 3, size=(9, 1))
+    Yhat = Y + rng.normal(size=(9, n)) * 1e-3
+    Y[3] = 0.0  # not excited: NaN relative metrics
+    t = np.arange(n) / 120.0
+    many = channels_metrics(names, ["x"] * 9, t, Y, Yhat)
+    for i, name in enumerate(names):
+        one = channel_metrics(name, "x", t, Y[i], Yhat[i])
+        for key, want in one.__dict__.items():
+            got = getattr(many[i], key)
+            assert got == want or (math.isnan(want) and math.isnan(got)), (name, key)
