@@ -397,18 +397,19 @@ def _stepper(session: Session, setter_names, getter_names, every: int, sparse: b
     return step
 
 
-def _change_samples(columns: list[np.ndarray], every: int, n_rec: int) -> list[int] | None:
-    """Recorded samples before which the commands change, or None to write every step.
+def _change_runs(columns: list[np.ndarray]) -> list[int] | None:
+    """The runs before which the commands change (run 0 always: the first command), or None
+    to write every step: the commands change too often to gain anything.
 
-    A change at run ``k`` is written before sample ``k / every + 1`` (sample 1 always: the
-    first command). None when the commands change too often to gain anything, or at a run
-    that is not the first of a recorded sample (possible only with ``every > 1``).
+    A change at run ``k`` falls inside a recorded sample when ``k`` is not a multiple of the
+    recording interval: with one frame of lead and 120 Hz records at 1/240 s, every input
+    starting on a whole second does. :func:`_record` flies such a sample run by run.
     """
     cols = np.column_stack(columns)
     k = np.concatenate([[0], np.flatnonzero(np.any(cols[1:] != cols[:-1], axis=1)) + 1])
-    if k.size > SPARSE_WRITES_FRACTION * cols.shape[0] or np.any(k % every):
+    if k.size > SPARSE_WRITES_FRACTION * cols.shape[0]:
         return None
-    return [int(r) for r in k // every + 1 if r < n_rec]
+    return [int(x) for x in k]
 
 
 class _CommandOverwritten(Exception):
@@ -536,7 +537,7 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
             cmd_names.append(cmd_prop)
             columns.append(smap.command_for(target))
     n_rec = n_steps // every + 1
-    changes = _change_samples(columns, every, n_rec)
+    changes = _change_runs(columns)
     try:
         data, event = _record(session, env, cmd_names, columns, every, n_rec, changes,
                               channels)
@@ -654,10 +655,12 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
             changes: list[int] | None, channels: tuple[str, ...] = CHANNELS):
     """Fly ``n_rec - 1`` recorded samples; (data ``(rows, n)``, event or None).
 
-    Rows as :func:`_layout` (CHANNELS first). With ``changes`` (see :func:`_change_samples`)
-    the commands are written only before those samples, and checked after every block: a model
-    that writes a command property itself raises :class:`_CommandOverwritten` (the caller
-    re-flies writing every step).
+    Rows as :func:`_layout` (CHANNELS first). With ``changes`` (the runs before which the
+    commands change, :func:`_change_runs`) the commands are written only there: the generated
+    loop flies the samples between, and a sample a change falls inside is flown run by run.
+    The commands are checked before every write and after every block: a model that writes a
+    command property itself raises :class:`_CommandOverwritten` (the caller re-flies writing
+    every step).
     """
     props, runs, n_rows = _layout(session, channels)
     sparse = changes is not None
@@ -676,8 +679,22 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
     if sparse:
         setters = [session.node(c).set_double_value for c in cmd_names]
         cmd_getters = [session.node(c).get_double_value for c in cmd_names]
-        change_set = set(changes)
-        cuts = sorted(change_set | {1, n_rec})
+        change_runs = {k for k in changes if k < (n_rec - 1) * every}
+        # a change on a sample's first run is written before the loop flies it; one inside
+        # a sample makes that sample one flown run by run
+        inside = {k // every + 1 for k in change_runs if k % every}
+        before = {k // every + 1 for k in change_runs if not k % every} - inside
+        cuts = sorted(before | inside | {r + 1 for r in inside} | {1, n_rec})
+        run, pack, size = session.fdm.run, struct.Struct(f"{ncol}d").pack_into, 8 * ncol
+
+        def write(k: int) -> list[float]:
+            # what was written last must still be there: else the model writes a command
+            if last is not None and [g() for g in cmd_getters] != last:
+                raise _CommandOverwritten
+            values = [float(column[k]) for column in columns]
+            for setter, value in zip(setters, values, strict=True):
+                setter(value)
+            return values
     last = None
     r = 1
     while r < n_rec:
@@ -685,11 +702,15 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
         if sparse:
             edges = [r] + [c for c in cuts if r < c < r_end] + [r_end]
             for a, b in pairwise(edges):
-                if a in change_set:
-                    k = (a - 1) * every
-                    last = [float(column[k]) for column in columns]
-                    for setter, value in zip(setters, last, strict=True):
-                        setter(value)
+                if a in inside:  # b == a + 1: this one sample, run by run
+                    for k in range((a - 1) * every, a * every):
+                        if k in change_runs:
+                            last = write(k)
+                        run()
+                    pack(buf, a * size, *[g() for g in getters])
+                    continue
+                if a in before:
+                    last = write((a - 1) * every)
                 step(a, b, buf)
             if [g() for g in cmd_getters] != last:
                 raise _CommandOverwritten
