@@ -18,6 +18,7 @@ history file.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import math
@@ -265,15 +266,27 @@ def write_histories(path: Path, payload: Mapping[str, Any]) -> str:
 
 
 def _histories_table(payload: Mapping[str, Any]) -> pa.Table:
+    names, units = payload["names"], payload["units"]
+    if len(names) != len(units) or len(names) != len(payload["values"]):
+        raise ValueError(f"histories: {len(names)} names, {len(units)} units and "
+                         f"{len(payload['values'])} rows")
+    schema = _histories_schema(tuple(map(str, names)), tuple(map(str, units)),
+                               str(payload.get("source", "")),
+                               json.dumps(payload.get("meta", {}), sort_keys=True, default=str))
+    arrays = [_float64_array(payload["time"])] + [_float64_array(row)
+                                                  for row in payload["values"]]
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+@functools.lru_cache(maxsize=64)
+def _histories_schema(names: tuple[str, ...], units: tuple[str, ...], source: str,
+                      meta: str) -> pa.Schema:
+    """The schema of a histories file (cached: a campaign's cases share a few; building it
+    was a sixth of a case's histories file)."""
     fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
-    arrays = [_float64_array(payload["time"])]
-    for name, unit, row in zip(payload["names"], payload["units"], payload["values"],
-                               strict=True):
-        fields.append(pa.field(str(name), pa.float64(), metadata={"unit": str(unit)}))
-        arrays.append(_float64_array(row))
-    meta = {"linval.source": payload.get("source", ""),
-            "linval.meta": json.dumps(payload.get("meta", {}), sort_keys=True, default=str)}
-    return pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=meta))
+    fields += [pa.field(n, pa.float64(), metadata={"unit": u})
+               for n, u in zip(names, units, strict=True)]
+    return pa.schema(fields, metadata={"linval.source": source, "linval.meta": meta})
 
 
 def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
