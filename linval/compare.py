@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from linval.errors import ConfigError, LinvalError, unknown
-from linval.response import Response
+from linval.response import Response, within
 
 DEG = math.pi / 180.0
 G0 = 32.174  # standard gravity [ft/s²]
@@ -1261,8 +1261,7 @@ def compare(reference: Response, prediction: Response, *,
         record keeps the verdict, and the report estimates every mode from the stored
         histories; the estimate is 4 % of an A4 case).
     """
-    if reference.n != prediction.n or not np.allclose(reference.time, prediction.time,
-                                                       rtol=0, atol=1e-9):
+    if reference.n != prediction.n or not within(reference.time, prediction.time, 1e-9):
         raise LinvalError("the two responses are not on the same time grid "
                           f"({reference.n} and {prediction.n} samples)")
     tol = get_tolerance(tolerance)

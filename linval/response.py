@@ -69,6 +69,13 @@ CHANNEL_LABELS: dict[str, str] = {
 }
 
 
+def within(a, b, atol: float) -> bool:
+    """Every ``|a - b| <= atol`` (NaN anywhere: False): ``np.allclose(a, b, rtol=0,
+    atol=atol)`` for same-shape arrays, at a tenth of its cost (three calls a case)."""
+    d = np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))
+    return bool(d.size == 0 or d.max() <= atol)
+
+
 @dataclass(frozen=True, eq=False)
 class Response:
     """A set of named time histories on one time grid.
@@ -161,7 +168,7 @@ class Response:
 
         Both must share the time grid (used to subtract an unforced baseline).
         """
-        if other.n != self.n or not np.allclose(other.time, self.time, rtol=0, atol=1e-9):
+        if other.n != self.n or not within(other.time, self.time, 1e-9):
             raise LinvalError("cannot subtract responses on different time grids")
         names = tuple(n for n in self.names if n in other.names)
         vals = np.array([self[n] - other[n] for n in names]).reshape(len(names), self.n)

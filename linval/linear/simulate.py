@@ -21,7 +21,7 @@ import scipy.linalg
 
 from linval.errors import LinvalError
 from linval.linear.model import LinearModel
-from linval.response import Response
+from linval.response import Response, within
 
 #: Eigenvector matrices worse conditioned than this make the modal (per-eigenvalue filter) path
 #: lose digits; the plain state recursion is used instead.
@@ -280,7 +280,7 @@ def simulate(model: LinearModel, time: np.ndarray, inputs: Mapping[str, np.ndarr
     time = np.asarray(time, dtype=float)
     n = time.size
     dt = float(time[1] - time[0]) if n > 1 else 1.0
-    if n > 2 and not np.allclose(np.diff(time), dt, rtol=1e-9, atol=1e-12):
+    if n > 2 and not within(np.diff(time), dt, 1e-12 + 1e-9 * abs(dt)):
         raise LinvalError("simulate needs a uniform time grid")
     if simulator is None or simulator.model is not model or abs(simulator.dt - dt) > 1e-12:
         simulator = DiscreteSimulator(model, dt)
