@@ -22,12 +22,18 @@ for _module in ("linval.nonlinear.engine", "linval.nonlinear.fly", "linval.nonli
     importlib.import_module(_module)
 
 # the BLAS thread controller every validation enters: threadpoolctl's scan of the loaded
-# libraries is 6-8 ms of a worker's first case otherwise
+# libraries is 6-8 ms of a worker's first case otherwise; and Parquet's writer and codec,
+# whose first histories file took 9 ms instead of 1
 with contextlib.suppress(Exception):
+    import numpy as _np
+
     from linval._blas import single_thread
+    from linval.campaign.store import _histories_file_bytes
 
     with single_thread():
         pass
+    _histories_file_bytes({"time": _np.zeros(2), "values": _np.zeros((1, 2)), "names": ["x"],
+                           "units": [""], "source": "", "meta": {}})
 
 with contextlib.suppress(Exception):  # a failure here is met again, and said, by the case
     _find_models()  # the name → model scan (the header of every aircraft XML, cached)

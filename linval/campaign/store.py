@@ -310,12 +310,17 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
     # 5.2 ms and 364 kB). Column statistics (min/max per page, for filtered reads) are not
     # written: a histories file is read whole (0.11 ms less). The bytes are hashed in memory,
     # not read back from the file.
+    data = _histories_file_bytes(payload)
+    return stage_bytes(path, data), hashlib.sha256(data).hexdigest()
+
+
+def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
+    """The bytes of a histories file (see :func:`stage_histories` for its encoding)."""
     sink = pa.BufferOutputStream()
     pq.write_table(_histories_table(payload), sink, compression=HISTORIES_COMPRESSION,
                    use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT",
                    write_statistics=False)
-    data = sink.getvalue()
-    return stage_bytes(path, data), hashlib.sha256(data).hexdigest()
+    return sink.getvalue()
 
 
 def read_histories(path: str | Path):
