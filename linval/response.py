@@ -170,8 +170,11 @@ class Response:
         """
         if other.n != self.n or not within(other.time, self.time, 1e-9):
             raise LinvalError("cannot subtract responses on different time grids")
-        names = tuple(n for n in self.names if n in other.names)
-        vals = np.array([self[n] - other[n] for n in names]).reshape(len(names), self.n)
+        if other.names == self.names:  # a flight minus its baseline: one subtraction
+            names, vals = self.names, self.values - other.values
+        else:
+            names = tuple(n for n in self.names if n in other.names)
+            vals = np.array([self[n] - other[n] for n in names]).reshape(len(names), self.n)
         return Response(
             self.time, vals, names, tuple(self.unit(n) for n in names),
             source or self.source, self.meta,
