@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import platform
-import statistics
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -33,6 +31,8 @@ def machine() -> dict[str, str]:
                 break
     except OSError:
         pass
+    import platform
+
     import jsbsim
 
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
@@ -63,6 +63,8 @@ def interleaved(variants: dict[str, Callable[[], object] | tuple], repeats: int
             c1, w1 = time.process_time(), time.perf_counter()
             cpu[name].append(c1 - c0)
             wall[name].append(w1 - w0)
+    import statistics  # here: campaign workers re-run a benchmark's imports
+
     return {k: {"cpu_min": min(cpu[k]), "cpu_median": statistics.median(cpu[k]),
                 "wall_min": min(wall[k]), "wall_median": statistics.median(wall[k])}
             for k in variants}

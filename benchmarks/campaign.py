@@ -36,14 +36,14 @@ from _bench import print_machine, write_json
 
 HERE = Path(__file__).resolve().parent
 
-try:
-    import psutil
-except ImportError:  # pragma: no cover - the /proc fallback
-    psutil = None
-
-
 def tree_rss() -> int:
     """RSS [bytes] of this process and all its descendants."""
+    # imported here, not at the top: each campaign worker runs this script's top level again
+    # (multiprocessing prepares its __main__), and psutil was 12 ms of every worker's start
+    try:
+        import psutil
+    except ImportError:  # pragma: no cover - the /proc fallback
+        psutil = None
     if psutil is not None:
         me = psutil.Process()
         total = me.memory_info().rss
