@@ -157,6 +157,26 @@ def bare_flight_s(duration: float, repeats: int = 5) -> float:
     return best
 
 
+def bare_run_s(duration: float, flights: int) -> float:
+    """The same floor flown as a campaign flies it: ``flights`` bare loops back to back (the
+    restores between them not counted), per flight [s]. A whole run's time per case carries
+    the machine's drift over the run; this floor carries it too, where the best single loop
+    (:func:`bare_flight_s`) does not."""
+    from linval.nonlinear.session import Session
+    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
+
+    s = Session("A4")
+    op = trim(s, FlightCondition("A4", 15000, mach=0.7))
+    run, n, total = s.fdm.run, round(duration / s.dt), 0.0
+    for _ in range(flights):
+        restore_trim(s, op)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            run()
+        total += time.perf_counter() - t0
+    return total / flights
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", type=int, default=160, help="real cases for the throughput")
@@ -190,11 +210,14 @@ def main(argv=None) -> int:
         floors = [bare_flight_s(20.0)]
         quarter = max(1, args.cases // 4)
         small: list[float] = []  # a quarter of the cases on 1 worker: the costs of a run
+        in_a_row: list[float] = []  # --cases bare flights back to back, per flight
         for _ in range(args.repeats):
             small.append(run(tmp, "quarter", quarter, 1, rss_every_s=0.5)["elapsed_s"])
             for w in (1, 2):
                 r = run(tmp, "throughput", args.cases, w, rss_every_s=0.5)
                 floors.append(bare_flight_s(20.0))
+                if w == 1:
+                    in_a_row.append(bare_run_s(20.0, args.cases))
                 every[w].append(r["elapsed_s"])
                 if w not in best or r["elapsed_s"] < best[w]["elapsed_s"]:
                     best[w] = r
@@ -210,6 +233,8 @@ def main(argv=None) -> int:
                   + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
         one = best[1]
         out["bare_flight_ms"] = floor * 1e3
+        out["bare_in_a_row_ms"] = min(in_a_row) * 1e3
+        out["case_over_bare_in_a_row"] = one["elapsed_s"] / one["cases"] / min(in_a_row)
         out["clear_s"] = one["clear_s"]
         if args.cases > quarter:  # what one more case costs, the run's own costs apart
             marginal = (one["elapsed_s"] - min(small)) / (args.cases - quarter)
@@ -220,6 +245,9 @@ def main(argv=None) -> int:
               f"storing, compacting) = {one['case_over_bare']:.2f}x the bare 20 s flight "
               f"({floor * 1e3:.2f} ms, best of {len(floors)} side by side); 2 workers / 1: "
               f"{best[2]['scaling']:.2f}x")
+        print(f"  against {args.cases} bare flights flown back to back as the run flies its "
+              f"cases ({out['bare_in_a_row_ms']:.2f} ms a flight, best of {len(in_a_row)}): "
+              f"{out['case_over_bare_in_a_row']:.2f}x")
         if "marginal_case_ms" in out:
             print(f"one more case, 1 worker: {out['marginal_case_ms']:.1f} ms = "
                   f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
