@@ -258,52 +258,23 @@ def test_dense_commands_recorded_every_other_step_match_a_plain_loop(a4):
     """A ramp changes the command at every step, so fly writes it before every run (the dense
     generated loop) and records every second step: the same bits as the plainest loop."""
     from linval.manoeuvres import Ramp
-    from linval.nonlinear.trim import restore_trim
 
     s, op = a4
     m = Manoeuvre({"eta": Ramp(math.radians(0.5), start=0.2, duration=1.0)}, 1.5)
     r = fly(s, op, m, record_dt=2 * s.dt)
-    n = (r.n - 1) * 2
-    sig = m.sample(np.round(np.arange(1, n + 1) * s.dt, 12))
-    e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
-    restore_trim(s, op)
-    props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
-             "position/h-sl-ft", "fcs/elevator-pos-rad"]
-    rec = [[s.get(p) for p in props]]
-    for k in range(n):
-        s.fdm["fcs/elevator-cmd-norm"] = float(e_cmd[k])
-        s.fdm.run()
-        if k % 2 == 1:
-            rec.append([s.get(p) for p in props])
-    rec = np.array(rec).T
-    for name, row in zip(("u", "q", "theta", "h", "eta"), rec, strict=True):
-        np.testing.assert_array_equal(r[name], row - row[0], err_msg=name)
+    _assert_plain_loop_bits(s, op, m, r, 2)
     assert np.ptp(r["eta"]) > math.radians(0.4)  # the ramp was flown
 
 
-@pytest.mark.jsbsim
-@pytest.mark.parametrize("every", [2, 3])
-def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monkeypatch, every):
-    """With one frame of lead, a doublet on whole seconds changes the command on an odd run:
-    inside a sample recorded every second (or third) step. fly writes the commands only where
-    they change, flying those samples run by run, and gets the bits of the plainest loop,
-    which writes before every run."""
-    import importlib
-
+def _assert_plain_loop_bits(s, op, m, r, every):
+    """``r``, fly's recording of ``m`` every ``every`` steps, is what the plainest loop records:
+    the elevator command written before every run, the state read after every ``every``-th.
+    Returns the commands."""
     from linval.nonlinear.trim import restore_trim
 
-    flymod = importlib.import_module("linval.nonlinear.fly")
-    s, op = a4
-    m = Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 4.0)
-    used = []
-    made = flymod._stepper
-    monkeypatch.setattr(flymod, "_stepper", lambda *a: used.append(a[-1]) or made(*a))
-    r = fly(s, op, m, record_dt=every * s.dt)
-    assert used == [True]  # the sparse loop, not every step
     n = (r.n - 1) * every
     sig = m.sample(np.round(np.arange(1, n + 1) * s.dt, 12))
     e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
-    assert any(k % every for k in np.flatnonzero(np.diff(e_cmd)) + 1)  # inside a sample
     restore_trim(s, op)
     props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
              "position/h-sl-ft", "fcs/elevator-pos-rad"]
@@ -316,6 +287,28 @@ def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monke
     rec = np.array(rec).T
     for name, row in zip(("u", "q", "theta", "h", "eta"), rec, strict=True):
         np.testing.assert_array_equal(r[name], row - row[0], err_msg=name)
+    return e_cmd
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("every", [2, 3])
+def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monkeypatch, every):
+    """With one frame of lead, a doublet on whole seconds changes the command on an odd run:
+    inside a sample recorded every second (or third) step. fly writes the commands only where
+    they change, flying those samples run by run, and gets the bits of the plainest loop,
+    which writes before every run."""
+    import importlib
+
+    flymod = importlib.import_module("linval.nonlinear.fly")
+    s, op = a4
+    m = Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 4.0)
+    used = []
+    made = flymod._stepper
+    monkeypatch.setattr(flymod, "_stepper", lambda *a: used.append(a[-1]) or made(*a))
+    r = fly(s, op, m, record_dt=every * s.dt)
+    assert used == [True]  # the sparse loop, not every step
+    e_cmd = _assert_plain_loop_bits(s, op, m, r, every)
+    assert any(k % every for k in np.flatnonzero(np.diff(e_cmd)) + 1)  # inside a sample
 
 
 @pytest.mark.jsbsim
