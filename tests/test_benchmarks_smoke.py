@@ -31,6 +31,18 @@ def _run(script: str, tmp_path: Path, *extra: str) -> tuple[str, dict]:
     return proc.stdout, json.loads(out.read_text())
 
 
+def _target(script: str, data: dict, what: str) -> tuple[str, str, float, bool]:
+    """The row of run_all's target table that reads ``what`` from ``script``'s JSON."""
+    sys.path.insert(0, str(BENCH))
+    try:
+        import run_all
+    finally:
+        sys.path.remove(str(BENCH))
+    rows = [r for r in run_all.targets({script: data}) if r[0].startswith(what)]
+    assert len(rows) == 1, run_all.targets({script: data})
+    return rows[0]
+
+
 def _times_ok(t: dict) -> None:
     for k in ("cpu_min", "cpu_median", "wall_min", "wall_median"):
         assert math.isfinite(t[k]) and t[k] > 0, (k, t)
@@ -46,6 +58,9 @@ def test_fly_benchmark_ratios_are_quotients_of_its_times(tmp_path):
         _times_ok(t)
     for k, r in run["ratios"].items():
         assert r == pytest.approx(res[k]["cpu_min"] / res["bare"]["cpu_min"], rel=1e-12)
+    # run_all's target table reads the whole call as validate flies it, against 1.2
+    what, _, value, met = _target("fly.py", data, "flight as validate flies it / bare loop, A4")
+    assert value == run["ratios"]["fly2"] and met == (value <= 1.2) and "<= 1.20x" in what
 
 
 def test_prepare_benchmark_speedup_is_fgl_over_linval(tmp_path):
@@ -71,6 +86,11 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
         assert r["cases_per_s"] == pytest.approx(r["cases"] / r["elapsed_s"])
         # a Python process with numpy and jsbsim loaded is tens of MB; workers add more
         assert 30 < r["peak_rss_mb"] < 1e5
+    one, two = data["throughput"]
+    assert _target("campaign.py", data, "campaign case, 1 worker")[2:] == (
+        one["case_over_bare"], one["case_over_bare"] <= 1.3)
+    assert _target("campaign.py", data, "campaign, 2 workers")[2:] == (
+        two["scaling"], two["scaling"] >= 1.85)
 
 
 def test_campaign_benchmark_tree_rss_counts_children(tmp_path):
@@ -147,6 +167,8 @@ def test_decompose_benchmark_times_both(tmp_path):
     assert row["ratio"] == pytest.approx(t["validate --decompose"]["wall_min"]
                                          / t["validate"]["wall_min"], rel=1e-12)
     assert f"{row['ratio']:.2f}x" in stdout
+    assert _target("decompose.py", data, "validate --decompose")[2:] == (
+        row["ratio"], row["ratio"] <= 4.2)
 
 
 def test_sweep_benchmark_compares_the_modes(tmp_path):
@@ -155,6 +177,10 @@ def test_sweep_benchmark_compares_the_modes(tmp_path):
     assert row["adaptive"]["flights"] < row["dense"]["flights"]
     assert row["worst_rel"] <= 0.02
     assert "largest limit difference" in stdout
+    assert _target("sweep.py", data, "A4 elevator sweep, flights")[2:] == (
+        row["adaptive"]["flights"], row["adaptive"]["flights"] <= 16)
+    assert _target("sweep.py", data, "A4 elevator sweep, limits")[2:] == (
+        100 * row["worst_rel"], True)
 
 
 def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
@@ -167,3 +193,5 @@ def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
     assert run["flight_ratio"] == pytest.approx(res["fly"]["cpu_min"] / res["bare"]["cpu_min"])
     # the bare loop and the flight fly the same number of steps
     assert run["steps"] == round(run["duration_s"] * 240)
+    assert _target("frequency.py", data, "frequency-sweep flight")[2:] == (
+        run["flight_ratio"], run["flight_ratio"] <= 1.25)
