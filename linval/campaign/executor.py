@@ -622,20 +622,18 @@ class DaskExecutor:
                     # by the scheduler, and may then fail with KilledWorker: handled below
                     with contextlib.suppress(Exception):
                         rec = fut.result()
-                if rec is not None:
-                    pass
-                elif fut.status == "cancelled" and client.status != "running":
+                if rec is None and fut.status == "cancelled" and client.status != "running":
                     lost_since = lost_since or now
                     rec = _dask_record(task[0], "interrupted",
                                        "interrupted: its Dask task was cancelled (scheduler "
                                        "connection lost); not a result: --resume runs it again")
-                elif not alone:
+                elif rec is None and not alone:
                     # a worker died under it (KilledWorker), or the task was lost with it:
                     # perhaps innocent, so it runs again alone once the rest is done
                     suspects.append(task)
                     fut.release()
                     continue
-                else:
+                elif rec is None:
                     exc = None if fut.status == "cancelled" else fut.exception()
                     if isinstance(exc, KilledWorker):
                         self.crashes += 1
