@@ -92,9 +92,10 @@ class DiscreteSimulator:
                 return self._superpose(changes, where, u.shape[1])
         return self._recursion(u, x0)
 
-    def outputs(self, u: np.ndarray, every: int = 1, lead: tuple[int, ...] = ()) -> np.ndarray:
-        """The outputs of :meth:`run` from the trim at samples ``0, every, 2·every, …`` only;
-        rows ``lead`` one sample later (the last sample held).
+    def outputs(self, u: np.ndarray, every: int = 1, lead: tuple[int, ...] = (),
+                x0: np.ndarray | None = None) -> np.ndarray:
+        """The outputs of :meth:`run` at samples ``0, every, 2·every, …`` only; rows ``lead``
+        one sample later (the last sample held).
 
         What a validation keeps of a flight simulated at JSBSim's step and recorded every
         ``every`` steps. A few-change input (:data:`MAX_SUPERPOSED_CHANGES`) superposes its
@@ -108,8 +109,8 @@ class DiscreteSimulator:
         rec = np.arange(0, n, every)
         changes = np.diff(u, axis=1, prepend=0.0)
         where = np.nonzero(changes)
-        if where[0].size > MAX_SUPERPOSED_CHANGES:
-            y = self._recursion(u, None)[0]
+        if where[0].size > MAX_SUPERPOSED_CHANGES or (x0 is not None and np.any(x0)):
+            y = self._recursion(u, x0)[0]
             return _lead_rows(y, lead)[:, rec]
         ny, m = self.C.shape[0], rec.size
         y = np.zeros((ny, m))
@@ -287,10 +288,7 @@ def simulate(model: LinearModel, time: np.ndarray, inputs: Mapping[str, np.ndarr
     u = input_matrix(model, inputs, n)
     names = list(model.outputs)
     rows = tuple(names.index(c) for c in lead if c in names)
-    if x0 is None or not np.any(x0):
-        y = simulator.outputs(u, every, rows)
-    else:
-        y = _lead_rows(simulator.run(u, x0)[0], rows)[:, ::every]
+    y = simulator.outputs(u, every, rows, x0)
     extra = [i for i, name in enumerate(model.inputs) if name not in names]
     values = np.empty((y.shape[0] + len(extra), y.shape[1]))
     values[:y.shape[0]] = y
