@@ -73,35 +73,16 @@ class ChannelMetrics:
 def channel_metrics(name: str, unit: str, time: np.ndarray, y: np.ndarray,
                     yhat: np.ndarray) -> ChannelMetrics:
     """Compute :class:`ChannelMetrics` for reference ``y`` and prediction ``yhat``."""
-    e = yhat - y
-    k = int(np.argmax(np.abs(e)))
-    rms = lambda v: float(np.sqrt(np.mean(v * v)))  # noqa: E731
-    rms_e, rms_y, rms_yhat = rms(e), rms(y), rms(yhat)
-    excited = rms_y > QUIET_FLOOR.get(name, 1e-9)
-    spread = float(np.linalg.norm(y - y.mean()))
-    if excited and spread > 0:
-        nrmse = float(np.linalg.norm(e)) / spread
-        fit = 100.0 * (1.0 - nrmse)
-        tic = rms_e / (rms_y + rms_yhat)
-    else:
-        nrmse = fit = tic = math.nan
-    ky, kh = int(np.argmax(np.abs(y))), int(np.argmax(np.abs(yhat)))
-    return ChannelMetrics(
-        name=name, unit=unit,
-        peak_error=float(abs(e[k])), t_peak_error=float(time[k]), rms_error=rms_e,
-        nrmse=nrmse, fit_percent=fit, tic=tic,
-        peak_reference=float(y[ky]), peak_prediction=float(yhat[kh]),
-        peak_value_error=float(yhat[kh] - y[ky]), peak_time_error=float(time[kh] - time[ky]),
-        excited=bool(excited),
-    )
+    return channels_metrics([name], [unit], time, np.reshape(y, (1, -1)),
+                            np.reshape(yhat, (1, -1)))[0]
 
 
 def channels_metrics(names: Sequence[str], units: Sequence[str], time: np.ndarray,
                      Y: np.ndarray, Yhat: np.ndarray) -> list[ChannelMetrics]:
-    """:func:`channel_metrics` of every row of ``Y`` (references) against ``Yhat``, computed
-    for all rows at once: the same numbers to the last bit (each reduction runs along a row as
-    it does along the channel's own array; the norms are the same dot products), at a quarter
-    of the cost of one call per channel."""
+    """:class:`ChannelMetrics` of every row of ``Y`` (references) against ``Yhat``, computed
+    for all rows at once (each reduction runs along a row as it would along the channel's own
+    array, and the norms are its dot products: a row's numbers do not depend on the others),
+    at a quarter of the cost of one call per channel."""
     Y = np.ascontiguousarray(Y, dtype=float)
     Yhat = np.ascontiguousarray(Yhat, dtype=float)
     E = Yhat - Y

@@ -124,8 +124,29 @@ def test_modes_reported_not_judged_are_left_out_when_not_asked_for():
 @pytest.mark.parametrize("n", [1, 7, 2401, 4801])
 def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n):
     """compare computes every channel's metrics in one pass; they must be the numbers the
-    one-channel function gives (the same reductions, along rows), quiet channels included."""
-    from linval.compare import channel_metrics, channels_metrics
+    definitions give for each channel on its own (1-D numpy reductions and norms, as the module
+    docstring states them), quiet channels included."""
+    from linval.compare import QUIET_FLOOR, ChannelMetrics, channels_metrics
+
+    def channel_metrics(name, unit, time, y, yhat):  # the definitions, one channel at a time
+        e = yhat - y
+        k = int(np.argmax(np.abs(e)))
+        rms = lambda v: float(np.sqrt(np.mean(v * v)))  # noqa: E731
+        rms_e, rms_y, rms_yhat = rms(e), rms(y), rms(yhat)
+        excited = rms_y > QUIET_FLOOR.get(name, 1e-9)
+        spread = float(np.linalg.norm(y - y.mean()))
+        if excited and spread > 0:
+            nrmse = float(np.linalg.norm(e)) / spread
+            fit, tic = 100.0 * (1.0 - nrmse), rms_e / (rms_y + rms_yhat)
+        else:
+            nrmse = fit = tic = math.nan
+        ky, kh = int(np.argmax(np.abs(y))), int(np.argmax(np.abs(yhat)))
+        return ChannelMetrics(
+            name=name, unit=unit, peak_error=float(abs(e[k])), t_peak_error=float(time[k]),
+            rms_error=rms_e, nrmse=nrmse, fit_percent=fit, tic=tic,
+            peak_reference=float(y[ky]), peak_prediction=float(yhat[kh]),
+            peak_value_error=float(yhat[kh] - y[ky]),
+            peak_time_error=float(time[kh] - time[ky]), excited=bool(excited))
 
     rng = np.random.default_rng(n)
     names = ["u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az"]
