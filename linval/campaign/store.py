@@ -427,11 +427,10 @@ class Committer:
     :meth:`put` stages a record's files (:meth:`ResultStore.stage_record`: temporaries, no
     fsync) and returns; a thread makes them durable (the cases put within
     :data:`COMMIT_INTERVAL_S` with one ``syncfs`` where Linux has it, else an fsync each) and
-    renames them in order, so that a
-    file appears under its final name only whole and on the disk, as
-    :func:`atomic_write_bytes` does, but
-    neither the parent's loop nor the worker waiting for its next case waits for the disk (an
-    fsync costs 2-7 ms here, the record and the histories of one case two of them). On
+    renames them in order, so that a file appears under its final name only whole and on the
+    disk, as :func:`atomic_write_bytes` does, but neither the parent's loop nor the worker
+    waiting for its next case waits for the disk (an fsync costs 2-7 ms here, the record and
+    the histories of one case two of them). On
     :meth:`close` (a finished, failed or interrupted run) everything put is committed; a
     process killed outright loses what was not yet committed, and those cases run again on
     ``--resume``. A failure to commit (a full disk) is raised by the next :meth:`put` or by
@@ -953,8 +952,6 @@ def _value_kind(v: Any) -> str:
     kind = _KINDS.get(type(v))  # the plain JSON types of a parsed record: one lookup
     if kind is not None:
         return kind
-    if v is None:
-        return "none"
     if isinstance(v, bool):
         return "bool"
     if isinstance(v, int):

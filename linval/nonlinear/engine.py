@@ -21,7 +21,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from linval.errors import ConfigError, LinvalError
-from linval.nonlinear.lateral import _ACC6, _ROW
+from linval.nonlinear.lateral import _ACC6
+from linval.nonlinear.lateral import _ROW as _ROW6  # the row of each acceleration in _ACC6
 from linval.nonlinear.linearize import _ACC, ensure_at_trim, scratch_session
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import OperatingPoint
@@ -421,7 +422,6 @@ SPOOL_RATE_STEP: float = 0.05
 SPOOL_RATE_DURATION: float = 0.6
 
 _PISTON_STATES = ("rpm", "map")
-_ROW6 = _ROW  # row of each body acceleration in _ACC6
 _RPM = "propulsion/engine[{i}]/propeller-rpm"
 _MAP = "propulsion/engine[{i}]/map-inhg"
 _BLADE = "propulsion/engine[{i}]/blade-angle"
