@@ -10,6 +10,7 @@ import io
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -103,6 +104,24 @@ def test_rerun_refuses_resume_skips_force_restarts_bit_identical(reference, tmp_
     forced = run_campaign(camp, out, workers=2, force=True, progress=False, allow_runner=True)
     assert forced.ran == 12
     assert (out / "summary.parquet").read_bytes() == first
+
+
+def test_a_runs_summary_is_what_compacting_its_stored_records_writes(reference, tmp_path):
+    # A run compacts from the records it holds (those it checked when it started and those
+    # it stored), not from the files: the same bytes as compacting what is on the disk. A
+    # resumed run, with two cases lost, holds ten old records and two new ones.
+    camp, result = reference
+    out = tmp_path / "out"
+    shutil.copytree(result.out_dir, out)
+    for cid in sorted(camp.ids)[3:5]:
+        (out / "cases" / f"{cid}.json").unlink()
+    again = run_campaign(camp, out, workers=1, resume=True, progress=False, allow_runner=True)
+    assert (again.ran, again.skipped) == (2, 10)
+    names = ("summary.parquet", "timing.parquet")
+    by_run = {n: (out / n).read_bytes() for n in names}
+    assert by_run["summary.parquet"] == result.summary_path.read_bytes()
+    ResultStore(out).compact(camp.ids)
+    assert {n: (out / n).read_bytes() for n in names} == by_run
 
 
 def test_resume_refuses_results_from_other_aircraft_files(reference, tmp_path):
@@ -306,9 +325,9 @@ def test_a_worker_gets_its_next_case_before_the_parent_has_stored_the_last(tmp_p
     done_at: dict[str, float] = {}
     real = ResultStore.stage_record
 
-    def slow_stage(self, record):
+    def slow_stage(self, record, stored=None):
         time.sleep(0.3)
-        out = real(self, record)
+        out = real(self, record, stored)
         done_at[record["case_id"]] = time.time()
         return out
 

@@ -65,6 +65,25 @@ def test_column_types_follow_values_not_order():
     assert table.column("x").to_pylist() == [None, 1.0, 2.5]
 
 
+def test_rows_with_the_same_keys_make_the_table_rows_in_any_key_order_make():
+    # rows with the schema's keys in its order are transposed at once; any other row makes
+    # the table be built column by column: both give the same table, and the types follow
+    # the values (ints in a float column become floats, 2**60 included; a numpy float too)
+    rows = [{"case_id": "a", "x": 1, "y": np.float64(0.25), "ok": True, "s": "p"},
+            {"case_id": "b", "x": 2.5, "y": None, "ok": False, "s": None},
+            {"case_id": "c", "x": 2**60, "y": 1.5, "ok": None, "s": "q"}]
+    fast = store_mod.rows_to_table(rows)
+    shuffled = [rows[0], dict(reversed(list(rows[1].items()))), rows[2]]
+    slow = store_mod.rows_to_table(shuffled, fast.schema)
+    assert fast.equals(slow)
+    assert {f.name: f.type for f in fast.schema} == {
+        "case_id": pa.string(), "x": pa.float64(), "y": pa.float64(), "ok": pa.bool_(),
+        "s": pa.string()}
+    assert fast.column("x").to_pylist() == [1.0, 2.5, float(2**60)]
+    assert fast.column("y").to_pylist() == [0.25, None, 1.5]
+    assert fast.column("ok").to_pylist() == [True, False, None]
+
+
 def test_directory_hash_sees_content_and_names(tmp_path):
     d = tmp_path / "plane"
     (d / "Engines").mkdir(parents=True)

@@ -40,7 +40,7 @@ from typing import Any
 
 from linval.campaign.progress import Progress
 from linval.campaign.spec import Campaign, canonical_json
-from linval.campaign.store import ResultStore, build_manifest, manifest_conflicts
+from linval.campaign.store import ROWS_PER_GROUP, ResultStore, build_manifest, manifest_conflicts
 from linval.campaign.worker import execute_case, resolve_runner
 from linval.errors import ConfigError, LinvalError
 
@@ -770,8 +770,8 @@ TIMEOUT_PER_FLIGHT_S = 20.0
 #: Estimates for linval's own runner: preparing a condition (trim, linearise, engine fit) and
 #: flying a 20 s case [s], measured on 2 shared cores (docs/campaigns.md).
 PREPARE_S, CASE_S_PER_20S = 1.0, 0.3
-#: Bytes of histories per stored time sample (21 float64 columns, zstd + byte-stream-split:
-#: 245 KB for a 20 s A4 case at 120 Hz) and of a case record.
+#: Bytes of histories per stored time sample (21 float64 columns, LZ4 + byte-stream-split:
+#: 243 KB for a 20 s A4 case at 120 Hz) and of a case record.
 HISTORY_BYTES_PER_SAMPLE, RECORD_BYTES = 102.0, 3000.0
 #: Integration step assumed where a campaign leaves it to the runner [s].
 DEFAULT_DT = 1.0 / 120.0
@@ -1011,6 +1011,7 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
 
     wanted = set(campaign.ids)
     done: set[str] = set()
+    old: dict[str, dict[str, Any]] = {}  # the records kept (checked): the compaction's
     damaged = []
     for rec in store.iter_records(wanted, damaged):
         why = store.check_histories(rec)
@@ -1022,6 +1023,8 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
             continue
         else:
             done.add(rec["case_id"])
+            if len(campaign) <= ROWS_PER_GROUP:
+                old[rec["case_id"]] = rec
     todo = [(c.case_id, c.content) for c in campaign.cases if c.case_id not in done]
     nworkers = int(workers or default_workers())
     est = estimate(campaign, (c for _, c in todo), store.root, nworkers)
@@ -1054,7 +1057,10 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
     try:
         # finished cases are committed (fsynced, renamed) by the committer's thread: the
         # loop hands the workers their next cases without waiting for the disk
-        with store.committer() as committer, contextlib.closing(executor.run(todo)) as records:
+        # up to ROWS_PER_GROUP cases, the compaction takes the records from the committer
+        # and the check above instead of reading them back
+        keep = len(campaign) <= ROWS_PER_GROUP
+        with store.committer(keep) as committer, contextlib.closing(executor.run(todo)) as records:
             for rec in records:
                 case = by_id[rec["case_id"]]
                 rec["case"] = dict(case.content)
@@ -1065,7 +1071,8 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
         bar.close()
     recs: list[dict[str, Any]] = []
     # the old records were checked when the run started and the new ones are its own
-    store.compact(campaign.ids, records=recs, verify=False)
+    known = {**old, **committer.stored} if keep else None
+    store.compact(campaign.ids, records=recs, verify=False, known=known)
     counts: dict[str, int] = {}
     for rec in recs:
         counts[rec["status"]] = counts.get(rec["status"], 0) + 1
