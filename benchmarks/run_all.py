@@ -20,10 +20,12 @@ import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("fly.py", "prepare.py", "campaign.py", "report.py", "decompose.py", "sweep.py",
-           "frequency.py", "startup.py")
+SCRIPTS = ("fly.py", "prepare.py", "campaign.py", "store.py", "report.py", "decompose.py",
+           "sweep.py", "frequency.py", "startup.py")
 #: The flight target holds on every aircraft fly.py benchmarks (the quick run flies the A4).
 FLY_AIRCRAFT = ("A4", "737", "B747", "c172p", "f104", "DHC6")
+#: Runs of each campaign (1 and 2 workers) whose best is kept, as docs/performance.md's figures.
+CAMPAIGN_REPEATS = 5
 
 
 def targets(results: dict[str, dict]) -> list[tuple[str, str, float, bool]]:
@@ -94,6 +96,9 @@ def main(argv=None) -> int:
                 cmd.append("--quick")
             elif script == "fly.py":
                 cmd += ["--aircraft", *FLY_AIRCRAFT]
+            elif script == "campaign.py":  # as docs/performance.md measures it: the best of
+                # 5 runs a side (3 by default), against the best of 11 bare flights
+                cmd += ["--repeats", str(CAMPAIGN_REPEATS)]
             print(f"\n=== {script} ===", flush=True)
             rc = subprocess.run(cmd).returncode
             if rc:

@@ -195,3 +195,15 @@ def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
     assert run["steps"] == round(run["duration_s"] * 240)
     assert _target("frequency.py", data, "frequency-sweep flight")[2:] == (
         run["flight_ratio"], run["flight_ratio"] <= 1.25)
+
+
+def test_store_benchmark_times_every_encoding_and_both_compactions(tmp_path):
+    out, data = _run("store.py", tmp_path)
+    assert "reading the records back costs the compaction" in out
+    assert data["cases"] == 20 and data["histories_columns"] == 21
+    assert {"LZ4, byte-stream-split (linval's)", "its SHA-256"} <= set(data["histories"])
+    assert {"compaction from the records held (a run's end)",
+            "compaction reading the records back"} <= set(data["compaction"])
+    for part in ("histories", "compaction"):
+        for name, t in data[part].items():
+            assert all(math.isfinite(v) and v > 0 for v in t.values()), (name, t)
