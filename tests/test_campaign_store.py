@@ -298,6 +298,28 @@ def test_a_worker_staged_histories_file_is_committed_by_the_parent(tmp_path):
     assert "histories_tmp" not in store.read_record("c1")
 
 
+def test_a_runners_summary_keeps_plain_values_converts_numpy_scalars_refuses_the_rest():
+    from linval.campaign.worker import execute_case
+
+    rec = execute_case("c1", {"summary": "numpy"}, "test_campaign_store:_summary_runner")
+    assert rec["status"] == "ok", rec["error"]
+    got = rec["summary"]
+    assert got == {"x": 2.5, "n": 3, "ok": True, "s": "a", "none": None, "f64": 0.25,
+                   "i64": 7, "b": False}
+    assert [type(got[k]) for k in ("f64", "i64", "b")] == [float, int, bool]
+    rec = execute_case("c2", {"summary": "list"}, "test_campaign_store:_summary_runner")
+    assert rec["status"] == "failed"
+    assert "runner summary 'peaks' is not a scalar (list)" in rec["error"]
+
+
+def _summary_runner(case, cache):
+    summary = {"x": 2.5, "n": 3, "ok": True, "s": "a", "none": None,
+               "f64": np.float64(0.25), "i64": np.int64(7), "b": np.bool_(False)}
+    if case["summary"] == "list":
+        summary["peaks"] = [1.0, 2.0]
+    return {"status": "ok", "summary": summary, "error": None, "histories": None}
+
+
 def _histories_runner(case, cache):
     t = np.linspace(0.0, 1.0, 5)
     return {"status": "ok", "summary": {}, "error": None,

@@ -173,9 +173,14 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
                           f"{', '.join(RUNNER_STATUSES)}")
     summary = {}
     for key, value in dict(get("summary", {}) or {}).items():
-        summary[str(key)] = _scalar(key, value)
+        # the plain types as they are (all of linval's own summary): hasattr(float, "item")
+        # raises and catches an AttributeError, 0.3 us a value, 150 values a case
+        summary[str(key)] = value if type(value) in _PLAIN else _scalar(key, value)
     error = get("error")
     return status, summary, get("histories"), None if error is None else str(error)
+
+
+_PLAIN = frozenset((float, int, str, bool, type(None)))
 
 
 def _scalar(key: str, v: Any) -> Any:
