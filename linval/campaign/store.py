@@ -201,8 +201,9 @@ def atomic_write_batches(path: Path, schema: pa.Schema, tables: Iterable[pa.Tabl
         # dictionaries for the text columns (names, statuses: a few values many times) but
         # not for the numbers, where pyarrow's try and fall back made the 160-case summary
         # both slower to write (9.4 -> 6.1 ms) and larger (132 -> 119 kB). Snappy, pyarrow's
-        # default codec, which every Parquet reader has: the summary's 180 column chunks each
-        # paid zstd's set-up (160 A4 cases: zstd 7.6 ms and 122 kB, snappy 2.9 ms and 130 kB)
+        # default codec, which every Parquet reader has: each of a summary's ~180 column chunks
+        # paid zstd's set-up (benchmarks/store.py, 160 A4 records: zstd 7.5 ms, snappy 3.0 ms
+        # and 4 % larger)
         text = [f.name for f in schema if pa.types.is_string(f.type)]
         with pq.ParquetWriter(tmp, schema, compression="snappy", use_dictionary=text) as writer:
             for table in tables:
@@ -858,7 +859,7 @@ class ResultStore:
         checked (or written) by the caller, so they are only parsed (a run, which checked the
         old ones when it started and wrote the new ones). ``known``: records by case id as
         :meth:`read_record` would read them (a run's own, :attr:`Committer.stored`), taken
-        instead of reading their files again (11 ms of a 160-case run's end).
+        instead of reading their files again (10 ms of a 160-case run's end).
         """
         for d in (self.cases_dir, self.histories_dir):  # the renames a throttle skipped
             if d.is_dir():
@@ -979,8 +980,8 @@ class RowShapes:
 
     A column's type depends only on the Python types of its values, so each row is reduced to
     its shape, its keys and their value types (two tuples built in C), and only the distinct
-    shapes, a handful in a campaign, are looked at value by value: a summary's 160 rows of 183
-    columns took 15 ms value by value.
+    shapes, a handful in a campaign, are looked at value by value (typing every value was 6 ms
+    of a 160-case A4 compaction).
     """
 
     def __init__(self) -> None:
