@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import json
 import math
 import os
 import shutil
@@ -128,6 +129,13 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
              "parent_cpu_s": time.process_time() - c0}
     from linval.campaign.store import ResultStore
 
+    # where the run's time went beside its cases, from its records: the slowest case over the
+    # median one (the first: the condition's preparation, its baseline, first uses) and the
+    # run's time outside every case (its start, the hand-overs, the compaction)
+    case_s = sorted(json.loads(f.read_text())["elapsed_s"]
+                    for f in (out / "cases").glob("*.json"))
+    out_r["slowest_case_extra_ms"] = (case_s[-1] - case_s[len(case_s) // 2]) * 1e3
+    out_r["outside_cases_ms"] = (res.elapsed_s - sum(case_s)) * 1e3
     t0 = time.perf_counter()
     ResultStore(out).clear()  # what --force does first when run again into this directory
     out_r["clear_s"] = time.perf_counter() - t0
@@ -253,6 +261,10 @@ def main(argv=None) -> int:
                   f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
                   f"{quarter}: the run's start, its condition's preparation and the compaction "
                   "apart)")
+        print(f"beside its cases, the best 1-worker run spent {one['outside_cases_ms']:.0f} ms "
+              f"outside them (its start, the hand-overs, the compaction), and its slowest case "
+              f"(the first: preparing the condition, its baseline) took "
+              f"{one['slowest_case_extra_ms']:.0f} ms more than the median one")
         print(f"(each run into a new directory; --force into the last run's directory would "
               f"first delete its {one['cases']} results: {one['clear_s'] * 1e3:.0f} ms)")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")

@@ -86,6 +86,9 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
         assert r["cases_per_s"] == pytest.approx(r["cases"] / r["elapsed_s"])
         # a Python process with numpy and jsbsim loaded is tens of MB; workers add more
         assert 30 < r["peak_rss_mb"] < 1e5
+    for r in data["throughput"]:  # the run's time beside its cases, from its records
+        assert 0.0 < r["outside_cases_ms"] < r["elapsed_s"] * 1e3
+        assert 0.0 <= r["slowest_case_extra_ms"] < r["elapsed_s"] * 1e3
     one, two = data["throughput"]
     assert _target("campaign.py", data, "campaign case, 1 worker")[2:] == (
         one["case_over_bare"], one["case_over_bare"] <= 1.3)
