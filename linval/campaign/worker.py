@@ -166,7 +166,7 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     get = outcome.get if isinstance(outcome, Mapping) else (
         lambda k, d=None: getattr(outcome, k, d))
     status = get("status")
-    from linval.campaign.store import RUNNER_STATUSES
+    from linval.campaign.store import _PLAIN, RUNNER_STATUSES
 
     if status not in RUNNER_STATUSES:
         raise LinvalError(f"runner returned status {status!r}; valid: "
@@ -174,13 +174,10 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     summary = {}
     for key, value in dict(get("summary", {}) or {}).items():
         # the plain types as they are (all of linval's own summary): hasattr(float, "item")
-        # raises and catches an AttributeError, 0.3 us a value, 150 values a case
+        # in _scalar raises and catches an AttributeError, 0.3 us a value, ~150 values a case
         summary[str(key)] = value if type(value) in _PLAIN else _scalar(key, value)
     error = get("error")
     return status, summary, get("histories"), None if error is None else str(error)
-
-
-_PLAIN = frozenset((float, int, str, bool, type(None)))
 
 
 def _scalar(key: str, v: Any) -> Any:
