@@ -1006,7 +1006,7 @@ def _column(values: list[Any], typ: pa.DataType) -> pa.Array:
         if not set(map(type, values)) <= _FLOAT_OR_NONE:  # ints (and subclasses) made floats
             values = [None if v is None else float(v) for v in values]
     elif typ == pa.string():
-        values = [v if v is None or type(v) is str else _convert(v, typ) for v in values]
+        values = [v if v is None or type(v) is str else _as_text(v) for v in values]
     return pa.array(values, type=typ)
 
 
@@ -1038,14 +1038,9 @@ def _arrow_type(kinds: set[str]) -> pa.DataType:
     return pa.string()
 
 
-def _convert(v: Any, typ: pa.DataType) -> Any:
-    if v is None:
-        return None
-    if typ == pa.float64():
-        return float(v)
-    if typ == pa.string() and not isinstance(v, str):
-        return json.dumps(v, sort_keys=True, default=str)
-    return v
+def _as_text(v: Any) -> str:
+    """A value of a text column that is not a string, as JSON (``str`` subclasses included)."""
+    return v if isinstance(v, str) else json.dumps(v, sort_keys=True, default=str)
 
 
 def _batched(it: Iterable[Any], n: int) -> Iterator[list[Any]]:
