@@ -1011,7 +1011,10 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
 
     wanted = set(campaign.ids)
     done: set[str] = set()
-    old: dict[str, dict[str, Any]] = {}  # the records kept (checked): the compaction's
+    # up to ROWS_PER_GROUP cases the compaction takes the records from memory, instead of
+    # reading them back: those checked here (old) and those the committer stores
+    keep = len(campaign) <= ROWS_PER_GROUP
+    old: dict[str, dict[str, Any]] = {}
     damaged = []
     for rec in store.iter_records(wanted, damaged):
         why = store.check_histories(rec)
@@ -1023,7 +1026,7 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
             continue
         else:
             done.add(rec["case_id"])
-            if len(campaign) <= ROWS_PER_GROUP:
+            if keep:
                 old[rec["case_id"]] = rec
     todo = [(c.case_id, c.content) for c in campaign.cases if c.case_id not in done]
     nworkers = int(workers or default_workers())
@@ -1057,9 +1060,6 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
     try:
         # finished cases are committed (fsynced, renamed) by the committer's thread: the
         # loop hands the workers their next cases without waiting for the disk
-        # up to ROWS_PER_GROUP cases, the compaction takes the records from the committer
-        # and the check above instead of reading them back
-        keep = len(campaign) <= ROWS_PER_GROUP
         with store.committer(keep) as committer, contextlib.closing(executor.run(todo)) as records:
             for rec in records:
                 case = by_id[rec["case_id"]]
