@@ -119,3 +119,22 @@ def test_outputs_at_the_recorded_samples_are_those_of_the_whole_run(every):
     assert r.values.shape == (len(m.outputs) + 2, len(range(0, n, every)))
     np.testing.assert_array_equal(r.time, (np.arange(n) / 240)[::every])
     np.testing.assert_array_equal(r["epsilon"], u[1, ::every])
+
+
+def test_input_changes_are_numpys_diff_and_nonzero_bit_for_bit():
+    """The superposition's input steps: np.diff(prepend=0) to the bit, and np.nonzero's
+    (input, sample) pairs in its order, with NaN a change and -0.0 none."""
+    from linval.linear.simulate import _changes
+
+    rng = np.random.default_rng(7)
+    u = np.round(rng.normal(size=(3, 400)), 1)
+    u[:, 50:120] = 0.0
+    u[1, 200] = np.nan
+    u[2, 300:310] = -0.0
+    u[0, :] = 0.25  # constant: a change at sample 0 only
+    changes, (rows, cols) = _changes(u)
+    ref = np.diff(u, axis=1, prepend=0.0)
+    assert changes.tobytes() == ref.tobytes()
+    r, c = np.nonzero(ref)
+    assert rows == r.tolist() and cols == c.tolist()
+    assert (0, 0) in zip(rows, cols) and sum(1 for j in rows if j == 0) == 1

@@ -86,9 +86,8 @@ class DiscreteSimulator:
         """
         u = np.atleast_2d(np.asarray(u, dtype=float))
         if x0 is None or not np.any(x0):
-            changes = np.diff(u, axis=1, prepend=0.0)
-            where = np.nonzero(changes)
-            if where[0].size <= MAX_SUPERPOSED_CHANGES:
+            changes, where = _changes(u)
+            if len(where[0]) <= MAX_SUPERPOSED_CHANGES:
                 return self._superpose(changes, where, u.shape[1])
         return self._recursion(u, x0)
 
@@ -107,9 +106,8 @@ class DiscreteSimulator:
         u = np.atleast_2d(np.asarray(u, dtype=float))
         n = u.shape[1]
         rec = np.arange(0, n, every)
-        changes = np.diff(u, axis=1, prepend=0.0)
-        where = np.nonzero(changes)
-        if where[0].size > MAX_SUPERPOSED_CHANGES or (x0 is not None and np.any(x0)):
+        changes, where = _changes(u)
+        if len(where[0]) > MAX_SUPERPOSED_CHANGES or (x0 is not None and np.any(x0)):
             y = self._recursion(u, x0)[0]
             return _lead_rows(y, lead)[:, rec]
         ny, m = self.C.shape[0], rec.size
@@ -118,9 +116,9 @@ class DiscreteSimulator:
         led = np.zeros((len(lead), m))
         shifted = np.minimum(rec + 1, n - 1)  # the fine sample a lead row reads
         for j, k in zip(*where, strict=True):
-            ys, _ = self.step_response(int(j), n)
+            ys, _ = self.step_response(j, n)
             du = changes[j, k]
-            r0 = -(-int(k) // every)  # the first kept sample at or after the change
+            r0 = -(-k // every)  # the first kept sample at or after the change
             y[:, r0:] += du * ys[:, r0 * every - k:n - k:every]
             if lead:
                 r1 = int(np.searchsorted(shifted, k))
@@ -215,6 +213,17 @@ def first_order_recursion(lam: complex, drive: np.ndarray) -> np.ndarray:
         z = lam_L * z + tail[b]
     out = partial + starts[:, None] * powers[:L][None, :]
     return out.reshape(-1)[:n]
+
+
+def _changes(u: np.ndarray) -> tuple[np.ndarray, tuple[list[int], list[int]]]:
+    """The steps of the inputs ``u`` (nu, n) from zero — ``np.diff(u, axis=1, prepend=0)``,
+    the same bits — and where they are non-zero, as (input, sample) lists in ``np.nonzero``'s
+    order. (``np.nonzero`` of a 2-D array was 34 µs of a 20 s case's 0.2 ms linear response;
+    the flat indices of the non-zero mask, 4 µs.)"""
+    changes = u.copy()
+    changes[:, 1:] -= u[:, :-1]
+    rows, cols = divmod(np.flatnonzero(changes != 0.0), u.shape[1])
+    return changes, (rows.tolist(), cols.tolist())
 
 
 def _small_matmul(M: np.ndarray, X: np.ndarray) -> np.ndarray:
