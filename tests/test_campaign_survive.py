@@ -410,6 +410,33 @@ def test_verdict_uses_the_new_keys_and_falls_back_to_pass_and_worst_channel():
         "pass": 1, "fail": 2, "not judged": 0, "not completed": 2}
 
 
+
+def test_counting_verdicts_gives_each_cases_own_verdict_without_wording_it():
+    """count_verdicts takes verdict_of, which skips the reason: the same verdict as
+    case_verdict on every branch (new keys, old keys, flat rows, each status)."""
+    from linval.campaign.verdict import verdict_of
+
+    cases = [
+        {"status": "ok", "summary": {"verdict": "fail", "verdict_reason": "q 2.4 > 2"}},
+        {"status": "ok", "summary": {"verdict": "pass"}},
+        {"status": "ok", "summary": {"verdict": "not judged"}},
+        {"status": "ok", "summary": {"pass": False, "worst_channel": "tau", "worst_margin": 2}},
+        {"status": "ok", "summary": {"pass": True}},
+        {"status": "ok", "summary": {}},
+        {"status": "ok", "pass": True, "worst_channel": "q", "worst_margin": 0.4},
+        {"status": "ok", "kind": "sweep", "pass": None},
+        {"status": "timeout", "error": "timeout: x"}, {"status": "failed"},
+        {"status": "interrupted"}, {"status": "out-of-envelope", "error": "stall"},
+        {"status": "weird"},
+    ]
+    want = [case_verdict(c)[0] for c in cases]
+    assert [verdict_of(c) for c in cases] == want == [
+        "fail", "pass", "not judged", "fail", "pass", "not judged", "pass", "not judged",
+        "not completed", "not completed", "not completed", "not judged", "not completed"]
+    assert count_verdicts(cases, total=15) == {
+        "pass": want.count("pass"), "fail": want.count("fail"),
+        "not judged": want.count("not judged"), "not completed": want.count("not completed") + 2}
+
 def _failing_campaign(tmp_path):
     # the fake check passes when q's peak error is under 0.002 rad/s: 1 deg fails, 0.1 deg passes
     return campaign_file(tmp_path, "crashy", elevator=("0.1deg", "1deg"), throttle=("4%",),

@@ -137,4 +137,4 @@ def test_input_changes_are_numpys_diff_and_nonzero_bit_for_bit():
     assert changes.tobytes() == ref.tobytes()
     r, c = np.nonzero(ref)
     assert rows == r.tolist() and cols == c.tolist()
-    assert (0, 0) in zip(rows, cols) and sum(1 for j in rows if j == 0) == 1
+    assert (0, 0) in zip(rows, cols, strict=True) and sum(1 for j in rows if j == 0) == 1

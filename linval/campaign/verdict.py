@@ -47,6 +47,18 @@ def case_verdict(case: Mapping[str, Any]) -> tuple[str, str]:
     tuple of str
         ``(verdict, reason)``, verdict one of :data:`VERDICTS`.
     """
+    verdict, why = _verdict(case)
+    return verdict, why() if callable(why) else why
+
+
+def verdict_of(case: Mapping[str, Any]) -> str:
+    """:func:`case_verdict`'s verdict alone, without wording its reason (counting the cases
+    of a run: the reason reads every key of the summary)."""
+    return _verdict(case)[0]
+
+
+def _verdict(case: Mapping[str, Any]):
+    """(verdict, reason or a function that words it)."""
     status = case.get("status")
     error = case.get("error")
     if status in NOT_COMPLETED:
@@ -59,13 +71,10 @@ def case_verdict(case: Mapping[str, Any]) -> tuple[str, str]:
     verdict = get("verdict")
     reason = get("verdict_reason")
     if verdict in ("pass", "fail", "not judged"):
-        return verdict, str(reason) if reason else _reason(get, verdict, case)
+        return verdict, str(reason) if reason else (lambda: _reason(get, verdict, case))
     passed = get("pass")
-    if passed is True:
-        return "pass", _reason(get, "pass", case)
-    if passed is False:
-        return "fail", _reason(get, "fail", case)
-    return "not judged", _reason(get, "not judged", case)
+    verdict = "pass" if passed is True else "fail" if passed is False else "not judged"
+    return verdict, lambda: _reason(get, verdict, case)
 
 
 def _failing_channels(case: Mapping[str, Any]) -> list[str]:
@@ -139,7 +148,7 @@ def count_verdicts(cases: Iterable[Mapping[str, Any]], total: int | None = None
     out = dict.fromkeys(VERDICTS, 0)
     n = 0
     for case in cases:
-        out[case_verdict(case)[0]] += 1
+        out[verdict_of(case)] += 1
         n += 1
     if total is not None and total > n:
         out["not completed"] += total - n
