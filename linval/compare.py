@@ -280,14 +280,14 @@ class ChannelTolerance:
         """Apply the rule to reference ``y`` and prediction ``yhat``: the verdict with reasons."""
         if self.step:
             return _judge_step(self, time, y, yhat, m)
-        mask = np.ones(time.shape, bool)
-        if self.window is not None:
-            mask = (time >= self.window[0] - 1e-9) & (time <= self.window[1] + 1e-9)
-        e = np.abs(yhat - y)
-        ew = np.where(mask, e, -1.0)
-        k = int(np.argmax(ew))
-        peak_e, t_e = float(e[k]), float(time[k])
-        basis = float(np.max(np.abs(y[mask]))) if mask.any() else 0.0
+        # the record window is the samples i0..i1-1 of the (increasing) record times; the
+        # peak error is its first largest |ŷ − y|; an empty window reads sample 0, basis 0
+        i0, i1 = _window_range(time, self.window)
+        e = np.abs(yhat[i0:i1] - y[i0:i1])
+        k = i0 + int(np.argmax(e)) if i1 > i0 else 0
+        peak_e = float(e[k - i0]) if i1 > i0 else float(abs(yhat[0] - y[0]))
+        t_e = float(time[k])
+        basis = float(np.max(np.abs(y[i0:i1]))) if i1 > i0 else 0.0
         why: list[str] = []
         ratios: list[float] = []
         measured = allowed = None
@@ -322,6 +322,16 @@ class ChannelTolerance:
         return Judgement(not why, tuple(why), measured, allowed, measured_text, allowed_text,
                          margin)
 
+
+
+def _window_range(time: np.ndarray, window: tuple[float, float] | None) -> tuple[int, int]:
+    """Samples ``i0 .. i1-1`` of the increasing ``time`` within ``window`` (1e-9 s slack at
+    both ends): those of ``(time >= w0 - 1e-9) & (time <= w1 + 1e-9)``, by bisection."""
+    if window is None:
+        return 0, time.size
+    i0 = int(np.searchsorted(time, window[0] - 1e-9, side="left"))
+    i1 = int(np.searchsorted(time, window[1] + 1e-9, side="right"))
+    return i0, max(i0, i1)
 
 @dataclass(frozen=True)
 class Judgement:

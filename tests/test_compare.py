@@ -160,3 +160,32 @@ def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n)
         for key, want in one.__dict__.items():
             got = getattr(many[i], key)
             assert got == want or (math.isnan(want) and math.isnan(got)), (name, key)
+
+
+@pytest.mark.parametrize("window", [(1.0, 2.0), (0.995 + 1e-10, 1.005 - 1e-10), (0.5, 0.5),
+                                    (1.0049, 1.0051), (4.0, 9.0), (7.0, 9.0), (-3.0, 0.3),
+                                    (2.0, 1.0), None])
+def test_a_rules_record_window_is_the_samples_its_time_mask_selects(window):
+    """The windowed peak error reads samples i0..i1-1, found by bisection: the same samples as
+    (t >= w0 - 1e-9) & (t <= w1 + 1e-9) on a record grid (edges within rounding, empty and
+    out-of-record windows included), and the same peak error, time and basis."""
+    from linval.compare import ChannelTolerance, _window_range, channel_metrics
+
+    t = np.arange(501) * 0.01  # 0 .. 5 s, with the grid's rounding
+    rng = np.random.default_rng(3)
+    y, yhat = rng.normal(size=t.size), rng.normal(size=t.size)
+    i0, i1 = _window_range(t, window)
+    if window is None:
+        mask = np.ones(t.size, bool)
+    else:
+        mask = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    assert np.array_equal(np.flatnonzero(mask), np.arange(i0, i1))
+    m = channel_metrics("q", "rad/s", t, y, yhat)
+    j = ChannelTolerance(peak=1.0, window=window).judge(t, y, yhat, m)
+    e = np.abs(yhat - y)
+    k = int(np.argmax(np.where(mask, e, -1.0)))
+    assert j.measured == e[k]
+    assert f"t = {t[k]:.2f} s" in j.measured_text
+    assert j.passed is bool(e[k] <= 1.0)
+    rel = ChannelTolerance(relative=0.5, window=window).judge(t, y, yhat, m)
+    assert rel.allowed == (0.5 * np.max(np.abs(y[mask])) if mask.any() else 0.0)
