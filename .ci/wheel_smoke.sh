@@ -12,6 +12,8 @@ t0=$SECONDS
 python3 -m venv "$work/venv"
 "$work/venv/bin/pip" install -q "$work"/dist/linval-*.whl
 echo "wheel smoke: built and installed in $((SECONDS - t0)) s"
+# the recording loop in C is optional (setup.py): say which loop this wheel flies
+"$work/venv/bin/python" -c 'from linval.nonlinear.fly import recording_loop as r; print("wheel smoke: recording loop in", r())'
 L="$work/venv/bin/linval"
 mkdir "$work/run" && cd "$work/run"
 export LINVAL_CACHE_DIR="$work/cache"
