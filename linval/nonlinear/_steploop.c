@@ -5,8 +5,8 @@
  * nodes' bound set_double_value / get_double_value) in the same order as the generated Python
  * loop, and stores the same doubles, so a flight is the same to the bit with or without it
  * (tests/test_fly.py). What it saves is the bytecode between those calls: the loop, the
- * argument tuple of struct.pack_into and the packing itself, about 0.4 us of the 0.6 us a
- * recorded sample costs over run() on the A4 (benchmarks/fly.py).
+ * argument tuple of struct.pack_into and the packing itself (benchmarks/fly.py prints how much:
+ * 0.8 ms of a 20 s A4 flight at 1/240 s recorded every second step, when it was written).
  *
  * step(run, setters, getters, every, r0, r1, buf, columns) flies recorded samples
  * r0 .. r1-1: before sample r it runs every steps k = (r-1)*every .. r*every-1, writing

@@ -413,7 +413,7 @@ def recording_loop() -> str:
 def _c_stepper(setters, getters, run, every: int, sparse: bool):
     """:func:`_make_stepper`'s loop in C (``linval/nonlinear/_steploop.c``): the same calls in
     the same order and the same doubles stored, without the interpreter's work between them
-    (0.6 → 0.25 µs a recorded sample over ``run()``, A4, 11 reads every second step)."""
+    (``benchmarks/fly.py`` times validate's flight with both loops and prints the difference)."""
     c_step, setters, getters = _C_STEP, tuple(setters), tuple(getters)
     if sparse:
         def step(r0: int, r1: int, buf) -> None:
