@@ -323,7 +323,6 @@ class ChannelTolerance:
                          margin)
 
 
-
 def _window_range(time: np.ndarray, window: tuple[float, float] | None) -> tuple[int, int]:
     """Samples ``i0 .. i1-1`` of the increasing ``time`` within ``window`` (1e-9 s slack at
     both ends): those of ``(time >= w0 - 1e-9) & (time <= w1 + 1e-9)``, by bisection."""
@@ -332,6 +331,7 @@ def _window_range(time: np.ndarray, window: tuple[float, float] | None) -> tuple
     i0 = int(np.searchsorted(time, window[0] - 1e-9, side="left"))
     i1 = int(np.searchsorted(time, window[1] + 1e-9, side="right"))
     return i0, max(i0, i1)
+
 
 @dataclass(frozen=True)
 class Judgement:
