@@ -47,8 +47,8 @@ def case_verdict(case: Mapping[str, Any]) -> tuple[str, str]:
     tuple of str
         ``(verdict, reason)``, verdict one of :data:`VERDICTS`.
     """
-    verdict, why = _verdict(case)
-    return verdict, why() if callable(why) else why
+    verdict, reason = _verdict(case)
+    return verdict, reason if reason is not None else _reason(_getter(case), verdict, case)
 
 
 def verdict_of(case: Mapping[str, Any]) -> str:
@@ -57,8 +57,8 @@ def verdict_of(case: Mapping[str, Any]) -> str:
     return _verdict(case)[0]
 
 
-def _verdict(case: Mapping[str, Any]):
-    """(verdict, reason or a function that words it)."""
+def _verdict(case: Mapping[str, Any]) -> tuple[str, str | None]:
+    """(verdict, reason), the reason ``None`` where :func:`_reason` words it from the summary."""
     status = case.get("status")
     error = case.get("error")
     if status in NOT_COMPLETED:
@@ -69,12 +69,11 @@ def _verdict(case: Mapping[str, Any]):
         return "not completed", f"unknown status {status!r}"
     get = _getter(case)
     verdict = get("verdict")
-    reason = get("verdict_reason")
     if verdict in ("pass", "fail", "not judged"):
-        return verdict, str(reason) if reason else (lambda: _reason(get, verdict, case))
+        reason = get("verdict_reason")
+        return verdict, str(reason) if reason else None
     passed = get("pass")
-    verdict = "pass" if passed is True else "fail" if passed is False else "not judged"
-    return verdict, lambda: _reason(get, verdict, case)
+    return ("pass" if passed is True else "fail" if passed is False else "not judged"), None
 
 
 def _failing_channels(case: Mapping[str, Any]) -> list[str]:
