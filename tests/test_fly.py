@@ -27,14 +27,21 @@ def a4():
     return s, trim(s, FlightCondition("A4", 15000, mach=0.7))
 
 
+def _fly_module(need_c: bool = False):
+    """linval.nonlinear.fly (the package's `fly` is the function); with ``need_c``, the test
+    is skipped where the C recording loop is not built."""
+    import importlib
+
+    flymod = importlib.import_module("linval.nonlinear.fly")
+    if need_c and flymod._C_STEP is None:
+        pytest.skip("the C recording loop is not built here")
+    return flymod
+
+
 @pytest.fixture(params=["C", "Python"])
 def loop(request, monkeypatch):
     """Fly with the recording loop in C (skipped where it is not built) or in Python."""
-    import importlib
-
-    flymod = importlib.import_module("linval.nonlinear.fly")  # the package's `fly` is the function
-    if request.param == "C" and flymod._C_STEP is None:
-        pytest.skip("the C recording loop is not built here")
+    flymod = _fly_module(need_c=request.param == "C")
     monkeypatch.setenv(flymod.PURE_PYTHON_ENV, "1" if request.param == "Python" else "0")
     assert flymod.recording_loop() == request.param
     return request.param
@@ -363,13 +370,10 @@ def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypat
 def test_the_c_and_python_recording_loops_fly_the_same_bits(a4, monkeypatch):
     """Elevator doublet and throttle step (commands written where they change) and a ramp
     (written every step): every channel the same to the bit from either loop."""
-    import sys
 
     from linval.manoeuvres import Ramp
 
-    flymod = sys.modules["linval.nonlinear.fly"]
-    if flymod._C_STEP is None:
-        pytest.skip("the C recording loop is not built here")
+    flymod = _fly_module(need_c=True)
     s, op = a4
     flights = [Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 5.0),
                Manoeuvre({"epsilon": Step(0.02, 1.0)}, 5.0),
@@ -387,11 +391,8 @@ def test_the_c_recording_loop_checks_its_arguments_and_passes_errors_on():
     """Wrong shapes are refused before anything is flown; an exception raised by run() or a
     property read stops the loop and reaches the caller; samples before it are stored."""
     import struct
-    import sys
 
-    flymod = sys.modules["linval.nonlinear.fly"]
-    if flymod._C_STEP is None:
-        pytest.skip("the C recording loop is not built here")
+    flymod = _fly_module(need_c=True)
     step = flymod._C_STEP
     runs = []
     values = iter(range(100))
