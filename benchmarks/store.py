@@ -32,6 +32,8 @@ CASE = {"aircraft": "A4", "condition": {"altitude_ft": 15000, "mach": 0.7}, "dur
         "dt": None, "kind": "validate", "tolerance": "part60",
         "manoeuvre": {"input": "eta", "shape": "doublet", "start": 1.0, "width": 1.0,
                       "amplitude": 0.008726646259971648}}
+LINVALS = "LZ4, byte-stream-split (linval's)"
+NULLABLE = "the same, nullable columns (before)"
 
 
 def one_case(tmp: Path) -> tuple[dict, dict]:
@@ -78,7 +80,7 @@ def main(argv=None) -> int:
         table_ = store._histories_table(payload)
         plain = dict(use_dictionary=False, write_statistics=False)
         encodings = {
-            "LZ4, byte-stream-split (linval's)": dict(compression="lz4",
+            LINVALS: dict(compression="lz4",
                                                       column_encoding="BYTE_STREAM_SPLIT"),
             "snappy, byte-stream-split": dict(compression="snappy",
                                               column_encoding="BYTE_STREAM_SPLIT"),
@@ -99,6 +101,17 @@ def main(argv=None) -> int:
 
         data = store._histories_file_bytes(payload)
         variants = {name: writer(opts, name) for name, opts in encodings.items()}
+        # before session 8 the columns were nullable: a definition level per value, and every
+        # page copied once more
+        nullable = pa.Table.from_arrays(
+            table_.columns, schema=pa.schema([f.with_nullable(True) for f in table_.schema],
+                                             metadata=table_.schema.metadata))
+
+        def nullable_write():
+            sink = pa.BufferOutputStream()
+            pq.write_table(nullable, sink, **plain, **encodings[LINVALS])
+            sizes[NULLABLE] = sink.getvalue().size
+        variants[NULLABLE] = nullable_write
         variants["the file as linval writes it (table, bytes)"] = (
             lambda: store._histories_file_bytes(payload))
         variants["its SHA-256"] = lambda: hashlib.sha256(data).hexdigest()

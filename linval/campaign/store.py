@@ -289,9 +289,15 @@ def _histories_table(payload: Mapping[str, Any]) -> pa.Table:
 def _histories_schema(names: tuple[str, ...], units: tuple[str, ...], source: str,
                       meta: str) -> pa.Schema:
     """The schema of a histories file (cached: a campaign's cases share a few; building it
-    was a sixth of a case's histories file)."""
-    fields = [pa.field("time", pa.float64(), metadata={"unit": "s"})]
-    fields += [pa.field(n, pa.float64(), metadata={"unit": u})
+    was a sixth of a case's histories file).
+
+    The columns are declared non-nullable (Parquet "required"): a history has a value at
+    every sample (NaN is a value, not a null), and a nullable column makes the writer encode
+    a definition level for every value and copy each page once more — a quarter of the
+    file's write time (``benchmarks/store.py``: 0.85 → 0.65 ms for a 20 s A4 case).
+    """
+    fields = [pa.field("time", pa.float64(), nullable=False, metadata={"unit": "s"})]
+    fields += [pa.field(n, pa.float64(), nullable=False, metadata={"unit": u})
                for n, u in zip(names, units, strict=True)]
     return pa.schema(fields, metadata={"linval.source": source, "linval.meta": meta})
 
