@@ -30,6 +30,7 @@ import numpy as np
 from linval import axes
 from linval.compare import (
     G0,
+    TOLERANCE_SETS,
     Comparison,
     ToleranceSet,
     compare,
@@ -391,6 +392,7 @@ class Validator:
         self._sessions: dict[str, Any] = {}
         self._models: dict[str, ConditionModel] = {}
         self._baselines: dict[tuple, Response] = {}
+        self._tolerances: dict[tuple, tuple[Any, ToleranceSet]] = {}
         self._parent: Validator | None = None
         self._refined: Validator | None = None
         #: JSBSim flights flown so far (forced and baselines), for sweeps' and benchmarks'
@@ -645,7 +647,7 @@ class Validator:
                  linear: Response, event, tolerance, chans: Sequence[str],
                  report_modes: bool = True) -> Comparison:
         driven = set(manoeuvre.inputs)
-        tol = effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)
+        tol = self._tolerance(tolerance, driven, manoeuvre)
         judge = set().union(*(JUDGED_MODES[i] for i in driven)) if driven else set()
         return compare(
             nonlinear, linear, channels=chans, tolerance=tol,
@@ -654,6 +656,31 @@ class Validator:
             judge_modes=judge, meta={"event": event} if event else None,
             mode_channels=axes.mode_channels(driven), report_modes=report_modes,
         )
+
+    def _tolerance(self, tolerance, driven: set[str], manoeuvre: Manoeuvre) -> ToleranceSet:
+        """``effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)``, kept per set
+        (a shipped name, a set object, a table's content), driven inputs and manoeuvre timing:
+        a campaign's cases share a few, and resolving the set again was 0.1 ms of every A4
+        case. A tolerance file is read again each time (it may have changed)."""
+        if tolerance is None or isinstance(tolerance, ToleranceSet) or (
+                isinstance(tolerance, str) and tolerance in TOLERANCE_SETS):
+            base = get_tolerance(tolerance)
+            what: tuple = ("set", id(base))
+        elif isinstance(tolerance, Mapping):
+            import json
+
+            base, what = tolerance, ("table", json.dumps(tolerance, sort_keys=True, default=str))
+        else:
+            return effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)
+        key = (what, frozenset(driven), manoeuvre_timing(manoeuvre))
+        hit = self._tolerances.get(key)
+        if hit is None or (what[0] == "set" and hit[0] is not base):
+            if len(self._tolerances) >= 256:
+                self._tolerances.clear()
+            # the source is kept with the result: an id stands for its set only while alive
+            hit = self._tolerances[key] = (base, effective_tolerance(get_tolerance(tolerance),
+                                                                     driven, manoeuvre))
+        return hit[1]
 
     def _decompose(self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model,
                    threshold: float):

@@ -114,6 +114,15 @@ def test_outputs_at_the_recorded_samples_are_those_of_the_whole_run(every):
         want = y[:, ::every].copy()
         want[lead[0]] = y[lead[0], np.minimum(np.arange(0, n, every) + 1, n - 1)]
         np.testing.assert_array_equal(sim.outputs(inputs, every, lead), want)
+    # the step responses and their kept samples are reused: a shorter flight after, then a
+    # longer one (the responses are computed again, longer) give the whole run's samples too
+    for n2 in (n - 240 * every, n + 480 * every):
+        u2 = np.zeros((2, n2))
+        u2[0, 241:480], u2[1, 301:] = 0.02, -0.001
+        y = sim.run(u2)[0]
+        want = y[:, ::every].copy()
+        want[lead[0]] = y[lead[0], np.minimum(np.arange(0, n2, every) + 1, n2 - 1)]
+        np.testing.assert_array_equal(sim.outputs(u2, every, lead), want)
     r = simulate(m, np.arange(n) / 240, {"eta": u[0], "epsilon": u[1]}, every=every,
                  lead=("tau",))
     assert r.values.shape == (len(m.outputs) + 2, len(range(0, n, every)))
