@@ -313,3 +313,30 @@ def test_sweep_help_states_the_real_point_limit():
     from linval.inputs import MAX_SWEEP_POINTS
 
     assert cmd._MAX_SWEEP_POINTS == MAX_SWEEP_POINTS
+
+
+@pytest.mark.parametrize("n", [3, 300, 14401])
+def test_lag_fit_grid_finds_the_point_by_point_minimum_to_the_bit(n):
+    """The grid of the lag fit, evaluated as matrix rows to choose its candidates, ends on the
+    same grid point and the same SSE bits as evaluating every point with ``_sse``: on clean,
+    noisy and quantised lags, a step within a frame, a flat record and one holding a NaN."""
+    import math
+
+    import numpy as np
+
+    from linval.nonlinear import _lagfit
+
+    rng = np.random.default_rng(n)
+    t = np.arange(n) / 240
+    records = []
+    for T in (3e-5, 0.004, 0.05, 0.8, 15.0):
+        clean = 0.01 * 8400.0 * -np.expm1(-t / T)
+        records += [clean, clean + rng.normal(0, 0.3, n), np.round(clean, 1)]
+    records += [np.where(t > 0, 84.0, 0.0), np.zeros(n), np.where(t > 0.5 * t[-1], np.nan, t)]
+    for y in records:
+        logs = np.linspace(math.log(1e-5), math.log(max(100 * t[-1], 1e-4)), _lagfit.GRID)
+        each = [_lagfit._sse(t, y, 0.01, math.exp(v))[0] for v in logs]
+        i = int(np.argmin(each))
+        got_i, got_sse = _lagfit._grid_min(t, y, 0.01, logs)
+        assert got_i == i
+        assert np.array([got_sse]).tobytes() == np.array([each[i]]).tobytes()

@@ -222,10 +222,35 @@ def _throttle_nodes(session: Session) -> list:
     return [session.node(f"fcs/throttle-cmd-norm[{i}]") for i in range(session.n_engines)]
 
 
+def _thrust_props(session: Session) -> list[str]:
+    return [f"propulsion/engine[{i}]/thrust-lbs" for i in range(session.n_engines)]
+
+
 def _thrust_reader(session: Session):
-    nodes = [session.node(f"propulsion/engine[{i}]/thrust-lbs")
-             for i in range(session.n_engines)]
+    nodes = [session.node(p) for p in _thrust_props(session)]
     return lambda: sum(n.get_double_value() for n in nodes)
+
+
+def _fly_frames(session: Session, n: int) -> np.ndarray:
+    """Run ``n`` frames: the total thrust after each [lbf], summed in engine order from 0 as
+    :func:`_thrust_reader` sums it (the same bits).
+
+    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`,
+    in C where it is built), not by a Python loop around ``run()``: 1.7 µs less a frame, of
+    the ~1300 frames the engine identification flies per condition on the A4.
+    """
+    from linval.nonlinear.fly import _stepper
+
+    props = _thrust_props(session)
+    if not props or n <= 0:
+        return np.zeros(max(n, 0))
+    buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
+    _stepper(session, (), props, 1, True)(1, n + 1, buf)
+    reads = np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:]
+    total = 0.0 + reads[:, 0]  # sum() starts from the integer 0: -0.0 becomes 0.0 there too
+    for j in range(1, len(props)):
+        total = total + reads[:, j]
+    return total
 
 
 def _run_until_settled(session: Session, thrust, base: float, duration: float | None,
@@ -236,25 +261,29 @@ def _run_until_settled(session: Session, thrust, base: float, duration: float | 
     Settled: the last :data:`SETTLE_WINDOW` changed it by at most
     ``rtol · max(scale, max |thrust − base|)`` [lbf].
     """
-    fdm, dt = session.fdm, session.dt
-    run = fdm.run
+    dt = session.dt
     window = max(round(SETTLE_WINDOW / dt), 1)
     if duration is not None:
         n_max = n_min = round(duration / dt)
     else:
         n_min, n_max = round(min_duration / dt), round(MAX_DURATION / dt)
-    y = [thrust() - base]
-    peak = abs(y[0])
-    while len(y) - 1 < n_max:
-        run()
-        y.append(thrust() - base)
-        peak = max(peak, abs(y[-1]))
-        k = len(y) - 1
+    y = np.empty(n_max + 1)
+    y[0] = thrust() - base
+    peak = abs(float(y[0]))
+    k = 0
+    while k < n_max:
+        # the frames up to the next settling check (a whole number of windows) or the end
+        end = min(n_max, (k // window + 1) * window)
+        part = _fly_frames(session, end - k) - base
+        y[k + 1:end + 1] = part
+        # the running maximum, NaN skipped as max(peak, nan) skips it
+        peak = max(peak, float(np.fmax.reduce(np.abs(part))))
+        k = end
         if duration is None and k >= n_min and k % window == 0:
-            change = abs(y[-1] - y[-1 - window])
-            if change <= rtol * max(scale, peak, 1e-9) and k >= TAIL_FACTOR * _k63(y):
+            change = abs(y[k] - y[k - window])
+            if change <= rtol * max(scale, peak, 1e-9) and k >= TAIL_FACTOR * _k63(y[:k + 1]):
                 break
-    return np.array(y)
+    return y[:k + 1].copy()
 
 
 def _k63(y: list[float]) -> int:
@@ -947,18 +976,18 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
     fuel = (1.0 if op.condition.fuel_freeze else 0.0) if session.has(_FUEL_FREEZE) else None
     session.set(_FREEZE, 0.0)
     session.set_if_present(_FUEL_FREEZE, 1.0)
-    run, dt = session.fdm.run, session.dt
+    dt = session.dt
     rate = 0.0
     try:
         session.run_frames(PRE_FRAMES)  # the first frame after a trim jumps (see PRE_FRAMES)
         T_e = last = thrust()
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v + step)
-        for _ in range(round(SPOOL_RATE_DURATION / dt)):
-            run()
-            now = thrust()
-            rate = max(rate, abs(now - last) / dt)
-            last = now
+        seq = _fly_frames(session, round(SPOOL_RATE_DURATION / dt))
+        if seq.size:
+            steps = np.abs(seq - np.concatenate(([T_e], seq[:-1]))) / dt
+            rate = max(rate, float(np.fmax.reduce(steps)))  # NaN skipped, as max() skips it
+            last = float(seq[-1])
     finally:
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v)
