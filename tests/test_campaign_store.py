@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 from importlib import metadata
 from pathlib import Path
@@ -350,3 +351,28 @@ def _histories_runner(case, cache):
     t = np.linspace(0.0, 1.0, 5)
     return {"status": "ok", "summary": {}, "error": None,
             "histories": Response(t, np.vstack([t]), ("a",), ("rad",), "case")}
+
+
+def test_a_record_kept_for_the_compaction_is_the_text_it_wrote_read_back(tmp_path):
+    """What a run keeps of each record it stores (for its compaction) equals, keys in order
+    included, what reading the record file back gives: NaN, infinities, -0.0, the last digit
+    of a float, numpy scalars, tuples and non-string keys as the file holds them."""
+    store = ResultStore(tmp_path / "out")
+    store.prepare()
+    rec = {"case_id": "c1", "status": "ok", "error": None, "histories": None,
+           "elapsed_s": 0.1 + 0.2, "cpu_s": np.float64(1 / 3), "worker": "h:1",
+           "case": {"z": 1, "a": (1.5, -0.0), 3: "three"},
+           "summary": {"q.peak_error": float("nan"), "u.tic": float("inf"), "b": np.bool_(1),
+                       "n": np.int64(7), "a.fit": -1e-300, "worst": "q", "m": 2.2250738585e-308}}
+    kept: dict = {}
+    for t, final in store.stage_record(rec, kept):
+        os.replace(t, final)
+    text = store.record_path("c1").read_text()
+    back = json.loads(text)
+    got = kept["c1"]
+    assert list(got) == list(back) and list(got["summary"]) == list(back["summary"])
+    assert list(got["case"]) == list(back["case"])
+    assert json.dumps(got) == json.dumps(back)  # every value, NaN and -0.0 included
+    assert [type(got["summary"][k]) for k in ("b", "n")] == [bool, int]
+    assert json.dumps(store.read_record("c1")) == json.dumps(got)  # read_record's view too
+    assert store_mod.record_checksum(got, parsed=True) == got["checksum"]

@@ -802,11 +802,16 @@ class ResultStore:
             record = _jsonable(record)
             record.pop("checksum", None)
             body = _canonical(record)
-            text = f'{body[:-1]},"checksum":"{hashlib.sha256(body.encode()).hexdigest()}"}}\n'
-            staged.append((stage_bytes(self.record_path(cid), text.encode()),
-                           self.record_path(cid)))
+            checksum = hashlib.sha256(body.encode()).hexdigest()
+            text = f'{body[:-1]},"checksum":"{checksum}"}}\n'
+            path = self.record_path(cid)
+            staged.append((stage_bytes(path, text.encode()), path))
             if stored is not None:
-                stored[cid] = json.loads(text)
+                # what json.loads(text) gives — the same values (a float's repr reads back to
+                # the same bits), keys in the text's sorted order, the checksum last —
+                # without parsing the text again (60-100 us of the parent's CPU a case,
+                # taken from the workers when they fill the cores)
+                stored[cid] = {**_sorted_copy(record), "checksum": checksum}
         except BaseException:
             for t, _ in staged:
                 with contextlib.suppress(FileNotFoundError):
@@ -1063,12 +1068,23 @@ def _batched(it: Iterable[Any], n: int) -> Iterator[list[Any]]:
 _PLAIN = frozenset((str, float, int, bool, type(None)))
 
 
+def _sorted_copy(v: Any) -> Any:
+    """A copy of plain JSON data (:func:`_jsonable`'s) with every mapping's keys sorted, as
+    ``json.loads(_canonical(v))`` returns it."""
+    if type(v) is dict:
+        return {k: _sorted_copy(v[k]) for k in sorted(v)}
+    if type(v) is list:
+        return [_sorted_copy(x) for x in v]
+    return v
+
+
 def _jsonable(v: Any) -> Any:
     """Plain JSON types: numpy scalars → Python, tuples → lists, unknown → str."""
     if type(v) in _PLAIN:  # the leaves of almost every record: no isinstance chain
         return v
-    if type(v) is dict:
-        return {k if type(k) is str else str(k): _jsonable(x) for k, x in v.items()}
+    if type(v) is dict:  # plain values taken as they are, without a call each
+        return {k if type(k) is str else str(k): x if type(x) in _PLAIN else _jsonable(x)
+                for k, x in v.items()}
     if isinstance(v, Mapping):
         return {str(k): _jsonable(x) for k, x in v.items()}
     if isinstance(v, list | tuple):
