@@ -539,15 +539,19 @@ class ResultStore:
 
     def __init__(self, root: str | Path):
         self.root = Path(root)
+        # built once: a run's parent asks for them several times a case (a path join is
+        # ~5 us of its CPU, which on busy cores is taken from the workers)
+        self._cases_dir = self.root / "cases"
+        self._histories_dir = self.root / "histories"
 
     # paths
     @property
     def cases_dir(self) -> Path:
-        return self.root / "cases"
+        return self._cases_dir
 
     @property
     def histories_dir(self) -> Path:
-        return self.root / "histories"
+        return self._histories_dir
 
     @property
     def summary_path(self) -> Path:
@@ -789,7 +793,7 @@ class ResultStore:
         payload = record.pop("histories_payload", None)
         try:
             if tmp is not None:
-                staged.append((str(self.histories_dir / Path(tmp).name),
+                staged.append((os.path.join(self._histories_dir, os.path.basename(tmp)),
                                self.histories_path(cid)))
             elif payload is not None:
                 tmp, record["histories_sha256"] = stage_histories(self.histories_path(cid),
