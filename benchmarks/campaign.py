@@ -132,10 +132,15 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
     # where the run's time went beside its cases, from its records: the slowest case over the
     # median one (the first: the condition's preparation, its baseline, first uses) and the
     # run's time outside every case (its start, the hand-overs, the compaction)
-    case_s = sorted(json.loads(f.read_text())["elapsed_s"]
-                    for f in (out / "cases").glob("*.json"))
+    recs = [json.loads(f.read_text()) for f in (out / "cases").glob("*.json")]
+    case_s = sorted(r["elapsed_s"] for r in recs)
     out_r["slowest_case_extra_ms"] = (case_s[-1] - case_s[len(case_s) // 2]) * 1e3
     out_r["outside_cases_ms"] = (res.elapsed_s - sum(case_s)) * 1e3
+    # a case's wall time over its worker's CPU time (median): the time the worker waited for
+    # a core, which on two workers the run's parent (its CPU a case, below) competes for
+    waits = sorted(r["elapsed_s"] - r["cpu_s"] for r in recs)
+    out_r["case_wait_ms"] = waits[len(waits) // 2] * 1e3
+    out_r["parent_cpu_per_case_ms"] = out_r["parent_cpu_s"] / n * 1e3
     t0 = time.perf_counter()
     ResultStore(out).clear()  # what --force does first when run again into this directory
     out_r["clear_s"] = time.perf_counter() - t0
@@ -265,6 +270,13 @@ def main(argv=None) -> int:
               f"outside them (its start, the hand-overs, the compaction), and its slowest case "
               f"(the first: preparing the condition, its baseline) took "
               f"{one['slowest_case_extra_ms']:.0f} ms more than the median one")
+        print("a case's wall time over its worker's CPU time (median): "
+              + ", ".join(f"{round(best[w]['case_wait_ms'], 2) + 0.0:.2f} ms on {w} "
+                          f"worker{'s' * (w > 1)}"
+                          for w in (1, 2))
+              + "; the run's parent took "
+              + ", ".join(f"{best[w]['parent_cpu_per_case_ms']:.2f} ms" for w in (1, 2))
+              + " of CPU a case (1, 2 workers): on two workers it runs on their cores")
         print(f"(each run into a new directory; --force into the last run's directory would "
               f"first delete its {one['cases']} results: {one['clear_s'] * 1e3:.0f} ms)")
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")

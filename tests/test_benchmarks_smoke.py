@@ -96,6 +96,10 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
     for r in data["throughput"]:  # the run's time beside its cases, from its records
         assert 0.0 < r["outside_cases_ms"] < r["elapsed_s"] * 1e3
         assert 0.0 <= r["slowest_case_extra_ms"] < r["elapsed_s"] * 1e3
+        # a worker's CPU time within its case's wall time; the parent's CPU over the cases
+        assert -1.0 < r["case_wait_ms"] < r["elapsed_s"] * 1e3
+        assert r["parent_cpu_per_case_ms"] == pytest.approx(
+            r["parent_cpu_s"] / r["cases"] * 1e3)
     one, two = data["throughput"]
     assert _target("campaign.py", data, "campaign case, 1 worker")[2:] == (
         one["case_over_bare"], one["case_over_bare"] <= 1.3)
