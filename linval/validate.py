@@ -660,7 +660,7 @@ class Validator:
     def _tolerance(self, tolerance, driven: set[str], manoeuvre: Manoeuvre) -> ToleranceSet:
         """``effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)``, kept per set
         (a shipped name, a set object, a table's content), driven inputs and manoeuvre timing:
-        a campaign's cases share a few, and resolving the set again was 0.1 ms of every A4
+        a campaign's cases share a few, and resolving the set again was 50 µs (warm) of every
         case. A tolerance file is read again each time (it may have changed)."""
         if tolerance is None or isinstance(tolerance, ToleranceSet) or (
                 isinstance(tolerance, str) and tolerance in TOLERANCE_SETS):

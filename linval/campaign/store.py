@@ -294,7 +294,8 @@ def _histories_schema(names: tuple[str, ...], units: tuple[str, ...], source: st
     The columns are declared non-nullable (Parquet "required"): a history has a value at
     every sample (NaN is a value, not a null), and a nullable column makes the writer encode
     a definition level for every value and copy each page once more — a quarter of the
-    file's write time (``benchmarks/store.py``: 0.85 → 0.65 ms for a 20 s A4 case).
+    file's write time (``benchmarks/store.py`` times both: 0.91 → 0.67 ms, CPU min, for a 20 s
+    A4 case).
     """
     fields = [pa.field("time", pa.float64(), nullable=False, metadata={"unit": "s"})]
     fields += [pa.field(n, pa.float64(), nullable=False, metadata={"unit": u})

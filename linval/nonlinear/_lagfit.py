@@ -35,8 +35,8 @@ def _sse(t: np.ndarray, y: np.ndarray, step: float, T: float) -> tuple[float, fl
 _BLOCK_ELEMENTS = 1 << 13
 #: A grid point whose SSE, evaluated for the whole grid at once, exceeds the grid's least by
 #: more than this fraction of ``y·y`` cannot be the least of :func:`_sse`'s values: the two
-#: evaluations differ by rounding alone, at most ~2·n·ε of ``y·y`` (3e-12 for an hour's
-#: samples at 1/240 s).
+#: evaluations differ by rounding alone, at most ~2·n·ε of ``y·y`` (3e-12 for the longest
+#: record an engine identification takes, 60 s at 1/240 s).
 _CANDIDATE_MARGIN = 1e-9
 
 
