@@ -231,26 +231,38 @@ def _thrust_reader(session: Session):
     return lambda: sum(n.get_double_value() for n in nodes)
 
 
-def _fly_frames(session: Session, n: int) -> np.ndarray:
-    """Run ``n`` frames: the total thrust after each [lbf], summed in engine order from 0 as
-    :func:`_thrust_reader` sums it (the same bits).
+def _fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
+    """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
 
     The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`,
-    in C where it is built), not by a Python loop around ``run()``: 1.7 µs less a frame, of
-    the ~1300 frames the engine identification flies per condition on the A4.
+    in C where it is built), not by a Python loop around ``run()`` and the reads: 1.7 µs less
+    a frame on the A4's engine identification (measured), the same calls and values.
     """
     from linval.nonlinear.fly import _stepper
 
+    if n <= 0:
+        return np.zeros((0, len(props)))
+    buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
+    _stepper(session, (), props, 1, True)(1, n + 1, buf)
+    return np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:].copy()
+
+
+def _thrust_sum(reads: np.ndarray) -> np.ndarray:
+    """The engines' thrusts (columns, in engine order) summed as :func:`_thrust_reader`'s
+    ``sum()`` sums them: from the integer 0 (so -0.0 becomes 0.0), left to right."""
+    total = np.zeros(reads.shape[0])
+    for j in range(reads.shape[1]):
+        total = total + reads[:, j]
+    return total
+
+
+def _fly_frames(session: Session, n: int) -> np.ndarray:
+    """Run ``n`` frames: the total thrust after each [lbf], as :func:`_thrust_reader` sums it
+    (the same bits), flown by the recording loop (:func:`_fly_reads`)."""
     props = _thrust_props(session)
     if not props or n <= 0:
         return np.zeros(max(n, 0))
-    buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
-    _stepper(session, (), props, 1, True)(1, n + 1, buf)
-    reads = np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:]
-    total = 0.0 + reads[:, 0]  # sum() starts from the integer 0: -0.0 becomes 0.0 there too
-    for j in range(1, len(props)):
-        total = total + reads[:, j]
-    return total
+    return _thrust_sum(_fly_reads(session, props, n))
 
 
 def _run_until_settled(session: Session, thrust, base: float, duration: float | None,
@@ -725,7 +737,9 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         total = frames * len(amps)
         rows = np.empty((total + 1, len(states) + 1 + len(_ACC6)))
         v = np.zeros((total + 1, len(amps)))
-        run = w.fdm.run
+        props = ([_RPM.format(i=0)] + ([_MAP.format(i=0)] if piston else [])
+                 + _thrust_props(w) + list(_ACC6))
+        n_thrust = w.n_engines
         offsets: dict[str, float] = {}
         snap.evaluate()
 
@@ -746,12 +760,16 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
                     w.set(_FREEZE, 1.0)
                     snap.evaluate(offsets)
                 w.set(_FREEZE, 0.0)
-                for _ in range(frames):
-                    k += 1
-                    run()
-                    v[k] = v[k - 1]
-                    v[k, j] = sign * a
-                    read(k)
+                # the frames flown by the flights' recording loop, each read after its run()
+                # as read() reads (the thrust summed from 0 in engine order, as thrust() sums)
+                got = _fly_reads(w, props, frames)
+                rows[k + 1:k + frames + 1, :len(states)] = got[:, :len(states)]
+                rows[k + 1:k + frames + 1, len(states)] = _thrust_sum(
+                    got[:, len(states):len(states) + n_thrust])
+                rows[k + 1:k + frames + 1, len(states) + 1:] = got[:, len(states) + n_thrust:]
+                v[k + 1:k + frames + 1] = v[k]
+                v[k + 1:k + frames + 1, j] = sign * a
+                k += frames
         finally:
             for node, th in zip(_throttle_nodes(w), th0, strict=True):
                 node.set_double_value(th)
