@@ -80,8 +80,7 @@ def main(argv=None) -> int:
         table_ = store._histories_table(payload)
         plain = dict(use_dictionary=False, write_statistics=False)
         encodings = {
-            LINVALS: dict(compression="lz4",
-                                                      column_encoding="BYTE_STREAM_SPLIT"),
+            LINVALS: dict(compression="lz4", column_encoding="BYTE_STREAM_SPLIT"),
             "snappy, byte-stream-split": dict(compression="snappy",
                                               column_encoding="BYTE_STREAM_SPLIT"),
             "no compression, byte-stream-split": dict(compression="none",

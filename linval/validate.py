@@ -674,10 +674,10 @@ class Validator:
             return effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)
         key = (what, frozenset(driven), manoeuvre_timing(manoeuvre))
         hit = self._tolerances.get(key)
-        if hit is None or (what[0] == "set" and hit[0] is not base):
+        if hit is None:
             if len(self._tolerances) >= 256:
                 self._tolerances.clear()
-            # the source is kept with the result: an id stands for its set only while alive
+            # the source is kept with the result: alive, no other set can take its id
             hit = self._tolerances[key] = (base, effective_tolerance(get_tolerance(tolerance),
                                                                      driven, manoeuvre))
         return hit[1]

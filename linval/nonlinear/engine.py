@@ -244,7 +244,7 @@ def _fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
         return np.zeros((0, len(props)))
     buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
     _stepper(session, (), props, 1, True)(1, n + 1, buf)
-    return np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:].copy()
+    return np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:]
 
 
 def _thrust_sum(reads: np.ndarray) -> np.ndarray:
@@ -258,11 +258,9 @@ def _thrust_sum(reads: np.ndarray) -> np.ndarray:
 
 def _fly_frames(session: Session, n: int) -> np.ndarray:
     """Run ``n`` frames: the total thrust after each [lbf], as :func:`_thrust_reader` sums it
-    (the same bits), flown by the recording loop (:func:`_fly_reads`)."""
-    props = _thrust_props(session)
-    if not props or n <= 0:
-        return np.zeros(max(n, 0))
-    return _thrust_sum(_fly_reads(session, props, n))
+    (the same bits), flown by the recording loop (:func:`_fly_reads`; without engines the
+    frames still run, and the thrust is 0)."""
+    return _thrust_sum(_fly_reads(session, _thrust_props(session), n))
 
 
 def _run_until_settled(session: Session, thrust, base: float, duration: float | None,
