@@ -34,7 +34,6 @@ class BuildPyWithData(build_py):
 
 # The recording loop in C (linval/nonlinear/_steploop.c): optional, so that an install without a
 # C compiler still works, on the same loop in Python (linval.nonlinear.fly falls back to it).
-STEPLOOP = Extension("linval.nonlinear._steploop", ["linval/nonlinear/_steploop.c"],
-                     optional=True)
+STEPLOOP = Extension("linval.nonlinear._steploop", ["linval/nonlinear/_steploop.c"], optional=True)
 
 setup(cmdclass={"build_py": BuildPyWithData}, ext_modules=[STEPLOOP])

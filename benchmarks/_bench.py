@@ -36,8 +36,13 @@ def machine() -> dict[str, str]:
     import jsbsim
 
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    return {"nproc": str(os.cpu_count()), "cpu": cpu, "python": platform.python_version(),
-            "jsbsim": jsbsim.__version__, "load average": " ".join(f"{x:.2f}" for x in load)}
+    return {
+        "nproc": str(os.cpu_count()),
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "jsbsim": jsbsim.__version__,
+        "load average": " ".join(f"{x:.2f}" for x in load),
+    }
 
 
 def print_machine() -> None:
@@ -45,8 +50,9 @@ def print_machine() -> None:
     print("machine: " + ", ".join(f"{k} {v}" for k, v in m.items()))
 
 
-def interleaved(variants: dict[str, Callable[[], object] | tuple], repeats: int
-                ) -> dict[str, dict[str, float]]:
+def interleaved(
+    variants: dict[str, Callable[[], object] | tuple], repeats: int
+) -> dict[str, dict[str, float]]:
     """Time each variant ``repeats`` times, interleaved; CPU and wall [s], min and median.
 
     A variant is a callable, or ``(setup, callable)`` with an untimed setup run before each.
@@ -65,20 +71,33 @@ def interleaved(variants: dict[str, Callable[[], object] | tuple], repeats: int
             wall[name].append(w1 - w0)
     import statistics  # here: campaign workers re-run a benchmark's imports
 
-    return {k: {"cpu_min": min(cpu[k]), "cpu_median": statistics.median(cpu[k]),
-                "wall_min": min(wall[k]), "wall_median": statistics.median(wall[k])}
-            for k in variants}
+    return {
+        k: {
+            "cpu_min": min(cpu[k]),
+            "cpu_median": statistics.median(cpu[k]),
+            "wall_min": min(wall[k]),
+            "wall_median": statistics.median(wall[k]),
+        }
+        for k in variants
+    }
 
 
-def table(rows: list[tuple[str, dict[str, float], float | None]], *, unit: str = "ms",
-          scale: float = 1e3, ratio_label: str = "ratio") -> str:
+def table(
+    rows: list[tuple[str, dict[str, float], float | None]],
+    *,
+    unit: str = "ms",
+    scale: float = 1e3,
+    ratio_label: str = "ratio",
+) -> str:
     """Text table: what | CPU min | CPU median | wall min | ratio (to the floor)."""
     head = f"{'what':<48} {'CPU min':>9} {'CPU med':>9} {'wall min':>9} {ratio_label:>8}"
     lines = [head, "-" * len(head)]
     for what, t, ratio in rows:
         r = "" if ratio is None else f"{ratio:7.2f}x"
-        lines.append(f"{what:<48} {t['cpu_min'] * scale:9.2f} {t['cpu_median'] * scale:9.2f} "
-                     f"{t['wall_min'] * scale:9.2f} {r:>8}")
+        lines.append(
+            f"{what:<48} {t['cpu_min'] * scale:9.2f} {t['cpu_median'] * scale:9.2f} "
+            f"{t['wall_min'] * scale:9.2f} {r:>8}"
+        )
     lines.append(f"(times in {unit})")
     return "\n".join(lines)
 
@@ -89,8 +108,18 @@ def write_json(path: str | None, data: dict) -> None:
         Path(path).write_text(json.dumps({"machine": machine(), **data}, indent=2))
 
 
-def aircraft_main(argv, doc: str, bench: Callable, *, name: str, choices, duration: float,
-                  repeats: int, quick_duration: float, default=("A4",)) -> int:
+def aircraft_main(
+    argv,
+    doc: str,
+    bench: Callable,
+    *,
+    name: str,
+    choices,
+    duration: float,
+    repeats: int,
+    quick_duration: float,
+    default=("A4",),
+) -> int:
     """The command line the per-aircraft flight benchmarks share: ``--aircraft``,
     ``--duration``, ``--repeats``, ``--quick`` (``quick_duration``, 2 repeats) and ``--json``;
     ``bench(aircraft, duration, repeats)`` returns one run's figures."""
@@ -100,8 +129,9 @@ def aircraft_main(argv, doc: str, bench: Callable, *, name: str, choices, durati
     ap.add_argument("--aircraft", nargs="+", default=list(default), choices=sorted(choices))
     ap.add_argument("--duration", type=float, default=duration, help="flight length [s]")
     ap.add_argument("--repeats", type=int, default=repeats)
-    ap.add_argument("--quick", action="store_true",
-                    help=f"{quick_duration:g} s, 2 repeats (smoke run)")
+    ap.add_argument(
+        "--quick", action="store_true", help=f"{quick_duration:g} s, 2 repeats (smoke run)"
+    )
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = ap.parse_args(argv)
     if args.quick:

@@ -37,6 +37,7 @@ from _bench import print_machine, write_json
 
 HERE = Path(__file__).resolve().parent
 
+
 def tree_rss() -> int:
     """RSS [bytes] of this process and all its descendants."""
     # imported here, not at the top: each campaign worker runs this script's top level again
@@ -101,16 +102,25 @@ def campaign_toml(name: str, n: int, runner: str | None, duration: float) -> str
     """A campaign of ``n`` A4 elevator doublets of distinct amplitudes."""
     amps = ", ".join(f'"{0.05 + 0.9 * i / max(n - 1, 1):.6f}deg"' for i in range(n))
     run = f'runner = "{runner}"\n' if runner else ""
-    return (f'[campaign]\nname = "{name}"\nduration = {duration}\ntolerance = "part60"\n{run}'
-            '[conditions.cruise]\naltitude_ft = 15000\nmach = 0.7\n'
-            '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\nstart = 1.0\n'
-            'width = 1.0\n'
-            f'[[matrix]]\naircraft = ["A4"]\nconditions = ["cruise"]\n'
-            f'manoeuvres = ["doublet"]\namplitudes = [{amps}]\n')
+    return (
+        f'[campaign]\nname = "{name}"\nduration = {duration}\ntolerance = "part60"\n{run}'
+        "[conditions.cruise]\naltitude_ft = 15000\nmach = 0.7\n"
+        '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\nstart = 1.0\n'
+        "width = 1.0\n"
+        f'[[matrix]]\naircraft = ["A4"]\nconditions = ["cruise"]\n'
+        f'manoeuvres = ["doublet"]\namplitudes = [{amps}]\n'
+    )
 
 
-def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
-        duration: float = 20.0, rss_every_s: float = 0.02) -> dict:
+def run(
+    tmp: Path,
+    name: str,
+    n: int,
+    workers: int,
+    runner: str | None = None,
+    duration: float = 20.0,
+    rss_every_s: float = 0.02,
+) -> dict:
     from linval.campaign import load_campaign, run_campaign
 
     path = tmp / f"{name}.toml"
@@ -121,12 +131,18 @@ def run(tmp: Path, name: str, n: int, workers: int, runner: str | None = None,
     out = tmp / f"{name}-w{workers}-{next(_RUNS)}"
     c0 = time.process_time()
     with PeakRSS(rss_every_s) as mem:
-        res = run_campaign(campaign, out, workers=workers, progress=False,
-                           allow_runner=runner is not None)
+        res = run_campaign(
+            campaign, out, workers=workers, progress=False, allow_runner=runner is not None
+        )
     assert res.ran == n and not res.counts.get("failed"), res.counts
-    out_r = {"cases": n, "workers": workers, "elapsed_s": res.elapsed_s,
-             "cases_per_s": n / res.elapsed_s, "peak_rss_mb": mem.peak / 2**20,
-             "parent_cpu_s": time.process_time() - c0}
+    out_r = {
+        "cases": n,
+        "workers": workers,
+        "elapsed_s": res.elapsed_s,
+        "cases_per_s": n / res.elapsed_s,
+        "peak_rss_mb": mem.peak / 2**20,
+        "parent_cpu_s": time.process_time() - c0,
+    }
     from linval.campaign.store import ResultStore
 
     # where the run's time went beside its cases, from its records: the slowest case over the
@@ -193,11 +209,17 @@ def bare_run_s(duration: float, flights: int) -> float:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", type=int, default=160, help="real cases for the throughput")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000],
-                    help="cheap-case campaign sizes for the memory curve")
+    ap.add_argument(
+        "--sizes",
+        type=int,
+        nargs="+",
+        default=[100, 1000, 10000],
+        help="cheap-case campaign sizes for the memory curve",
+    )
     ap.add_argument("--workers", type=int, default=2, help="workers of the memory runs")
-    ap.add_argument("--repeats", type=int, default=3,
-                    help="throughput runs per worker count (the best is kept)")
+    ap.add_argument(
+        "--repeats", type=int, default=3, help="throughput runs per worker count (the best is kept)"
+    )
     ap.add_argument("--quick", action="store_true", help="4 real cases; 20, 60 cheap ones")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = ap.parse_args(argv)
@@ -205,16 +227,21 @@ def main(argv=None) -> int:
         args.cases, args.sizes, args.repeats = 4, [20, 60], 1
     # the workers import the cheap runner from here (the fork server inherits the environment)
     os.environ["PYTHONPATH"] = os.pathsep.join(
-        [str(HERE), *filter(None, [os.environ.get("PYTHONPATH")])])
+        [str(HERE), *filter(None, [os.environ.get("PYTHONPATH")])]
+    )
     print_machine()
     out: dict = {"benchmark": "campaign", "throughput": [], "memory": []}
     with tempfile.TemporaryDirectory(prefix="linval-bench-") as d:
         tmp = Path(d)
         run(tmp, "warmup", 2, 2)  # starts the fork server (imports jsbsim, control, ...) once
-        print(f"\nthroughput: {args.cases} real cases (A4 doublets, 20 s at 1/240 s), best of "
-              f"{args.repeats}")
-        print(f"{'workers':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
-              f"{'scaling':>8}")
+        print(
+            f"\nthroughput: {args.cases} real cases (A4 doublets, 20 s at 1/240 s), best of "
+            f"{args.repeats}"
+        )
+        print(
+            f"{'workers':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
+            f"{'scaling':>8}"
+        )
         # 1 and 2 workers interleaved, best of --repeats each. The RSS sampler runs every
         # 0.5 s here: at 20 ms its ~1-3 ms per sample would take 10 % of a core from the
         # workers (the memory runs below sample every 20 ms).
@@ -241,9 +268,12 @@ def main(argv=None) -> int:
             r["all_elapsed_s"] = every[w]
             r["case_over_bare"] = r["elapsed_s"] / r["cases"] / floor
             out["throughput"].append(r)
-            print(f"{w:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.2f} "
-                  f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x   (all runs: "
-                  + ", ".join(f"{t:.2f}" for t in every[w]) + " s)")
+            print(
+                f"{w:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.2f} "
+                f"{r['peak_rss_mb']:14.1f} {r['scaling']:7.2f}x   (all runs: "
+                + ", ".join(f"{t:.2f}" for t in every[w])
+                + " s)"
+            )
         one = best[1]
         out["bare_flight_ms"] = floor * 1e3
         out["bare_in_a_row_ms"] = min(in_a_row) * 1e3
@@ -253,43 +283,60 @@ def main(argv=None) -> int:
             marginal = (one["elapsed_s"] - min(small)) / (args.cases - quarter)
             out["marginal_case_ms"] = marginal * 1e3
             out["marginal_over_bare"] = marginal / floor
-        print(f"\nper case, 1 worker: {1e3 * one['elapsed_s'] / one['cases']:.1f} ms wall (the "
-              "whole run over its cases: preparing the condition, the unforced baseline, "
-              f"storing, compacting) = {one['case_over_bare']:.2f}x the bare 20 s flight "
-              f"({floor * 1e3:.2f} ms, best of {len(floors)} side by side); 2 workers / 1: "
-              f"{best[2]['scaling']:.2f}x")
-        print(f"  against {args.cases} bare flights flown back to back as the run flies its "
-              f"cases ({out['bare_in_a_row_ms']:.2f} ms a flight, best of {len(in_a_row)}): "
-              f"{out['case_over_bare_in_a_row']:.2f}x")
+        print(
+            f"\nper case, 1 worker: {1e3 * one['elapsed_s'] / one['cases']:.1f} ms wall (the "
+            "whole run over its cases: preparing the condition, the unforced baseline, "
+            f"storing, compacting) = {one['case_over_bare']:.2f}x the bare 20 s flight "
+            f"({floor * 1e3:.2f} ms, best of {len(floors)} side by side); 2 workers / 1: "
+            f"{best[2]['scaling']:.2f}x"
+        )
+        print(
+            f"  against {args.cases} bare flights flown back to back as the run flies its "
+            f"cases ({out['bare_in_a_row_ms']:.2f} ms a flight, best of {len(in_a_row)}): "
+            f"{out['case_over_bare_in_a_row']:.2f}x"
+        )
         if "marginal_case_ms" in out:
-            print(f"one more case, 1 worker: {out['marginal_case_ms']:.1f} ms = "
-                  f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
-                  f"{quarter}: the run's start, its condition's preparation and the compaction "
-                  "apart)")
-        print(f"beside its cases, the best 1-worker run spent {one['outside_cases_ms']:.0f} ms "
-              f"outside them (its start, the hand-overs, the compaction), and its slowest case "
-              f"(the first: preparing the condition, its baseline) took "
-              f"{one['slowest_case_extra_ms']:.0f} ms more than the median one")
-        print("a case's wall time over its worker's CPU time (median): "
-              + ", ".join(f"{round(best[w]['case_wait_ms'], 2) + 0.0:.2f} ms on {w} "
-                          f"worker{'s' * (w > 1)}"
-                          for w in (1, 2))
-              + "; the run's parent took "
-              + ", ".join(f"{best[w]['parent_cpu_per_case_ms']:.2f} ms" for w in (1, 2))
-              + " of CPU a case (1, 2 workers): on two workers it runs on their cores")
-        print(f"(each run into a new directory; --force into the last run's directory would "
-              f"first delete its {one['cases']} results: {one['clear_s'] * 1e3:.0f} ms)")
+            print(
+                f"one more case, 1 worker: {out['marginal_case_ms']:.1f} ms = "
+                f"{out['marginal_over_bare']:.2f}x the bare flight ({args.cases} cases against "
+                f"{quarter}: the run's start, its condition's preparation and the compaction "
+                "apart)"
+            )
+        print(
+            f"beside its cases, the best 1-worker run spent {one['outside_cases_ms']:.0f} ms "
+            f"outside them (its start, the hand-overs, the compaction), and its slowest case "
+            f"(the first: preparing the condition, its baseline) took "
+            f"{one['slowest_case_extra_ms']:.0f} ms more than the median one"
+        )
+        print(
+            "a case's wall time over its worker's CPU time (median): "
+            + ", ".join(
+                f"{round(best[w]['case_wait_ms'], 2) + 0.0:.2f} ms on {w} worker{'s' * (w > 1)}"
+                for w in (1, 2)
+            )
+            + "; the run's parent took "
+            + ", ".join(f"{best[w]['parent_cpu_per_case_ms']:.2f} ms" for w in (1, 2))
+            + " of CPU a case (1, 2 workers): on two workers it runs on their cores"
+        )
+        print(
+            f"(each run into a new directory; --force into the last run's directory would "
+            f"first delete its {one['cases']} results: {one['clear_s'] * 1e3:.0f} ms)"
+        )
         print(f"\nmemory: cheap cases (cheap_runner, {args.workers} workers)")
-        print(f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
-              f"{'RSS / first':>12}")
+        print(
+            f"{'cases':>8} {'elapsed [s]':>12} {'cases/s':>9} {'peak RSS [MB]':>14} "
+            f"{'RSS / first':>12}"
+        )
         first = None
         for n in args.sizes:
             r = run(tmp, f"cheap{n}", n, args.workers, runner="cheap_runner:run_case")
             first = first or r["peak_rss_mb"]
             r["rss_ratio"] = r["peak_rss_mb"] / first
             out["memory"].append(r)
-            print(f"{n:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.1f} "
-                  f"{r['peak_rss_mb']:14.1f} {r['rss_ratio']:11.2f}x")
+            print(
+                f"{n:>8} {r['elapsed_s']:12.2f} {r['cases_per_s']:9.1f} "
+                f"{r['peak_rss_mb']:14.1f} {r['rss_ratio']:11.2f}x"
+            )
     write_json(args.json, out)
     return 0
 

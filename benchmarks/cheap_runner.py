@@ -20,8 +20,10 @@ def run_case(case, cache):
     amp = float(case["manoeuvre"]["amplitude"])
     t = np.arange(HISTORY_SAMPLES) / 240.0
     values = np.vstack([amp * np.sin(t), amp * np.cos(t), amp * t])
-    hist = Response(t, values, ("nonlinear.q", "linear.q", "input.eta"),
-                    ("rad/s", "rad/s", "rad"), "case")
+    hist = Response(
+        t, values, ("nonlinear.q", "linear.q", "input.eta"), ("rad/s", "rad/s", "rad"), "case"
+    )
     cache["n"] = cache.get("n", 0) + 1
-    return CaseOutcome("ok", {"pass": True, "q.peak_error": amp, "worker_cases": cache["n"]},
-                       hist, None)
+    return CaseOutcome(
+        "ok", {"pass": True, "q.peak_error": amp, "worker_cases": cache["n"]}, hist, None
+    )

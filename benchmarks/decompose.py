@@ -27,23 +27,33 @@ def bench_aircraft(aircraft: str, repeats: int, duration: float) -> dict:
     from linval.validate import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
-    man = manoeuvre_from_spec({"input": "eta", "shape": "doublet",
-                               "amplitude": math.radians(0.1)}, duration)
+    man = manoeuvre_from_spec(
+        {"input": "eta", "shape": "doublet", "amplitude": math.radians(0.1)}, duration
+    )
     box: dict = {}
 
     def fresh():
         box["v"] = Validator()
         box["v"].session(aircraft)
 
-    res = interleaved({
-        "validate": (fresh, lambda: box["v"].validate(cond, man)),
-        "validate --decompose": (fresh, lambda: box["v"].validate(cond, man, decompose=True)),
-    }, repeats)
+    res = interleaved(
+        {
+            "validate": (fresh, lambda: box["v"].validate(cond, man)),
+            "validate --decompose": (fresh, lambda: box["v"].validate(cond, man, decompose=True)),
+        },
+        repeats,
+    )
     ratio = res["validate --decompose"]["wall_min"] / res["validate"]["wall_min"]
     print(f"\n{aircraft} {CONDITIONS[aircraft]}: elevator doublet 0.1 deg, {duration:g} s")
-    print(table([("validate", res["validate"], None),
-                 ("validate --decompose", res["validate --decompose"], ratio)],
-                ratio_label="x validate"))
+    print(
+        table(
+            [
+                ("validate", res["validate"], None),
+                ("validate --decompose", res["validate --decompose"], ratio),
+            ],
+            ratio_label="x validate",
+        )
+    )
     print(f"decompose / validate (wall minima): {ratio:.2f}x (target <= 4.2x)")
     return {"aircraft": aircraft, "times": res, "ratio": ratio}
 

@@ -78,8 +78,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.nonlinear.fly import elevator_map
 
     t_cmd = np.round(np.arange(1, n + 1) * s.dt, 12)
-    e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"]
-                                            + man.sample(t_cmd)["eta"])
+    e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + man.sample(t_cmd)["eta"])
     writes = {0: float(e_cmd[0])}
     writes.update({int(k): float(e_cmd[k]) for k in np.flatnonzero(np.diff(e_cmd)) + 1})
     set_elevator = s.node("fcs/elevator-cmd-norm").set_double_value
@@ -101,8 +100,15 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         reads_every(1, n // every + 1, bytearray(8 * len(getters) * (n // every + 1)))
 
     # the doublet must end within the flight (linval.inputs): halve it for --quick's 2 s
-    vman = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "amplitude": "0.5deg",
-                                "width": min(1.0, (duration - 1.0) / 2)}, duration)
+    vman = manoeuvre_from_spec(
+        {
+            "input": "eta",
+            "shape": "doublet",
+            "amplitude": "0.5deg",
+            "width": min(1.0, (duration - 1.0) / 2),
+        },
+        duration,
+    )
     from linval.errors import LinvalError
 
     try:
@@ -117,15 +123,28 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.campaign.worker import execute_case, worker_cache
     from linval.validate import run_case
 
-    case = {"aircraft": aircraft, "condition": dict(CONDITIONS[aircraft]),
-            "duration": duration, "tolerance": "part60",
-            "manoeuvre": {"input": "elevator", "shape": "doublet", "start": 1.0,
-                          "width": min(1.0, (duration - 1.0) / 2), "amplitude": "0.5deg"}}
-    hist_dir = tempfile.mkdtemp(prefix="linval-bench-")
-    case_rows = {} if refused else {
-        "run_case": lambda: run_case(case, worker_cache()),
-        "execute_case": lambda: execute_case("c", case, "linval.validate:run_case", hist_dir),
+    case = {
+        "aircraft": aircraft,
+        "condition": dict(CONDITIONS[aircraft]),
+        "duration": duration,
+        "tolerance": "part60",
+        "manoeuvre": {
+            "input": "elevator",
+            "shape": "doublet",
+            "start": 1.0,
+            "width": min(1.0, (duration - 1.0) / 2),
+            "amplitude": "0.5deg",
+        },
     }
+    hist_dir = tempfile.mkdtemp(prefix="linval-bench-")
+    case_rows = (
+        {}
+        if refused
+        else {
+            "run_case": lambda: run_case(case, worker_cache()),
+            "execute_case": lambda: execute_case("c", case, "linval.validate:run_case", hist_dir),
+        }
+    )
 
     def restore():
         restore_trim(s, op)
@@ -148,20 +167,23 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     s_rt = s.clone()
     trim(s_rt, cond)
 
-    res = interleaved({
-        "bare": (restore, bare),
-        "bare_forced": (restore, bare_forced),
-        "bare_reads": (restore, bare_reads),
-        "bare_reads2": (restore, bare_reads_every),
-        "restore": restore,
-        "retrim": lambda: reset_to_trim(s_rt, op),
-        "fly": lambda: fly(s, op, man),
-        "fly2": lambda: fly(s, op, man, record_dt=v.record_dt),
-        **({"fly2_python": fly2_python} if loop_kind == "C" else {}),
-        "fly4": lambda: fly(s, op, man, record_dt=4 * s.dt),
-        **({} if refused else {"validate": lambda: v.validate(cond, vman)}),
-        **case_rows,
-    }, repeats)
+    res = interleaved(
+        {
+            "bare": (restore, bare),
+            "bare_forced": (restore, bare_forced),
+            "bare_reads": (restore, bare_reads),
+            "bare_reads2": (restore, bare_reads_every),
+            "restore": restore,
+            "retrim": lambda: reset_to_trim(s_rt, op),
+            "fly": lambda: fly(s, op, man),
+            "fly2": lambda: fly(s, op, man, record_dt=v.record_dt),
+            **({"fly2_python": fly2_python} if loop_kind == "C" else {}),
+            "fly4": lambda: fly(s, op, man, record_dt=4 * s.dt),
+            **({} if refused else {"validate": lambda: v.validate(cond, vman)}),
+            **case_rows,
+        },
+        repeats,
+    )
     import shutil
 
     shutil.rmtree(hist_dir, ignore_errors=True)
@@ -182,37 +204,59 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         "execute_case": "campaign worker: + summary, histories file",
     }
     rows = [(labels[k], t, t["cpu_min"] / floor) for k, t in res.items()]
-    print(f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
-          f"{repeats} interleaved repeats; recording loop: {loop_kind}")
+    print(
+        f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
+        f"{repeats} interleaved repeats; recording loop: {loop_kind}"
+    )
     print(table(rows, ratio_label="/floor"))
     if refused:
         print(f"Validator.validate: not timed, linval refuses this aircraft: {refused[:120]}…")
     if not refused:
         ms = {k: t["cpu_min"] * 1e3 for k, t in res.items()}
-        print(f"a campaign case, ms over the floor: the manoeuvre in JSBSim "
-              f"{ms['bare_forced'] - ms['bare']:+.2f}, fly's recording and bookkeeping "
-              f"{ms['fly2'] - ms['bare_forced']:+.2f}, the validation after the flight "
-              f"{ms['run_case'] - ms['fly2']:+.2f}, summary and histories file "
-              f"{ms['execute_case'] - ms['run_case']:+.2f}: "
-              f"{ms['execute_case'] / ms['bare']:.2f}x")
+        print(
+            f"a campaign case, ms over the floor: the manoeuvre in JSBSim "
+            f"{ms['bare_forced'] - ms['bare']:+.2f}, fly's recording and bookkeeping "
+            f"{ms['fly2'] - ms['bare_forced']:+.2f}, the validation after the flight "
+            f"{ms['run_case'] - ms['fly2']:+.2f}, summary and histories file "
+            f"{ms['execute_case'] - ms['run_case']:+.2f}: "
+            f"{ms['execute_case'] / ms['bare']:.2f}x"
+        )
     loop = res["fly2"]["cpu_min"] - res["restore"]["cpu_min"]
-    print(f"fly() as validate flies it, without its restore: {loop / floor:.2f}x the floor; "
-          f"recording alone "
-          f"(bare + reads): {res['bare_reads']['cpu_min'] / floor:.2f}x; "
-          f"per step: floor {floor / n * 1e6:.2f} us, "
-          f"reads +{(res['bare_reads']['cpu_min'] - floor) / n * 1e6:.2f} us")
+    print(
+        f"fly() as validate flies it, without its restore: {loop / floor:.2f}x the floor; "
+        f"recording alone "
+        f"(bare + reads): {res['bare_reads']['cpu_min'] / floor:.2f}x; "
+        f"per step: floor {floor / n * 1e6:.2f} us, "
+        f"reads +{(res['bare_reads']['cpu_min'] - floor) / n * 1e6:.2f} us"
+    )
     if "fly2_python" in res:
         saved = res["fly2_python"]["cpu_min"] - res["fly2"]["cpu_min"]
-        print(f"the recording loop in C saves {saved * 1e3:.2f} ms of this flight "
-              f"({saved / floor:.1%} of the floor) against the same loop in Python")
-    return {"aircraft": aircraft, "condition": cond.label, "steps": n, "duration_s": duration,
-            "recording_loop": loop_kind,
-            "results": res, "ratios": {k: t["cpu_min"] / floor for k, t in res.items()}}
+        print(
+            f"the recording loop in C saves {saved * 1e3:.2f} ms of this flight "
+            f"({saved / floor:.1%} of the floor) against the same loop in Python"
+        )
+    return {
+        "aircraft": aircraft,
+        "condition": cond.label,
+        "steps": n,
+        "duration_s": duration,
+        "recording_loop": loop_kind,
+        "results": res,
+        "ratios": {k: t["cpu_min"] / floor for k, t in res.items()},
+    }
 
 
 def main(argv=None) -> int:
-    return aircraft_main(argv, __doc__, bench_aircraft, name="fly", choices=CONDITIONS,
-                         duration=20.0, repeats=15, quick_duration=2.0)
+    return aircraft_main(
+        argv,
+        __doc__,
+        bench_aircraft,
+        name="fly",
+        choices=CONDITIONS,
+        duration=20.0,
+        repeats=15,
+        quick_duration=2.0,
+    )
 
 
 if __name__ == "__main__":

@@ -72,12 +72,15 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         for _ in range(n):
             run()
 
-    res = interleaved({
-        "bare": (restore, bare),
-        "fly": lambda: fly(s, op, man, record_dt=v.record_dt),
-        "estimate": lambda: estimate(nonlinear.time, nonlinear["eta"], y, om),
-        "compare": lambda: compare_frequency(nonlinear, cm.model, "eta", outs, band, dt=v.dt),
-    }, repeats)
+    res = interleaved(
+        {
+            "bare": (restore, bare),
+            "fly": lambda: fly(s, op, man, record_dt=v.record_dt),
+            "estimate": lambda: estimate(nonlinear.time, nonlinear["eta"], y, om),
+            "compare": lambda: compare_frequency(nonlinear, cm.model, "eta", outs, band, dt=v.dt),
+        },
+        repeats,
+    )
     floor = res["bare"]["cpu_min"]
     labels = {
         "bare": f"bare run() loop, {n} steps (floor)",
@@ -85,24 +88,41 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         "estimate": f"estimate: {len(outs)} outputs x {om.size} frequencies",
         "compare": "compare: estimate + linear reference, J, band",
     }
-    rows = [(labels[k], t, t["cpu_min"] / floor if k == "fly" else None)
-            for k, t in res.items()]
-    print(f"\n{cond.label}: {man.duration:g} s chirp flight at dt = 1/{round(1 / s.dt)} s, "
-          f"{repeats} interleaved repeats")
+    rows = [(labels[k], t, t["cpu_min"] / floor if k == "fly" else None) for k, t in res.items()]
+    print(
+        f"\n{cond.label}: {man.duration:g} s chirp flight at dt = 1/{round(1 / s.dt)} s, "
+        f"{repeats} interleaved repeats"
+    )
     print(table(rows, ratio_label="/floor"))
     ratio = res["fly"]["cpu_min"] / floor
     est_60 = res["estimate"]["cpu_min"] * 60.0 / man.duration
-    print(f"sweep flight: {ratio:.2f}x the bare loop (target <= {FLIGHT_TARGET}x); estimate "
-          f"{res['estimate']['cpu_min'] * 1e3:.1f} ms, {est_60 * 1e3:.1f} ms per 60 s of flight "
-          f"(target <= {ESTIMATE_TARGET_S * 1e3:.0f} ms)")
-    return {"aircraft": aircraft, "condition": cond.label, "steps": n,
-            "duration_s": man.duration, "results": res, "flight_ratio": ratio,
-            "estimate_s_per_60s": est_60}
+    print(
+        f"sweep flight: {ratio:.2f}x the bare loop (target <= {FLIGHT_TARGET}x); estimate "
+        f"{res['estimate']['cpu_min'] * 1e3:.1f} ms, {est_60 * 1e3:.1f} ms per 60 s of flight "
+        f"(target <= {ESTIMATE_TARGET_S * 1e3:.0f} ms)"
+    )
+    return {
+        "aircraft": aircraft,
+        "condition": cond.label,
+        "steps": n,
+        "duration_s": man.duration,
+        "results": res,
+        "flight_ratio": ratio,
+        "estimate_s_per_60s": est_60,
+    }
 
 
 def main(argv=None) -> int:
-    return aircraft_main(argv, __doc__, bench_aircraft, name="frequency", choices=CONDITIONS,
-                         duration=60.0, repeats=9, quick_duration=12.0)
+    return aircraft_main(
+        argv,
+        __doc__,
+        bench_aircraft,
+        name="frequency",
+        choices=CONDITIONS,
+        duration=60.0,
+        repeats=9,
+        quick_duration=12.0,
+    )
 
 
 if __name__ == "__main__":

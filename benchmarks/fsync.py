@@ -25,8 +25,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--files", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--dir", default=None, help="where to write (default: a temporary "
-                    "directory under the working directory, i.e. on the results' disk)")
+    ap.add_argument(
+        "--dir",
+        default=None,
+        help="where to write (default: a temporary "
+        "directory under the working directory, i.e. on the results' disk)",
+    )
     ap.add_argument("--quick", action="store_true", help="50 files, 1 round")
     ap.add_argument("--json", metavar="FILE", default=None)
     args = ap.parse_args(argv)
@@ -51,8 +55,13 @@ def main(argv=None) -> int:
             with_ = one_round()
             os.fsync = lambda fd: None
             without = one_round()
-            rows.append({"with_fsync_ms": with_ * 1e3, "without_ms": without * 1e3,
-                         "ratio": with_ / without})
+            rows.append(
+                {
+                    "with_fsync_ms": with_ * 1e3,
+                    "without_ms": without * 1e3,
+                    "ratio": with_ / without,
+                }
+            )
     finally:
         os.fsync = real
         shutil.rmtree(root)

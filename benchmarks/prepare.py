@@ -57,26 +57,36 @@ def bench_aircraft(aircraft: str, repeats: int) -> dict:
         linearize(s, op, in_place=True)
         identify_engine(s, op, step=0.01, in_place=True)
 
-    res = interleaved({
-        "prepare": (new_validator, lambda: box["v"].prepare(cond)),
-        "linearize": (new_session, linearize_path),
-        "fgl": (trimmed_session, lambda: box["f"].fg_linearization()),
-    }, repeats)
+    res = interleaved(
+        {
+            "prepare": (new_validator, lambda: box["v"].prepare(cond)),
+            "linearize": (new_session, linearize_path),
+            "fgl": (trimmed_session, lambda: box["f"].fg_linearization()),
+        },
+        repeats,
+    )
     fgl = res["fgl"]["cpu_min"]
-    labels = {"prepare": "Validator.prepare (trim+lin+engine+coupling)",
-              "linearize": "linval linearize path (trim+lin+engine)",
-              "fgl": "FGLinearization alone (trimmed beforehand)"}
+    labels = {
+        "prepare": "Validator.prepare (trim+lin+engine+coupling)",
+        "linearize": "linval linearize path (trim+lin+engine)",
+        "fgl": "FGLinearization alone (trimmed beforehand)",
+    }
     rows = [(labels[k], t, fgl / t["cpu_min"]) for k, t in res.items()]
     print(f"\n{cond.label}: {repeats} interleaved repeats")
     print(table(rows, ratio_label="speed-up"))
-    return {"aircraft": aircraft, "condition": cond.label, "results": res,
-            "speedup": {k: fgl / t["cpu_min"] for k, t in res.items()}}
+    return {
+        "aircraft": aircraft,
+        "condition": cond.label,
+        "results": res,
+        "speedup": {k: fgl / t["cpu_min"] for k, t in res.items()},
+    }
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--aircraft", nargs="+", default=["A4", "B747", "c172p"],
-                    choices=sorted(CONDITIONS))
+    ap.add_argument(
+        "--aircraft", nargs="+", default=["A4", "B747", "c172p"], choices=sorted(CONDITIONS)
+    )
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="A4 only, 1 repeat (smoke run)")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")

@@ -29,20 +29,26 @@ from _bench import interleaved, print_machine, table, write_json
 
 
 def campaign_toml(per_condition: int) -> str:
-    amps = ", ".join(f'"{0.05 + 1.95 * i / max(per_condition - 1, 1):.6f}deg"'
-                     for i in range(per_condition))
-    return ('[campaign]\nname = "report-bench"\nduration = 20.0\ntolerance = "part60"\n'
-            '[conditions.m07]\naltitude_ft = 15000\nmach = 0.7\n'
-            '[conditions.m06]\naltitude_ft = 10000\nmach = 0.6\n'
-            '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\nstart = 1.0\n'
-            'width = 1.0\n'
-            '[[matrix]]\naircraft = ["A4"]\nconditions = ["m07", "m06"]\n'
-            f'manoeuvres = ["doublet"]\namplitudes = [{amps}]\n')
+    amps = ", ".join(
+        f'"{0.05 + 1.95 * i / max(per_condition - 1, 1):.6f}deg"' for i in range(per_condition)
+    )
+    return (
+        '[campaign]\nname = "report-bench"\nduration = 20.0\ntolerance = "part60"\n'
+        "[conditions.m07]\naltitude_ft = 15000\nmach = 0.7\n"
+        "[conditions.m06]\naltitude_ft = 10000\nmach = 0.6\n"
+        '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\nstart = 1.0\n'
+        "width = 1.0\n"
+        '[[matrix]]\naircraft = ["A4"]\nconditions = ["m07", "m06"]\n'
+        f'manoeuvres = ["doublet"]\namplitudes = [{amps}]\n'
+    )
 
 
 def command(directory: Path, pdf: Path) -> None:
-    subprocess.run([sys.executable, "-m", "linval.cli", "report", str(directory), "--pdf",
-                    str(pdf)], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(
+        [sys.executable, "-m", "linval.cli", "report", str(directory), "--pdf", str(pdf)],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
 
 
 def main(argv=None) -> int:
@@ -50,8 +56,11 @@ def main(argv=None) -> int:
     ap.add_argument("--dir", type=Path, help="an existing results directory to report on")
     ap.add_argument("--cases", type=int, default=100, help="cases of the campaign run first")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--quick", action="store_true",
-                    help="6 cases, 1 repeat, the command and models=False only (smoke run)")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="6 cases, 1 repeat, the command and models=False only (smoke run)",
+    )
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = ap.parse_args(argv)
     if args.quick:
@@ -70,8 +79,10 @@ def main(argv=None) -> int:
             directory = tmp / "results"
             t = time.perf_counter()
             res = run_campaign(campaign, directory, workers=2, progress=False)
-            print(f"campaign: {res.total} cases in {time.perf_counter() - t:.1f} s "
-                  f"({dict(res.counts)})")
+            print(
+                f"campaign: {res.total} cases in {time.perf_counter() - t:.1f} s "
+                f"({dict(res.counts)})"
+            )
         child: list[float] = []
 
         def cmd():
@@ -98,17 +109,29 @@ def main(argv=None) -> int:
         # the command's own CPU time is its child's, not this process's
         res["command"]["cpu_min"] = min(child)
         res["command"]["cpu_median"] = sorted(child)[len(child) // 2]
-        labels = {"command": "linval report DIR (subprocess, start-up incl.)",
-                  "write_report": "write_report (re-linearises conditions)",
-                  "no_models": "write_report(models=False)",
-                  "png": "write_report + every figure as PNG"}
-        print(f"\nreport of {pages['cases']} cases, {pages['pages']} pages, "
-              f"{args.repeats} interleaved repeats")
+        labels = {
+            "command": "linval report DIR (subprocess, start-up incl.)",
+            "write_report": "write_report (re-linearises conditions)",
+            "no_models": "write_report(models=False)",
+            "png": "write_report + every figure as PNG",
+        }
+        print(
+            f"\nreport of {pages['cases']} cases, {pages['pages']} pages, "
+            f"{args.repeats} interleaved repeats"
+        )
         base = res["write_report" if "write_report" in res else "no_models"]["wall_min"]
-        print(table([(labels[k], t, t["wall_min"] / base) for k, t in res.items()],
-                    unit="s", scale=1.0, ratio_label="wall/lib"))
-    write_json(args.json, {"benchmark": "report", "cases": pages["cases"],
-                           "pages": pages["pages"], "results": res})
+        print(
+            table(
+                [(labels[k], t, t["wall_min"] / base) for k, t in res.items()],
+                unit="s",
+                scale=1.0,
+                ratio_label="wall/lib",
+            )
+        )
+    write_json(
+        args.json,
+        {"benchmark": "report", "cases": pages["cases"], "pages": pages["pages"], "results": res},
+    )
     return 0
 
 

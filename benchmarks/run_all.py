@@ -20,8 +20,17 @@ import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("fly.py", "prepare.py", "campaign.py", "store.py", "report.py", "decompose.py",
-           "sweep.py", "frequency.py", "startup.py")
+SCRIPTS = (
+    "fly.py",
+    "prepare.py",
+    "campaign.py",
+    "store.py",
+    "report.py",
+    "decompose.py",
+    "sweep.py",
+    "frequency.py",
+    "startup.py",
+)
 #: The flight target holds on every aircraft fly.py benchmarks (the quick run flies the A4).
 FLY_AIRCRAFT = ("A4", "737", "B747", "c172p", "f104", "DHC6")
 #: Runs of each campaign (1 and 2 workers) whose best is kept, as docs/performance.md's figures.
@@ -34,15 +43,29 @@ def targets(results: dict[str, dict]) -> list[tuple[str, str, float, bool]]:
 
     def add(what: str, value: float, limit: float, at_most: bool, fmt: str = "{:.2f}x") -> None:
         met = value <= limit if at_most else value >= limit
-        rows.append((f"{what} {'<=' if at_most else '>='} {fmt.format(limit)}",
-                     fmt.format(value), value, met))
+        rows.append(
+            (
+                f"{what} {'<=' if at_most else '>='} {fmt.format(limit)}",
+                fmt.format(value),
+                value,
+                met,
+            )
+        )
 
     for run in results.get("fly.py", {}).get("runs", []):
-        add(f"flight as validate flies it / bare loop, {run['aircraft']}",
-            run["ratios"]["fly2"], 1.2, True)
+        add(
+            f"flight as validate flies it / bare loop, {run['aircraft']}",
+            run["ratios"]["fly2"],
+            1.2,
+            True,
+        )
     for run in results.get("prepare.py", {}).get("runs", []):
-        add(f"Validator.prepare speed-up over FGLinearization, {run['aircraft']}",
-            run["speedup"]["prepare"], 5.0, False)
+        add(
+            f"Validator.prepare speed-up over FGLinearization, {run['aircraft']}",
+            run["speedup"]["prepare"],
+            5.0,
+            False,
+        )
     camp = {r["workers"]: r for r in results.get("campaign.py", {}).get("throughput", [])}
     if 1 in camp:
         add("campaign case, 1 worker / bare flight", camp[1]["case_over_bare"], 1.3, True)
@@ -52,18 +75,36 @@ def targets(results: dict[str, dict]) -> list[tuple[str, str, float, bool]]:
         add(f"validate --decompose / validate, {run['aircraft']}", run["ratio"], 4.2, True)
     for run in results.get("sweep.py", {}).get("sweep", []):
         if run.get("input") == "eta":
-            add(f"{run['aircraft']} elevator sweep, flights", run["adaptive"]["flights"], 16,
-                True, "{:.0f}")
-            add(f"{run['aircraft']} elevator sweep, limits against the dense sweep",
-                100 * run["worst_rel"], 2.0, True, "{:.2f} %")
+            add(
+                f"{run['aircraft']} elevator sweep, flights",
+                run["adaptive"]["flights"],
+                16,
+                True,
+                "{:.0f}",
+            )
+            add(
+                f"{run['aircraft']} elevator sweep, limits against the dense sweep",
+                100 * run["worst_rel"],
+                2.0,
+                True,
+                "{:.2f} %",
+            )
     for run in results.get("frequency.py", {}).get("runs", []):
-        add(f"frequency-sweep flight / bare loop, {run['aircraft']}", run["flight_ratio"],
-            1.25, True)
-        add(f"frequency estimate per 60 s of flight, {run['aircraft']}",
-            1e3 * run["estimate_s_per_60s"], 50.0, True, "{:.1f} ms")
+        add(
+            f"frequency-sweep flight / bare loop, {run['aircraft']}",
+            run["flight_ratio"],
+            1.25,
+            True,
+        )
+        add(
+            f"frequency estimate per 60 s of flight, {run['aircraft']}",
+            1e3 * run["estimate_s_per_60s"],
+            50.0,
+            True,
+            "{:.1f} ms",
+        )
     start = results.get("startup.py", {}).get("ratios", {})
-    for what, limit in (("linval --help", 4.0), ("linval aircraft", 4.0),
-                        ("linval validate", 2.5)):
+    for what, limit in (("linval --help", 4.0), ("linval aircraft", 4.0), ("linval validate", 2.5)):
         if what in start:
             add(f"{what} start-up / its floor", start[what], limit, True)
     return rows

@@ -29,8 +29,20 @@ from _bench import print_machine
 
 PY = sys.executable
 LINVAL = [PY, "-m", "linval.cli"]
-VALIDATE = ["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-            "--shape", "doublet", "--amplitude", "0.5deg"]
+VALIDATE = [
+    "validate",
+    "A4",
+    "--altitude",
+    "15000",
+    "--mach",
+    "0.7",
+    "--input",
+    "elevator",
+    "--shape",
+    "doublet",
+    "--amplitude",
+    "0.5deg",
+]
 COMMANDS = {
     "import numpy": [PY, "-c", "import numpy"],
     "linval --help": [*LINVAL, "--help"],
@@ -39,9 +51,11 @@ COMMANDS = {
     "linval validate": [*LINVAL, *VALIDATE],
 }
 #: (command, its floor, target ratio)
-RATIOS = (("linval --help", "import numpy", 4.0),
-          ("linval aircraft", "import numpy", 4.0),
-          ("linval validate", "import numpy, jsbsim, scipy.linalg", 2.5))
+RATIOS = (
+    ("linval --help", "import numpy", 4.0),
+    ("linval aircraft", "import numpy", 4.0),
+    ("linval validate", "import numpy, jsbsim, scipy.linalg", 2.5),
+)
 
 
 def wall(cmd: list[str]) -> float:
@@ -54,8 +68,10 @@ def wall(cmd: list[str]) -> float:
 
 
 def plugin_imports() -> list[str]:
-    code = ("import sys, linval.pytest_plugin; "
-            "print(','.join(m for m in ('numpy', 'jsbsim') if m in sys.modules))")
+    code = (
+        "import sys, linval.pytest_plugin; "
+        "print(','.join(m for m in ('numpy', 'jsbsim') if m in sys.modules))"
+    )
     out = subprocess.run([PY, "-c", code], capture_output=True, text=True, check=True).stdout
     return [m for m in out.strip().split(",") if m]
 
@@ -85,11 +101,16 @@ def main(argv=None) -> int:
         label = f"{cmd} / {floor}"
         print(f"{label:<60} {r:>8.2f}x {'≤ ' + format(target, 'g') + 'x':>7}")
     heavy = plugin_imports()
-    print(f"{'import linval.pytest_plugin imports numpy / jsbsim':<60} "
-          f"{', '.join(heavy) or 'neither':>9} {'neither':>7}")
+    print(
+        f"{'import linval.pytest_plugin imports numpy / jsbsim':<60} "
+        f"{', '.join(heavy) or 'neither':>9} {'neither':>7}"
+    )
     if args.json:
-        args.json.write_text(json.dumps({"times": times, "min": best, "ratios": ratios,
-                                         "plugin_imports": heavy}, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {"times": times, "min": best, "ratios": ratios, "plugin_imports": heavy}, indent=2
+            )
+        )
     return 0
 
 

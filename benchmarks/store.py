@@ -28,10 +28,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _bench import interleaved, print_machine, table, write_json
 
-CASE = {"aircraft": "A4", "condition": {"altitude_ft": 15000, "mach": 0.7}, "duration": 20.0,
-        "dt": None, "kind": "validate", "tolerance": "part60",
-        "manoeuvre": {"input": "eta", "shape": "doublet", "start": 1.0, "width": 1.0,
-                      "amplitude": 0.008726646259971648}}
+CASE = {
+    "aircraft": "A4",
+    "condition": {"altitude_ft": 15000, "mach": 0.7},
+    "duration": 20.0,
+    "dt": None,
+    "kind": "validate",
+    "tolerance": "part60",
+    "manoeuvre": {
+        "input": "eta",
+        "shape": "doublet",
+        "start": 1.0,
+        "width": 1.0,
+        "amplitude": 0.008726646259971648,
+    },
+}
 LINVALS = "LZ4, byte-stream-split (linval's)"
 NULLABLE = "the same, nullable columns (before)"
 
@@ -81,13 +92,16 @@ def main(argv=None) -> int:
         plain = dict(use_dictionary=False, write_statistics=False)
         encodings = {
             LINVALS: dict(compression="lz4", column_encoding="BYTE_STREAM_SPLIT"),
-            "snappy, byte-stream-split": dict(compression="snappy",
-                                              column_encoding="BYTE_STREAM_SPLIT"),
-            "no compression, byte-stream-split": dict(compression="none",
-                                                      column_encoding="BYTE_STREAM_SPLIT"),
+            "snappy, byte-stream-split": dict(
+                compression="snappy", column_encoding="BYTE_STREAM_SPLIT"
+            ),
+            "no compression, byte-stream-split": dict(
+                compression="none", column_encoding="BYTE_STREAM_SPLIT"
+            ),
             "no compression, plain": dict(compression="none"),
-            "zstd, byte-stream-split": dict(compression="zstd",
-                                            column_encoding="BYTE_STREAM_SPLIT"),
+            "zstd, byte-stream-split": dict(
+                compression="zstd", column_encoding="BYTE_STREAM_SPLIT"
+            ),
         }
         sizes: dict[str, int] = {}
 
@@ -96,6 +110,7 @@ def main(argv=None) -> int:
                 sink = pa.BufferOutputStream()
                 pq.write_table(table_, sink, **plain, **opts)
                 sizes[name] = sink.getvalue().size
+
             return write
 
         data = store._histories_file_bytes(payload)
@@ -103,29 +118,41 @@ def main(argv=None) -> int:
         # before session 8 the columns were nullable: a definition level per value, and every
         # page copied once more
         nullable = pa.Table.from_arrays(
-            table_.columns, schema=pa.schema([f.with_nullable(True) for f in table_.schema],
-                                             metadata=table_.schema.metadata))
+            table_.columns,
+            schema=pa.schema(
+                [f.with_nullable(True) for f in table_.schema], metadata=table_.schema.metadata
+            ),
+        )
 
         def nullable_write():
             sink = pa.BufferOutputStream()
             pq.write_table(nullable, sink, **plain, **encodings[LINVALS])
             sizes[NULLABLE] = sink.getvalue().size
+
         variants[NULLABLE] = nullable_write
-        variants["the file as linval writes it (table, bytes)"] = (
-            lambda: store._histories_file_bytes(payload))
+        variants["the file as linval writes it (table, bytes)"] = lambda: (
+            store._histories_file_bytes(payload)
+        )
         variants["its SHA-256"] = lambda: hashlib.sha256(data).hexdigest()
         hist = interleaved(variants, args.repeats)
-        print(f"\nthe histories file of one 20 s A4 case ({table_.num_columns} columns x "
-              f"{table_.num_rows} rows), {args.repeats} interleaved repeats")
-        rows = [(f"{name} {sizes[name] / 1e3:.0f} kB" if name in sizes else name, t, None)
-                for name, t in hist.items()]
+        print(
+            f"\nthe histories file of one 20 s A4 case ({table_.num_columns} columns x "
+            f"{table_.num_rows} rows), {args.repeats} interleaved repeats"
+        )
+        rows = [
+            (f"{name} {sizes[name] / 1e3:.0f} kB" if name in sizes else name, t, None)
+            for name, t in hist.items()
+        ]
         print(table(rows, ratio_label=""))
 
         # the records of --cases cases, stored as a run stores them
         s = ResultStore(tmp / "out")
         s.prepare()
-        rec = {**rec, "case": CASE, "labels": {"condition_name": "cruise",
-                                               "manoeuvre_name": "doublet"}}
+        rec = {
+            **rec,
+            "case": CASE,
+            "labels": {"condition_name": "cruise", "manoeuvre_name": "doublet"},
+        }
         rec.pop("histories_tmp", None)
         rec["histories"] = None
         held: dict[str, dict] = {}
@@ -134,8 +161,10 @@ def main(argv=None) -> int:
             cid = f"{i:016x}"
             ids.append(cid)
             one = json.loads(json.dumps({**rec, "case_id": cid}))
-            one["summary"] = {k: (v * (1 + i * 1e-3) if isinstance(v, float) else v)
-                              for k, v in one["summary"].items()}
+            one["summary"] = {
+                k: (v * (1 + i * 1e-3) if isinstance(v, float) else v)
+                for k, v in one["summary"].items()
+            }
             store.commit(s.stage_record(one, held))
         summary = rows_to_table([summary_row(r) for r in held.values()])
         text = [f.name for f in summary.schema if pa.types.is_string(f.type)]
@@ -144,32 +173,52 @@ def main(argv=None) -> int:
         def summary_writer(codec: str):
             def write():
                 sink = pa.BufferOutputStream()
-                with pq.ParquetWriter(sink, summary.schema, compression=codec,
-                                      use_dictionary=text) as w:
+                with pq.ParquetWriter(
+                    sink, summary.schema, compression=codec, use_dictionary=text
+                ) as w:
                     w.write_table(summary)
                 sizes[codec] = sink.getvalue().size
+
             return write
 
-        comp = interleaved({
-            "summary file, snappy (linval's)": summary_writer("snappy"),
-            "summary file, zstd": summary_writer("zstd"),
-            "compaction from the records held (a run's end)":
-                lambda: s.compact(ids, records=[], verify=False, known=held),
-            "compaction reading the records back": lambda: s.compact(ids, records=[],
-                                                                     verify=False),
-        }, args.repeats)
-        print(f"\n{args.cases} records ({summary.num_columns} summary columns), "
-              f"{args.repeats} interleaved repeats")
+        comp = interleaved(
+            {
+                "summary file, snappy (linval's)": summary_writer("snappy"),
+                "summary file, zstd": summary_writer("zstd"),
+                "compaction from the records held (a run's end)": lambda: s.compact(
+                    ids, records=[], verify=False, known=held
+                ),
+                "compaction reading the records back": lambda: s.compact(
+                    ids, records=[], verify=False
+                ),
+            },
+            args.repeats,
+        )
+        print(
+            f"\n{args.cases} records ({summary.num_columns} summary columns), "
+            f"{args.repeats} interleaved repeats"
+        )
         names = {"summary file, snappy (linval's)": "snappy", "summary file, zstd": "zstd"}
-        rows = [(f"{name} {sizes[names[name]] / 1e3:.0f} kB" if name in names else name, t,
-                 None) for name, t in comp.items()]
+        rows = [
+            (f"{name} {sizes[names[name]] / 1e3:.0f} kB" if name in names else name, t, None)
+            for name, t in comp.items()
+        ]
         print(table(rows, ratio_label=""))
         held_ms = comp["compaction from the records held (a run's end)"]["wall_min"] * 1e3
         disk_ms = comp["compaction reading the records back"]["wall_min"] * 1e3
-        print(f"reading the records back costs the compaction {disk_ms - held_ms:.1f} ms "
-              f"({disk_ms:.1f} against {held_ms:.1f} ms)")
-    write_json(args.json, {"histories": hist, "compaction": comp,
-                           "histories_columns": table_.num_columns, "cases": args.cases})
+        print(
+            f"reading the records back costs the compaction {disk_ms - held_ms:.1f} ms "
+            f"({disk_ms:.1f} against {held_ms:.1f} ms)"
+        )
+    write_json(
+        args.json,
+        {
+            "histories": hist,
+            "compaction": comp,
+            "histories_columns": table_.num_columns,
+            "cases": args.cases,
+        },
+    )
     return 0
 
 

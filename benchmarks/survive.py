@@ -40,24 +40,36 @@ def run_case(case, cache):
     time.sleep(0.05)
     amp = float(case["manoeuvre"]["amplitude"])
     t = np.arange(241) / 240.0
-    hist = Response(t, np.vstack([amp * np.sin(t), amp * np.cos(t)]),
-                    ("nonlinear.q", "linear.q"), ("rad/s", "rad/s"), "case")
+    hist = Response(
+        t,
+        np.vstack([amp * np.sin(t), amp * np.cos(t)]),
+        ("nonlinear.q", "linear.q"),
+        ("rad/s", "rad/s"),
+        "case",
+    )
     return CaseOutcome("ok", {"pass": True, "q.peak_error": amp * 0.5}, hist, None)
 
 
 def campaign_toml(n: int) -> str:
     amps = ", ".join(f'"{0.05 + 0.9 * i / max(n - 1, 1):.6f}deg"' for i in range(n))
-    return ('[campaign]\nname = "survive"\nduration = 4.0\nrunner = "survive:run_case"\n'
-            '[conditions.cruise]\naltitude_ft = 15000\nmach = 0.7\n'
-            '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\n'
-            f'[[matrix]]\naircraft = ["A4"]\nconditions = ["cruise"]\nmanoeuvres = ["doublet"]\n'
-            f'amplitudes = [{amps}]\n')
+    return (
+        '[campaign]\nname = "survive"\nduration = 4.0\nrunner = "survive:run_case"\n'
+        "[conditions.cruise]\naltitude_ft = 15000\nmach = 0.7\n"
+        '[manoeuvres.doublet]\ninput = "elevator"\nshape = "doublet"\n'
+        f'[[matrix]]\naircraft = ["A4"]\nconditions = ["cruise"]\nmanoeuvres = ["doublet"]\n'
+        f"amplitudes = [{amps}]\n"
+    )
 
 
 def linval(args, env, **kw):
-    return subprocess.Popen([sys.executable, "-m", "linval.cli", *args], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "linval.cli", *args],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+        **kw,
+    )
 
 
 def main(argv=None) -> int:
@@ -71,8 +83,10 @@ def main(argv=None) -> int:
     n = args.cases or (16 if args.quick else 40)
     kills = args.kills or (4 if args.quick else 12)
     rng = random.Random(args.seed)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        p for p in (str(HERE), os.environ.get("PYTHONPATH")) if p)}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(p for p in (str(HERE), os.environ.get("PYTHONPATH")) if p),
+    }
     from linval.campaign import ResultStore
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -125,7 +139,8 @@ def main(argv=None) -> int:
         # damage three records and a histories file, then resume
         some = sorted(ids)[:4]
         (out / "cases" / f"{some[0]}.json").write_bytes(
-            (out / "cases" / f"{some[0]}.json").read_bytes()[:50])
+            (out / "cases" / f"{some[0]}.json").read_bytes()[:50]
+        )
         (out / "cases" / f"{some[1]}.json").write_text("{}")
         rec = json.loads((out / "cases" / f"{some[2]}.json").read_text())
         rec["summary"]["q.peak_error"] = 1.0
@@ -137,10 +152,17 @@ def main(argv=None) -> int:
         fix.stderr.close()
         after_damage = store.summary_path.read_bytes() == reference
 
-    result = {"cases": n, "kills": sum(tried.values()), "kills_by_signal": tried,
-              "resumes": resumes, "cases_lost": lost, "cases_duplicated": duplicated,
-              "summary_identical_to_clean_run": identical, "damaged_cases": 4,
-              "identical_after_damage_and_resume": after_damage}
+    result = {
+        "cases": n,
+        "kills": sum(tried.values()),
+        "kills_by_signal": tried,
+        "resumes": resumes,
+        "cases_lost": lost,
+        "cases_duplicated": duplicated,
+        "summary_identical_to_clean_run": identical,
+        "damaged_cases": 4,
+        "identical_after_damage_and_resume": after_damage,
+    }
     print(f"machine: nproc {os.cpu_count()}")
     print(json.dumps(result, indent=1))
     if args.json:

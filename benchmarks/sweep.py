@@ -33,8 +33,11 @@ def bench(aircraft: str, cond: dict, inp: str, shape: str, duration: float | Non
         v = Validator()
         t = time.perf_counter()
         res = v.sweep(c, inp, shape, amps, dense=mode == "dense", duration=duration)
-        out[mode] = {"wall": time.perf_counter() - t, "flights": res.meta["flights"],
-                     "limits": {ch: res.limits[ch].to_dict() for ch in res.channels}}
+        out[mode] = {
+            "wall": time.perf_counter() - t,
+            "flights": res.meta["flights"],
+            "limits": {ch: res.limits[ch].to_dict() for ch in res.channels},
+        }
     d, a = out["dense"], out["adaptive"]
     k = 180 / math.pi if inp == "eta" else 1.0
     unit = "deg" if inp == "eta" else ""
@@ -42,8 +45,10 @@ def bench(aircraft: str, cond: dict, inp: str, shape: str, duration: float | Non
     print(f"{'mode':<10} {'flights':>8} {'wall [s]':>9}")
     for mode in ("dense", "adaptive"):
         print(f"{mode:<10} {out[mode]['flights']:>8} {out[mode]['wall']:>9.2f}")
-    print(f"flights: {a['flights']} against {d['flights']} "
-          f"({d['flights'] / a['flights']:.2f}x fewer); wall {d['wall'] / a['wall']:.2f}x")
+    print(
+        f"flights: {a['flights']} against {d['flights']} "
+        f"({d['flights'] / a['flights']:.2f}x fewer); wall {d['wall'] / a['wall']:.2f}x"
+    )
     worst = 0.0
     print(f"{'limit':<14} {'dense':>10} {'adaptive':>10} {'ratio':>7}")
     for ch, lim in d["limits"].items():
@@ -53,8 +58,10 @@ def bench(aircraft: str, cond: dict, inp: str, shape: str, duration: float | Non
                 continue
             r = y / x if y else math.nan
             worst = max(worst, abs(r - 1))
-            print(f"{ch + (' +' if side == 'positive' else ' -'):<14} {x * k:>9.4g}{unit} "
-                  f"{y * k:>9.4g}{unit} {r:>7.4f}")
+            print(
+                f"{ch + (' +' if side == 'positive' else ' -'):<14} {x * k:>9.4g}{unit} "
+                f"{y * k:>9.4g}{unit} {r:>7.4f}"
+            )
     print(f"largest limit difference: {100 * worst:.2f} % (target <= 2 %)")
     return {"aircraft": aircraft, "input": inp, **out, "worst_rel": worst}
 
@@ -69,8 +76,7 @@ def main(argv=None) -> int:
     if args.quick:
         rows = [bench("A4", a4, "eta", "doublet", 5.0)]
     else:
-        rows = [bench("A4", a4, "eta", "doublet", None),
-                bench("A4", a4, "epsilon", "step", None)]
+        rows = [bench("A4", a4, "eta", "doublet", None), bench("A4", a4, "epsilon", "step", None)]
     write_json(args.json, {"sweep": rows})
     return 0
 

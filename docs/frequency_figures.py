@@ -28,9 +28,14 @@ def main(out_dir: str | Path | None = None) -> int:
 
     out = Path(out_dir or Path(__file__).resolve().parent / "img")
     out.mkdir(parents=True, exist_ok=True)
-    study = amplitude_study(Validator(), FlightCondition(AIRCRAFT, ALTITUDE_FT, mach=MACH),
-                            "elevator", [math.radians(a) for a in AMPLITUDES_DEG], band=BAND,
-                            outputs=OUTPUTS)
+    study = amplitude_study(
+        Validator(),
+        FlightCondition(AIRCRAFT, ALTITUDE_FT, mach=MACH),
+        "elevator",
+        [math.radians(a) for a in AMPLITUDES_DEG],
+        band=BAND,
+        outputs=OUTPUTS,
+    )
     amplitude_cost_figure(study.results, out / "frequency_amplitude.png")
     amplitude_bode_figure(study.results, out / "frequency_amplitude_bode.png")
     print("output  " + "  ".join(f"{a:>22g} deg" for a in AMPLITUDES_DEG))

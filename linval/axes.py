@@ -25,8 +25,12 @@ if TYPE_CHECKING:  # the model class imports python-control: only where a model 
     from linval.linear.model import LinearModel
 
 AXES: tuple[str, ...] = ("longitudinal", "lateral", "both")
-AXIS_OF_INPUT: dict[str, str] = {"eta": "longitudinal", "epsilon": "longitudinal",
-                                 "xi": "lateral", "zeta": "lateral"}
+AXIS_OF_INPUT: dict[str, str] = {
+    "eta": "longitudinal",
+    "epsilon": "longitudinal",
+    "xi": "lateral",
+    "zeta": "lateral",
+}
 #: Channels recorded on both sides and compared by default, per axis.
 CHANNELS: dict[str, tuple[str, ...]] = {
     "longitudinal": ("u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az"),
@@ -41,8 +45,12 @@ MODE_CHANNELS: dict[str, tuple[str, ...]] = {
 
 #: The axis each named mode belongs to (modes named otherwise count as longitudinal, as
 #: every mode did before the lateral axis).
-MODE_AXIS: dict[str, str] = {"dutch roll": "lateral", "roll": "lateral", "spiral": "lateral",
-                             "heading": "lateral"}
+MODE_AXIS: dict[str, str] = {
+    "dutch roll": "lateral",
+    "roll": "lateral",
+    "spiral": "lateral",
+    "heading": "lateral",
+}
 
 
 #: Real modes estimated from a free response (reported next to their eigenvalue).
@@ -59,8 +67,11 @@ def poles_for(poles: Iterable[tuple[str, complex]], inputs: Iterable[str], modes
         return axis == "both" or MODE_AXIS.get(name, "longitudinal") == axis
 
     out = [(n, p) for n, p in poles if mine(n)]
-    out += [(m.name, complex(m.eigenvalues[0])) for m in modes
-            if m.name in REAL_ESTIMATED and mine(m.name) and len(m.eigenvalues) == 1]
+    out += [
+        (m.name, complex(m.eigenvalues[0]))
+        for m in modes
+        if m.name in REAL_ESTIMATED and mine(m.name) and len(m.eigenvalues) == 1
+    ]
     return out
 
 
@@ -103,9 +114,18 @@ def lateral_validation_model(session, op) -> LinearModel:
 
     m = linearize_axis(session, op, "lateral", heading=True, in_place=True)
     outputs, C, D, units = lateral_outputs(m, op)
-    return LinearModel.from_matrices(m.A, m.B, C, D, states=m.states, inputs=m.inputs,
-                                     outputs=outputs, units=units, name=m.name,
-                                     condition=m.condition)
+    return LinearModel.from_matrices(
+        m.A,
+        m.B,
+        C,
+        D,
+        states=m.states,
+        inputs=m.inputs,
+        outputs=outputs,
+        units=units,
+        name=m.name,
+        condition=m.condition,
+    )
 
 
 #: The lateral outputs of linval's models, in order (:func:`lateral_outputs`).
@@ -167,15 +187,18 @@ def with_lateral(longitudinal: LinearModel, lateral: LinearModel) -> LinearModel
     for kind in ("states", "inputs", "outputs"):
         common = set(getattr(longitudinal, kind)) & set(getattr(lateral, kind))
         if common:
-            raise LinvalError(f"cannot combine the axes: both models have the {kind} "
-                              f"{sorted(common)}")
+            raise LinvalError(
+                f"cannot combine the axes: both models have the {kind} {sorted(common)}"
+            )
     return LinearModel.from_matrices(
-        block_diag(longitudinal.A, lateral.A), block_diag(longitudinal.B, lateral.B),
-        block_diag(longitudinal.C, lateral.C), block_diag(longitudinal.D, lateral.D),
+        block_diag(longitudinal.A, lateral.A),
+        block_diag(longitudinal.B, lateral.B),
+        block_diag(longitudinal.C, lateral.C),
+        block_diag(longitudinal.D, lateral.D),
         states=[*longitudinal.states, *lateral.states],
         inputs=[*longitudinal.inputs, *lateral.inputs],
         outputs=[*longitudinal.outputs, *lateral.outputs],
         units={**longitudinal.units, **lateral.units},
         name=longitudinal.name.replace("augmented", "augmented, both axes"),
-        condition={**lateral.condition, **longitudinal.condition,
-                   "lateral": lateral.condition})
+        condition={**lateral.condition, **longitudinal.condition, "lateral": lateral.condition},
+    )

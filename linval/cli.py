@@ -39,9 +39,14 @@ class DefaultsOnceFormatter(argparse.HelpFormatter):
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         default = action.default
-        if ("default" in text.lower() or default is None or default is False
-                or default is argparse.SUPPRESS or not action.option_strings
-                or isinstance(action, argparse._VersionAction | argparse._HelpAction)):
+        if (
+            "default" in text.lower()
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or not action.option_strings
+            or isinstance(action, argparse._VersionAction | argparse._HelpAction)
+        ):
             return text
         return f"{text} (default {default})"
 

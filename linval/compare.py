@@ -38,9 +38,23 @@ KT = 1.6878099  # one knot [ft/s]
 #: Below these reference RMS levels [channel unit] a channel counts as not excited: relative
 #: metrics are then dominated by round-off and drift and are reported as NaN.
 QUIET_FLOOR: dict[str, float] = {
-    "u": 1e-6, "w": 1e-6, "V": 1e-6, "alpha": 1e-9, "q": 1e-9, "theta": 1e-9, "gamma": 1e-9,
-    "h": 1e-6, "tau": 1e-4, "az": 1e-6,
-    "beta": 1e-9, "p": 1e-9, "r": 1e-9, "phi": 1e-9, "psi": 1e-9, "ay": 1e-6, "v": 1e-6,
+    "u": 1e-6,
+    "w": 1e-6,
+    "V": 1e-6,
+    "alpha": 1e-9,
+    "q": 1e-9,
+    "theta": 1e-9,
+    "gamma": 1e-9,
+    "h": 1e-6,
+    "tau": 1e-4,
+    "az": 1e-6,
+    "beta": 1e-9,
+    "p": 1e-9,
+    "r": 1e-9,
+    "phi": 1e-9,
+    "psi": 1e-9,
+    "ay": 1e-6,
+    "v": 1e-6,
 }
 
 
@@ -70,15 +84,18 @@ class ChannelMetrics:
         return {k: _jsonable(v) for k, v in self.__dict__.items()}
 
 
-def channel_metrics(name: str, unit: str, time: np.ndarray, y: np.ndarray,
-                    yhat: np.ndarray) -> ChannelMetrics:
+def channel_metrics(
+    name: str, unit: str, time: np.ndarray, y: np.ndarray, yhat: np.ndarray
+) -> ChannelMetrics:
     """Compute :class:`ChannelMetrics` for reference ``y`` and prediction ``yhat``."""
-    return channels_metrics([name], [unit], time, np.reshape(y, (1, -1)),
-                            np.reshape(yhat, (1, -1)))[0]
+    return channels_metrics(
+        [name], [unit], time, np.reshape(y, (1, -1)), np.reshape(yhat, (1, -1))
+    )[0]
 
 
-def channels_metrics(names: Sequence[str], units: Sequence[str], time: np.ndarray,
-                     Y: np.ndarray, Yhat: np.ndarray) -> list[ChannelMetrics]:
+def channels_metrics(
+    names: Sequence[str], units: Sequence[str], time: np.ndarray, Y: np.ndarray, Yhat: np.ndarray
+) -> list[ChannelMetrics]:
     """:class:`ChannelMetrics` of every row of ``Y`` (references) against ``Yhat``, computed
     for all rows at once (each reduction runs along a row as it would along the channel's own
     array, and the norms are its dot products: a row's numbers do not depend on the others),
@@ -104,11 +121,23 @@ def channels_metrics(names: Sequence[str], units: Sequence[str], time: np.ndarra
             tic = rms_e[i] / (rms_y[i] + rms_yhat[i])
         else:
             nrmse = fit = tic = math.nan
-        out.append(ChannelMetrics(
-            name=name, unit=unit, peak_error=peak_e[i], t_peak_error=t_e[i],
-            rms_error=rms_e[i], nrmse=nrmse, fit_percent=fit, tic=tic,
-            peak_reference=py[i], peak_prediction=ph[i], peak_value_error=ph[i] - py[i],
-            peak_time_error=t_h[i] - t_y[i], excited=bool(excited)))
+        out.append(
+            ChannelMetrics(
+                name=name,
+                unit=unit,
+                peak_error=peak_e[i],
+                t_peak_error=t_e[i],
+                rms_error=rms_e[i],
+                nrmse=nrmse,
+                fit_percent=fit,
+                tic=tic,
+                peak_reference=py[i],
+                peak_prediction=ph[i],
+                peak_value_error=ph[i] - py[i],
+                peak_time_error=t_h[i] - t_y[i],
+                excited=bool(excited),
+            )
+        )
     return out
 
 
@@ -117,9 +146,16 @@ def channels_metrics(names: Sequence[str], units: Sequence[str], time: np.ndarra
 #: body-axis u, not the airspeed V; for the small incidences of cruise ΔV = u cos αe + w sin αe
 #: differs from u by a few per cent of w, so airspeed tolerances are applied to u and say so.
 QUANTITY: dict[str, str] = {
-    "u": "airspeed (body-axis u)", "w": "body-axis w", "V": "airspeed", "alpha": "angle of attack",
-    "q": "pitch rate", "theta": "pitch angle", "h": "altitude", "gamma": "flight-path angle",
-    "tau": "thrust", "az": "normal acceleration",
+    "u": "airspeed (body-axis u)",
+    "w": "body-axis w",
+    "V": "airspeed",
+    "alpha": "angle of attack",
+    "q": "pitch rate",
+    "theta": "pitch angle",
+    "h": "altitude",
+    "gamma": "flight-path angle",
+    "tau": "thrust",
+    "az": "normal acceleration",
 }
 #: Thrust step rule: the steady value is the mean over this window after the power change is
 #: complete [s]: late enough for a turbine's spool ramp (0.05 s for a 2 % step on the A4, about
@@ -212,8 +248,11 @@ class ChannelTolerance:
                 parts.append(f"±{_fmt_value(self.peak, unit)}")
         if self.relative is not None:
             parts.append(f"±{100 * self.relative:g} % of its largest change")
-        bounds = (" or ".join(parts) + (", the larger" if len(parts) > 1 else "")
-                  if self.either else ", ".join(parts))
+        bounds = (
+            " or ".join(parts) + (", the larger" if len(parts) > 1 else "")
+            if self.either
+            else ", ".join(parts)
+        )
         extra = []
         if self.fit_percent is not None:
             extra.append(f"fit ≥ {self.fit_percent:g} %")
@@ -267,16 +306,20 @@ class ChannelTolerance:
         ratios = []
         bound = self._allowed(abs(m.peak_reference), True)
         if bound is not None:
-            ratios.append(m.peak_error / bound[0] if bound[0] > 0 else
-                          (0.0 if m.peak_error == 0 else math.inf))
+            ratios.append(
+                m.peak_error / bound[0]
+                if bound[0] > 0
+                else (0.0 if m.peak_error == 0 else math.inf)
+            )
         if self.fit_percent is not None and m.excited:
             ratios.append((100.0 - m.fit_percent) / max(100.0 - self.fit_percent, 1e-12))
         if self.tic is not None and m.excited:
             ratios.append(m.tic / self.tic)
         return max(ratios) if ratios else 0.0
 
-    def judge(self, time: np.ndarray, y: np.ndarray, yhat: np.ndarray,
-              m: ChannelMetrics) -> Judgement:
+    def judge(
+        self, time: np.ndarray, y: np.ndarray, yhat: np.ndarray, m: ChannelMetrics
+    ) -> Judgement:
         """Apply the rule to reference ``y`` and prediction ``yhat``: the verdict with reasons."""
         if self.step:
             return _judge_step(self, time, y, yhat, m)
@@ -312,15 +355,22 @@ class ChannelTolerance:
                 measured_text = ", ".join([measured_text] * bool(measured_text) + fits)
                 allowed_text = self.describe(m.unit) if not allowed_text else allowed_text
             why += self._fit_reasons(m)
-        if (self.window is not None and self.window_rel is not None and time.size
-                and time[-1] < self.window[1] - 1e-9):
+        if (
+            self.window is not None
+            and self.window_rel is not None
+            and time.size
+            and time[-1] < self.window[1] - 1e-9
+        ):
             after = time[-1] - self.window[1] + self.window_rel[1]
-            measured_text += (f"; the record ends {after:.3g} s after the input, short of the "
-                              f"{self.window_rel[1]:g} s the rule's window asks for: judged "
-                              "over what it has")
+            measured_text += (
+                f"; the record ends {after:.3g} s after the input, short of the "
+                f"{self.window_rel[1]:g} s the rule's window asks for: judged "
+                "over what it has"
+            )
         margin = max(ratios) if ratios else None
-        return Judgement(not why, tuple(why), measured, allowed, measured_text, allowed_text,
-                         margin)
+        return Judgement(
+            not why, tuple(why), measured, allowed, measured_text, allowed_text, margin
+        )
 
 
 def _window_range(time: np.ndarray, window: tuple[float, float] | None) -> tuple[int, int]:
@@ -350,12 +400,17 @@ class Judgement:
 def _allowed_text(ct: ChannelTolerance, bound: tuple[float, str], basis: float, unit: str) -> str:
     val = f"±{_fmt_value(bound[0], unit)}"
     if ct.peak is not None and ct.relative is not None:
-        other = (f"{100 * ct.relative:g} % of the largest change {_fmt_value(basis, unit)}"
-                 if bound[1] == "abs" else f"±{_fmt_value(ct.peak, unit)}")
+        other = (
+            f"{100 * ct.relative:g} % of the largest change {_fmt_value(basis, unit)}"
+            if bound[1] == "abs"
+            else f"±{_fmt_value(ct.peak, unit)}"
+        )
         word = "larger" if ct.either else "smaller"
         if bound[1] == "rel":
-            val += (f" ({100 * ct.relative:g} % of the largest change "
-                    f"{_fmt_value(basis, unit)}, {word} than {other})")
+            val += (
+                f" ({100 * ct.relative:g} % of the largest change "
+                f"{_fmt_value(basis, unit)}, {word} than {other})"
+            )
         else:
             val += f" ({word} than {other})"
     elif bound[1] == "rel":
@@ -363,8 +418,14 @@ def _allowed_text(ct: ChannelTolerance, bound: tuple[float, str], basis: float, 
     return val
 
 
-def _peak_reason(err: float, t: float, bound: tuple[float, str], unit: str,
-                 ct: ChannelTolerance | None = None, basis: float | None = None) -> str:
+def _peak_reason(
+    err: float,
+    t: float,
+    bound: tuple[float, str],
+    unit: str,
+    ct: ChannelTolerance | None = None,
+    basis: float | None = None,
+) -> str:
     if ct is not None and basis is not None:
         allowed = _allowed_text(ct, bound, basis, unit)
     else:
@@ -399,8 +460,9 @@ class StepFacts:
     window: tuple[float, float] = (math.nan, math.nan)
 
 
-def step_facts(time: np.ndarray, y: np.ndarray, t_on: float, t_done: float,
-               settle: float = 0.0) -> StepFacts:
+def step_facts(
+    time: np.ndarray, y: np.ndarray, t_on: float, t_done: float, settle: float = 0.0
+) -> StepFacts:
     """Steady change and 10-90 % rise time of a step response ``y`` starting at ``t_on`` [s].
 
     The steady value is the mean over :data:`STEADY_WINDOW` after ``t_done``, moved later by
@@ -439,8 +501,9 @@ def step_facts(time: np.ndarray, y: np.ndarray, t_on: float, t_done: float,
     return StepFacts(steady, rise, resolved, rate, dt, t90, (float(used[0]), float(used[-1])))
 
 
-def _judge_step(ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.ndarray,
-                m: ChannelMetrics) -> Judgement:
+def _judge_step(
+    ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.ndarray, m: ChannelMetrics
+) -> Judgement:
     u = m.unit
     t_on = ct.t_on if ct.t_on is not None else float(time[0])
     t_done = ct.t_done if ct.t_done is not None else t_on
@@ -450,9 +513,17 @@ def _judge_step(ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.
         # no settled change to judge (a pulse or doublet returns to trim): the step rule is
         # about a lag's gain and rise, which such an input's edges do not show apart
         src = ct.source or "this rule"
-        return Judgement(None, (), None, None, f"{src} judges {QUANTITY.get(m.name, m.name)} "
-                         "on throttle steps and ramps (a settled change); this input returns "
-                         "towards trim", "", None)
+        return Judgement(
+            None,
+            (),
+            None,
+            None,
+            f"{src} judges {QUANTITY.get(m.name, m.name)} "
+            "on throttle steps and ramps (a settled change); this input returns "
+            "towards trim",
+            "",
+            None,
+        )
     # A slow response (a piston's lag, a large turbine step) is not settled 2 s after the input:
     # start the window at three times the slower 90 % time (a first-order lag is then within
     # 0.1 % of its final value).
@@ -467,9 +538,11 @@ def _judge_step(ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.
     allowed = (ct.steady_rel or 0.0) * abs(ref.steady)
     ratios.append(err / allowed if allowed > 0 else (0.0 if err == 0 else math.inf))
     if not err <= allowed:
-        why.append(f"steady thrust change: linear {_fmt_value(lin.steady, u)} against JSBSim's "
-                   f"{_fmt_value(ref.steady, u)}, an error of {_fmt_value(err, u)} beyond the "
-                   f"±{_fmt_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %) allowed")
+        why.append(
+            f"steady thrust change: linear {_fmt_value(lin.steady, u)} against JSBSim's "
+            f"{_fmt_value(ref.steady, u)}, an error of {_fmt_value(err, u)} beyond the "
+            f"±{_fmt_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %) allowed"
+        )
 
     def rise_words(f: StepFacts, who: str) -> str:
         if not math.isfinite(f.rise):
@@ -478,10 +551,14 @@ def _judge_step(ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.
             n = max(1, math.ceil(f.rise / f.dt - 1e-9))
             steps = f"{n} record step{'s' if n > 1 else ''}"
             if who == "JSBSim":  # data, not a model: say what the samples show
-                return (f"JSBSim's 10-90 % rise falls within {steps} of dt = {f.dt:.4g} s, "
-                        f"not resolved (mean rate about {_fmt_rate(abs(f.rate), u)})")
-            return (f"{who}: static gain — lag not resolved at dt = {f.dt:.4g} s "
-                    f"(its 10-90 % rise falls within {steps})")
+                return (
+                    f"JSBSim's 10-90 % rise falls within {steps} of dt = {f.dt:.4g} s, "
+                    f"not resolved (mean rate about {_fmt_rate(abs(f.rate), u)})"
+                )
+            return (
+                f"{who}: static gain — lag not resolved at dt = {f.dt:.4g} s "
+                f"(its 10-90 % rise falls within {steps})"
+            )
         return f"{who} rises in {f.rise:.3g} s (10-90 %, mean rate {_fmt_rate(f.rate, u)})"
 
     rise_text = f"{rise_words(ref, 'JSBSim')}; {rise_words(lin, 'linear model')}"
@@ -492,23 +569,42 @@ def _judge_step(ct: ChannelTolerance, time: np.ndarray, y: np.ndarray, yhat: np.
         rerr = abs(lin.rise - ref.rise)
         ratios.append(rerr / rise_allowed)
         if not rerr <= rise_allowed:
-            why.append(f"10-90 % rise time: linear {lin.rise:.3g} s against JSBSim's "
-                       f"{ref.rise:.3g} s, beyond the ±{rise_allowed:.3g} s allowed")
+            why.append(
+                f"10-90 % rise time: linear {lin.rise:.3g} s against JSBSim's "
+                f"{ref.rise:.3g} s, beyond the ±{rise_allowed:.3g} s allowed"
+            )
     elif ct.rise_rel is not None:
         rise_text += "; only the steady change is judged"
-    measured_text = (f"steady change (mean over t = {ref.window[0]:.3g}-{ref.window[1]:.3g} s) "
-                     f"{_fmt_value(ref.steady, u)} (JSBSim) against {_fmt_value(lin.steady, u)} "
-                     f"(linear), error {_fmt_value(err, u)}; " + rise_text)
+    measured_text = (
+        f"steady change (mean over t = {ref.window[0]:.3g}-{ref.window[1]:.3g} s) "
+        f"{_fmt_value(ref.steady, u)} (JSBSim) against {_fmt_value(lin.steady, u)} "
+        f"(linear), error {_fmt_value(err, u)}; " + rise_text
+    )
     allowed_text = f"steady change ±{_fmt_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %)"
     if rise_allowed is not None:
         allowed_text += f", rise time ±{rise_allowed:.3g} s"
-    details = {"steady_reference": ref.steady, "steady_linear": lin.steady,
-               "rise_reference": ref.rise, "rise_linear": lin.rise,
-               "rise_resolved_reference": ref.resolved, "rise_resolved_linear": lin.resolved,
-               "rate_reference": ref.rate, "rise_judged": rise_judged, "record_dt": ref.dt,
-               "steady_window": list(ref.window)}
-    return Judgement(not why, tuple(why), err, allowed, measured_text, allowed_text,
-                     max(ratios), {k: _jsonable(v) for k, v in details.items()})
+    details = {
+        "steady_reference": ref.steady,
+        "steady_linear": lin.steady,
+        "rise_reference": ref.rise,
+        "rise_linear": lin.rise,
+        "rise_resolved_reference": ref.resolved,
+        "rise_resolved_linear": lin.resolved,
+        "rate_reference": ref.rate,
+        "rise_judged": rise_judged,
+        "record_dt": ref.dt,
+        "steady_window": list(ref.window),
+    }
+    return Judgement(
+        not why,
+        tuple(why),
+        err,
+        allowed,
+        measured_text,
+        allowed_text,
+        max(ratios),
+        {k: _jsonable(v) for k, v in details.items()},
+    )
 
 
 def _fmt_rate(rate: float, unit: str) -> str:
@@ -591,8 +687,9 @@ class ToleranceSet:
     resolved: bool = False
 
 
-def resolve_tolerance(tol: ToleranceSet, driven: Iterable[str], t_on: float | None = None,
-                      t_done: float | None = None) -> ToleranceSet:
+def resolve_tolerance(
+    tol: ToleranceSet, driven: Iterable[str], t_on: float | None = None, t_done: float | None = None
+) -> ToleranceSet:
     """The set as it applies to a manoeuvre driving ``driven`` from ``t_on`` to ``t_done`` [s].
 
     A set with named tests picks the test of the manoeuvre's kind (a throttle input is a power
@@ -615,18 +712,38 @@ def resolve_tolerance(tol: ToleranceSet, driven: Iterable[str], t_on: float | No
     # the lateral axis: an aileron input is a roll test, a rudder input a Dutch-roll test;
     # a manoeuvre driving both axes is judged by both axes' tests
     lat = "xi" if "xi" in driven else "zeta" if "zeta" in driven else None
-    found = [t for t in (tol.tests.get(key) if key else None,
-                         tol.tests.get(lat) if lat else None) if t is not None]
+    found = [
+        t
+        for t in (tol.tests.get(key) if key else None, tol.tests.get(lat) if lat else None)
+        if t is not None
+    ]
     if not found:
-        what = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder",
-                None: "unforced"}[key or lat]
-        return replace(tol, channels={}, tests={}, resolved=True, judged_modes=frozenset(),
-                       test=f"{tol.name} has no test for {what} flights")
+        what = {
+            "eta": "elevator",
+            "epsilon": "throttle",
+            "xi": "aileron",
+            "zeta": "rudder",
+            None: "unforced",
+        }[key or lat]
+        return replace(
+            tol,
+            channels={},
+            tests={},
+            resolved=True,
+            judged_modes=frozenset(),
+            test=f"{tol.name} has no test for {what} flights",
+        )
     chans = {k: _timed(v, t_on, t_done) for test in found for k, v in test.channels.items()}
-    return replace(tol, channels=chans, tests={}, resolved=True,
-                   judged_modes=frozenset().union(*(t.modes for t in found)),
-                   test=" and ".join(f"{tol.name}{' ' if t.code[:1].isdigit() else ': '}"
-                                     f"{t.code} {t.title}" for t in found))
+    return replace(
+        tol,
+        channels=chans,
+        tests={},
+        resolved=True,
+        judged_modes=frozenset().union(*(t.modes for t in found)),
+        test=" and ".join(
+            f"{tol.name}{' ' if t.code[:1].isdigit() else ': '}{t.code} {t.title}" for t in found
+        ),
+    )
 
 
 def _timed(ct: ChannelTolerance, t_on: float | None, t_done: float | None) -> ChannelTolerance:
@@ -662,22 +779,39 @@ def input_timing(r: Response) -> tuple[set[str], float | None, float | None]:
 P60 = "part60"
 #: Part 60 row 2.c.10, short period dynamics: "±1.5° pitch angle or ±2°/s pitch rate, ±0.10 g
 #: acceleration" (14 CFR Part 60 App. A Table A2A); no record window is stated.
-SHORT_PERIOD = ManoeuvreTest("2.c.10", "short period dynamics", {
-    "theta": ChannelTolerance(peak=1.5 * DEG, source=f"{P60} 2.c.10", group="pitch"),
-    "q": ChannelTolerance(peak=2.0 * DEG, source=f"{P60} 2.c.10", group="pitch"),
-    "az": ChannelTolerance(peak=0.10 * G0, source=f"{P60} 2.c.10"),
-}, frozenset({"phugoid"}), "every elevator input; pitch angle or pitch rate, and normal "
-   "acceleration; the phugoid by 2.c.9 where the free response holds a period")
+SHORT_PERIOD = ManoeuvreTest(
+    "2.c.10",
+    "short period dynamics",
+    {
+        "theta": ChannelTolerance(peak=1.5 * DEG, source=f"{P60} 2.c.10", group="pitch"),
+        "q": ChannelTolerance(peak=2.0 * DEG, source=f"{P60} 2.c.10", group="pitch"),
+        "az": ChannelTolerance(peak=0.10 * G0, source=f"{P60} 2.c.10"),
+    },
+    frozenset({"phugoid"}),
+    "every elevator input; pitch angle or pitch rate, and normal "
+    "acceleration; the phugoid by 2.c.9 where the free response holds a period",
+)
 #: Part 60 row 2.c.1, power change dynamics: "±3 kt airspeed, ±100 ft altitude, ±20 % or ±1.5°
 #: pitch angle", recorded "from at least 5 seconds before the power change is initiated to 15
 #: seconds after the power change is completed".
-POWER_CHANGE = ManoeuvreTest("2.c.1", "power change dynamics", {
-    "u": ChannelTolerance(peak=3.0 * KT, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
-    "h": ChannelTolerance(peak=100.0, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
-    "theta": ChannelTolerance(peak=1.5 * DEG, relative=0.20, either=True,
-                              source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
-}, frozenset({"phugoid"}), "every throttle input; the record window from 5 s before the "
-   "power change to 15 s after the throttle input is complete")
+POWER_CHANGE = ManoeuvreTest(
+    "2.c.1",
+    "power change dynamics",
+    {
+        "u": ChannelTolerance(peak=3.0 * KT, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
+        "h": ChannelTolerance(peak=100.0, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
+        "theta": ChannelTolerance(
+            peak=1.5 * DEG,
+            relative=0.20,
+            either=True,
+            source=f"{P60} 2.c.1",
+            window_rel=(5.0, 15.0),
+        ),
+    },
+    frozenset({"phugoid"}),
+    "every throttle input; the record window from 5 s before the "
+    "power change to 15 s after the throttle input is complete",
+)
 
 #: Part 60's lateral-directional rows (Table A2A; the row numbers are not checked against the
 #: current text here, so the tests are named by the table): roll response "±10 % or ±2°/s
@@ -687,18 +821,32 @@ POWER_CHANGE = ManoeuvreTest("2.c.1", "power change dynamics", {
 #: peak rate" for rudder inputs. Each "or" is the less restrictive (``either``; the period:
 #: the larger of 0.5 s and 10 %). Numbers as issue 16 states them; not checked against the
 #: regulation's current text.
-ROLL_RESPONSE = ManoeuvreTest("A2A", "roll response and spiral stability", {
-    "p": ChannelTolerance(peak=2.0 * DEG, relative=0.10, either=True,
-                          source=f"{P60} A2A roll response"),
-    "phi": ChannelTolerance(peak=2.0 * DEG, relative=0.10, either=True,
-                            source=f"{P60} A2A spiral stability"),
-}, frozenset({"dutch roll"}), "every aileron input; roll rate and bank angle, each the "
-   "less restrictive of its two bounds; the Dutch roll where the free response holds a period")
-DUTCH_ROLL = ManoeuvreTest("A2A", "Dutch roll and small yaw inputs", {
-    "r": ChannelTolerance(peak=0.15 * DEG, relative=0.20, either=True,
-                          source=f"{P60} A2A small yaw inputs"),
-}, frozenset({"dutch roll"}), "every rudder input; the Dutch roll's period and damping, and "
-   "yaw rate by the small-input row")
+ROLL_RESPONSE = ManoeuvreTest(
+    "A2A",
+    "roll response and spiral stability",
+    {
+        "p": ChannelTolerance(
+            peak=2.0 * DEG, relative=0.10, either=True, source=f"{P60} A2A roll response"
+        ),
+        "phi": ChannelTolerance(
+            peak=2.0 * DEG, relative=0.10, either=True, source=f"{P60} A2A spiral stability"
+        ),
+    },
+    frozenset({"dutch roll"}),
+    "every aileron input; roll rate and bank angle, each the "
+    "less restrictive of its two bounds; the Dutch roll where the free response holds a period",
+)
+DUTCH_ROLL = ManoeuvreTest(
+    "A2A",
+    "Dutch roll and small yaw inputs",
+    {
+        "r": ChannelTolerance(
+            peak=0.15 * DEG, relative=0.20, either=True, source=f"{P60} A2A small yaw inputs"
+        ),
+    },
+    frozenset({"dutch roll"}),
+    "every rudder input; the Dutch roll's period and damping, and yaw rate by the small-input row",
+)
 
 #: The Dutch roll's absolute period alternative [s]: "±0.5 s or ±10 % of period".
 DUTCH_ROLL_PERIOD_S = {"dutch roll": 0.5}
@@ -707,27 +855,54 @@ OWN = "linval (own)"
 #: linval's own rules for what Part 60's tests leave unjudged, each with its reason.
 LINVAL_OWN: dict[str, dict[str, ChannelTolerance]] = {
     "eta": {
-        "alpha": ChannelTolerance(peak=1.5 * DEG, source=OWN, reason=(
-            "the short period's heave shows in α = w/V0; 2.c.10's pitch-angle bound")),
-        "gamma": ChannelTolerance(peak=1.5 * DEG, source=OWN, reason=(
-            "γ = θ − α: the flight-path change the pitch bound of 2.c.10 implies")),
-        "u": ChannelTolerance(peak=3.0 * KT, source=OWN, reason=(
-            "the slow speed change after an elevator input; 2.c.1's airspeed bound")),
-        "h": ChannelTolerance(peak=100.0, source=OWN, reason=(
-            "the slow height change after an elevator input; 2.c.1's altitude bound")),
+        "alpha": ChannelTolerance(
+            peak=1.5 * DEG,
+            source=OWN,
+            reason=("the short period's heave shows in α = w/V0; 2.c.10's pitch-angle bound"),
+        ),
+        "gamma": ChannelTolerance(
+            peak=1.5 * DEG,
+            source=OWN,
+            reason=("γ = θ − α: the flight-path change the pitch bound of 2.c.10 implies"),
+        ),
+        "u": ChannelTolerance(
+            peak=3.0 * KT,
+            source=OWN,
+            reason=("the slow speed change after an elevator input; 2.c.1's airspeed bound"),
+        ),
+        "h": ChannelTolerance(
+            peak=100.0,
+            source=OWN,
+            reason=("the slow height change after an elevator input; 2.c.1's altitude bound"),
+        ),
     },
     "epsilon": {
-        "tau": ChannelTolerance(step=True, steady_rel=0.05, rise_rel=0.20, source=OWN, reason=(
-            "the engine model judged on what a lag predicts: its steady gain, and its rise "
-            "where the recording resolves one; Part 60 has no thrust row for 2.c.1")),
-        "alpha": ChannelTolerance(peak=1.5 * DEG, source=OWN, reason=(
-            "α after a power change; 2.c.1's pitch-angle bound")),
-        "gamma": ChannelTolerance(peak=1.5 * DEG, source=OWN, reason=(
-            "γ after a power change; 2.c.1's pitch-angle bound")),
-        "q": ChannelTolerance(peak=2.0 * DEG, source=OWN, reason=(
-            "pitch rate after a power change; 2.c.10's pitch-rate bound")),
-        "az": ChannelTolerance(peak=0.10 * G0, source=OWN, reason=(
-            "normal acceleration after a power change; 2.c.10's bound")),
+        "tau": ChannelTolerance(
+            step=True,
+            steady_rel=0.05,
+            rise_rel=0.20,
+            source=OWN,
+            reason=(
+                "the engine model judged on what a lag predicts: its steady gain, and its rise "
+                "where the recording resolves one; Part 60 has no thrust row for 2.c.1"
+            ),
+        ),
+        "alpha": ChannelTolerance(
+            peak=1.5 * DEG, source=OWN, reason=("α after a power change; 2.c.1's pitch-angle bound")
+        ),
+        "gamma": ChannelTolerance(
+            peak=1.5 * DEG, source=OWN, reason=("γ after a power change; 2.c.1's pitch-angle bound")
+        ),
+        "q": ChannelTolerance(
+            peak=2.0 * DEG,
+            source=OWN,
+            reason=("pitch rate after a power change; 2.c.10's pitch-rate bound"),
+        ),
+        "az": ChannelTolerance(
+            peak=0.10 * G0,
+            source=OWN,
+            reason=("normal acceleration after a power change; 2.c.10's bound"),
+        ),
     },
 }
 
@@ -736,13 +911,19 @@ def _part60() -> ToleranceSet:
     return ToleranceSet(
         name=P60,
         description="14 CFR Part 60 App. A Table A2A as written: 2.c.10 short period for "
-                    "elevator inputs, 2.c.1 power change dynamics for throttle inputs, 2.c.9 "
-                    "phugoid where the flight shows it",
+        "elevator inputs, 2.c.1 power change dynamics for throttle inputs, 2.c.9 "
+        "phugoid where the flight shows it",
         channels=dict(SHORT_PERIOD.channels),
-        mode_period_rel=0.10, mode_t_half_rel=0.10, mode_zeta_abs=0.02,
+        mode_period_rel=0.10,
+        mode_t_half_rel=0.10,
+        mode_zeta_abs=0.02,
         mode_period_abs=DUTCH_ROLL_PERIOD_S,
-        tests={"eta": SHORT_PERIOD, "epsilon": POWER_CHANGE, "xi": ROLL_RESPONSE,
-               "zeta": DUTCH_ROLL},
+        tests={
+            "eta": SHORT_PERIOD,
+            "epsilon": POWER_CHANGE,
+            "xi": ROLL_RESPONSE,
+            "zeta": DUTCH_ROLL,
+        },
     )
 
 
@@ -750,27 +931,49 @@ def _linval() -> ToleranceSet:
     tests = {}
     for inp, base in (("eta", SHORT_PERIOD), ("epsilon", POWER_CHANGE)):
         chans = {**LINVAL_OWN[inp], **base.channels}
-        tests[inp] = replace(base, channels=chans, modes=frozenset({"phugoid", "short period"}),
-                             code=f"{P60} {base.code}",
-                             title=f"{base.title} plus linval's own rules",
-                             note=base.note + "; plus linval's own rules for the other "
-                             "channels, and the short period mode by 2.c.9's bounds")
+        tests[inp] = replace(
+            base,
+            channels=chans,
+            modes=frozenset({"phugoid", "short period"}),
+            code=f"{P60} {base.code}",
+            title=f"{base.title} plus linval's own rules",
+            note=base.note + "; plus linval's own rules for the other "
+            "channels, and the short period mode by 2.c.9's bounds",
+        )
     tests["xi"], tests["zeta"] = ROLL_RESPONSE, DUTCH_ROLL  # no own lateral rules yet
     return ToleranceSet(
         name="linval",
         description="Part 60's tests plus linval's own rules for the channels they leave "
-                    "unjudged (thrust, α, γ, ...), each labelled 'linval (own)' with its reason",
+        "unjudged (thrust, α, γ, ...), each labelled 'linval (own)' with its reason",
         channels=dict(tests["eta"].channels),
-        mode_period_rel=0.10, mode_t_half_rel=0.10, mode_zeta_abs=0.02, tests=tests,
+        mode_period_rel=0.10,
+        mode_t_half_rel=0.10,
+        mode_zeta_abs=0.02,
+        tests=tests,
         mode_period_abs=DUTCH_ROLL_PERIOD_S,
     )
 
 
 def _fit(name: str, fit: float, tic: float) -> ToleranceSet:
-    chans = ("u", "alpha", "q", "theta", "h", "gamma", "tau", "az",
-             "beta", "p", "r", "phi", "psi", "ay")
+    chans = (
+        "u",
+        "alpha",
+        "q",
+        "theta",
+        "h",
+        "gamma",
+        "tau",
+        "az",
+        "beta",
+        "p",
+        "r",
+        "phi",
+        "psi",
+        "ay",
+    )
     return ToleranceSet(
-        name=name, description=f"relative: fit ≥ {fit:g} % and Theil coefficient ≤ {tic:g}",
+        name=name,
+        description=f"relative: fit ≥ {fit:g} % and Theil coefficient ≤ {tic:g}",
         channels={c: ChannelTolerance(fit_percent=fit, tic=tic) for c in chans},
     )
 
@@ -788,8 +991,9 @@ DEFAULT_TOLERANCE = "part60"
 _TOL_KEYS = {"peak", "peak_deg", "relative", "fit_percent", "tic", "either"}
 
 
-def get_tolerance(spec: str | ToleranceSet | Mapping[str, Any] | None, *,
-                  file: str | None = None) -> ToleranceSet:
+def get_tolerance(
+    spec: str | ToleranceSet | Mapping[str, Any] | None, *, file: str | None = None
+) -> ToleranceSet:
     """Resolve a tolerance set: a shipped name, a ``.toml`` file path, a mapping or a set.
 
     A TOML file (or mapping) looks like::
@@ -824,13 +1028,17 @@ def get_tolerance(spec: str | ToleranceSet | Mapping[str, Any] | None, *,
             except tomllib.TOMLDecodeError as exc:
                 raise ConfigError(spec, None, f"not valid TOML: {exc}") from None
             return tolerance_from_mapping(data, file=spec, default_name=path.stem)
-        raise ConfigError(file, "tolerance", unknown("tolerance set", spec, TOLERANCE_SETS)
-                          + "; or give a .toml file")
+        raise ConfigError(
+            file,
+            "tolerance",
+            unknown("tolerance set", spec, TOLERANCE_SETS) + "; or give a .toml file",
+        )
     return tolerance_from_mapping(spec, file=file)
 
 
-def tolerance_from_mapping(data: Mapping[str, Any], *, file: str | None = None,
-                           default_name: str = "custom") -> ToleranceSet:
+def tolerance_from_mapping(
+    data: Mapping[str, Any], *, file: str | None = None, default_name: str = "custom"
+) -> ToleranceSet:
     """Build a :class:`ToleranceSet` from its mapping form (see :func:`get_tolerance`)."""
     allowed = {"name", "based_on", "description", "channels", "modes"}
     for key in data:
@@ -850,13 +1058,15 @@ def tolerance_from_mapping(data: Mapping[str, Any], *, file: str | None = None,
                 raise ConfigError(file, f"channels.{ch}.{key}", unknown("bound", key, _TOL_KEYS))
             if key == "either":
                 if not isinstance(value, bool):
-                    raise ConfigError(file, f"channels.{ch}.either",
-                                      f"must be true or false, got {value!r}")
+                    raise ConfigError(
+                        file, f"channels.{ch}.either", f"must be true or false, got {value!r}"
+                    )
                 kw["either"] = value
                 continue
             if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-                raise ConfigError(file, f"channels.{ch}.{key}",
-                                  f"must be a non-negative number, got {value!r}")
+                raise ConfigError(
+                    file, f"channels.{ch}.{key}", f"must be a non-negative number, got {value!r}"
+                )
             if key == "peak_deg":
                 kw["peak"] = float(value) * DEG
             else:
@@ -865,23 +1075,40 @@ def tolerance_from_mapping(data: Mapping[str, Any], *, file: str | None = None,
         overrides[ch] = channels[ch]
     # A channel given in the file is judged by that bound in every test of the base set; where
     # the test judged it already, its record window and "or" pairing stay.
-    tests = {k: replace(t, channels={**t.channels, **{
-        ch: replace(ct, group=t.channels[ch].group, window_rel=t.channels[ch].window_rel)
-        if ch in t.channels else ct for ch, ct in overrides.items()}})
-        for k, t in (base.tests.items() if base else ())}
+    tests = {
+        k: replace(
+            t,
+            channels={
+                **t.channels,
+                **{
+                    ch: replace(
+                        ct, group=t.channels[ch].group, window_rel=t.channels[ch].window_rel
+                    )
+                    if ch in t.channels
+                    else ct
+                    for ch, ct in overrides.items()
+                },
+            },
+        )
+        for k, t in (base.tests.items() if base else ())
+    }
     modes = dict(data.get("modes", {}))
     mode_keys = {"period_rel", "t_half_rel", "zeta_abs"}
     for key in modes:
         if key not in mode_keys:
             raise ConfigError(file, f"modes.{key}", unknown("mode bound", key, mode_keys))
-    pick = lambda k, attr: float(modes[k]) if k in modes else (  # noqa: E731
-        getattr(base, attr) if base else None)
+
+    def pick(k, attr):
+        return float(modes[k]) if k in modes else (getattr(base, attr) if base else None)
+
     return ToleranceSet(
-        name=str(data.get("name", default_name)), channels=channels,
+        name=str(data.get("name", default_name)),
+        channels=channels,
         description=str(data.get("description", "")),
         mode_period_rel=pick("period_rel", "mode_period_rel"),
         mode_t_half_rel=pick("t_half_rel", "mode_t_half_rel"),
-        mode_zeta_abs=pick("zeta_abs", "mode_zeta_abs"), tests=tests,
+        mode_zeta_abs=pick("zeta_abs", "mode_zeta_abs"),
+        tests=tests,
         mode_period_abs=dict(base.mode_period_abs) if base else {},
     )
 
@@ -945,11 +1172,15 @@ def estimate_poles(y: np.ndarray, dt: float, order: int) -> np.ndarray:
     return np.log(z.astype(complex)) / dt
 
 
-def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, complex]],
-                   t_start: float, tolerance: ToleranceSet,
-                   channels: Iterable[str] = ("u", "alpha", "q", "theta"),
-                   judge: Iterable[str] | None = None,
-                   judged_only: bool = False) -> list[ModeEstimate]:
+def estimate_modes(
+    reference: Response,
+    linear_poles: Sequence[tuple[str, complex]],
+    t_start: float,
+    tolerance: ToleranceSet,
+    channels: Iterable[str] = ("u", "alpha", "q", "theta"),
+    judge: Iterable[str] | None = None,
+    judged_only: bool = False,
+) -> list[ModeEstimate]:
     """Estimate the modes of the free response after ``t_start`` and match them.
 
     Oscillatory linear poles are judged against the tolerance; real ones (given by a lateral
@@ -980,8 +1211,11 @@ def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, comple
     # ... but only the modes the window can show (one period, or one time constant) are
     # matched below, and without any the estimate is not made at all
     linear_poles = [(n, p) for n, p in linear_poles if p.real != 0 or p.imag != 0]
-    linear_poles = [(n, p) for n, p in linear_poles
-                    if (2 * math.pi / abs(p.imag) if p.imag else 1.0 / abs(p.real)) <= span]
+    linear_poles = [
+        (n, p)
+        for n, p in linear_poles
+        if (2 * math.pi / abs(p.imag) if p.imag else 1.0 / abs(p.real)) <= span
+    ]
     if judged_only and judge is not None:
         linear_poles = [(n, p) for n, p in linear_poles if n in judge]
     if not linear_poles:
@@ -1016,8 +1250,9 @@ def estimate_modes(reference: Response, linear_poles: Sequence[tuple[str, comple
         if judge is not None and name not in judge:
             by = tolerance.test or tolerance.name
             passed, why, rule = None, (), f"reported, not judged by {by}"
-        out.append(ModeEstimate(name, wn_l, zeta_l, wn_n, zeta_n, period_l, period_n,
-                                passed, why, rule))
+        out.append(
+            ModeEstimate(name, wn_l, zeta_l, wn_n, zeta_n, period_l, period_n, passed, why, rule)
+        )
     return out
 
 
@@ -1039,9 +1274,18 @@ def _real_mode(name: str, p: complex, poles: np.ndarray, span: float) -> ModeEst
     if abs(q - p.real) > REAL_MODE_MATCH_REL * abs(p.real):
         return None  # nothing near it: a weakly excited mode, not a measurement
     sign = lambda x: 1.0 if x < 0 else -1.0  # noqa: E731
-    return ModeEstimate(name, abs(p.real), sign(p.real), abs(q), sign(q), math.inf, math.inf,
-                        None, (), "reported, not judged (a real mode: Part 60 judges roll and "
-                        "spiral through p and φ)")
+    return ModeEstimate(
+        name,
+        abs(p.real),
+        sign(p.real),
+        abs(q),
+        sign(q),
+        math.inf,
+        math.inf,
+        None,
+        (),
+        "reported, not judged (a real mode: Part 60 judges roll and spiral through p and φ)",
+    )
 
 
 def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
@@ -1056,8 +1300,10 @@ def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
         src = tol.name
     parts = [f"period ±{100 * tol.mode_period_rel:g} %"]
     if name in tol.mode_period_abs:
-        parts = [f"period ±{tol.mode_period_abs[name]:g} s or ±{100 * tol.mode_period_rel:g} "
-                 "%, the larger"]
+        parts = [
+            f"period ±{tol.mode_period_abs[name]:g} s or ±{100 * tol.mode_period_rel:g} "
+            "%, the larger"
+        ]
     alts = []
     if tol.mode_t_half_rel is not None:
         alts.append(f"time to half amplitude ±{100 * tol.mode_t_half_rel:g} %")
@@ -1068,8 +1314,9 @@ def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
     return f"{src}: " + ", and ".join(parts) + (f" ({used})" if used else "")
 
 
-def _judge_mode(tol: ToleranceSet, p: complex, q: complex, name: str = ""
-                ) -> tuple[bool | None, tuple[str, ...], str]:
+def _judge_mode(
+    tol: ToleranceSet, p: complex, q: complex, name: str = ""
+) -> tuple[bool | None, tuple[str, ...], str]:
     """The verdict on one estimated mode, why not, and which damping alternative held."""
     if tol.mode_period_rel is None:
         return None, (), ""
@@ -1089,10 +1336,17 @@ def _judge_mode(tol: ToleranceSet, p: complex, q: complex, name: str = ""
     if tol.mode_zeta_abs is not None:
         ok_zeta = abs(-q.real / abs(q) + p.real / abs(p)) <= tol.mode_zeta_abs
     if not (ok_half or ok_zeta):
-        why.append(f"damping ζ {-q.real / abs(q):.3f} vs linear {-p.real / abs(p):.3f}: "
-                   "neither its time to half amplitude nor its damping ratio holds")
-    used = ("time to half amplitude holds" if ok_half else
-            "the damping-ratio alternative was used" if ok_zeta else "")
+        why.append(
+            f"damping ζ {-q.real / abs(q):.3f} vs linear {-p.real / abs(p):.3f}: "
+            "neither its time to half amplitude nor its damping ratio holds"
+        )
+    used = (
+        "time to half amplitude holds"
+        if ok_half
+        else "the damping-ratio alternative was used"
+        if ok_zeta
+        else ""
+    )
     return (not why), tuple(why), used
 
 
@@ -1152,10 +1406,15 @@ class ChannelResult:
         d["tolerance"] = self.tolerance.describe(self.metrics.unit) if self.tolerance else None
         d["pass"] = self.passed
         d["reasons"] = list(self.reasons)
-        d.update(rule=self.rule, measured=_jsonable(self.measured),
-                 allowed=_jsonable(self.allowed), measured_text=self.measured_text,
-                 allowed_text=self.allowed_text, margin=_jsonable(self.margin),
-                 reason=self.reason or None)
+        d.update(
+            rule=self.rule,
+            measured=_jsonable(self.measured),
+            allowed=_jsonable(self.allowed),
+            measured_text=self.measured_text,
+            allowed_text=self.allowed_text,
+            margin=_jsonable(self.margin),
+            reason=self.reason or None,
+        )
         if self.details:
             d["step"] = dict(self.details)
         return d
@@ -1163,11 +1422,17 @@ class ChannelResult:
     def summary_fields(self) -> dict[str, Any]:
         """The verdict's scalars and words for a campaign store row (``<ch>.rule``, ...)."""
         n = self.name
-        return {f"{n}.pass": self.passed, f"{n}.margin": _jsonable(self.margin),
-                f"{n}.rule": self.rule, f"{n}.measured": self.measured_text or None,
-                f"{n}.allowed": self.allowed_text or None, f"{n}.reason": self.reason or None,
-                f"{n}.allowed_value": _jsonable(self.allowed)
-                if self.tolerance is not None and not self.tolerance.step else None}
+        return {
+            f"{n}.pass": self.passed,
+            f"{n}.margin": _jsonable(self.margin),
+            f"{n}.rule": self.rule,
+            f"{n}.measured": self.measured_text or None,
+            f"{n}.allowed": self.allowed_text or None,
+            f"{n}.reason": self.reason or None,
+            f"{n}.allowed_value": _jsonable(self.allowed)
+            if self.tolerance is not None and not self.tolerance.step
+            else None,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -1185,13 +1450,15 @@ class Comparison:
     def passed(self) -> bool:
         """True when every judged channel and every judged mode passes."""
         return all(c.passed is not False for c in self.channels) and all(
-            m.passed is not False for m in self.modes)
+            m.passed is not False for m in self.modes
+        )
 
     @property
     def verdict(self) -> str:
         """``"pass"``, ``"fail"`` or ``"not judged"`` (no channel and no mode judged)."""
         judged = [c.passed for c in self.channels if c.passed is not None] + [
-            m.passed for m in self.modes if m.passed is not None]
+            m.passed for m in self.modes if m.passed is not None
+        ]
         if not judged:
             return "not judged"
         return "pass" if all(judged) else "fail"
@@ -1215,14 +1482,19 @@ class Comparison:
         return format_table(self)
 
 
-def compare(reference: Response, prediction: Response, *,
-            channels: Iterable[str] | None = None,
-            tolerance: str | ToleranceSet | Mapping[str, Any] | None = None,
-            linear_poles: Sequence[tuple[str, complex]] = (),
-            free_from: float | None = None, judge_modes: Iterable[str] | None = None,
-            meta: Mapping[str, Any] | None = None,
-            mode_channels: Iterable[str] | None = None,
-            report_modes: bool = True) -> Comparison:
+def compare(
+    reference: Response,
+    prediction: Response,
+    *,
+    channels: Iterable[str] | None = None,
+    tolerance: str | ToleranceSet | Mapping[str, Any] | None = None,
+    linear_poles: Sequence[tuple[str, complex]] = (),
+    free_from: float | None = None,
+    judge_modes: Iterable[str] | None = None,
+    meta: Mapping[str, Any] | None = None,
+    mode_channels: Iterable[str] | None = None,
+    report_modes: bool = True,
+) -> Comparison:
     """Compare a reference (nonlinear) response with a prediction (linear) channel by channel.
 
     Parameters
@@ -1253,24 +1525,31 @@ def compare(reference: Response, prediction: Response, *,
         histories; the estimate is 4 % of an A4 case).
     """
     if reference.n != prediction.n or not within(reference.time, prediction.time, 1e-9):
-        raise LinvalError("the two responses are not on the same time grid "
-                          f"({reference.n} and {prediction.n} samples)")
+        raise LinvalError(
+            "the two responses are not on the same time grid "
+            f"({reference.n} and {prediction.n} samples)"
+        )
     tol = get_tolerance(tolerance)
     if not tol.resolved:
         driven, t_on, t_done = input_timing(reference)
         if driven:
             tol = resolve_tolerance(tol, driven, t_on, t_done)
     if channels is None:
-        channels = [n for n in reference.names if n in prediction.names
-                    and n not in ("eta", "epsilon", "xi", "zeta")]
+        channels = [
+            n
+            for n in reference.names
+            if n in prediction.names and n not in ("eta", "epsilon", "xi", "zeta")
+        ]
     results = []
     channels = list(channels)
     units = [reference.unit(name) for name in channels]
-    metrics = channels_metrics(channels, units, reference.time,
-                               np.array([reference[n] for n in channels]).reshape(
-                                   len(channels), reference.n),
-                               np.array([prediction[n] for n in channels]).reshape(
-                                   len(channels), reference.n))
+    metrics = channels_metrics(
+        channels,
+        units,
+        reference.time,
+        np.array([reference[n] for n in channels]).reshape(len(channels), reference.n),
+        np.array([prediction[n] for n in channels]).reshape(len(channels), reference.n),
+    )
     for name, unit, m in zip(channels, units, metrics, strict=True):
         y, yhat = reference[name], prediction[name]
         ct = tol.channels.get(name)
@@ -1281,18 +1560,36 @@ def compare(reference: Response, prediction: Response, *,
         if j.passed is None:  # the rule does not apply to this flight; its reason says why
             results.append(ChannelResult(m, None, None, rule=f"not judged: {j.measured_text}"))
             continue
-        results.append(ChannelResult(
-            m, ct, j.passed, j.reasons, ct.rule_text(name, unit, tol.name), j.measured,
-            j.allowed, j.measured_text, j.allowed_text, j.margin, j.details))
+        results.append(
+            ChannelResult(
+                m,
+                ct,
+                j.passed,
+                j.reasons,
+                ct.rule_text(name, unit, tol.name),
+                j.measured,
+                j.allowed,
+                j.measured_text,
+                j.allowed_text,
+                j.margin,
+                j.details,
+            )
+        )
     results = _alternatives(results, tol)
     modes: list[ModeEstimate] = []
     if free_from is not None and linear_poles:
         judge = None if judge_modes is None else set(judge_modes)
         if tol.judged_modes is not None:
             judge = set(tol.judged_modes) if judge is None else judge & set(tol.judged_modes)
-        modes = estimate_modes(reference, linear_poles, free_from, tol, judge=judge,
-                               judged_only=not report_modes,
-                               **({"channels": mode_channels} if mode_channels else {}))
+        modes = estimate_modes(
+            reference,
+            linear_poles,
+            free_from,
+            tol,
+            judge=judge,
+            judged_only=not report_modes,
+            **({"channels": mode_channels} if mode_channels else {}),
+        )
     return Comparison(reference, prediction, tuple(results), tol, tuple(modes), dict(meta or {}))
 
 
@@ -1331,14 +1628,18 @@ def _alternatives(results: list[ChannelResult], tol: ToleranceSet) -> list[Chann
                     out[i] = replace(r, rule=rule, margin=best)
                 else:
                     word = QUANTITY.get(used.name, used.name)
-                    why = (f"{r.reason}; but {r.tolerance.source or tol.name} accepts {names}: "
-                           f"{used.rule.split(': ', 1)[-1].replace(' — the alternative used', '')}"
-                           f" holds, so the {word} alternative was used")
-                    out[i] = replace(r, passed=True, reasons=(why,), margin=best,
-                                     rule=r.rule + f" (or {word})")
+                    why = (
+                        f"{r.reason}; but {r.tolerance.source or tol.name} accepts {names}: "
+                        f"{used.rule.split(': ', 1)[-1].replace(' — the alternative used', '')}"
+                        f" holds, so the {word} alternative was used"
+                    )
+                    out[i] = replace(
+                        r, passed=True, reasons=(why,), margin=best, rule=r.rule + f" (or {word})"
+                    )
             else:
-                why = r.reasons + tuple(f"nor does the alternative, {QUANTITY.get(o.name, o.name)}"
-                                        for o in others[:1])
+                why = r.reasons + tuple(
+                    f"nor does the alternative, {QUANTITY.get(o.name, o.name)}" for o in others[:1]
+                )
                 out[i] = replace(r, reasons=why, margin=best)
     return out
 
@@ -1356,24 +1657,44 @@ def _fmt_value(v: float, unit: str) -> str:
 def format_table(c: Comparison) -> str:
     """The test applied; channel | verdict | measured | allowed (as the rule judged them) | peak
     error | at t | rms | fit % | TIC (whole record); then every rule and reason in words."""
-    rows = [("channel", "verdict", "measured", "allowed", "peak error", "at t [s]", "rms error",
-             "fit %", "TIC")]
+    rows = [
+        (
+            "channel",
+            "verdict",
+            "measured",
+            "allowed",
+            "peak error",
+            "at t [s]",
+            "rms error",
+            "fit %",
+            "TIC",
+        )
+    ]
     for r in c.channels:
         m = r.metrics
-        rows.append((
-            m.name, ("pass (alternative)" if r.passed and r.reasons else
-                     {True: "pass", False: "FAIL", None: "not judged"}[r.passed]),
-            (_fmt_value(r.measured, m.unit) if r.measured is not None else "-"),
-            (f"±{_fmt_value(r.allowed, m.unit)}" if r.allowed is not None else "-"),
-            _fmt_value(m.peak_error, m.unit), f"{m.t_peak_error:.2f}",
-            _fmt_value(m.rms_error, m.unit),
-            "-" if math.isnan(m.fit_percent) else f"{m.fit_percent:.1f}",
-            "-" if math.isnan(m.tic) else f"{m.tic:.3f}",
-        ))
+        rows.append(
+            (
+                m.name,
+                (
+                    "pass (alternative)"
+                    if r.passed and r.reasons
+                    else {True: "pass", False: "FAIL", None: "not judged"}[r.passed]
+                ),
+                (_fmt_value(r.measured, m.unit) if r.measured is not None else "-"),
+                (f"±{_fmt_value(r.allowed, m.unit)}" if r.allowed is not None else "-"),
+                _fmt_value(m.peak_error, m.unit),
+                f"{m.t_peak_error:.2f}",
+                _fmt_value(m.rms_error, m.unit),
+                "-" if math.isnan(m.fit_percent) else f"{m.fit_percent:.1f}",
+                "-" if math.isnan(m.tic) else f"{m.tic:.3f}",
+            )
+        )
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = [f"test: {c.test} — verdict: {c.verdict}"]
-    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
-              for row in rows]
+    lines += [
+        "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+        for row in rows
+    ]
     lines.insert(2, "  ".join("-" * w for w in widths))
     lines.append("rules and reasons:")
     unjudged = [r.name for r in c.channels if r.tolerance is None]
@@ -1391,17 +1712,28 @@ def format_table(c: Comparison) -> str:
         by = c.tolerance.test or c.tolerance.name
         lines.append(f"  not judged by {by}: {', '.join(unjudged)}")
     for mo in c.modes:
-        lines.append(f"mode {mo.name}: linear ωn {mo.wn_linear:.4f} rad/s ζ {mo.zeta_linear:.4f}"
-                     f" | JSBSim ωn {mo.wn_nonlinear:.4f} rad/s ζ {mo.zeta_nonlinear:.4f}"
-                     + (" (reported, not judged)" if mo.passed is None else
-                        (" pass" if mo.passed else " FAIL: " + "; ".join(mo.reasons))))
+        lines.append(
+            f"mode {mo.name}: linear ωn {mo.wn_linear:.4f} rad/s ζ {mo.zeta_linear:.4f}"
+            f" | JSBSim ωn {mo.wn_nonlinear:.4f} rad/s ζ {mo.zeta_nonlinear:.4f}"
+            + (
+                " (reported, not judged)"
+                if mo.passed is None
+                else (" pass" if mo.passed else " FAIL: " + "; ".join(mo.reasons))
+            )
+        )
         if mo.passed is not None and mo.rule:
             lines.append(f"  rule: {mo.rule}")
     return "\n".join(lines)
 
 
-def describe_engine(k_tau: float, T_tau: float, dt: float | None, fit_percent: float | None,
-                    step: float | None = None, max_rate: float | None = None) -> str:
+def describe_engine(
+    k_tau: float,
+    T_tau: float,
+    dt: float | None,
+    fit_percent: float | None,
+    step: float | None = None,
+    max_rate: float | None = None,
+) -> str:
     """The engine model in words; a lag faster than one frame is called a static gain.
 
     Parameters
@@ -1421,12 +1753,15 @@ def describe_engine(k_tau: float, T_tau: float, dt: float | None, fit_percent: f
     """
     at = f" at a {step:g} throttle step" if step else ""
     if dt and T_tau < dt:
-        text = (f"k_tau {k_tau:.5g} lbf per unit throttle, static gain — lag not resolved at "
-                f"dt = {dt:.4g} s (the fit{at} completes within one frame)")
+        text = (
+            f"k_tau {k_tau:.5g} lbf per unit throttle, static gain — lag not resolved at "
+            f"dt = {dt:.4g} s (the fit{at} completes within one frame)"
+        )
     else:
         fit = f", first-order fit {fit_percent:.1f} %" if fit_percent is not None else ""
         text = f"k_tau {k_tau:.5g} lbf, T_tau {T_tau:.4g} s ({fit.lstrip(', ')}{at})".replace(
-            "( ", "(").replace("()", "")
+            "( ", "("
+        ).replace("()", "")
     if max_rate:
         text += f"; largest thrust rate seen {_fmt_rate(max_rate, 'lbf')}"
     return text
@@ -1446,8 +1781,7 @@ def manoeuvre_timing(manoeuvre) -> tuple[float | None, float | None]:
         t_on = float(min(starts))
     else:
         t = np.arange(0.0, manoeuvre.duration, 1e-3)
-        moving = [t[np.flatnonzero(v != 0)[0]] for v in manoeuvre.sample(t).values()
-                  if np.any(v)]
+        moving = [t[np.flatnonzero(v != 0)[0]] for v in manoeuvre.sample(t).values() if np.any(v)]
         t_on = float(min(moving)) if moving else None
     return t_on, float(max(s.end for s in sigs))
 
@@ -1465,10 +1799,16 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
     """
     dt = float(getattr(engine, "dt", 0.0) or 0.0) or None
     fit, step = getattr(engine, "fit_percent", None), getattr(engine, "step", None)
-    d = {"k_tau": engine.k_tau, "T_tau": engine.T_tau, "dt": dt,
-         "lag_resolved": bool(dt is None or engine.T_tau >= dt), "fit_percent": fit,
-         "step": step, "description": describe_engine(engine.k_tau, engine.T_tau, dt, fit, step),
-         "flight_ramp": None}
+    d = {
+        "k_tau": engine.k_tau,
+        "T_tau": engine.T_tau,
+        "dt": dt,
+        "lag_resolved": bool(dt is None or engine.T_tau >= dt),
+        "fit_percent": fit,
+        "step": step,
+        "description": describe_engine(engine.k_tau, engine.T_tau, dt, fit, step),
+        "flight_ramp": None,
+    }
     if hasattr(engine, "describe") and hasattr(engine, "to_dict"):
         # an EngineModel (linval.nonlinear.engine): its model, states, spool rate limits,
         # T_tau(a), propeller-speed matrices, rise time; the keys above keep their meaning
@@ -1484,10 +1824,11 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
         one = abs(rate) * dt / abs(engine.k_tau) if dt else None
         way = "up" if rate > 0 else "down"
         d["flight_ramp"] = {"rate_lbf_s": abs(rate), "direction": way, "one_frame_step": one}
-        d["description"] += (f"; in this flight JSBSim's thrust ramps {way} at "
-                             f"{abs(rate) / 1000:.3g} klbf/s (10-90 % mean)"
-                             + (f": a throttle step below {one:.2g} completes within one frame"
-                                if one else ""))
+        d["description"] += (
+            f"; in this flight JSBSim's thrust ramps {way} at "
+            f"{abs(rate) / 1000:.3g} klbf/s (10-90 % mean)"
+            + (f": a throttle step below {one:.2g} completes within one frame" if one else "")
+        )
     return d
 
 

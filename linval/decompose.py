@@ -90,13 +90,17 @@ class ChannelParts:
         if self.diagnosis == "not excited":
             return f"{self.name}: not excited — the input hardly moves it"
         n, m, i = (self.percent(p) for p in PARTS)
-        return (f"{self.name}: {self.diagnosis} — nonlinear {n:.2g} % of peak, "
-                f"model {m:.2g} %, integration {i:.2g} %")
+        return (
+            f"{self.name}: {self.diagnosis} — nonlinear {n:.2g} % of peak, "
+            f"model {m:.2g} %, integration {i:.2g} %"
+        )
 
     def to_dict(self) -> dict[str, Any]:
-        return {"error_parts": {p: float(getattr(self, p)) for p in PARTS},
-                "error_parts_percent": {p: _none(self.percent(p)) for p in PARTS},
-                "diagnosis": self.diagnosis}
+        return {
+            "error_parts": {p: float(getattr(self, p)) for p in PARTS},
+            "error_parts_percent": {p: _none(self.percent(p)) for p in PARTS},
+            "diagnosis": self.diagnosis,
+        }
 
 
 @dataclass(frozen=True)
@@ -121,9 +125,11 @@ class Decomposition:
         raise KeyError(name)
 
     def text(self) -> str:
-        lines = [f"error decomposition ({self.flights} more flights: −a, ±a/2; +a at dt/2; "
-                 f"model threshold {100 * self.model_threshold:g} % of peak, linval's): "
-                 f"{self.diagnosis}"]
+        lines = [
+            f"error decomposition ({self.flights} more flights: −a, ±a/2; +a at dt/2; "
+            f"model threshold {100 * self.model_threshold:g} % of peak, linval's): "
+            f"{self.diagnosis}"
+        ]
         lines += [f"  {c.line()}" for c in self.channels]
         return "\n".join(lines)
 
@@ -134,13 +140,20 @@ def check_threshold(value: float | None) -> float:
         return MODEL_ERROR_FRACTION
     v = float(value)
     if not 0.0 < v < 1.0:
-        raise ConfigError(None, "model_threshold",
-                          f"must be a fraction between 0 and 1 (3 % is 0.03), got {value!r}")
+        raise ConfigError(
+            None,
+            "model_threshold",
+            f"must be a fraction between 0 and 1 (3 % is 0.03), got {value!r}",
+        )
     return v
 
 
-def error_model(low: tuple[float, Any, Any], high: tuple[float, Any, Any] | None,
-                refined: tuple[float, Any, Any], channels: Sequence[str]) -> ErrorModel:
+def error_model(
+    low: tuple[float, Any, Any],
+    high: tuple[float, Any, Any] | None,
+    refined: tuple[float, Any, Any],
+    channels: Sequence[str],
+) -> ErrorModel:
     """Fit the model, integration and cubic error terms from five flights (or three).
 
     Parameters
@@ -178,23 +191,42 @@ def _err(pair, ch: str) -> np.ndarray:
     return pair[0][ch] - pair[1][ch]
 
 
-def parts_at(em: ErrorModel, ch: str, unit: str, a: float, reference: np.ndarray,
-             prediction: np.ndarray, *, excited: bool, failed: bool,
-             threshold: float = MODEL_ERROR_FRACTION) -> ChannelParts:
+def parts_at(
+    em: ErrorModel,
+    ch: str,
+    unit: str,
+    a: float,
+    reference: np.ndarray,
+    prediction: np.ndarray,
+    *,
+    excited: bool,
+    failed: bool,
+    threshold: float = MODEL_ERROR_FRACTION,
+) -> ChannelParts:
     """The parts of one channel's error at signed amplitude ``a`` from its flight at ``a``.
 
     The nonlinear part is what the total error keeps once the parts linear in ``a`` (model and
     integration) are taken out; its peak is what a validity limit is judged on.
     """
-    return parts_and_signals(em, ch, unit, a, reference, prediction, excited=excited,
-                             failed=failed, threshold=threshold)[0]
+    return parts_and_signals(
+        em, ch, unit, a, reference, prediction, excited=excited, failed=failed, threshold=threshold
+    )[0]
 
 
-def parts_and_signals(em: ErrorModel, ch: str, unit: str, a: float, reference: np.ndarray,
-                      prediction: np.ndarray, *, excited: bool, failed: bool,
-                      threshold: float = MODEL_ERROR_FRACTION,
-                      select: np.ndarray | None = None, steady: bool = False
-                      ) -> tuple[ChannelParts, dict[str, np.ndarray]]:
+def parts_and_signals(
+    em: ErrorModel,
+    ch: str,
+    unit: str,
+    a: float,
+    reference: np.ndarray,
+    prediction: np.ndarray,
+    *,
+    excited: bool,
+    failed: bool,
+    threshold: float = MODEL_ERROR_FRACTION,
+    select: np.ndarray | None = None,
+    steady: bool = False,
+) -> tuple[ChannelParts, dict[str, np.ndarray]]:
     """:func:`parts_at`, and the parts' time signals.
 
     The parts are sized on what the channel's rule judges: the peaks over the samples
@@ -206,18 +238,33 @@ def parts_and_signals(em: ErrorModel, ch: str, unit: str, a: float, reference: n
     integ = a * em.k_integration[ch]
     nonlinear = e - model - integ
     sel = slice(None) if select is None or not np.any(select) else select
-    size = (lambda v: abs(float(np.mean(v[sel])))) if steady else (
-        lambda v: float(np.max(np.abs(v[sel]))))
+    size = (
+        (lambda v: abs(float(np.mean(v[sel]))))
+        if steady
+        else (lambda v: float(np.max(np.abs(v[sel]))))
+    )
     peak = size(prediction)
     parts = (size(nonlinear), size(model), size(integ))
-    cp = ChannelParts(ch, unit, *parts, peak,
-                      diagnose(*parts, peak, excited=excited, failed=failed,
-                               threshold=threshold))
+    cp = ChannelParts(
+        ch,
+        unit,
+        *parts,
+        peak,
+        diagnose(*parts, peak, excited=excited, failed=failed, threshold=threshold),
+    )
     return cp, {"nonlinear": nonlinear, "model": model, "integration": integ}
 
 
-def diagnose(nonlinear: float, model: float, integration: float, linear_peak: float, *,
-             excited: bool, failed: bool, threshold: float = MODEL_ERROR_FRACTION) -> str:
+def diagnose(
+    nonlinear: float,
+    model: float,
+    integration: float,
+    linear_peak: float,
+    *,
+    excited: bool,
+    failed: bool,
+    threshold: float = MODEL_ERROR_FRACTION,
+) -> str:
     """One of :data:`DIAGNOSES` for a channel's error parts [channel unit].
 
     ``model`` when the model part exceeds ``threshold`` of the linear peak (the linear model
@@ -247,6 +294,18 @@ def _none(x: float) -> float | None:
     return None if not math.isfinite(x) else float(x)
 
 
-__all__ = ["DIAGNOSES", "MODEL_ERROR_FRACTION", "NONLINEAR_FRACTION", "PARTS", "ChannelParts",
-           "Decomposition", "ErrorModel", "check_threshold", "diagnose", "error_model",
-           "parts_and_signals", "parts_at", "worst"]
+__all__ = [
+    "DIAGNOSES",
+    "MODEL_ERROR_FRACTION",
+    "NONLINEAR_FRACTION",
+    "PARTS",
+    "ChannelParts",
+    "Decomposition",
+    "ErrorModel",
+    "check_threshold",
+    "diagnose",
+    "error_model",
+    "parts_and_signals",
+    "parts_at",
+    "worst",
+]

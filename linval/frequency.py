@@ -62,17 +62,27 @@ from linval.response import Response
 
 #: Outputs analysed per input: the pitch responses to the elevator; speed, height and attitude
 #: to the throttle.
-DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {"eta": ("q", "theta", "alpha", "az"),
-                                               "epsilon": ("u", "h", "theta"),
-                                               "xi": ("p", "phi", "beta", "r"),
-                                               "zeta": ("r", "beta", "p", "phi")}
+DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {
+    "eta": ("q", "theta", "alpha", "az"),
+    "epsilon": ("u", "h", "theta"),
+    "xi": ("p", "phi", "beta", "r"),
+    "zeta": ("r", "beta", "p", "phi"),
+}
 #: Default analysis band per input [rad/s]: what a pitch loop uses (short period and its
 #: neighbourhood) and what a speed/height loop uses (phugoid).
-DEFAULT_BAND: dict[str, tuple[float, float]] = {"eta": (0.1, 20.0), "epsilon": (0.01, 1.0),
-                                                "xi": (0.1, 20.0), "zeta": (0.1, 20.0)}
+DEFAULT_BAND: dict[str, tuple[float, float]] = {
+    "eta": (0.1, 20.0),
+    "epsilon": (0.01, 1.0),
+    "xi": (0.1, 20.0),
+    "zeta": (0.1, 20.0),
+}
 #: Default amplitude per input [rad | normalised]: small, where the linear model should hold.
-DEFAULT_AMPLITUDE: dict[str, float] = {"eta": math.radians(0.2), "epsilon": 0.002,
-                                       "xi": math.radians(0.2), "zeta": math.radians(0.2)}
+DEFAULT_AMPLITUDE: dict[str, float] = {
+    "eta": math.radians(0.2),
+    "epsilon": 0.002,
+    "xi": math.radians(0.2),
+    "zeta": math.radians(0.2),
+}
 #: Number of log-spaced analysis frequencies (Tischler & Remple: about 20).
 N_OMEGA = 20
 #: Periods of an analysis frequency a Welch window must hold (fewer broadens the spectral
@@ -126,8 +136,11 @@ class FrequencyCriteria:
         rb = self.required_band
         if rb is not None:
             if len(rb) != 2 or not 0 < float(rb[0]) < float(rb[1]):
-                raise ConfigError(None, "required_band", f"must be [low, high] in rad/s, "
-                                  f"0 < low < high, got {rb!r}")
+                raise ConfigError(
+                    None,
+                    "required_band",
+                    f"must be [low, high] in rad/s, 0 < low < high, got {rb!r}",
+                )
             object.__setattr__(self, "required_band", (float(rb[0]), float(rb[1])))
 
     def passes(self, cost: float, band: tuple[float, float] | None) -> bool:
@@ -138,8 +151,7 @@ class FrequencyCriteria:
         if rb is None:
             return True
         # the band lies on the analysis grid: allow its rounding (1e-9 relative)
-        return band is not None and band[0] <= rb[0] * (1 + 1e-9) \
-            and band[1] >= rb[1] * (1 - 1e-9)
+        return band is not None and band[0] <= rb[0] * (1 + 1e-9) and band[1] >= rb[1] * (1 - 1e-9)
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,14 +219,24 @@ class ResponseComparison:
 
     def to_dict(self) -> dict[str, Any]:
         """The ``freq --json`` form of one response."""
-        return {"output": self.output, "input": self.input, "omega": self.omega.tolist(),
-                "jsbsim": {"gain_db": self.gain_db.tolist(),
-                           "phase_deg": self.phase_deg.tolist(),
-                           "coherence": self.coherence.tolist()},
-                "linear": {"gain_db": self.linear_gain_db.tolist(),
-                           "phase_deg": self.linear_phase_deg.tolist()},
-                "cost": self.cost, "band": list(self.band) if self.band else None,
-                "estimator_cost": self.estimator_cost, "pass": self.passed}
+        return {
+            "output": self.output,
+            "input": self.input,
+            "omega": self.omega.tolist(),
+            "jsbsim": {
+                "gain_db": self.gain_db.tolist(),
+                "phase_deg": self.phase_deg.tolist(),
+                "coherence": self.coherence.tolist(),
+            },
+            "linear": {
+                "gain_db": self.linear_gain_db.tolist(),
+                "phase_deg": self.linear_phase_deg.tolist(),
+            },
+            "cost": self.cost,
+            "band": list(self.band) if self.band else None,
+            "estimator_cost": self.estimator_cost,
+            "pass": self.passed,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -241,13 +263,18 @@ class FrequencyResult:
         for r in self.responses:
             if r.output == output:
                 return r
-        raise ConfigError(None, "output", unknown("analysed output", output,
-                                                  [r.output for r in self.responses]))
+        raise ConfigError(
+            None, "output", unknown("analysed output", output, [r.output for r in self.responses])
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The ``freq --json`` form."""
-        return {"case": dict(self.case), "responses": [r.to_dict() for r in self.responses],
-                "event": dict(self.event) if self.event else None, "pass": self.passed}
+        return {
+            "case": dict(self.case),
+            "responses": [r.to_dict() for r in self.responses],
+            "event": dict(self.event) if self.event else None,
+            "pass": self.passed,
+        }
 
 
 # -- estimation -----------------------------------------------------------------------------------
@@ -278,8 +305,9 @@ def window_lengths(omega: np.ndarray, n_samples: int, dt: float) -> np.ndarray:
     return out
 
 
-def estimate(time: np.ndarray, u: np.ndarray, y: np.ndarray, omega: np.ndarray, *,
-             composite: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def estimate(
+    time: np.ndarray, u: np.ndarray, y: np.ndarray, omega: np.ndarray, *, composite: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """H1 frequency response and coherence of ``y`` against ``u`` at ``omega``.
 
     Parameters
@@ -315,8 +343,13 @@ def estimate(time: np.ndarray, u: np.ndarray, y: np.ndarray, omega: np.ndarray, 
     coh = np.empty((y2.shape[0], len(omega)))
     for m in np.unique(lengths):
         sel = lengths == m
-        kw = {"fs": fs, "window": "hann", "nperseg": int(m), "noverlap": int(OVERLAP * m),
-              "detrend": "linear"}
+        kw = {
+            "fs": fs,
+            "window": "hann",
+            "nperseg": int(m),
+            "noverlap": int(OVERLAP * m),
+            "detrend": "linear",
+        }
         fb, guu = welch(u, **kw)
         _, gyy = welch(y2, axis=-1, **kw)
         _, guy = csd(u[None, :], y2, axis=-1, **kw)
@@ -331,8 +364,9 @@ def estimate(time: np.ndarray, u: np.ndarray, y: np.ndarray, omega: np.ndarray, 
     return H, np.nan_to_num(coh)
 
 
-def estimate_sinestream(time: np.ndarray, u: np.ndarray, y: np.ndarray,
-                        signal: Sinestream) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def estimate_sinestream(
+    time: np.ndarray, u: np.ndarray, y: np.ndarray, signal: Sinestream
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-frequency sine fits over each settled segment of a sinestream.
 
     Returns ``omega`` [rad/s], ``H`` (ny, m) complex and the explained-power fraction
@@ -357,12 +391,13 @@ def estimate_sinestream(time: np.ndarray, u: np.ndarray, y: np.ndarray,
         resid = y2[:, sel] - (X[:, 2:] @ cy[2:]).T
         fitted = (X[:, :2] @ cy[:2]).T
         with np.errstate(invalid="ignore", divide="ignore"):
-            coh[:, i] = np.sum(fitted ** 2, axis=1) / np.sum(resid ** 2, axis=1)
+            coh[:, i] = np.sum(fitted**2, axis=1) / np.sum(resid**2, axis=1)
     return om, H, np.clip(np.nan_to_num(coh), 0.0, 1.0)
 
 
-def estimate_multisine(time: np.ndarray, u: np.ndarray, y: np.ndarray,
-                       signal: Multisine) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def estimate_multisine(
+    time: np.ndarray, u: np.ndarray, y: np.ndarray, signal: Multisine
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """H1 estimate and coherence of a multisine at its own component frequencies.
 
     Each whole period after the first (which holds the fade-in and the transient) and before
@@ -375,24 +410,27 @@ def estimate_multisine(time: np.ndarray, u: np.ndarray, y: np.ndarray,
     om = signal.omegas
     P = signal.period
     last = signal.start + signal.duration - signal.fade
-    edges = [signal.start + k * P for k in range(1, 10_000)
-             if signal.start + (k + 1) * P <= last + 1e-9]
+    edges = [
+        signal.start + k * P for k in range(1, 10_000) if signal.start + (k + 1) * P <= last + 1e-9
+    ]
     if not edges:
-        raise ConfigError(None, "duration", f"a multisine needs at least two whole periods "
-                          f"({2 * P:g} s) to be analysed")
+        raise ConfigError(
+            None,
+            "duration",
+            f"a multisine needs at least two whole periods ({2 * P:g} s) to be analysed",
+        )
     suu = np.zeros(om.size)
     syy = np.zeros((y2.shape[0], om.size))
     suy = np.zeros((y2.shape[0], om.size), dtype=complex)
     for t0 in edges:
         sel = (time >= t0) & (time < t0 + P)
         t = time[sel] - t0
-        X = np.column_stack([np.sin(np.outer(t, om)), np.cos(np.outer(t, om)),
-                             np.ones_like(t), t])
+        X = np.column_stack([np.sin(np.outer(t, om)), np.cos(np.outer(t, om)), np.ones_like(t), t])
         cu = np.linalg.lstsq(X, u[sel], rcond=None)[0]
         cy = np.linalg.lstsq(X, y2[:, sel].T, rcond=None)[0]
         m = om.size
-        U = cu[:m] + 1j * cu[m:2 * m]
-        Y = (cy[:m] + 1j * cy[m:2 * m]).T
+        U = cu[:m] + 1j * cu[m : 2 * m]
+        Y = (cy[:m] + 1j * cy[m : 2 * m]).T
         suu += np.abs(U) ** 2
         syy += np.abs(Y) ** 2
         suy += np.conj(U) * Y
@@ -401,8 +439,9 @@ def estimate_multisine(time: np.ndarray, u: np.ndarray, y: np.ndarray,
     return om.copy(), suy / suu, np.clip(np.nan_to_num(coh), 0.0, 1.0)
 
 
-def linear_frequency_response(model, input: str, outputs: Sequence[str], omega: np.ndarray,
-                              dt: float | None = None) -> np.ndarray:
+def linear_frequency_response(
+    model, input: str, outputs: Sequence[str], omega: np.ndarray, dt: float | None = None
+) -> np.ndarray:
     """The linear model's frequency response, shape (len(outputs), len(omega)), complex.
 
     Parameters
@@ -436,24 +475,28 @@ def gamma_weight(coherence: np.ndarray) -> np.ndarray:
     return (1.58 * (1.0 - np.exp(-np.asarray(coherence)))) ** 2
 
 
-def cost(gain_error_db: np.ndarray, phase_error_deg: np.ndarray,
-         coherence: np.ndarray) -> float:
+def cost(gain_error_db: np.ndarray, phase_error_deg: np.ndarray, coherence: np.ndarray) -> float:
     """The mismatch cost J (Tischler & Remple) over the given frequencies [-]."""
     dg, dp = np.asarray(gain_error_db), np.asarray(phase_error_deg)
     n = dg.size
     if n == 0:
         return math.nan
-    return float(20.0 / n * np.sum(gamma_weight(coherence)
-                                   * (W_GAIN * dg ** 2 + W_PHASE * dp ** 2)))
+    return float(20.0 / n * np.sum(gamma_weight(coherence) * (W_GAIN * dg**2 + W_PHASE * dp**2)))
 
 
-def validity_band(omega: np.ndarray, gain_error_db: np.ndarray, phase_error_deg: np.ndarray,
-                  coherence: np.ndarray, criteria: FrequencyCriteria
-                  ) -> tuple[float, float] | None:
+def validity_band(
+    omega: np.ndarray,
+    gain_error_db: np.ndarray,
+    phase_error_deg: np.ndarray,
+    coherence: np.ndarray,
+    criteria: FrequencyCriteria,
+) -> tuple[float, float] | None:
     """The widest run (in log ω) of consecutive frequencies meeting ``criteria``, or None."""
-    ok = ((np.abs(gain_error_db) <= criteria.gain_db)
-          & (np.abs(phase_error_deg) <= criteria.phase_deg)
-          & (np.asarray(coherence) >= criteria.coherence))
+    ok = (
+        (np.abs(gain_error_db) <= criteria.gain_db)
+        & (np.abs(phase_error_deg) <= criteria.phase_deg)
+        & (np.asarray(coherence) >= criteria.coherence)
+    )
     best, i, n = None, 0, len(ok)
     while i < n:
         if not ok[i]:
@@ -475,9 +518,15 @@ def _wrap_deg(x: np.ndarray) -> np.ndarray:
     return (np.asarray(x) + 180.0) % 360.0 - 180.0
 
 
-def compare_response(output: str, input: str, omega: np.ndarray, H_nl: np.ndarray,
-                     coherence: np.ndarray, H_lin: np.ndarray,
-                     criteria: FrequencyCriteria) -> ResponseComparison:
+def compare_response(
+    output: str,
+    input: str,
+    omega: np.ndarray,
+    H_nl: np.ndarray,
+    coherence: np.ndarray,
+    H_lin: np.ndarray,
+    criteria: FrequencyCriteria,
+) -> ResponseComparison:
     """Gain and phase errors, cost and validity band of one pair."""
     lin_db = 20 * np.log10(np.abs(H_lin))
     lin_ph = np.degrees(np.unwrap(np.angle(H_lin)))
@@ -487,15 +536,33 @@ def compare_response(output: str, input: str, omega: np.ndarray, H_nl: np.ndarra
     dg = nl_db - lin_db
     J = cost(dg, dphi, coherence)
     band = validity_band(omega, dg, dphi, coherence, criteria)
-    return ResponseComparison(output, input, np.asarray(omega, dtype=float), nl_db, nl_ph,
-                              np.asarray(coherence, dtype=float), lin_db, lin_ph, J, band,
-                              criteria.passes(J, band))
+    return ResponseComparison(
+        output,
+        input,
+        np.asarray(omega, dtype=float),
+        nl_db,
+        nl_ph,
+        np.asarray(coherence, dtype=float),
+        lin_db,
+        lin_ph,
+        J,
+        band,
+        criteria.passes(J, band),
+    )
 
 
-def compare_frequency(nonlinear: Response, model, input: str, outputs: Sequence[str],
-                      band: Sequence[float], *, dt: float | None = None,
-                      criteria: FrequencyCriteria | None = None, signal=None,
-                      n_omega: int = N_OMEGA) -> tuple[ResponseComparison, ...]:
+def compare_frequency(
+    nonlinear: Response,
+    model,
+    input: str,
+    outputs: Sequence[str],
+    band: Sequence[float],
+    *,
+    dt: float | None = None,
+    criteria: FrequencyCriteria | None = None,
+    signal=None,
+    n_omega: int = N_OMEGA,
+) -> tuple[ResponseComparison, ...]:
     """Estimate JSBSim's (or any) response's frequency response and compare with ``model``.
 
     Parameters
@@ -533,31 +600,52 @@ def compare_frequency(nonlinear: Response, model, input: str, outputs: Sequence[
         omega = analysis_grid(band, n_omega)
         H, coh = estimate(nonlinear.time, u, y, omega)
     H_lin = linear_frequency_response(model, input, outputs, omega, dt)
-    return tuple(compare_response(o, input, omega, H[i], coh[i], H_lin[i], crit)
-                 for i, o in enumerate(outputs))
+    return tuple(
+        compare_response(o, input, omega, H[i], coh[i], H_lin[i], crit)
+        for i, o in enumerate(outputs)
+    )
 
 
 # -- one case through the validation pipeline ----------------------------------------------------
-def frequency_manoeuvre(input: str, amplitude: float, band: Sequence[float] | None = None, *,
-                        shape: str = "chirp", duration: float | None = None,
-                        start: float = 1.0, n_omega: int = N_OMEGA) -> Manoeuvre:
+def frequency_manoeuvre(
+    input: str,
+    amplitude: float,
+    band: Sequence[float] | None = None,
+    *,
+    shape: str = "chirp",
+    duration: float | None = None,
+    start: float = 1.0,
+    n_omega: int = N_OMEGA,
+) -> Manoeuvre:
     """The frequency-rich manoeuvre of one case; the flight lasts the excitation plus 2 s."""
     inp = canonical_input(input)
     if shape.lower() not in FREQUENCY_SHAPES:
         raise ConfigError(None, "shape", unknown("frequency shape", shape, FREQUENCY_SHAPES))
     b = tuple(band or DEFAULT_BAND[inp])
     length = default_duration(b) if duration is None else float(duration)
-    sig = make_frequency_signal(shape, amplitude, b, duration=length, start=start,
-                                n_omega=n_omega)
-    return Manoeuvre({inp: sig}, sig.end + 2.0, name=f"{shape} {inp}",
-                     meta={"band": list(b), "shape": shape.lower()})
+    sig = make_frequency_signal(shape, amplitude, b, duration=length, start=start, n_omega=n_omega)
+    return Manoeuvre(
+        {inp: sig},
+        sig.end + 2.0,
+        name=f"{shape} {inp}",
+        meta={"band": list(b), "shape": shape.lower()},
+    )
 
 
-def run_frequency(validator, condition, input: str, amplitude: float | None = None, *,
-                  band: Sequence[float] | None = None, shape: str = "chirp",
-                  duration: float | None = None, outputs: Sequence[str] | None = None,
-                  criteria: FrequencyCriteria | None = None, n_omega: int = N_OMEGA,
-                  case: Mapping[str, Any] | None = None) -> FrequencyResult:
+def run_frequency(
+    validator,
+    condition,
+    input: str,
+    amplitude: float | None = None,
+    *,
+    band: Sequence[float] | None = None,
+    shape: str = "chirp",
+    duration: float | None = None,
+    outputs: Sequence[str] | None = None,
+    criteria: FrequencyCriteria | None = None,
+    n_omega: int = N_OMEGA,
+    case: Mapping[str, Any] | None = None,
+) -> FrequencyResult:
     """Fly one frequency-rich case with ``validator`` and compare in the frequency domain.
 
     Parameters
@@ -603,24 +691,47 @@ def run_frequency(validator, condition, input: str, amplitude: float | None = No
     responses: tuple[ResponseComparison, ...] = ()
     if event is None:
         sig = man.inputs[inp]
-        responses = compare_frequency(nonlinear, cm.model, inp, outs, b, dt=validator.dt,
-                                      criteria=crit, signal=sig, n_omega=n_omega)
+        responses = compare_frequency(
+            nonlinear,
+            cm.model,
+            inp,
+            outs,
+            b,
+            dt=validator.dt,
+            criteria=crit,
+            signal=sig,
+            n_omega=n_omega,
+        )
         # the same estimate on the linear model's own flight: what the estimator contributes
         u = sig(nonlinear.time)
         u[0] = 0.0
-        own = Response(linear.time, np.vstack([u, [linear[o] for o in outs]]), (inp, *outs),
-                       ("",) * (len(outs) + 1), "linear")
-        selfcheck = compare_frequency(own, cm.model, inp, outs, b, dt=validator.dt,
-                                      criteria=crit, signal=sig, n_omega=n_omega)
-        responses = tuple(replace(r, estimator_cost=s.cost)
-                          for r, s in zip(responses, selfcheck, strict=True))
+        own = Response(
+            linear.time,
+            np.vstack([u, [linear[o] for o in outs]]),
+            (inp, *outs),
+            ("",) * (len(outs) + 1),
+            "linear",
+        )
+        selfcheck = compare_frequency(
+            own, cm.model, inp, outs, b, dt=validator.dt, criteria=crit, signal=sig, n_omega=n_omega
+        )
+        responses = tuple(
+            replace(r, estimator_cost=s.cost) for r, s in zip(responses, selfcheck, strict=True)
+        )
     mode_name = "dutch roll" if axis == "lateral" else "short period"
     sp = [m.wn for m in cm.modes if m.name == mode_name]
     if case is None:  # describe the case from what was flown
-        case = {**condition.to_dict(), "input": inp, "shape": shape.lower(), "amplitude": a,
-                "band": list(b), "duration": duration}
-    return FrequencyResult(dict(case), responses, crit, a, event,
-                           sp[0] if sp else None, nonlinear, linear, mode_name)
+        case = {
+            **condition.to_dict(),
+            "input": inp,
+            "shape": shape.lower(),
+            "amplitude": a,
+            "band": list(b),
+            "duration": duration,
+        }
+    return FrequencyResult(
+        dict(case), responses, crit, a, event, sp[0] if sp else None, nonlinear, linear, mode_name
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -639,13 +750,16 @@ class AmplitudeStudy:
         return [r.response(output).band if r.responses else None for r in self.results]
 
     def to_dict(self) -> dict[str, Any]:
-        return {"amplitudes": list(self.amplitudes),
-                "results": [r.to_dict() for r in self.results],
-                "pass": all(r.passed for r in self.results)}
+        return {
+            "amplitudes": list(self.amplitudes),
+            "results": [r.to_dict() for r in self.results],
+            "pass": all(r.passed for r in self.results),
+        }
 
 
-def amplitude_study(validator, condition, input: str, amplitudes: Sequence[float],
-                    **kwargs) -> AmplitudeStudy:
+def amplitude_study(
+    validator, condition, input: str, amplitudes: Sequence[float], **kwargs
+) -> AmplitudeStudy:
     """:func:`run_frequency` at each amplitude (keyword arguments passed on)."""
     from linval.errors import InputError
 
@@ -655,8 +769,11 @@ def amplitude_study(validator, condition, input: str, amplitudes: Sequence[float
             res.append(run_frequency(validator, condition, input, a, **kwargs))
         except InputError as exc:  # beyond the travel at this trim: not flown, like an exit
             crit = kwargs.get("criteria") or FrequencyCriteria()
-            res.append(FrequencyResult({}, (), crit, float(a),
-                                       {"kind": "input", "time": 0.0, "message": str(exc)}))
+            res.append(
+                FrequencyResult(
+                    {}, (), crit, float(a), {"kind": "input", "time": 0.0, "message": str(exc)}
+                )
+            )
     return AmplitudeStudy(tuple(float(a) for a in amplitudes), tuple(res))
 
 
@@ -682,9 +799,16 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
     if case.get("sweep"):
         return _run_frequency_sweep(validator, condition, case, inp)
     amp = m.get("amplitude")
-    res = run_frequency(validator, condition, inp, None if amp is None else abs(float(amp)),
-                        band=m.get("band"), shape=str(m.get("shape", "chirp")),
-                        duration=case.get("duration"), case=case)
+    res = run_frequency(
+        validator,
+        condition,
+        inp,
+        None if amp is None else abs(float(amp)),
+        band=m.get("band"),
+        shape=str(m.get("shape", "chirp")),
+        duration=case.get("duration"),
+        case=case,
+    )
     d: dict[str, Any] = {"pass": bool(res.passed)}
     for r in res.responses:
         d[f"{r.output}.cost"] = _finite(r.cost)
@@ -692,8 +816,9 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
         d[f"{r.output}.band_lo"] = r.band[0] if r.band else None
         d[f"{r.output}.band_hi"] = r.band[1] if r.band else None
         d[f"{r.output}.band_decades"] = band_width_decades(r.band)
-        d[f"{r.output}.gain_error_sp_db"] = (_finite(r.gain_error_at(res.short_period_wn))
-                                              if res.short_period_wn else None)
+        d[f"{r.output}.gain_error_sp_db"] = (
+            _finite(r.gain_error_at(res.short_period_wn)) if res.short_period_wn else None
+        )
         d[f"{r.output}.pass"] = bool(r.passed)
     costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
     d["worst_cost"] = max(costs) if costs else None
@@ -701,8 +826,12 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
     hist = _frequency_histories(res, inp)
     if res.event:
         ev = res.event
-        return CaseOutcome("out-of-envelope", d, hist, f"{ev['kind']} at t = "
-                           f"{ev['time']:.2f} s: {ev.get('message', '')}")
+        return CaseOutcome(
+            "out-of-envelope",
+            d,
+            hist,
+            f"{ev['kind']} at t = {ev['time']:.2f} s: {ev.get('message', '')}",
+        )
     return CaseOutcome("ok", d, hist, None)
 
 
@@ -711,8 +840,7 @@ def sweep_amplitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
     from linval.sweep import geometric_grid
 
     if isinstance(spec, Mapping):
-        return geometric_grid(float(spec["min"]), float(spec["max"]), int(spec.get("n", 6)),
-                              False)
+        return geometric_grid(float(spec["min"]), float(spec["max"]), int(spec.get("n", 6)), False)
     return sorted({abs(float(a)) for a in spec})
 
 
@@ -729,11 +857,20 @@ def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str
 
     m = dict(case["manoeuvre"])
     amps = sweep_amplitudes(case["sweep"]["amplitudes"])
-    study = amplitude_study(validator, condition, inp, amps, band=m.get("band"),
-                            shape=str(m.get("shape", "chirp")), duration=case.get("duration"))
+    study = amplitude_study(
+        validator,
+        condition,
+        inp,
+        amps,
+        band=m.get("band"),
+        shape=str(m.get("shape", "chirp")),
+        duration=case.get("duration"),
+    )
     flown = [r for r in study.results if r.responses]
-    d: dict[str, Any] = {"pass": bool(flown) and all(r.passed for r in study.results),
-                         "amplitudes_flown": len(flown)}
+    d: dict[str, Any] = {
+        "pass": bool(flown) and all(r.passed for r in study.results),
+        "amplitudes_flown": len(flown),
+    }
     limits = []
     outs = [r.output for r in flown[0].responses] if flown else []
     for o in outs:
@@ -776,9 +913,15 @@ def _frequency_histories(res: FrequencyResult, inp: str) -> Response | None:
     return Response(nl.time, np.array(rows), tuple(names), tuple(units), "case")
 
 
-def result_from_histories(histories: Response, case: Mapping[str, Any], summary_row=None, *,
-                          model=None, dt: float | None = None,
-                          criteria: FrequencyCriteria | None = None) -> FrequencyResult:
+def result_from_histories(
+    histories: Response,
+    case: Mapping[str, Any],
+    summary_row=None,
+    *,
+    model=None,
+    dt: float | None = None,
+    criteria: FrequencyCriteria | None = None,
+) -> FrequencyResult:
     """Rebuild a frequency case's comparison from its stored histories (for the report).
 
     JSBSim's estimate is made again from the stored flight; the reference is ``model``'s
@@ -789,21 +932,35 @@ def result_from_histories(histories: Response, case: Mapping[str, Any], summary_
     inp = canonical_input(str(m.get("input", "eta")))
     band = tuple(m.get("band") or DEFAULT_BAND[inp])
     outs = [n.split(".", 1)[1] for n in histories.names if n.startswith("nonlinear.")]
-    amp = abs(float(m["amplitude"])) if m.get("amplitude") is not None \
-        else DEFAULT_AMPLITUDE[inp]
-    man = frequency_manoeuvre(inp, amp, band, shape=str(m.get("shape", "chirp")),
-                              duration=case.get("duration"), start=float(m.get("start", 1.0)))
+    amp = abs(float(m["amplitude"])) if m.get("amplitude") is not None else DEFAULT_AMPLITUDE[inp]
+    man = frequency_manoeuvre(
+        inp,
+        amp,
+        band,
+        shape=str(m.get("shape", "chirp")),
+        duration=case.get("duration"),
+        start=float(m.get("start", 1.0)),
+    )
     sig = man.inputs[inp]
     crit = criteria or FrequencyCriteria()
     u = histories[f"input.{inp}"]
-    nl = Response(histories.time, np.vstack([u, [histories[f"nonlinear.{o}"] for o in outs]]),
-                  (inp, *outs), ("",) * (len(outs) + 1), "jsbsim")
+    nl = Response(
+        histories.time,
+        np.vstack([u, [histories[f"nonlinear.{o}"] for o in outs]]),
+        (inp, *outs),
+        ("",) * (len(outs) + 1),
+        "jsbsim",
+    )
     if model is not None:
         resp = compare_frequency(nl, model, inp, outs, band, dt=dt, criteria=crit, signal=sig)
     else:
-        lin = Response(histories.time,
-                       np.vstack([u, [histories[f"linear.{o}"] for o in outs]]),
-                       (inp, *outs), ("",) * (len(outs) + 1), "linear")
+        lin = Response(
+            histories.time,
+            np.vstack([u, [histories[f"linear.{o}"] for o in outs]]),
+            (inp, *outs),
+            ("",) * (len(outs) + 1),
+            "linear",
+        )
         if isinstance(sig, Sinestream):
             omega, H, coh = estimate_sinestream(nl.time, u, nl.values[1:], sig)
             _, H_lin, _ = estimate_sinestream(lin.time, u, lin.values[1:], sig)
@@ -814,10 +971,18 @@ def result_from_histories(histories: Response, case: Mapping[str, Any], summary_
             omega = analysis_grid(band)
             H, coh = estimate(nl.time, u, nl.values[1:], omega)
             H_lin, _ = estimate(lin.time, u, lin.values[1:], omega)
-        resp = tuple(compare_response(o, inp, omega, H[i], coh[i], H_lin[i], crit)
-                     for i, o in enumerate(outs))
+        resp = tuple(
+            compare_response(o, inp, omega, H[i], coh[i], H_lin[i], crit)
+            for i, o in enumerate(outs)
+        )
     c = dict(case)
-    c.update({"input": inp, "shape": m.get("shape", "chirp"), "band": list(band),
-              "altitude_ft": dict(case.get("condition", {})).get("altitude_ft")})
+    c.update(
+        {
+            "input": inp,
+            "shape": m.get("shape", "chirp"),
+            "band": list(band),
+            "altitude_ft": dict(case.get("condition", {})).get("altitude_ft"),
+        }
+    )
     c.update({k: v for k, v in dict(case.get("condition", {})).items()})
     return FrequencyResult(c, resp, crit, amp)

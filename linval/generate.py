@@ -56,10 +56,24 @@ from linval.errors import ConfigError, unknown
 #: American-notation derivative keys (docs/theory.md §1); the same set as
 #: :data:`linval.linear.derivatives.AMERICAN_KEYS`.
 DERIVATIVE_KEYS: tuple[str, ...] = (
-    "Xu", "Xw", "Xq", "Xudot", "Xwdot",
-    "Zu", "Zw", "Zq", "Zudot", "Zwdot",
-    "Mu", "Mw", "Mq", "Mudot", "Mwdot",
-    "Xeta", "Zeta", "Meta",
+    "Xu",
+    "Xw",
+    "Xq",
+    "Xudot",
+    "Xwdot",
+    "Zu",
+    "Zw",
+    "Zq",
+    "Zudot",
+    "Zwdot",
+    "Mu",
+    "Mw",
+    "Mq",
+    "Mudot",
+    "Mwdot",
+    "Xeta",
+    "Zeta",
+    "Meta",
 )
 
 #: Keys of ``[derivatives]`` that are not derivatives.
@@ -92,22 +106,55 @@ DEFAULT_T_TAU = 1.0
 #: Lateral derivative keys of the generated aircraft (American notation, unprimed, per ft/s
 #: of side velocity v; docs/lateral.md): side force Y/m, rolling moment L/Ix, yawing moment
 #: N/Iz in v, p, r, aileron ξ and rudder ζ.
-LATERAL_KEYS: tuple[str, ...] = tuple(f"{r}{c}" for r in "YLN"
-                                      for c in ("v", "p", "r", "xi", "zeta"))
+LATERAL_KEYS: tuple[str, ...] = tuple(
+    f"{r}{c}" for r in "YLN" for c in ("v", "p", "r", "xi", "zeta")
+)
 #: Keys of a lateral table that are not derivatives (the ``linval tf`` lateral model file's).
 LATERAL_TABLE_KEYS: tuple[str, ...] = (
-    "notation", "axis", "name", "V0", "theta_e", "gamma_e", "g", "Ix", "Iz", "Ixz", "primed",
-    "inputs", "sideslip", "heading", "units", "outputs",
+    "notation",
+    "axis",
+    "name",
+    "V0",
+    "theta_e",
+    "gamma_e",
+    "g",
+    "Ix",
+    "Iz",
+    "Ixz",
+    "primed",
+    "inputs",
+    "sideslip",
+    "heading",
+    "units",
+    "outputs",
 )
 #: Tolerance [relative] within which the two tables' flight conditions count as the same.
 CONDITION_RTOL = 1e-9
 
 #: Keys accepted in ``[jsbsim]`` and ``[jsbsim.engine]``.
 JSBSIM_KEYS: tuple[str, ...] = (
-    "name", "description", "source", "altitude_ft", "weight_lbf", "mass_slug",
-    "Ixx", "Iyy", "Izz", "Ixz", "wing_area_ft2", "wing_span_ft", "chord_ft",
-    "elevator_gain_rad", "wdot", "engine", "lateral", "aileron_gain_rad", "rudder_gain_rad",
-    "xi_sign", "zeta_sign", "planet_rotation_rad_s",
+    "name",
+    "description",
+    "source",
+    "altitude_ft",
+    "weight_lbf",
+    "mass_slug",
+    "Ixx",
+    "Iyy",
+    "Izz",
+    "Ixz",
+    "wing_area_ft2",
+    "wing_span_ft",
+    "chord_ft",
+    "elevator_gain_rad",
+    "wdot",
+    "engine",
+    "lateral",
+    "aileron_gain_rad",
+    "rudder_gain_rad",
+    "xi_sign",
+    "zeta_sign",
+    "planet_rotation_rad_s",
 )
 ENGINE_KEYS: tuple[str, ...] = ("k_tau", "T_tau", "trim_thrust_lbf", "kappa_deg", "z_T_ft")
 
@@ -238,8 +285,9 @@ class AircraftSpec:
         if self.lateral:
             for key in self.lateral:
                 if key not in LATERAL_KEYS:
-                    raise ConfigError(f, f"lateral.{key}", unknown("lateral derivative", key,
-                                                                   LATERAL_KEYS))
+                    raise ConfigError(
+                        f, f"lateral.{key}", unknown("lateral derivative", key, LATERAL_KEYS)
+                    )
             lat = {k: float(self.lateral.get(k, 0.0)) for k in LATERAL_KEYS}
             object.__setattr__(self, "lateral", lat)
             self._check_lateral(f)
@@ -249,22 +297,33 @@ class AircraftSpec:
         _positive(f, "jsbsim.engine.k_tau", self.engine.k_tau)
         _positive(f, "jsbsim.engine.T_tau", self.engine.T_tau)
         if not 0.0 < self.engine.trim_throttle < 1.0:
-            raise ConfigError(f, "jsbsim.engine.trim_thrust_lbf",
-                              f"trim thrust {self.engine.trim_thrust_lbf:.1f} lbf needs a "
-                              f"throttle of {self.engine.trim_throttle:.3f} with k_tau = "
-                              f"{self.engine.k_tau:.1f} lbf; it must lie in (0, 1): raise "
-                              "k_tau or lower trim_thrust_lbf")
+            raise ConfigError(
+                f,
+                "jsbsim.engine.trim_thrust_lbf",
+                f"trim thrust {self.engine.trim_thrust_lbf:.1f} lbf needs a "
+                f"throttle of {self.engine.trim_throttle:.3f} with k_tau = "
+                f"{self.engine.k_tau:.1f} lbf; it must lie in (0, 1): raise "
+                "k_tau or lower trim_thrust_lbf",
+            )
         if not self.altitude_ft >= 100.0:
-            raise ConfigError(f, "jsbsim.altitude_ft", "the design altitude must be at least "
-                              "100 ft so that perturbed flights stay clear of the ground (the "
-                              "aerodynamics do not depend on altitude: fly higher)")
+            raise ConfigError(
+                f,
+                "jsbsim.altitude_ft",
+                "the design altitude must be at least "
+                "100 ft so that perturbed flights stay clear of the ground (the "
+                "aerodynamics do not depend on altitude: fly higher)",
+            )
         if self.wdot not in WDOT_SOURCES:
             raise ConfigError(f, "jsbsim.wdot", unknown("wdot source", self.wdot, WDOT_SOURCES))
         if not -1.0 < d["Zwdot"] < 1.0 or not -1.0 < d["Xudot"] < 1.0:
             # the ẇ term reads the previous frame's ẇ: a fixed-point iteration of gain Zẇ
-            raise ConfigError(f, "derivatives.Zwdot", "|Zwdot| and |Xudot| must be < 1: the "
-                              "generated aircraft evaluates them with the previous frame's "
-                              "acceleration, which diverges otherwise")
+            raise ConfigError(
+                f,
+                "derivatives.Zwdot",
+                "|Zwdot| and |Xudot| must be < 1: the "
+                "generated aircraft evaluates them with the previous frame's "
+                "acceleration, which diverges otherwise",
+            )
 
     # -- the design point ---------------------------------------------------------------------
     @property
@@ -317,8 +376,11 @@ class AircraftSpec:
     def thrust_derivatives(self) -> dict[str, float]:
         """``x_τ, z_τ, m_τ`` of the generated engine [1/slug, 1/slug, 1/(slug·ft)]."""
         k = self.engine.kappa
-        return {"x_tau": math.cos(k) / self.mass_slug, "z_tau": -math.sin(k) / self.mass_slug,
-                "m_tau": self.engine.z_T_ft * math.cos(k) / self.Iyy}
+        return {
+            "x_tau": math.cos(k) / self.mass_slug,
+            "z_tau": -math.sin(k) / self.mass_slug,
+            "m_tau": self.engine.z_T_ft * math.cos(k) / self.Iyy,
+        }
 
     # -- the lateral axis ---------------------------------------------------------------------
     @property
@@ -331,9 +393,15 @@ class AircraftSpec:
         sign = {"xi": self.xi_sign, "zeta": self.zeta_sign}
         return {k: v * sign.get(k[1:], 1.0) if v else 0.0 for k, v in self.lateral.items()}
 
-    def lateral_model(self, *, V0: float | None = None, theta_e: float | None = None,
-                      gamma_e: float | None = None, heading: bool = False,
-                      sideslip: str = "v"):
+    def lateral_model(
+        self,
+        *,
+        V0: float | None = None,
+        theta_e: float | None = None,
+        gamma_e: float | None = None,
+        heading: bool = False,
+        sideslip: str = "v",
+    ):
         """The table's lateral model in JSBSim's input signs (states v|β, p, r, φ (, ψ)).
 
         ``V0``, ``theta_e``, ``gamma_e`` default to the design point; pass the trim actually
@@ -342,22 +410,33 @@ class AircraftSpec:
         from linval.linear.lateral import from_american_lateral
 
         return from_american_lateral(
-            self.lateral_jsbsim(), V0=self.V0 if V0 is None else V0,
+            self.lateral_jsbsim(),
+            V0=self.V0 if V0 is None else V0,
             theta_e=self.theta_e if theta_e is None else theta_e,
-            gamma_e=self.gamma_e if gamma_e is None else gamma_e, g=self.g,
-            Ix=self.Ixx, Iz=self.Izz, Ixz=self.Ixz, heading=heading, sideslip=sideslip,
-            name=self.name)
+            gamma_e=self.gamma_e if gamma_e is None else gamma_e,
+            g=self.g,
+            Ix=self.Ixx,
+            Iz=self.Izz,
+            Ixz=self.Ixz,
+            heading=heading,
+            sideslip=sideslip,
+            name=self.name,
+        )
 
     def _check_lateral(self, f: str | None) -> None:
         _positive(f, "jsbsim.Ixx", self.Ixx)
         _positive(f, "jsbsim.Izz", self.Izz)
         if not self.Ixz * self.Ixz < self.Ixx * self.Izz:
-            raise ConfigError(f, "jsbsim.Ixz", f"Ixz² = {self.Ixz ** 2:g} must be below "
-                              f"Ixx·Izz = {self.Ixx * self.Izz:g}")
+            raise ConfigError(
+                f,
+                "jsbsim.Ixz",
+                f"Ixz² = {self.Ixz**2:g} must be below Ixx·Izz = {self.Ixx * self.Izz:g}",
+            )
         for key in ("xi_sign", "zeta_sign"):
             if getattr(self, key) not in (1.0, -1.0):
-                raise ConfigError(f, f"jsbsim.{key}", f"must be 1 or -1, got "
-                                  f"{getattr(self, key)!r}")
+                raise ConfigError(
+                    f, f"jsbsim.{key}", f"must be 1 or -1, got {getattr(self, key)!r}"
+                )
         for key in ("aileron_gain_rad", "rudder_gain_rad"):
             _positive(f, f"jsbsim.{key}", getattr(self, key))
         # JSBSim's (and linval's) signs: positive ξ rolls right, positive ζ yaws nose left
@@ -368,16 +447,24 @@ class AircraftSpec:
         l_xi = primed(lat["Lxi"], lat["Nxi"], self.Ixx, self.Izz, self.Ixz)[0]
         n_zeta = primed(lat["Lzeta"], lat["Nzeta"], self.Ixx, self.Izz, self.Ixz)[1]
         if l_xi < 0:
-            raise ConfigError(f, "jsbsim.xi_sign", f"with xi_sign = {self.xi_sign:g} a "
-                              f"positive aileron rolls left (l_xi = {l_xi:.4g} 1/s²); JSBSim's "
-                              "and linval's positive aileron rolls right: set xi_sign = "
-                              f"{-self.xi_sign:g} if the table's ξ is positive right aileron "
-                              "down (Etkin, Nelson)")
+            raise ConfigError(
+                f,
+                "jsbsim.xi_sign",
+                f"with xi_sign = {self.xi_sign:g} a "
+                f"positive aileron rolls left (l_xi = {l_xi:.4g} 1/s²); JSBSim's "
+                "and linval's positive aileron rolls right: set xi_sign = "
+                f"{-self.xi_sign:g} if the table's ξ is positive right aileron "
+                "down (Etkin, Nelson)",
+            )
         if n_zeta > 0:
-            raise ConfigError(f, "jsbsim.zeta_sign", f"with zeta_sign = {self.zeta_sign:g} a "
-                              f"positive rudder yaws nose right (n_zeta = {n_zeta:.4g} 1/s²); "
-                              "JSBSim's and linval's positive rudder (trailing edge left) "
-                              f"yaws nose left: set zeta_sign = {-self.zeta_sign:g}")
+            raise ConfigError(
+                f,
+                "jsbsim.zeta_sign",
+                f"with zeta_sign = {self.zeta_sign:g} a "
+                f"positive rudder yaws nose right (n_zeta = {n_zeta:.4g} 1/s²); "
+                "JSBSim's and linval's positive rudder (trailing edge left) "
+                f"yaws nose left: set zeta_sign = {-self.zeta_sign:g}",
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python form (for JSON and the provenance file)."""
@@ -466,27 +553,41 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
     data = _read_toml(path)
     der = data.get("derivatives")
     if not isinstance(der, dict):
-        raise ConfigError(f, "derivatives", "a derivative table needs a [derivatives] table "
-                          "(American notation, see docs/generate.md)")
+        raise ConfigError(
+            f,
+            "derivatives",
+            "a derivative table needs a [derivatives] table "
+            "(American notation, see docs/generate.md)",
+        )
     notation = der.get("notation", "american")
     if notation != "american":
-        raise ConfigError(f, "derivatives.notation",
-                          unknown("notation", str(notation), ["american"]))
+        raise ConfigError(
+            f, "derivatives.notation", unknown("notation", str(notation), ["american"])
+        )
     if der.get("axis", "longitudinal") != "longitudinal":
-        raise ConfigError(f, "derivatives.axis", f"a generator table is longitudinal (got axis "
-                          f"= {der.get('axis')!r}); name a lateral table from one with "
-                          "[jsbsim] lateral = \"FILE\" (docs/generate.md)")
+        raise ConfigError(
+            f,
+            "derivatives.axis",
+            f"a generator table is longitudinal (got axis "
+            f"= {der.get('axis')!r}); name a lateral table from one with "
+            '[jsbsim] lateral = "FILE" (docs/generate.md)',
+        )
     for key in der:
         if key == "axis":
             continue
         if key not in DERIVATIVE_KEYS and key not in CONDITION_KEYS:
-            raise ConfigError(f, f"derivatives.{key}",
-                              unknown("key", key, (*DERIVATIVE_KEYS, *CONDITION_KEYS)))
+            raise ConfigError(
+                f, f"derivatives.{key}", unknown("key", key, (*DERIVATIVE_KEYS, *CONDITION_KEYS))
+            )
     derivs = {k: _number(f, f"derivatives.{k}", der[k]) for k in DERIVATIVE_KEYS if k in der}
     js = data.get("jsbsim")
     if not isinstance(js, dict):
-        raise ConfigError(f, "jsbsim", "the generator needs a [jsbsim] table with at least "
-                          "weight_lbf (or mass_slug) and Iyy, and [jsbsim.engine] with k_tau")
+        raise ConfigError(
+            f,
+            "jsbsim",
+            "the generator needs a [jsbsim] table with at least "
+            "weight_lbf (or mass_slug) and Iyy, and [jsbsim.engine] with k_tau",
+        )
     for key in js:
         if key not in JSBSIM_KEYS:
             raise ConfigError(f, f"jsbsim.{key}", unknown("key", key, JSBSIM_KEYS))
@@ -529,34 +630,49 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
         z_T_ft=num(eng, "jsbsim.engine", "z_T_ft", 0.0),
     )
     inertia = {k: num(js, "jsbsim", k, 0.0) for k in ("Ixx", "Izz", "Ixz")}
-    lateral, source = _lateral_table(data, js, path, {
-        "V0": V0, "theta_e": theta_e, "gamma_e": gamma_e, "g": g}, inertia)
+    lateral, source = _lateral_table(
+        data, js, path, {"V0": V0, "theta_e": theta_e, "gamma_e": gamma_e, "g": g}, inertia
+    )
     label = name or js.get("name") or der.get("name") or path.stem
     return AircraftSpec(
         name=_aircraft_name(f, str(label)),
         description=str(js.get("description", der.get("name", ""))),
         source=str(js.get("source", "")),
-        derivatives=derivs, V0=V0, theta_e=theta_e, gamma_e=gamma_e, g=g,
+        derivatives=derivs,
+        V0=V0,
+        theta_e=theta_e,
+        gamma_e=gamma_e,
+        g=g,
         altitude_ft=num(js, "jsbsim", "altitude_ft", 5000.0),
         mass_slug=mass,
-        Ixx=inertia["Ixx"], Iyy=num(js, "jsbsim", "Iyy"), Izz=inertia["Izz"],
+        Ixx=inertia["Ixx"],
+        Iyy=num(js, "jsbsim", "Iyy"),
+        Izz=inertia["Izz"],
         Ixz=inertia["Ixz"],
         wing_area_ft2=num(js, "jsbsim", "wing_area_ft2", 1.0),
         wing_span_ft=num(js, "jsbsim", "wing_span_ft", 1.0),
         chord_ft=num(js, "jsbsim", "chord_ft", 1.0),
         elevator_gain_rad=num(js, "jsbsim", "elevator_gain_rad", DEFAULT_ELEVATOR_GAIN),
         wdot=str(js.get("wdot", "accelerations")),
-        engine=engine, file=f, lateral=lateral, lateral_source=source,
-        xi_sign=num(js, "jsbsim", "xi_sign", 1.0), zeta_sign=num(js, "jsbsim", "zeta_sign", 1.0),
+        engine=engine,
+        file=f,
+        lateral=lateral,
+        lateral_source=source,
+        xi_sign=num(js, "jsbsim", "xi_sign", 1.0),
+        zeta_sign=num(js, "jsbsim", "zeta_sign", 1.0),
         aileron_gain_rad=num(js, "jsbsim", "aileron_gain_rad", DEFAULT_AILERON_GAIN),
         rudder_gain_rad=num(js, "jsbsim", "rudder_gain_rad", DEFAULT_RUDDER_GAIN),
         planet_rotation_rad_s=num(js, "jsbsim", "planet_rotation_rad_s", 0.0),
     )
 
 
-def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
-                   condition: Mapping[str, float],
-                   inertia: dict[str, float]) -> tuple[dict[str, float], str]:
+def _lateral_table(
+    data: Mapping[str, Any],
+    js: Mapping[str, Any],
+    path: Path,
+    condition: Mapping[str, float],
+    inertia: dict[str, float],
+) -> tuple[dict[str, float], str]:
     """The lateral derivatives of a table: ``[jsbsim] lateral = "FILE"`` (a ``linval tf``
     lateral model file, relative to the table) or an inline ``[lateral]`` table.
 
@@ -569,8 +685,12 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
     f = str(path)
     ref = js.get("lateral")
     if ref is not None and "lateral" in data:
-        raise ConfigError(f, "jsbsim.lateral", "give the lateral derivatives as a file "
-                          "(jsbsim.lateral) or as a [lateral] table, not both")
+        raise ConfigError(
+            f,
+            "jsbsim.lateral",
+            "give the lateral derivatives as a file "
+            "(jsbsim.lateral) or as a [lateral] table, not both",
+        )
     if ref is None and "lateral" not in data:
         return {}, ""
     if ref is None:
@@ -580,29 +700,46 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
         t = {"axis": "lateral", **t}
     else:
         if not isinstance(ref, str) or not ref:
-            raise ConfigError(f, "jsbsim.lateral", f"must be a file name (a lateral derivative "
-                              f"table, relative to {path.name}), got {ref!r}")
+            raise ConfigError(
+                f,
+                "jsbsim.lateral",
+                f"must be a file name (a lateral derivative "
+                f"table, relative to {path.name}), got {ref!r}",
+            )
         lpath = path.parent / ref
         lf, prefix, source = str(lpath), "derivatives", Path(ref).name
         t = _read_toml(lpath, referenced_by=(f, "jsbsim.lateral")).get("derivatives")
         if not isinstance(t, dict):
-            raise ConfigError(lf, "derivatives", "a lateral derivative table needs a "
-                              "[derivatives] table with axis = \"lateral\"")
+            raise ConfigError(
+                lf,
+                "derivatives",
+                'a lateral derivative table needs a [derivatives] table with axis = "lateral"',
+            )
     if t.get("axis") != "lateral":
-        raise ConfigError(lf, f"{prefix}.axis", f"must be \"lateral\" for lateral derivatives, "
-                          f"got {t.get('axis')!r}")
+        raise ConfigError(
+            lf,
+            f"{prefix}.axis",
+            f'must be "lateral" for lateral derivatives, got {t.get("axis")!r}',
+        )
     if t.get("notation", "american") != "american":
-        raise ConfigError(lf, f"{prefix}.notation",
-                          unknown("notation", str(t.get("notation")), ["american"]))
+        raise ConfigError(
+            lf, f"{prefix}.notation", unknown("notation", str(t.get("notation")), ["american"])
+        )
     inputs = t.get("inputs", ["xi", "zeta"])
     if not isinstance(inputs, list) or not set(inputs) <= {"xi", "zeta"}:
-        raise ConfigError(lf, f"{prefix}.inputs", f"the generated aircraft has the inputs xi "
-                          f"(aileron) and zeta (rudder); got {inputs!r}")
+        raise ConfigError(
+            lf,
+            f"{prefix}.inputs",
+            f"the generated aircraft has the inputs xi (aileron) and zeta (rudder); got {inputs!r}",
+        )
     valid = {*(f"{r}{c}" for r in "YLN" for c in ("v", "p", "r", "beta", *inputs))}
     for key in t:
         if key not in valid and key not in LATERAL_TABLE_KEYS:
-            raise ConfigError(lf, f"{prefix}.{key}", unknown("lateral derivative", key,
-                                                               (*valid, *LATERAL_TABLE_KEYS)))
+            raise ConfigError(
+                lf,
+                f"{prefix}.{key}",
+                unknown("lateral derivative", key, (*valid, *LATERAL_TABLE_KEYS)),
+            )
     got = {k: _number(lf, f"{prefix}.{k}", t[k]) for k in valid if k in t}
     # the lateral table must describe the longitudinal table's flight condition (a missing
     # key: a linval tf file's default, or, inline, the longitudinal table's own value)
@@ -621,15 +758,23 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
         if not abs(have - want) <= CONDITION_RTOL * max(1.0, abs(want)):
             a, b = (math.degrees(have), math.degrees(want)) if deg else (have, want)
             unit = " deg" if deg else ""
-            raise ConfigError(lf, f"{prefix}.{key}", f"{key} = {a!r}{unit} differs from "
-                              f"{path.name}'s {b!r}{unit}: the lateral and longitudinal "
-                              "derivatives must describe one flight condition")
+            raise ConfigError(
+                lf,
+                f"{prefix}.{key}",
+                f"{key} = {a!r}{unit} differs from "
+                f"{path.name}'s {b!r}{unit}: the lateral and longitudinal "
+                "derivatives must describe one flight condition",
+            )
     for key, jkey in (("Ix", "Ixx"), ("Iz", "Izz"), ("Ixz", "Ixz")):
         if key in t:
             have = _number(lf, f"{prefix}.{key}", t[key])
             if jkey in js and not math.isclose(have, inertia[jkey], rel_tol=CONDITION_RTOL):
-                raise ConfigError(lf, f"{prefix}.{key}", f"{key} = {have!r} differs from "
-                                  f"jsbsim.{jkey} = {inertia[jkey]!r} in {path.name}")
+                raise ConfigError(
+                    lf,
+                    f"{prefix}.{key}",
+                    f"{key} = {have!r} differs from "
+                    f"jsbsim.{jkey} = {inertia[jkey]!r} in {path.name}",
+                )
             inertia[jkey] = have
     from linval.linear.lateral import per_side_velocity
 
@@ -641,8 +786,7 @@ def _lateral_table(data: Mapping[str, Any], js: Mapping[str, Any], path: Path,
         # unprime: L = L′ − (Ixz/Ix) N′, N = N′ − (Ixz/Iz) L′ (the inverse of linear.primed)
         ix, iz, ixz = inertia["Ixx"], inertia["Izz"], inertia["Ixz"]
         if not (ix > 0 and iz > 0):
-            raise ConfigError(f, "jsbsim.Ixx", "primed derivatives with Ixz ≠ 0 need Ixx and "
-                              "Izz")
+            raise ConfigError(f, "jsbsim.Ixx", "primed derivatives with Ixz ≠ 0 need Ixx and Izz")
         for c in ("v", "p", "r", "xi", "zeta"):
             lp, np_ = got.get(f"L{c}", 0.0), got.get(f"N{c}", 0.0)
             got[f"L{c}"], got[f"N{c}"] = lp - ixz / ix * np_, np_ - ixz / iz * lp
@@ -656,8 +800,9 @@ def _read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict
         return tomllib.loads(path.read_text())
     except FileNotFoundError:
         where = referenced_by or (str(path), None)
-        raise ConfigError(*where, f"no such file {path}" if referenced_by else "no such file"
-                          ) from None
+        raise ConfigError(
+            *where, f"no such file {path}" if referenced_by else "no such file"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(str(path), None, f"not valid TOML ({exc})") from None
 
@@ -665,9 +810,13 @@ def _read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict
 def _aircraft_name(file: str | None, name: str) -> str:
     ok = name.replace("_", "").replace("-", "").isalnum() and name[:1].isalpha()
     if not ok:
-        raise ConfigError(file, "jsbsim.name", f"aircraft name {name!r} must start with a "
-                          "letter and hold only letters, digits, '_' and '-' (it names a "
-                          "directory and a JSBSim model file)")
+        raise ConfigError(
+            file,
+            "jsbsim.name",
+            f"aircraft name {name!r} must start with a "
+            "letter and hold only letters, digits, '_' and '-' (it names a "
+            "directory and a JSBSim model file)",
+        )
     return name
 
 
@@ -728,8 +877,7 @@ def _term(coeff: float, prop: str, offset: float | None = None) -> str:
     if offset is None:
         arg = f"<property>{prop}</property>"
     else:
-        arg = (f"<difference><property>{prop}</property><value>{_fmt(offset)}</value>"
-               "</difference>")
+        arg = f"<difference><property>{prop}</property><value>{_fmt(offset)}</value></difference>"
     return f"\n          <product><value>{_fmt(coeff)}</value>{arg}</product>"
 
 
@@ -737,25 +885,35 @@ def _axis_function(spec: AircraftSpec, axis: str, scale: float, constant: float)
     d = spec.derivatives
     udot, wdot = WDOT_SOURCES[spec.wdot]
     p = axis[0].upper() if axis != "PITCH" else "M"
-    terms = "".join((
-        _term(scale * d[f"{p}u"], "velocities/u-aero-fps", spec.Ue),
-        _term(scale * d[f"{p}w"], "velocities/w-aero-fps", spec.We),
-        _term(scale * d[f"{p}q"], "velocities/q-rad_sec"),
-        _term(scale * d[f"{p}udot"], udot),
-        _term(scale * d[f"{p}wdot"], wdot),
-        _term(scale * d[f"{p}eta"], "fcs/elevator-pos-rad"),
-    ))
+    terms = "".join(
+        (
+            _term(scale * d[f"{p}u"], "velocities/u-aero-fps", spec.Ue),
+            _term(scale * d[f"{p}w"], "velocities/w-aero-fps", spec.We),
+            _term(scale * d[f"{p}q"], "velocities/q-rad_sec"),
+            _term(scale * d[f"{p}udot"], udot),
+            _term(scale * d[f"{p}wdot"], wdot),
+            _term(scale * d[f"{p}eta"], "fcs/elevator-pos-rad"),
+        )
+    )
     unit = "lbf·ft" if axis == "PITCH" else "lbf"
     factor = "Iyy" if axis == "PITCH" else "m"
-    return _axis_element(axis, f"{factor} × ({p}_u Δu + {p}_w Δw + {p}_q q + {p}_u̇ u̇ + "
-                         f"{p}_ẇ ẇ + {p}_η η) + trim constant [{unit}]", constant, terms)
+    return _axis_element(
+        axis,
+        f"{factor} × ({p}_u Δu + {p}_w Δw + {p}_q q + {p}_u̇ u̇ + "
+        f"{p}_ẇ ẇ + {p}_η η) + trim constant [{unit}]",
+        constant,
+        terms,
+    )
 
 
 #: Properties the lateral aerodynamics read: body-axis side velocity relative to the air,
 #: body rates, the surfaces in radians (JSBSim's signs: ξ rolls right, ζ yaws nose left).
 LATERAL_PROPERTIES: dict[str, str] = {
-    "v": "velocities/v-aero-fps", "p": "velocities/p-rad_sec", "r": "velocities/r-rad_sec",
-    "xi": "fcs/left-aileron-pos-rad", "zeta": "fcs/rudder-pos-rad",
+    "v": "velocities/v-aero-fps",
+    "p": "velocities/p-rad_sec",
+    "r": "velocities/r-rad_sec",
+    "xi": "fcs/left-aileron-pos-rad",
+    "zeta": "fcs/rudder-pos-rad",
 }
 
 
@@ -764,8 +922,13 @@ def _lateral_axis_function(spec: AircraftSpec, axis: str, row: str, scale: float
     terms = "".join(_term(scale * d[f"{row}{c}"], prop) for c, prop in LATERAL_PROPERTIES.items())
     unit = "lbf" if row == "Y" else "lbf·ft"
     factor = {"Y": "m", "L": "Ixx", "N": "Izz"}[row]
-    return _axis_element(axis, f"{factor} × ({row}_v v + {row}_p p + {row}_r r + {row}_ξ ξ + "
-                         f"{row}_ζ ζ) [{unit}], unprimed, ξ and ζ in JSBSim's signs", 0.0, terms)
+    return _axis_element(
+        axis,
+        f"{factor} × ({row}_v v + {row}_p p + {row}_r r + {row}_ξ ξ + "
+        f"{row}_ζ ζ) [{unit}], unprimed, ξ and ζ in JSBSim's signs",
+        0.0,
+        terms,
+    )
 
 
 def _axis_element(axis: str, description: str, constant: float, terms: str) -> str:
@@ -780,16 +943,25 @@ def _axis_element(axis: str, description: str, constant: float, terms: str) -> s
     </axis>"""
 
 
-def _surface_channel(channel: str, cmd: str, trim_cmd: str, total: str,
-                     surfaces: tuple[tuple[str, str, str], ...], gain: float) -> str:
+def _surface_channel(
+    channel: str,
+    cmd: str,
+    trim_cmd: str,
+    total: str,
+    surfaces: tuple[tuple[str, str, str], ...],
+    gain: float,
+) -> str:
     """An FCS channel: command + trim command clipped at ±1, scaled to ±gain rad on each
     surface ``(component name, input sign "" or "-", output property)``."""
-    scales = "".join(f"""
+    scales = "".join(
+        f"""
       <aerosurface_scale name="{name}">
         <input>{sign}{total}</input>
         <range><min>{_fmt(-gain)}</min><max>{_fmt(gain)}</max></range>
         <output>{out}</output>
-      </aerosurface_scale>""" for name, sign, out in surfaces)
+      </aerosurface_scale>"""
+        for name, sign, out in surfaces
+    )
     return f"""
     <channel name="{channel}">
       <summer name="{total}">
@@ -814,43 +986,72 @@ def aircraft_xml(spec: AircraftSpec) -> str:
     lag = eng.T_tau
     d = spec.derivatives
     table = "\n".join(f"    {k:6s} = {d[k]!r}" for k in DERIVATIVE_KEYS if d[k] != 0.0)
-    channels = _surface_channel("Pitch", "fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm",
-                                "fcs/pitch-trim-sum",
-                                (("fcs/elevator-control", "", "fcs/elevator-pos-rad"),),
-                                spec.elevator_gain_rad)
+    channels = _surface_channel(
+        "Pitch",
+        "fcs/elevator-cmd-norm",
+        "fcs/pitch-trim-cmd-norm",
+        "fcs/pitch-trim-sum",
+        (("fcs/elevator-control", "", "fcs/elevator-pos-rad"),),
+        spec.elevator_gain_rad,
+    )
     lateral_axes = lateral_header = ""
     rotation = _fmt(spec.planet_rotation_rad_s) if spec.planet_rotation_rad_s else "0"
     planet_comment = (
         "  <!-- Spherical, non-rotating planet: gravity GM/r^2 equals the table's g at the design"
         "\n       altitude, so the trim lands on the design point; no Coriolis or centrifugal "
-        "terms. -->" if not spec.planet_rotation_rad_s else
-        "  <!-- Spherical planet, rotating (an experiment): Coriolis and centrifugal terms move"
-        "\n       the trim off the design point and break the mirror symmetry. -->")
+        "terms. -->"
+        if not spec.planet_rotation_rad_s
+        else "  <!-- Spherical planet, rotating (an experiment): Coriolis and centrifugal terms"
+        " move\n       the trim off the design point and break the mirror symmetry. -->"
+    )
     if spec.has_lateral:
         channels += _surface_channel(
-            "Roll", "fcs/aileron-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/roll-trim-sum",
-            (("fcs/left-aileron-control", "", "fcs/left-aileron-pos-rad"),
-             ("fcs/right-aileron-control", "-", "fcs/right-aileron-pos-rad")),
-            spec.aileron_gain_rad)
+            "Roll",
+            "fcs/aileron-cmd-norm",
+            "fcs/roll-trim-cmd-norm",
+            "fcs/roll-trim-sum",
+            (
+                ("fcs/left-aileron-control", "", "fcs/left-aileron-pos-rad"),
+                ("fcs/right-aileron-control", "-", "fcs/right-aileron-pos-rad"),
+            ),
+            spec.aileron_gain_rad,
+        )
         channels += _surface_channel(
-            "Yaw", "fcs/rudder-cmd-norm", "fcs/yaw-trim-cmd-norm", "fcs/yaw-trim-sum",
-            (("fcs/rudder-control", "", "fcs/rudder-pos-rad"),), spec.rudder_gain_rad)
-        lateral_axes = "".join(_lateral_axis_function(spec, axis, row, scale) for axis, row, scale
-                               in (("Y", "Y", m), ("ROLL", "L", spec.Ixx),
-                                   ("YAW", "N", spec.Izz)))
+            "Yaw",
+            "fcs/rudder-cmd-norm",
+            "fcs/yaw-trim-cmd-norm",
+            "fcs/yaw-trim-sum",
+            (("fcs/rudder-control", "", "fcs/rudder-pos-rad"),),
+            spec.rudder_gain_rad,
+        )
+        lateral_axes = "".join(
+            _lateral_axis_function(spec, axis, row, scale)
+            for axis, row, scale in (("Y", "Y", m), ("ROLL", "L", spec.Ixx), ("YAW", "N", spec.Izz))
+        )
         lat = spec.lateral
         lateral_header = (
             f"  Lateral derivatives from {spec.lateral_source} (unprimed, per ft/s of v; "
             f"the table's xi = {spec.xi_sign:+g} x JSBSim's aileron, zeta = "
             f"{spec.zeta_sign:+g} x JSBSim's rudder):\n"
             + "\n".join(f"    {k:6s} = {lat[k]!r}" for k in LATERAL_KEYS if lat[k] != 0.0)
-            + "\n")
+            + "\n"
+        )
     # provenance digest over the content, not the file's location (a longitudinal-only
     # table's digest leaves out the lateral fields, so it is what it was before they existed)
-    lateral_fields = ("lateral", "xi_sign", "zeta_sign", "aileron_gain_rad", "rudder_gain_rad",
-                      "lateral_source")
-    skip = ("file", "name", *(() if spec.has_lateral else lateral_fields),
-            *(() if spec.planet_rotation_rad_s else ("planet_rotation_rad_s",)))
+    lateral_fields = (
+        "lateral",
+        "xi_sign",
+        "zeta_sign",
+        "aileron_gain_rad",
+        "rudder_gain_rad",
+        "lateral_source",
+    )
+    skip = (
+        "file",
+        "name",
+        *(() if spec.has_lateral else lateral_fields),
+        *(() if spec.planet_rotation_rad_s else ("planet_rotation_rad_s",)),
+    )
     content = {k: v for k, v in spec.to_dict().items() if k not in skip}
     digest = hashlib.sha256(repr(sorted(content.items())).encode()).hexdigest()[:16]
     header = escape(
@@ -865,7 +1066,8 @@ def aircraft_xml(spec: AircraftSpec) -> str:
         f"  Engine: k_tau = {eng.k_tau!r} lbf, T_tau = {eng.T_tau!r} s, "
         f"kappa = {math.degrees(eng.kappa)!r} deg, z_T = {eng.z_T_ft!r} ft\n"
         f"  American-notation derivatives (per unit mass / inertia):\n{table}\n"
-        f"{lateral_header}")
+        f"{lateral_header}"
+    )
     return f"""<?xml version="1.0"?>
 <!--
 {header}-->

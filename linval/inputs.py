@@ -70,14 +70,22 @@ MAX_DT = 0.1
 #: split, so 200 per sign is minutes and tens of MB; ``--points 100000`` exhausted the memory.
 MAX_SWEEP_POINTS = 200
 #: Amplitude units per input: factor to the input's own unit (rad; fraction of the lever).
-UNITS: dict[str, dict[str, float]] = {"eta": {"deg": math.pi / 180, "rad": 1.0},
-                                      "epsilon": {"": 1.0, "%": 0.01},
-                                      "xi": {"deg": math.pi / 180, "rad": 1.0},
-                                      "zeta": {"deg": math.pi / 180, "rad": 1.0}}
+UNITS: dict[str, dict[str, float]] = {
+    "eta": {"deg": math.pi / 180, "rad": 1.0},
+    "epsilon": {"": 1.0, "%": 0.01},
+    "xi": {"deg": math.pi / 180, "rad": 1.0},
+    "zeta": {"deg": math.pi / 180, "rad": 1.0},
+}
 #: How the command line names the keys in its messages.
 CLI_KEYS: dict[str, str | None] = {
-    "input": "--input", "shape": "--shape", "amplitude": "--amplitude", "start": "--start",
-    "width": "--width", "duration": "--duration", "dt": "--dt", "points": "--points",
+    "input": "--input",
+    "shape": "--shape",
+    "amplitude": "--amplitude",
+    "start": "--start",
+    "width": "--width",
+    "duration": "--duration",
+    "dt": "--dt",
+    "points": "--points",
     "end": None,  # "the input ends at ... s, after the flight ends": no single option to name
 }
 
@@ -96,8 +104,14 @@ def _key(keys: Mapping[str, str | None] | None, name: str) -> str | None:
     return (keys or {}).get(name, name)
 
 
-def amplitude(value: Any, input: str, *, key: str = "amplitude", file: str | None = None,
-              unit_required: bool = True) -> float:
+def amplitude(
+    value: Any,
+    input: str,
+    *,
+    key: str = "amplitude",
+    file: str | None = None,
+    unit_required: bool = True,
+) -> float:
     """An amplitude as written → a number in the input's unit.
 
     Parameters
@@ -129,15 +143,22 @@ def amplitude(value: Any, input: str, *, key: str = "amplitude", file: str | Non
     if isinstance(value, str):
         m = _AMP.match(value)
         if not m:
-            raise InputError(file, key, f"{value!r} is not an amplitude: write a number and "
-                             f"a unit ({word}: {valid}; e.g. "
-                             f"{'0.5deg' if inp == 'eta' else '0.05 or 5%'})")
+            raise InputError(
+                file,
+                key,
+                f"{value!r} is not an amplitude: write a number and "
+                f"a unit ({word}: {valid}; e.g. "
+                f"{'0.5deg' if inp == 'eta' else '0.05 or 5%'})",
+            )
         text, number, unit = value.strip(), float(m.group(1)), m.group(2).lower()
     elif _is_number(value):
         text, number, unit = f"{float(value):g}", float(value), None
     else:
-        raise InputError(file, key, f"{value!r} is not an amplitude: give a number with its "
-                         f"unit ({word}: {valid})")
+        raise InputError(
+            file,
+            key,
+            f"{value!r} is not an amplitude: give a number with its unit ({word}: {valid})",
+        )
     if not math.isfinite(number):
         raise InputError(file, key, f"{text} is not a finite amplitude")
     if inp in SURFACES and (unit == "" or (unit is None and unit_required)):
@@ -148,19 +169,32 @@ def amplitude(value: Any, input: str, *, key: str = "amplitude", file: str | Non
         a = number * UNITS[inp][unit]
     else:
         units = ", ".join(repr(u) if u else "none" for u in UNITS[inp])
-        raise InputError(file, key, f"{text}: unit {unit!r} is not valid for input {inp!r} "
-                         f"(the {word}: {units})")
+        raise InputError(
+            file, key, f"{text}: unit {unit!r} is not valid for input {inp!r} (the {word}: {units})"
+        )
     if a == 0:
-        raise InputError(file, key, f"{text} is zero: it flies no input; give a non-zero "
-                         f"amplitude (e.g. {'0.5deg' if inp == 'eta' else '0.02 or 2%'})")
+        raise InputError(
+            file,
+            key,
+            f"{text} is zero: it flies no input; give a non-zero "
+            f"amplitude (e.g. {'0.5deg' if inp == 'eta' else '0.02 or 2%'})",
+        )
     if inp in SURFACES and abs(a) > MAX_ELEVATOR_RAD:
-        raise InputError(file, key, f"{text} is beyond any {word}'s travel (at most "
-                         f"{math.degrees(MAX_ELEVATOR_RAD):g}deg either way; the travel at the "
-                         "trim is checked once the aircraft is trimmed)")
+        raise InputError(
+            file,
+            key,
+            f"{text} is beyond any {word}'s travel (at most "
+            f"{math.degrees(MAX_ELEVATOR_RAD):g}deg either way; the travel at the "
+            "trim is checked once the aircraft is trimmed)",
+        )
     if inp == "epsilon" and abs(a) > MAX_THROTTLE:
-        raise InputError(file, key, f"{text} is more than the whole lever travel: throttle "
-                         "amplitudes are fractions of it, at most 1 (100%); the travel left at "
-                         "the trim is checked once the aircraft is trimmed")
+        raise InputError(
+            file,
+            key,
+            f"{text} is more than the whole lever travel: throttle "
+            "amplitudes are fractions of it, at most 1 (100%); the travel left at "
+            "the trim is checked once the aircraft is trimmed",
+        )
     return a
 
 
@@ -176,34 +210,52 @@ def time_step(dt: Any, *, key: str = "dt", file: str | None = None) -> float | N
         return None
     if not _is_number(dt) or not math.isfinite(dt) or not 0 < dt <= MAX_DT:
         shown = f"{dt:g}" if _is_number(dt) else repr(dt)
-        raise InputError(file, key, f"{shown} is not a time step in (0, {MAX_DT:g}] s (leave "
-                         "it out for the default, 1/240 s)")
+        raise InputError(
+            file,
+            key,
+            f"{shown} is not a time step in (0, {MAX_DT:g}] s (leave "
+            "it out for the default, 1/240 s)",
+        )
     return float(dt)
 
 
 def sweep_points(n: Any, *, key: str = "points", file: str | None = None) -> int:
     """Sweep grid points per sign, checked: an integer from 2 to :data:`MAX_SWEEP_POINTS`."""
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) \
-            or not 2 <= n <= MAX_SWEEP_POINTS:
-        raise InputError(file, key, f"{n!r} is not a number of sweep points from 2 to "
-                         f"{MAX_SWEEP_POINTS} per sign (each point is a flight)")
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or not 2 <= n <= MAX_SWEEP_POINTS:
+        raise InputError(
+            file,
+            key,
+            f"{n!r} is not a number of sweep points from 2 to "
+            f"{MAX_SWEEP_POINTS} per sign (each point is a flight)",
+        )
     return int(n)
 
 
-def sweep_amplitudes(amplitudes: Iterable[Any], input: str, *, key: str = "amplitudes",
-                     file: str | None = None, unit_required: bool = False) -> list[float]:
+def sweep_amplitudes(
+    amplitudes: Iterable[Any],
+    input: str,
+    *,
+    key: str = "amplitudes",
+    file: str | None = None,
+    unit_required: bool = False,
+) -> list[float]:
     """The amplitudes of a sweep, each checked as :func:`amplitude`, at most
     :data:`MAX_SWEEP_POINTS` per sign."""
     amps = list(amplitudes)
     if not amps:
         raise InputError(file, key, "no amplitudes to sweep")
-    out = [amplitude(a, input, key=f"{key}[{i}]", file=file, unit_required=unit_required)
-           for i, a in enumerate(amps)]
+    out = [
+        amplitude(a, input, key=f"{key}[{i}]", file=file, unit_required=unit_required)
+        for i, a in enumerate(amps)
+    ]
     for sign, word in ((1, "positive"), (-1, "negative")):
         n = sum(1 for a in out if a * sign > 0)
         if n > MAX_SWEEP_POINTS:
-            raise InputError(file, key, f"{n} {word} amplitudes: a sweep flies at most "
-                             f"{MAX_SWEEP_POINTS} per sign")
+            raise InputError(
+                file,
+                key,
+                f"{n} {word} amplitudes: a sweep flies at most {MAX_SWEEP_POINTS} per sign",
+            )
     return out
 
 
@@ -214,14 +266,22 @@ def shape_name(shape: Any, *, key: str = "shape", file: str | None = None) -> st
     if s not in SHAPES:
         from linval.errors import unknown
 
-        raise InputError(file, key, unknown("manoeuvre shape", str(shape),
-                                            list(SHAPES) + list(SHAPE_ALIASES)))
+        raise InputError(
+            file, key, unknown("manoeuvre shape", str(shape), list(SHAPES) + list(SHAPE_ALIASES))
+        )
     return s
 
 
-def timing(shape: str, input: str, *, start: Any = None, width: Any = None,
-           duration: Any = None, keys: Mapping[str, str | None] | None = None,
-           file: str | None = None) -> tuple[float, float | None, float]:
+def timing(
+    shape: str,
+    input: str,
+    *,
+    start: Any = None,
+    width: Any = None,
+    duration: Any = None,
+    keys: Mapping[str, str | None] | None = None,
+    file: str | None = None,
+) -> tuple[float, float | None, float]:
     """Start, width and flight length of an input, checked against each other.
 
     Defaults: :data:`DEFAULT_START`, :data:`DEFAULT_WIDTH` and :data:`DEFAULT_DURATION` of the
@@ -242,31 +302,52 @@ def timing(shape: str, input: str, *, start: Any = None, width: Any = None,
         raise InputError(file, kd, f"{dur:g} is not a flight length in (0, {MAX_DURATION:g}] s")
     t0 = DEFAULT_START if start is None else _seconds(start, ks, file)
     if t0 < 0:
-        raise InputError(file, ks, f"{t0:g} is before the flight starts: the input start "
-                         f"must be in [0, {dur:g}) s")
+        raise InputError(
+            file,
+            ks,
+            f"{t0:g} is before the flight starts: the input start must be in [0, {dur:g}) s",
+        )
     if t0 >= dur:
-        raise InputError(file, ks, f"{t0:g} is at or after the end of the flight ({dur:g} s): "
-                         f"start the input before {dur:g} s or raise {kd}")
+        raise InputError(
+            file,
+            ks,
+            f"{t0:g} is at or after the end of the flight ({dur:g} s): "
+            f"start the input before {dur:g} s or raise {kd}",
+        )
     wname = SHAPES[shape][1]
     if not wname:
         return t0, None, dur
     w = DEFAULT_WIDTH[inp] if width is None else _seconds(width, kw, file)
     if not w > 0:
-        what = {"width": f"{shape} width" if shape == "pulse" else "doublet half-period",
-                "unit": "3-2-1-1 time unit", "duration": "ramp duration"}.get(wname, wname)
+        what = {
+            "width": f"{shape} width" if shape == "pulse" else "doublet half-period",
+            "unit": "3-2-1-1 time unit",
+            "duration": "ramp duration",
+        }.get(wname, wname)
         raise InputError(file, kw, f"{w:g} is not positive: the {what} must be > 0 s")
     end = make_signal(shape, 1.0, t0, w).end
     if end > dur + 1e-9:
-        raise InputError(file, _key(keys, "end") if keys and "end" in keys else "manoeuvre",
-                         f"the input ends at {end:g} s, after the flight ends ({dur:g} s): "
-                         f"shorten it or raise {kd}")
+        raise InputError(
+            file,
+            _key(keys, "end") if keys and "end" in keys else "manoeuvre",
+            f"the input ends at {end:g} s, after the flight ends ({dur:g} s): "
+            f"shorten it or raise {kd}",
+        )
     return t0, w, dur
 
 
-def manoeuvre(input: Any = "elevator", shape: Any = "doublet", amplitude_: Any = None, *,
-              start: Any = None, width: Any = None, duration: Any = None,
-              unit_required: bool = True, keys: Mapping[str, str | None] | None = None,
-              file: str | None = None) -> Manoeuvre:
+def manoeuvre(
+    input: Any = "elevator",
+    shape: Any = "doublet",
+    amplitude_: Any = None,
+    *,
+    start: Any = None,
+    width: Any = None,
+    duration: Any = None,
+    unit_required: bool = True,
+    keys: Mapping[str, str | None] | None = None,
+    file: str | None = None,
+) -> Manoeuvre:
     """Turn an input as written into a :class:`~linval.manoeuvres.Manoeuvre`, or an error.
 
     Parameters
@@ -299,25 +380,38 @@ def manoeuvre(input: Any = "elevator", shape: Any = "doublet", amplitude_: Any =
         raise InputError(file, _key(keys, "input"), exc.reason) from None
     canon = shape_name(shape, key=_key(keys, "shape"), file=file)
     if amplitude_ is None:
-        raise InputError(file, _key(keys, "amplitude"), "missing: e.g. "
-                         + ("0.5deg" if inp in SURFACES else "0.02 or 2%"))
-    a = amplitude(amplitude_, inp, key=_key(keys, "amplitude"), file=file,
-                  unit_required=unit_required)
-    t0, w, dur = timing(canon, inp, start=start, width=width, duration=duration, keys=keys,
-                        file=file)
+        raise InputError(
+            file,
+            _key(keys, "amplitude"),
+            "missing: e.g. " + ("0.5deg" if inp in SURFACES else "0.02 or 2%"),
+        )
+    a = amplitude(
+        amplitude_, inp, key=_key(keys, "amplitude"), file=file, unit_required=unit_required
+    )
+    t0, w, dur = timing(
+        canon, inp, start=start, width=width, duration=duration, keys=keys, file=file
+    )
     sig = make_signal(canon, a, t0, w)
-    return Manoeuvre({inp: sig}, dur, name=f"{shape} {inp}",
-                     meta={"input": inp, "shape": canon, "amplitude": a,
-                           "given": str(amplitude_).strip()})
+    return Manoeuvre(
+        {inp: sig},
+        dur,
+        name=f"{shape} {inp}",
+        meta={"input": inp, "shape": canon, "amplitude": a, "given": str(amplitude_).strip()},
+    )
 
 
 #: Keys a manoeuvre mapping (:func:`manoeuvre_from_spec`) may have.
 SPEC_KEYS = ("input", "shape", "amplitude", "start", "width")
 
 
-def manoeuvre_from_spec(spec: Mapping[str, Any], duration: Any = None, *,
-                        unit_required: bool = False, file: str | None = None,
-                        keys: Mapping[str, str | None] | None = None) -> Manoeuvre:
+def manoeuvre_from_spec(
+    spec: Mapping[str, Any],
+    duration: Any = None,
+    *,
+    unit_required: bool = False,
+    file: str | None = None,
+    keys: Mapping[str, str | None] | None = None,
+) -> Manoeuvre:
     """:func:`manoeuvre` from ``{"input", "shape", "amplitude", "start", "width"}``.
 
     Input defaults to the elevator and shape to a doublet; a number for an elevator
@@ -328,9 +422,17 @@ def manoeuvre_from_spec(spec: Mapping[str, Any], duration: Any = None, *,
     for k in spec:
         if k not in SPEC_KEYS:
             raise InputError(file, f"manoeuvre.{k}", f"unknown key (valid: {list(SPEC_KEYS)})")
-    return manoeuvre(spec.get("input", "eta"), spec.get("shape", "doublet"),
-                     spec.get("amplitude"), start=spec.get("start"), width=spec.get("width"),
-                     duration=duration, unit_required=unit_required, keys=keys, file=file)
+    return manoeuvre(
+        spec.get("input", "eta"),
+        spec.get("shape", "doublet"),
+        spec.get("amplitude"),
+        start=spec.get("start"),
+        width=spec.get("width"),
+        duration=duration,
+        unit_required=unit_required,
+        keys=keys,
+        file=file,
+    )
 
 
 # -- stage 2: against the trim ---------------------------------------------------------------
@@ -362,9 +464,15 @@ def mirrored(manoeuvre: Manoeuvre) -> Manoeuvre:
     return Manoeuvre(m.inputs, m.duration, m.name, meta)
 
 
-def check_at_trim(manoeuvre: Manoeuvre, op: Any, *, dt: float,
-                  elevator_range: tuple[float, float] | None = None, note: str = "",
-                  surfaces: Mapping[str, tuple[float, float, float]] | None = None) -> None:
+def check_at_trim(
+    manoeuvre: Manoeuvre,
+    op: Any,
+    *,
+    dt: float,
+    elevator_range: tuple[float, float] | None = None,
+    note: str = "",
+    surfaces: Mapping[str, tuple[float, float, float]] | None = None,
+) -> None:
     """Check a manoeuvre against the trim it starts from, before it flies.
 
     The input is sampled where the flight applies it (every ``dt`` from ``dt`` to the end).
@@ -394,16 +502,24 @@ def check_at_trim(manoeuvre: Manoeuvre, op: Any, *, dt: float,
         above or below the trim; an elevator input beyond the surface travel at the trim.
     """
     if not manoeuvre.inputs:
-        raise InputError(None, "manoeuvre", "drives no input: give an elevator (eta), "
-                         "throttle (epsilon), aileron (xi) or rudder (zeta) signal")
+        raise InputError(
+            None,
+            "manoeuvre",
+            "drives no input: give an elevator (eta), "
+            "throttle (epsilon), aileron (xi) or rudder (zeta) signal",
+        )
     n = max(1, round(manoeuvre.duration / dt))
     t = np.arange(1, n + 1) * dt
     samples = manoeuvre.sample(t)
     if not any(np.any(samples[k] != 0) for k in manoeuvre.inputs):
-        raise InputError(None, "manoeuvre", f"{manoeuvre.name or 'the input'} moves nothing "
-                         f"during the {manoeuvre.duration:g} s flight (sampled every "
-                         f"{dt:g} s): give a non-zero amplitude, start it before the end and "
-                         "make its width at least one time step")
+        raise InputError(
+            None,
+            "manoeuvre",
+            f"{manoeuvre.name or 'the input'} moves nothing "
+            f"during the {manoeuvre.duration:g} s flight (sampled every "
+            f"{dt:g} s): give a non-zero amplitude, start it before the end and "
+            "make its width at least one time step",
+        )
     controls = getattr(op, "controls", {}) or {}
     thr = np.asarray(controls.get("throttle", ()), dtype=float)
     if "epsilon" in manoeuvre.inputs and thr.size:
@@ -411,58 +527,80 @@ def check_at_trim(manoeuvre: Manoeuvre, op: Any, *, dt: float,
         hi, lo = float(e.max()), float(e.min())
         up, down = 1.0 - float(thr.max()), float(thr.min())
         allowed = f"; from this trim the throttle can move at most +{up:.3g} / -{down:.3g}"
-        for over, travel, side, peak, at in ((hi - up, up, "above", hi, thr.max()),
-                                             (-lo - down, down, "below", lo, thr.min())):
+        for over, travel, side, peak, at in (
+            (hi - up, up, "above", hi, thr.max()),
+            (-lo - down, down, "below", lo, thr.min()),
+        ):
             if over > _TRAVEL_SLACK:
-                raise InputError(None, None, f"{_describe(manoeuvre, 'epsilon', peak)} exceeds "
-                                 f"the lever travel left {side} the trim ({travel:.3g}: trim "
-                                 f"{float(at):.3g} of 1){_both_ways(manoeuvre, 'epsilon', peak)}"
-                                 f"{_note(note)}{allowed}")
-    if "eta" in manoeuvre.inputs and elevator_range is not None \
-            and "elevator_rad" in controls:
+                raise InputError(
+                    None,
+                    None,
+                    f"{_describe(manoeuvre, 'epsilon', peak)} exceeds "
+                    f"the lever travel left {side} the trim ({travel:.3g}: trim "
+                    f"{float(at):.3g} of 1){_both_ways(manoeuvre, 'epsilon', peak)}"
+                    f"{_note(note)}{allowed}",
+                )
+    if "eta" in manoeuvre.inputs and elevator_range is not None and "elevator_rad" in controls:
         e = samples["eta"]
         hi, lo = float(e.max()), float(e.min())
         eta0 = float(controls["elevator_rad"])
         r_lo, r_hi = (float(x) for x in elevator_range)
         up, down = r_hi - eta0, eta0 - r_lo
         d = math.degrees
-        allowed = (f"; from this trim the elevator can move at most +{d(up):.3g} / "
-                   f"-{d(down):.3g} deg")
-        for over, travel, side, peak in ((hi - up, up, "above", hi),
-                                         (-lo - down, down, "below", lo)):
+        allowed = (
+            f"; from this trim the elevator can move at most +{d(up):.3g} / -{d(down):.3g} deg"
+        )
+        for over, travel, side, peak in (
+            (hi - up, up, "above", hi),
+            (-lo - down, down, "below", lo),
+        ):
             if over > _TRAVEL_SLACK:
-                raise InputError(None, None, f"{_describe(manoeuvre, 'eta', peak)} exceeds the "
-                                 f"surface travel left {side} the trim ({d(travel):.3g} deg: "
-                                 f"trim {d(eta0):.3g} deg, travel {d(r_lo):.3g} to "
-                                 f"{d(r_hi):+.3g} deg){_both_ways(manoeuvre, 'eta', peak)}"
-                                 f"{_note(note)}{allowed}")
+                raise InputError(
+                    None,
+                    None,
+                    f"{_describe(manoeuvre, 'eta', peak)} exceeds the "
+                    f"surface travel left {side} the trim ({d(travel):.3g} deg: "
+                    f"trim {d(eta0):.3g} deg, travel {d(r_lo):.3g} to "
+                    f"{d(r_hi):+.3g} deg){_both_ways(manoeuvre, 'eta', peak)}"
+                    f"{_note(note)}{allowed}",
+                )
     for inp, (trim_rad, r_lo, r_hi) in (surfaces or {}).items():
         if inp in manoeuvre.inputs:
             _check_surface(manoeuvre, samples[inp], inp, trim_rad, r_lo, r_hi, note)
 
 
-def _check_surface(manoeuvre: Manoeuvre, e: np.ndarray, inp: str, trim_rad: float,
-                   r_lo: float, r_hi: float, note: str) -> None:
+def _check_surface(
+    manoeuvre: Manoeuvre,
+    e: np.ndarray,
+    inp: str,
+    trim_rad: float,
+    r_lo: float,
+    r_hi: float,
+    note: str,
+) -> None:
     """An aileron or rudder input within the surface travel left at the trim [rad]."""
     d = math.degrees
     hi, lo = float(e.max()), float(e.min())
     up, down = r_hi - trim_rad, trim_rad - r_lo
     for over, travel, side, peak in ((hi - up, up, "above", hi), (-lo - down, down, "below", lo)):
         if over > _TRAVEL_SLACK:
-            raise InputError(None, None, f"{_describe(manoeuvre, inp, peak)} exceeds the "
-                             f"{_WORD[inp]}'s travel left {side} the trim ({d(travel):.3g} deg: "
-                             f"trim {d(trim_rad):.3g} deg, travel {d(r_lo):.3g} to "
-                             f"{d(r_hi):+.3g} deg){_both_ways(manoeuvre, inp, peak)}"
-                             f"{_note(note)}; from this trim the {_WORD[inp]} can move at most "
-                             f"+{d(up):.3g} / -{d(down):.3g} deg")
+            raise InputError(
+                None,
+                None,
+                f"{_describe(manoeuvre, inp, peak)} exceeds the "
+                f"{_WORD[inp]}'s travel left {side} the trim ({d(travel):.3g} deg: "
+                f"trim {d(trim_rad):.3g} deg, travel {d(r_lo):.3g} to "
+                f"{d(r_hi):+.3g} deg){_both_ways(manoeuvre, inp, peak)}"
+                f"{_note(note)}; from this trim the {_WORD[inp]} can move at most "
+                f"+{d(up):.3g} / -{d(down):.3g} deg",
+            )
 
 
 def _note(note: str) -> str:
     return f" ({note})" if note else ""
 
 
-def check_flight(validator: Any, condition: Any, manoeuvre: Manoeuvre, *,
-                 note: str = "") -> None:
+def check_flight(validator: Any, condition: Any, manoeuvre: Manoeuvre, *, note: str = "") -> None:
     """:func:`check_at_trim` for a :class:`~linval.validate.Validator` case: the flight
     session's trim, and the elevator travel measured there (cached per condition)."""
     op = validator._flight_trim(condition)
@@ -476,14 +614,29 @@ def check_flight(validator: Any, condition: Any, manoeuvre: Manoeuvre, *,
         if inp in manoeuvre.inputs:
             from linval.nonlinear.fly import lateral_surface_travel
 
-            surfaces[inp] = lateral_surface_travel(validator.session(condition.aircraft), op,
-                                                   inp)
-    check_at_trim(manoeuvre, op, dt=validator.dt, elevator_range=rng, note=note,
-                  surfaces=surfaces)
+            surfaces[inp] = lateral_surface_travel(validator.session(condition.aircraft), op, inp)
+    check_at_trim(manoeuvre, op, dt=validator.dt, elevator_range=rng, note=note, surfaces=surfaces)
 
 
-__all__ = ["CLI_KEYS", "DEFAULT_DURATION", "DEFAULT_START", "DEFAULT_WIDTH", "INPUTS",
-           "MAX_DT", "MAX_DURATION", "MAX_ELEVATOR_RAD", "MAX_SWEEP_POINTS", "amplitude",
-           "check_at_trim", "check_flight", "manoeuvre", "manoeuvre_from_spec", "mirrored",
-           "shape_name",
-           "sweep_amplitudes", "sweep_points", "time_step", "timing"]
+__all__ = [
+    "CLI_KEYS",
+    "DEFAULT_DURATION",
+    "DEFAULT_START",
+    "DEFAULT_WIDTH",
+    "INPUTS",
+    "MAX_DT",
+    "MAX_DURATION",
+    "MAX_ELEVATOR_RAD",
+    "MAX_SWEEP_POINTS",
+    "amplitude",
+    "check_at_trim",
+    "check_flight",
+    "manoeuvre",
+    "manoeuvre_from_spec",
+    "mirrored",
+    "shape_name",
+    "sweep_amplitudes",
+    "sweep_points",
+    "time_step",
+    "timing",
+]

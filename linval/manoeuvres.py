@@ -23,10 +23,18 @@ from linval.errors import ConfigError, unknown
 #: Canonical input names, their aliases and units.
 INPUTS: dict[str, str] = {"eta": "rad", "epsilon": "1", "xi": "rad", "zeta": "rad"}
 INPUT_ALIASES: dict[str, str] = {
-    "eta": "eta", "elevator": "eta", "de": "eta",
-    "epsilon": "epsilon", "throttle": "epsilon", "thrust": "epsilon",
-    "xi": "xi", "aileron": "xi", "da": "xi",
-    "zeta": "zeta", "rudder": "zeta", "dr": "zeta",
+    "eta": "eta",
+    "elevator": "eta",
+    "de": "eta",
+    "epsilon": "epsilon",
+    "throttle": "epsilon",
+    "thrust": "epsilon",
+    "xi": "xi",
+    "aileron": "xi",
+    "da": "xi",
+    "zeta": "zeta",
+    "rudder": "zeta",
+    "dr": "zeta",
 }
 
 
@@ -251,8 +259,9 @@ SHAPES: dict[str, tuple[type, str, float]] = {
 SHAPE_ALIASES = {"3-2-1-1": "3211", "multistep": "3211"}
 
 
-def make_signal(shape: str, amplitude: float, start: float = 1.0,
-                width: float | None = None) -> Signal:
+def make_signal(
+    shape: str, amplitude: float, start: float = 1.0, width: float | None = None
+) -> Signal:
     """Build a standard signal by shape name.
 
     Parameters
@@ -268,8 +277,9 @@ def make_signal(shape: str, amplitude: float, start: float = 1.0,
     """
     key = SHAPE_ALIASES.get(shape.lower(), shape.lower())
     if key not in SHAPES:
-        raise ConfigError(None, "shape", unknown("manoeuvre shape", shape,
-                                                 list(SHAPES) + list(SHAPE_ALIASES)))
+        raise ConfigError(
+            None, "shape", unknown("manoeuvre shape", shape, list(SHAPES) + list(SHAPE_ALIASES))
+        )
     cls, wname, wdefault = SHAPES[key]
     if not wname:
         return cls(float(amplitude), float(start))
@@ -299,19 +309,26 @@ class Manoeuvre:
         canon = {canonical_input(k): v for k, v in dict(self.inputs).items()}
         object.__setattr__(self, "inputs", canon)
         if not (self.duration > 0 and math.isfinite(self.duration)):
-            raise ConfigError(None, "duration", f"must be a positive number of seconds, "
-                              f"got {self.duration!r}")
+            raise ConfigError(
+                None, "duration", f"must be a positive number of seconds, got {self.duration!r}"
+            )
 
     def sample(self, t) -> dict[str, np.ndarray]:
         """Input perturbations at times ``t``, for every canonical input (zero if undriven)."""
         t = _t(t)
-        return {name: (self.inputs[name](t) if name in self.inputs else np.zeros_like(t))
-                for name in INPUTS}
+        return {
+            name: (self.inputs[name](t) if name in self.inputs else np.zeros_like(t))
+            for name in INPUTS
+        }
 
     def scaled(self, k: float) -> Manoeuvre:
         """The same manoeuvre with every input multiplied by ``k``."""
-        return Manoeuvre({n: Scaled(s, float(k)) for n, s in self.inputs.items()},
-                         self.duration, self.name, self.meta)
+        return Manoeuvre(
+            {n: Scaled(s, float(k)) for n, s in self.inputs.items()},
+            self.duration,
+            self.name,
+            self.meta,
+        )
 
 
 def parse_amplitude(text: str | float, input_name: str) -> float:
@@ -371,8 +388,12 @@ class Chirp(Signal):
         _check_band(self.omega_start, self.omega_end)
         _check_positive("duration", self.duration)
         if not 0 <= self.fade <= self.duration / 2:
-            raise ConfigError(None, "fade", f"must be between 0 and half the sweep length "
-                              f"({self.duration / 2:g} s), got {self.fade!r}")
+            raise ConfigError(
+                None,
+                "fade",
+                f"must be between 0 and half the sweep length "
+                f"({self.duration / 2:g} s), got {self.fade!r}",
+            )
 
     def __call__(self, t):
         from scipy.signal import chirp
@@ -442,8 +463,7 @@ class Multisine(Signal):
 
     def __call__(self, t):
         tau = _t(t) - self.start
-        return (self.amplitude / self._peak) * _fade(tau, self.duration, self.fade) \
-            * self._raw(tau)
+        return (self.amplitude / self._peak) * _fade(tau, self.duration, self.fade) * self._raw(tau)
 
     @property
     def end(self):
@@ -533,9 +553,15 @@ CHIRP_WIDEN = (3.0, 2.0)
 FREQUENCY_SHAPES: tuple[str, ...] = ("chirp", "multisine", "sinestream")
 
 
-def make_frequency_signal(shape: str, amplitude: float, band: tuple[float, float], *,
-                          duration: float, start: float = 1.0,
-                          n_omega: int = 20) -> Signal:
+def make_frequency_signal(
+    shape: str,
+    amplitude: float,
+    band: tuple[float, float],
+    *,
+    duration: float,
+    start: float = 1.0,
+    n_omega: int = 20,
+) -> Signal:
     """A frequency-rich signal covering ``band`` in about ``duration`` seconds.
 
     Parameters
@@ -560,8 +586,14 @@ def make_frequency_signal(shape: str, amplitude: float, band: tuple[float, float
     _check_band(lo, hi)
     key = shape.lower()
     if key == "chirp":
-        return Chirp(float(amplitude), float(start), float(duration), lo / CHIRP_WIDEN[0],
-                     hi * CHIRP_WIDEN[1], fade=0.05 * float(duration))
+        return Chirp(
+            float(amplitude),
+            float(start),
+            float(duration),
+            lo / CHIRP_WIDEN[0],
+            hi * CHIRP_WIDEN[1],
+            fade=0.05 * float(duration),
+        )
     if key == "multisine":
         # the base period: the band's lowest frequency is its first harmonic, and at least two
         # periods fit into the duration
@@ -569,9 +601,16 @@ def make_frequency_signal(shape: str, amplitude: float, band: tuple[float, float
         w0 = 2 * np.pi / period
         n = np.unique(np.round(np.geomspace(lo / w0, hi / w0, n_omega)).astype(int))
         n = n[n >= 1]
-        return Multisine(float(amplitude), float(start), float(duration), period,
-                         tuple(int(k) for k in n), fade=min(period / 4, 0.05 * duration))
+        return Multisine(
+            float(amplitude),
+            float(start),
+            float(duration),
+            period,
+            tuple(int(k) for k in n),
+            fade=min(period / 4, 0.05 * duration),
+        )
     if key == "sinestream":
-        return Sinestream(float(amplitude), float(start),
-                          tuple(np.geomspace(lo, hi, n_omega).tolist()))
+        return Sinestream(
+            float(amplitude), float(start), tuple(np.geomspace(lo, hi, n_omega).tolist())
+        )
     raise ConfigError(None, "shape", unknown("frequency shape", shape, FREQUENCY_SHAPES))

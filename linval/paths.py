@@ -47,8 +47,12 @@ def example_campaign(name: str) -> Path:
     """The shipped campaign file called ``name``; unknown names raise with the valid ones."""
     found = example_campaigns()
     if name not in found:
-        raise ConfigError(None, "--example", unknown("example campaign", name, found)
-                          + f" (shipped in {examples_dir() / 'campaigns'})")
+        raise ConfigError(
+            None,
+            "--example",
+            unknown("example campaign", name, found)
+            + f" (shipped in {examples_dir() / 'campaigns'})",
+        )
     return found[name]
 
 
@@ -59,23 +63,27 @@ def aircraft_path() -> tuple[Path, ...]:
     return tuple(Path(p).expanduser().resolve() for p in env.split(os.pathsep) if p.strip())
 
 
-def _as_dirs(dirs: str | Path | Iterable[str | Path], base: str | Path | None,
-             file: str | None) -> list[Path]:
+def _as_dirs(
+    dirs: str | Path | Iterable[str | Path], base: str | Path | None, file: str | None
+) -> list[Path]:
     if isinstance(dirs, str | Path):
         dirs = [dirs]
     out: list[Path] = []
     for d in dirs:
         if not isinstance(d, str | Path):
-            raise ConfigError(file, "aircraft_path", f"must be a directory or a list of "
-                              f"directories, got {d!r}")
+            raise ConfigError(
+                file, "aircraft_path", f"must be a directory or a list of directories, got {d!r}"
+            )
         p = Path(d).expanduser()
         if not p.is_absolute() and base is not None:
             p = Path(base) / p
         p = p.resolve()
         if not p.is_dir():
-            msg = (f"aircraft path {str(d)!r} is not a directory ({p}); give a JSBSim root "
-                   "(aircraft/NAME/NAME.xml, engine/, systems/) or a folder of aircraft "
-                   "folders (NAME/NAME.xml)")
+            msg = (
+                f"aircraft path {str(d)!r} is not a directory ({p}); give a JSBSim root "
+                "(aircraft/NAME/NAME.xml, engine/, systems/) or a folder of aircraft "
+                "folders (NAME/NAME.xml)"
+            )
             if file is not None:
                 raise ConfigError(file, "aircraft_path", msg)
             raise AircraftError(msg)
@@ -84,8 +92,12 @@ def _as_dirs(dirs: str | Path | Iterable[str | Path], base: str | Path | None,
     return out
 
 
-def add_aircraft_path(dirs: str | Path | Iterable[str | Path], base: str | Path | None = None,
-                      *, file: str | None = None) -> tuple[Path, ...]:
+def add_aircraft_path(
+    dirs: str | Path | Iterable[str | Path],
+    base: str | Path | None = None,
+    *,
+    file: str | None = None,
+) -> tuple[Path, ...]:
     """Put ``dirs`` in front of the aircraft search path, in the order given, for the rest of
     this process.
 
@@ -114,9 +126,12 @@ def aircraft_path_env_append(dirs: Iterable[str | Path]) -> None:
 
 
 @contextlib.contextmanager
-def aircraft_path_added(dirs: str | Path | Iterable[str | Path],
-                        base: str | Path | None = None, *,
-                        file: str | None = None) -> Iterator[tuple[Path, ...]]:
+def aircraft_path_added(
+    dirs: str | Path | Iterable[str | Path],
+    base: str | Path | None = None,
+    *,
+    file: str | None = None,
+) -> Iterator[tuple[Path, ...]]:
     """:func:`add_aircraft_path` for the duration of a ``with`` block (then restored)."""
     old = os.environ.get(AIRCRAFT_PATH_ENV)
     try:

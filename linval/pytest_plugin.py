@@ -73,8 +73,11 @@ class LinvalCheckFile(pytest.File):
         checks = data.get("check", [])
         if not isinstance(defaults, dict):
             raise ConfigError(file, "defaults", "must be a table")
-        if not isinstance(checks, list) or not checks \
-                or not all(isinstance(c, dict) for c in checks):
+        if (
+            not isinstance(checks, list)
+            or not checks
+            or not all(isinstance(c, dict) for c in checks)
+        ):
             raise ConfigError(file, "check", "no [[check]] tables in the file")
         for check in checks:
             spec = {**defaults, **check}

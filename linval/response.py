@@ -159,8 +159,12 @@ class Response:
         names = tuple(names)
         rows = [self.index(n) for n in names]
         return Response(
-            self.time, self.values[rows], names, tuple(self.units[r] for r in rows),
-            self.source, self.meta,
+            self.time,
+            self.values[rows],
+            names,
+            tuple(self.units[r] for r in rows),
+            self.source,
+            self.meta,
         )
 
     def minus(self, other: Response, source: str | None = None) -> Response:
@@ -176,20 +180,27 @@ class Response:
             names = tuple(n for n in self.names if n in other.names)
             vals = np.array([self[n] - other[n] for n in names]).reshape(len(names), self.n)
         return Response(
-            self.time, vals, names, tuple(self.unit(n) for n in names),
-            source or self.source, self.meta,
+            self.time,
+            vals,
+            names,
+            tuple(self.unit(n) for n in names),
+            source or self.source,
+            self.meta,
         )
 
     def with_meta(self, **meta: Any) -> Response:
         """A copy with ``meta`` updated."""
-        return Response(self.time, self.values, self.names, self.units, self.source,
-                        {**self.meta, **meta})
+        return Response(
+            self.time, self.values, self.names, self.units, self.source, {**self.meta, **meta}
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python form (lists), for JSON."""
         return {
             "time": self.time.tolist(),
-            "signals": {n: {"unit": u, "values": self.values[i].tolist()}
-                        for i, (n, u) in enumerate(zip(self.names, self.units, strict=True))},
+            "signals": {
+                n: {"unit": u, "values": self.values[i].tolist()}
+                for i, (n, u) in enumerate(zip(self.names, self.units, strict=True))
+            },
             "source": self.source,
         }

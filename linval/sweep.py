@@ -75,9 +75,14 @@ class ValidityLimit:
         return min(vals) if vals else None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"channel": self.channel, "limit": self.limit, "positive": self.positive,
-                "negative": self.negative, "bound_positive": self.bound_positive,
-                "bound_negative": self.bound_negative}
+        return {
+            "channel": self.channel,
+            "limit": self.limit,
+            "positive": self.positive,
+            "negative": self.negative,
+            "bound_positive": self.bound_positive,
+            "bound_negative": self.bound_negative,
+        }
 
 
 @dataclass(frozen=True)
@@ -111,27 +116,35 @@ class SweepResult:
     def to_dict(self) -> dict[str, Any]:
         """The ``sweep --json`` form."""
         return {
-            "input": self.input, "unit": self.unit, "tolerance": self.tolerance,
+            "input": self.input,
+            "unit": self.unit,
+            "tolerance": self.tolerance,
             "amplitudes": self.amplitudes,
             "errors": {c: _nan_none(self.errors(c)) for c in self.channels},
-            "relative_errors": {c: _nan_none([p.relative_error.get(c, math.nan)
-                                              for p in self.points]) for c in self.channels},
+            "relative_errors": {
+                c: _nan_none([p.relative_error.get(c, math.nan) for p in self.points])
+                for c in self.channels
+            },
             "validity_limit": {c: self.limits[c].limit for c in self.channels},
             "validity_limits": {c: self.limits[c].to_dict() for c in self.channels},
             "slope": {c: _nan_none(self.slope[c]) for c in self.channels},
             "slope_relative": {c: _nan_none(self.slope_relative[c]) for c in self.channels},
-            "slope_even": {c: _nan_none(self.slope_even.get(c, math.nan))
-                           for c in self.channels},
-            "odd_mismatch": {c: _nan_none(self.odd_mismatch.get(c, math.nan))
-                             for c in self.channels},
-            "model_error_percent": {c: _nan_none(self.model_error_percent.get(c, math.nan))
-                                    for c in self.channels},
+            "slope_even": {c: _nan_none(self.slope_even.get(c, math.nan)) for c in self.channels},
+            "odd_mismatch": {
+                c: _nan_none(self.odd_mismatch.get(c, math.nan)) for c in self.channels
+            },
+            "model_error_percent": {
+                c: _nan_none(self.model_error_percent.get(c, math.nan)) for c in self.channels
+            },
             "model_error": {c: self.model_error.get(c) for c in self.channels},
             "model_threshold": self.model_threshold,
-            "error_parts": {c: {part: _nan_none([p.parts.get(c, {}).get(part, math.nan)
-                                                 for p in self.points])
-                                for part in ("nonlinear", "model", "integration")}
-                            for c in self.channels},
+            "error_parts": {
+                c: {
+                    part: _nan_none([p.parts.get(c, {}).get(part, math.nan) for p in self.points])
+                    for part in ("nonlinear", "model", "integration")
+                }
+                for c in self.channels
+            },
             "limit_basis": "total error" if self.model_threshold is None else "nonlinear part",
             "flights": self.meta.get("flights"),
             "mode": self.meta.get("mode"),
@@ -143,27 +156,41 @@ class SweepResult:
 def geometric_grid(a_min: float, a_max: float, n: int, both_signs: bool = True) -> list[float]:
     """``n`` magnitudes spaced geometrically from ``a_min`` to ``a_max``, positive first."""
     if not (0 < a_min < a_max) or n < 2:
-        raise LinvalError(f"an amplitude grid needs 0 < min < max and n >= 2, got "
-                          f"{a_min}, {a_max}, {n}")
+        raise LinvalError(
+            f"an amplitude grid needs 0 < min < max and n >= 2, got {a_min}, {a_max}, {n}"
+        )
     mags = np.geomspace(a_min, a_max, n).tolist()
     return mags + ([-m for m in mags] if both_signs else [])
 
 
-def _point(evaluate: Callable[[float], Comparison], a: float, channels: Sequence[str],
-           tol: ToleranceSet, keep: dict | None = None, em=None) -> SweepPoint:
+def _point(
+    evaluate: Callable[[float], Comparison],
+    a: float,
+    channels: Sequence[str],
+    tol: ToleranceSet,
+    keep: dict | None = None,
+    em=None,
+) -> SweepPoint:
     try:
         c = evaluate(a)
     except EnvelopeError as exc:
         inf = {ch: math.inf for ch in channels}
-        return SweepPoint(a, inf, inf, inf, dict.fromkeys(channels, False),
-                          {"kind": exc.kind, "time": exc.time, "message": str(exc)})
+        return SweepPoint(
+            a,
+            inf,
+            inf,
+            inf,
+            dict.fromkeys(channels, False),
+            {"kind": exc.kind, "time": exc.time, "message": str(exc)},
+        )
     if keep is not None:  # time histories for the even/odd split of the grid points
         keep[a] = {ch: (c.reference[ch], c.prediction[ch]) for ch in channels}
     return _judge(c, a, channels, tol, em)
 
 
-def _judge(c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet,
-           em=None) -> SweepPoint:
+def _judge(
+    c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet, em=None
+) -> SweepPoint:
     """A sweep point from a comparison; with an error model, judged on the nonlinear part."""
     from linval.compare import channel_metrics
 
@@ -181,8 +208,11 @@ def _judge(c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet,
             model, integ = a * em.k_model[ch][:n], a * em.k_integration[ch][:n]
             # the nonlinear part alone: the prediction plus the parts linear in a
             m = channel_metrics(ch, m.unit, c.reference.time[:n], y, pred + model + integ)
-            parts[ch] = {"nonlinear": m.peak_error, "model": float(np.max(np.abs(model))),
-                         "integration": float(np.max(np.abs(integ)))}
+            parts[ch] = {
+                "nonlinear": m.peak_error,
+                "model": float(np.max(np.abs(model))),
+                "integration": float(np.max(np.abs(integ))),
+            }
             # judged by the rule the comparison applied (its record window and step times)
             rule = c.tolerance.channels.get(ch, ct) if ct is not None else None
             if rule is None:
@@ -190,13 +220,23 @@ def _judge(c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet,
             else:
                 j = rule.judge(c.reference.time[:n], y, pred + model + integ, m)
                 passed[ch] = j.passed
-                margin[ch] = (math.nan if j.passed is None else
-                              j.margin if j.margin is not None else rule.margin(m))
+                margin[ch] = (
+                    math.nan
+                    if j.passed is None
+                    else j.margin
+                    if j.margin is not None
+                    else rule.margin(m)
+                )
         else:
             passed[ch] = r.passed
             # the margin the verdict used (record windows, alternatives, step rules)
-            margin[ch] = (r.margin if r.tolerance is not None and r.margin is not None
-                          else ct.margin(m) if ct else math.nan)
+            margin[ch] = (
+                r.margin
+                if r.tolerance is not None and r.margin is not None
+                else ct.margin(m)
+                if ct
+                else math.nan
+            )
     # "A or B" rules (Part 60's pitch angle or pitch rate): one holding suffices, and the pair's
     # margin is the better one (idempotent where the comparison applied it already)
     groups: dict[str, list[str]] = {}
@@ -213,11 +253,19 @@ def _judge(c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet,
     return SweepPoint(a, peak, rel, margin, passed, event, parts)
 
 
-def sweep(evaluate: Callable[[float], Comparison], amplitudes: Iterable[float], *,
-          channels: Sequence[str], tolerance: str | ToleranceSet | None = None,
-          input: str = "", unit: str = "", refine: bool = True,
-          refined: Callable[[float], Comparison] | None = None,
-          model_threshold: float | None = None, dense: bool = False) -> SweepResult:
+def sweep(
+    evaluate: Callable[[float], Comparison],
+    amplitudes: Iterable[float],
+    *,
+    channels: Sequence[str],
+    tolerance: str | ToleranceSet | None = None,
+    input: str = "",
+    unit: str = "",
+    refine: bool = True,
+    refined: Callable[[float], Comparison] | None = None,
+    model_threshold: float | None = None,
+    dense: bool = False,
+) -> SweepResult:
     """Find each channel's validity limit (to :data:`LIMIT_RTOL`) over the amplitude range.
 
     Two ways, which give the same limits (``benchmarks/sweep.py``):
@@ -274,46 +322,66 @@ def sweep(evaluate: Callable[[float], Comparison], amplitudes: Iterable[float], 
     if adaptive:  # the grid's ends: the smallest (flown already) and the largest of each sign
         grid_flown = set(comparisons) | {
             max((a for a in amplitudes if a * sign > 0), key=abs, default=None)
-            for sign in (1.0, -1.0)}
+            for sign in (1.0, -1.0)
+        }
         amplitudes = [a for a in amplitudes if a in grid_flown]
     points = {}
     for a in amplitudes:
         if a in comparisons:
             points[a] = _judge(comparisons[a], a, channels, tol, em)
-            histories[a] = {ch: (comparisons[a].reference[ch], comparisons[a].prediction[ch])
-                            for ch in channels}
+            histories[a] = {
+                ch: (comparisons[a].reference[ch], comparisons[a].prediction[ch]) for ch in channels
+            }
         else:
             points[a] = _point(evaluate, a, channels, tol, histories, em)
     comparisons.clear()
     limits = {}
     if adaptive:
-        side = {sign: _adaptive_limits(evaluate, sign, points, channels, tol, em)
-                for sign in (1.0, -1.0)}
+        side = {
+            sign: _adaptive_limits(evaluate, sign, points, channels, tol, em)
+            for sign in (1.0, -1.0)
+        }
         for ch in channels:
-            limits[ch] = ValidityLimit(ch, side[1.0][ch][0], side[-1.0][ch][0],
-                                       side[1.0][ch][1], side[-1.0][ch][1])
+            limits[ch] = ValidityLimit(
+                ch, side[1.0][ch][0], side[-1.0][ch][0], side[1.0][ch][1], side[-1.0][ch][1]
+            )
     for ch in channels if not adaptive else ():
         side = {}
         for sign in (1.0, -1.0):
             mags = sorted(abs(a) for a in points if a * sign > 0)
             side[sign] = _limit(evaluate, ch, sign, mags, points, tol, refine, channels, em)
-        limits[ch] = ValidityLimit(ch, side[1.0][0], side[-1.0][0], side[1.0][1],
-                                   side[-1.0][1])
+        limits[ch] = ValidityLimit(ch, side[1.0][0], side[-1.0][0], side[1.0][1], side[-1.0][1])
     ordered = tuple(points[a] for a in sorted(points, key=lambda a: (a < 0, abs(a))))
     grid = [p for p in ordered if p.amplitude in set(amplitudes)]
     slope = {ch: small_amplitude_slope(grid, ch, relative=False) for ch in channels}
     slope_rel = {ch: small_amplitude_slope(grid, ch, relative=True) for ch in channels}
     slope_even, odd = even_odd(histories, channels)
     mags = sorted({abs(p.amplitude) for p in grid})
-    meta = {"mode": "adaptive" if adaptive else "dense",
-            "slope_range": (mags[0], mags[min(SLOPE_POINTS, len(mags)) - 1]) if mags else None}
-    return SweepResult(input, unit, tuple(channels), ordered, limits, slope, slope_rel, tol.name,
-                       slope_even, odd, meta, model_error_percent=percent, model_error=flagged,
-                       model_threshold=threshold if em is not None else None)
+    meta = {
+        "mode": "adaptive" if adaptive else "dense",
+        "slope_range": (mags[0], mags[min(SLOPE_POINTS, len(mags)) - 1]) if mags else None,
+    }
+    return SweepResult(
+        input,
+        unit,
+        tuple(channels),
+        ordered,
+        limits,
+        slope,
+        slope_rel,
+        tol.name,
+        slope_even,
+        odd,
+        meta,
+        model_error_percent=percent,
+        model_error=flagged,
+        model_threshold=threshold if em is not None else None,
+    )
 
 
-def _model_check(fly, refined, amplitudes: Sequence[float], channels: Sequence[str],
-                 threshold: float):
+def _model_check(
+    fly, refined, amplitudes: Sequence[float], channels: Sequence[str], threshold: float
+):
     """Decompose the error at the smallest magnitude flown at both signs.
 
     Three flights: ``±a`` and ``+a`` at dt/2 (with its baseline). At a sweep's smallest
@@ -356,8 +424,9 @@ def _model_check(fly, refined, amplitudes: Sequence[float], channels: Sequence[s
     return em, percent, flagged
 
 
-def even_odd(histories: dict[float, dict], channels: Sequence[str], *,
-             n: int = SLOPE_POINTS) -> tuple[dict[str, float], dict[str, float]]:
+def even_odd(
+    histories: dict[float, dict], channels: Sequence[str], *, n: int = SLOPE_POINTS
+) -> tuple[dict[str, float], dict[str, float]]:
     """Slope of the even part and the odd mismatch at the smallest amplitude, per channel.
 
     ``histories[a][channel] = (reference, prediction)`` for the amplitudes flown at both signs.
@@ -385,8 +454,9 @@ def even_odd(histories: dict[float, dict], channels: Sequence[str], *,
 ADAPTIVE_MAX_FLIGHTS = 24
 
 
-def _adaptive_limits(evaluate, sign: float, points: dict, channels: Sequence[str],
-                     tol: ToleranceSet, em) -> dict[str, tuple[float | None, str]]:
+def _adaptive_limits(
+    evaluate, sign: float, points: dict, channels: Sequence[str], tol: ToleranceSet, em
+) -> dict[str, tuple[float | None, str]]:
     """Every channel's limit on one side, by predicted and confirmed brackets.
 
     A channel's limit is bracketed by the largest passing amplitude below its smallest failing
@@ -395,9 +465,9 @@ def _adaptive_limits(evaluate, sign: float, points: dict, channels: Sequence[str
     crossing (log-log interpolation of the margin), placed just inside it; then just outside
     it. Every flight updates every channel.
     """
+
     def side_points():
-        return sorted(((abs(a), p) for a, p in points.items() if a * sign > 0),
-                      key=lambda x: x[0])
+        return sorted(((abs(a), p) for a, p in points.items() if a * sign > 0), key=lambda x: x[0])
 
     def bracket(ch):
         pts = side_points()
@@ -460,8 +530,10 @@ def _predict_crossing(samples: Sequence[tuple[float, float]], lo: float, hi: flo
     ends = [x for x in pts if x[0] in (lo, hi)]
     if len(ends) < 2:
         return math.sqrt(lo * hi)
-    others = sorted((x for x in pts if x[0] not in (lo, hi)),
-                    key=lambda x: min(abs(math.log(x[0] / lo)), abs(math.log(x[0] / hi))))
+    others = sorted(
+        (x for x in pts if x[0] not in (lo, hi)),
+        key=lambda x: min(abs(math.log(x[0] / lo)), abs(math.log(x[0] / hi))),
+    )
     xl, xh = math.log(lo), math.log(hi)
     yl, yh = math.log(ends[0][1]), math.log(ends[1][1])
     line = xl + (0.0 - yl) * (xh - xl) / (yh - yl) if yh != yl else 0.5 * (xl + xh)
@@ -476,8 +548,9 @@ def _predict_crossing(samples: Sequence[tuple[float, float]], lo: float, hi: flo
     return math.exp(line)
 
 
-def _limit(evaluate, ch, sign, mags, points, tol, refine,
-           channels, em=None) -> tuple[float | None, str]:
+def _limit(
+    evaluate, ch, sign, mags, points, tol, refine, channels, em=None
+) -> tuple[float | None, str]:
     if not mags:
         return None, "none"
     ok = [points[sign * m].margin[ch] <= 1.0 for m in mags]
@@ -501,8 +574,9 @@ def _limit(evaluate, ch, sign, mags, points, tol, refine,
     return lo, "within"
 
 
-def small_amplitude_slope(points: Sequence[SweepPoint], channel: str, *,
-                          relative: bool = False, n: int = SLOPE_POINTS) -> float:
+def small_amplitude_slope(
+    points: Sequence[SweepPoint], channel: str, *, relative: bool = False, n: int = SLOPE_POINTS
+) -> float:
     """Least-squares slope of log(error) against log|amplitude| over the smallest amplitudes.
 
     Uses the ``n`` smallest magnitudes of each sign together (so a quadratic term that only
@@ -510,8 +584,9 @@ def small_amplitude_slope(points: Sequence[SweepPoint], channel: str, *,
     """
     xs, ys = [], []
     for sign in (1, -1):
-        side = sorted((p for p in points if p.amplitude * sign > 0),
-                      key=lambda p: abs(p.amplitude))[:n]
+        side = sorted(
+            (p for p in points if p.amplitude * sign > 0), key=lambda p: abs(p.amplitude)
+        )[:n]
         for p in side:
             e = (p.relative_error if relative else p.peak_error).get(channel, math.nan)
             if e > 0 and math.isfinite(e):

@@ -39,12 +39,12 @@ CHECK_KEYS: dict[str, str] = {
     "input": "'elevator', 'throttle', 'aileron' or 'rudder' (default elevator)",
     "shape": "step, pulse, doublet (default), 3211, ramp",
     "amplitude": "elevator with its unit ('0.1deg', '0.002rad'; a bare number is radians in "
-                 "Python only), throttle a fraction of the lever travel (0.01 or '1%') (required)",
+    "Python only), throttle a fraction of the lever travel (0.01 or '1%') (required)",
     "start": "input start time [s], default 1",
     "width": "pulse width / doublet half-period / 3211 unit / ramp duration [s]",
     "duration": "flight length [s] (default 20 elevator, 60 throttle)",
     "outputs": "channels to judge (default: all of u w alpha q theta h gamma tau az, or "
-               "beta p r phi psi ay for aileron and rudder)",
+    "beta p r phi psi ay for aileron and rudder)",
     "tolerance": "tolerance set name (part60, linval, fit90, fit95, fit99), .toml file, or table",
     "dt": "JSBSim time step [s]",
     "kind": "'time' (default) or 'frequency' (a chirp/multisine/sinestream, judged by J, band)",
@@ -55,10 +55,10 @@ CHECK_KEYS: dict[str, str] = {
     "phase_tol": "frequency checks: validity band phase limit [deg] (default 5)",
     "coherence": "frequency checks: validity band coherence limit (default 0.6)",
     "model": "linear model file to validate instead of linval's linearisation (a `linval tf` "
-             "file; relative to the check file)",
+    "file; relative to the check file)",
     "decompose": "true: also split the error into nonlinear, model and integration parts",
     "aircraft_path": "your aircraft directory (or a list), searched first; relative to the "
-                     "check file",
+    "check file",
 }
 #: Keys only a frequency check takes.
 _FREQUENCY_KEYS = ("band", "max_cost", "require_band", "gain_tol", "phase_tol", "coherence")
@@ -109,12 +109,20 @@ def check_inputs(check: Mapping[str, Any], *, file: str | None = None) -> Manoeu
             raise ConfigError(file, key, "only a kind = 'frequency' check takes it")
     for key in ("aircraft", "altitude", "amplitude"):
         if key not in c:
-            raise ConfigError(file, key, f"missing in check {where or ''}".rstrip()
-                              + f" ({CHECK_KEYS[key]})")
+            raise ConfigError(
+                file, key, f"missing in check {where or ''}".rstrip() + f" ({CHECK_KEYS[key]})"
+            )
     time_step(c.get("dt"), file=file)
-    return manoeuvre(c.get("input", "elevator"), c.get("shape", "doublet"), c["amplitude"],
-                     start=c.get("start"), width=c.get("width"), duration=c.get("duration"),
-                     unit_required=file is not None, file=file)
+    return manoeuvre(
+        c.get("input", "elevator"),
+        c.get("shape", "doublet"),
+        c["amplitude"],
+        start=c.get("start"),
+        width=c.get("width"),
+        duration=c.get("duration"),
+        unit_required=file is not None,
+        file=file,
+    )
 
 
 def check_case(check: Mapping[str, Any], *, file: str | None = None):
@@ -136,9 +144,13 @@ def check_case(check: Mapping[str, Any], *, file: str | None = None):
             if o not in CHANNELS:
                 raise ConfigError(file, "outputs", unknown("channel", str(o), CHANNELS))
     cond = FlightCondition(
-        aircraft=str(c["aircraft"]), altitude_ft=float(c["altitude"]),
-        mach=c.get("mach"), kcas=c.get("kcas"), ktas=c.get("ktas"),
-        gamma_deg=float(c.get("gamma", 0.0)), gear=str(c.get("gear", "up")),
+        aircraft=str(c["aircraft"]),
+        altitude_ft=float(c["altitude"]),
+        mach=c.get("mach"),
+        kcas=c.get("kcas"),
+        ktas=c.get("ktas"),
+        gamma_deg=float(c.get("gamma", 0.0)),
+        gear=str(c.get("gear", "up")),
         flaps=float(c.get("flaps", 0.0)),
     )
     from linval.compare import get_tolerance
@@ -160,16 +172,18 @@ def check_case(check: Mapping[str, Any], *, file: str | None = None):
     if not isinstance(decompose, bool):
         raise ConfigError(file, "decompose", f"must be true or false, got {decompose!r}")
     if "aircraft_path" not in c:
-        return _validator(c.get("dt")).validate(cond, man, tolerance=tol, channels=outputs,
-                                                case=case, model=model, decompose=decompose)
+        return _validator(c.get("dt")).validate(
+            cond, man, tolerance=tol, channels=outputs, case=case, model=model, decompose=decompose
+        )
     from pathlib import Path
 
     from linval.paths import aircraft_path_added
 
     base = Path(file).parent if file else None
     with aircraft_path_added(c["aircraft_path"], base, file=file):
-        return _validator(c.get("dt")).validate(cond, man, tolerance=tol, channels=outputs,
-                                                case=case, model=model, decompose=decompose)
+        return _validator(c.get("dt")).validate(
+            cond, man, tolerance=tol, channels=outputs, case=case, model=model, decompose=decompose
+        )
 
 
 def _frequency_inputs(c: Mapping[str, Any], file: str | None):
@@ -185,28 +199,43 @@ def _frequency_inputs(c: Mapping[str, Any], file: str | None):
             raise ConfigError(file, key, f"missing ({CHECK_KEYS[key]})")
     for key in ("width", "model", "decompose", "tolerance"):
         if key in c:
-            raise ConfigError(file, key, f"a kind = 'frequency' check takes no {key} (it is "
-                              "judged by max_cost and require_band against linval's own model)")
+            raise ConfigError(
+                file,
+                key,
+                f"a kind = 'frequency' check takes no {key} (it is "
+                "judged by max_cost and require_band against linval's own model)",
+            )
     inp = canonical_input(str(c.get("input", "elevator")))
     amp = None
     if "amplitude" in c:
-        amp = abs(parse(c["amplitude"], inp, key="amplitude", file=file,
-                        unit_required=file is not None))
+        amp = abs(
+            parse(c["amplitude"], inp, key="amplitude", file=file, unit_required=file is not None)
+        )
 
     def pair(key):
         v = c.get(key)
         if v is None:
             return None
-        if (isinstance(v, str) or not isinstance(v, Sequence) or len(v) != 2
-                or not all(isinstance(x, int | float) for x in v)
-                or not 0 < float(v[0]) < float(v[1])):
-            raise ConfigError(file, key, f"must be [low, high] in rad/s, 0 < low < high, "
-                              f"got {v!r}")
+        if (
+            isinstance(v, str)
+            or not isinstance(v, Sequence)
+            or len(v) != 2
+            or not all(isinstance(x, int | float) for x in v)
+            or not 0 < float(v[0]) < float(v[1])
+        ):
+            raise ConfigError(file, key, f"must be [low, high] in rad/s, 0 < low < high, got {v!r}")
         return (float(v[0]), float(v[1]))
 
-    kw = {k: float(c[name]) for k, name in (("max_cost", "max_cost"), ("gain_db", "gain_tol"),
-                                             ("phase_deg", "phase_tol"),
-                                             ("coherence", "coherence")) if name in c}
+    kw = {
+        k: float(c[name])
+        for k, name in (
+            ("max_cost", "max_cost"),
+            ("gain_db", "gain_tol"),
+            ("phase_deg", "phase_tol"),
+            ("coherence", "coherence"),
+        )
+        if name in c
+    }
     try:
         crit = FrequencyCriteria(required_band=pair("require_band"), **kw)
     except ConfigError as exc:
@@ -214,8 +243,13 @@ def _frequency_inputs(c: Mapping[str, Any], file: str | None):
     band = pair("band") or DEFAULT_BAND[inp]
     from linval.frequency import DEFAULT_AMPLITUDE
 
-    man = frequency_manoeuvre(inp, DEFAULT_AMPLITUDE[inp] if amp is None else amp, band,
-                              shape=str(c.get("shape", "chirp")), duration=c.get("duration"))
+    man = frequency_manoeuvre(
+        inp,
+        DEFAULT_AMPLITUDE[inp] if amp is None else amp,
+        band,
+        shape=str(c.get("shape", "chirp")),
+        duration=c.get("duration"),
+    )
     return man, inp, amp, band, crit
 
 
@@ -230,9 +264,13 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
 
     _man, inp, amplitude, band, crit = _frequency_inputs(c, file)
     cond = FlightCondition(
-        aircraft=str(c["aircraft"]), altitude_ft=float(c["altitude"]),
-        mach=c.get("mach"), kcas=c.get("kcas"), ktas=c.get("ktas"),
-        gamma_deg=float(c.get("gamma", 0.0)), gear=str(c.get("gear", "up")),
+        aircraft=str(c["aircraft"]),
+        altitude_ft=float(c["altitude"]),
+        mach=c.get("mach"),
+        kcas=c.get("kcas"),
+        ktas=c.get("ktas"),
+        gamma_deg=float(c.get("gamma", 0.0)),
+        gear=str(c.get("gear", "up")),
         flaps=float(c.get("flaps", 0.0)),
     )
     shape = str(c.get("shape", "chirp"))
@@ -241,9 +279,18 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
     outputs = c.get("outputs")
     if outputs is not None and (isinstance(outputs, str) or not isinstance(outputs, Sequence)):
         raise ConfigError(file, "outputs", "must be a list of channel names")
-    return run_frequency(_validator(c.get("dt")), cond, inp, amplitude, band=band,
-                         shape=shape, duration=c.get("duration"), outputs=outputs,
-                         criteria=crit, case=case)
+    return run_frequency(
+        _validator(c.get("dt")),
+        cond,
+        inp,
+        amplitude,
+        band=band,
+        shape=shape,
+        duration=c.get("duration"),
+        outputs=outputs,
+        criteria=crit,
+        case=case,
+    )
 
 
 def describe(result) -> str:
@@ -255,27 +302,38 @@ def describe(result) -> str:
         from linval.nonlinear.trim import FlightCondition
 
         c = result.case
-        cond = FlightCondition(aircraft=str(c["aircraft"]), altitude_ft=float(c["altitude"]),
-                               mach=c.get("mach"), kcas=c.get("kcas"), ktas=c.get("ktas"))
+        cond = FlightCondition(
+            aircraft=str(c["aircraft"]),
+            altitude_ft=float(c["altitude"]),
+            mach=c.get("mach"),
+            kcas=c.get("kcas"),
+            ktas=c.get("ktas"),
+        )
         return format_result(result, cond)
     case = result.case
     cm = result.condition_model
     inp = canonical_input(str(case.get("input", "eta")))
-    head = (f"linval check: {cm.op.label}, {_INPUT_WORDS[inp]} "
-            f"{case.get('shape', 'doublet')} {format_amplitude(case)} — tolerance "
-            f"{result.comparison.tolerance.name}: {_verdict_word(result)}")
+    head = (
+        f"linval check: {cm.op.label}, {_INPUT_WORDS[inp]} "
+        f"{case.get('shape', 'doublet')} {format_amplitude(case)} — tolerance "
+        f"{result.comparison.tolerance.name}: {_verdict_word(result)}"
+    )
     from linval.compare import engine_facts
 
     e = cm.engine
     engine = f"engine model: {engine_facts(e, result.comparison)['description']}"
     if not getattr(e, "adequate", True) and getattr(e, "propeller", None) is None:
-        engine += ("; WARNING: a first-order lag does not describe this engine (governed "
-                   "propeller or non-minimum-phase response): throttle results are not "
-                   "meaningful")
+        engine += (
+            "; WARNING: a first-order lag does not describe this engine (governed "
+            "propeller or non-minimum-phase response): throttle results are not "
+            "meaningful"
+        )
     lines = [head, engine]
     if cm.model.condition.get("axes_coupled") and not cm.source:
-        lines.append("linear model: 6-DoF with the engine states — the propeller's torque "
-                     "reaction, gyroscopic moment and P-factor couple the axes")
+        lines.append(
+            "linear model: 6-DoF with the engine states — the propeller's torque "
+            "reaction, gyroscopic moment and P-factor couple the axes"
+        )
     elif cm.model.condition.get("axes_note") and not cm.source:
         lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
     if cm.source:
@@ -285,8 +343,9 @@ def describe(result) -> str:
         lines.append(result.decomposition.text())
     if result.event:
         ev = result.event
-        lines.append(f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s "
-                     f"({ev.get('message', '')})")
+        lines.append(
+            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s ({ev.get('message', '')})"
+        )
     return "\n".join(lines)
 
 

@@ -53,9 +53,12 @@ from linval.response import Response
 CHANNELS: tuple[str, ...] = axes.CHANNELS["longitudinal"]
 #: Modes whose estimate from the free response is judged, per input: an elevator input excites
 #: the short period (and, given time, the phugoid); a throttle input mainly the phugoid.
-JUDGED_MODES: dict[str, set[str]] = {"eta": {"short period", "phugoid"},
-                                     "epsilon": {"phugoid"}, "xi": {"dutch roll"},
-                                     "zeta": {"dutch roll"}}
+JUDGED_MODES: dict[str, set[str]] = {
+    "eta": {"short period", "phugoid"},
+    "epsilon": {"phugoid"},
+    "xi": {"dutch roll"},
+    "zeta": {"dutch roll"},
+}
 #: Throttle step for the engine fit the linear model uses [normalised]. Small, because the
 #: linear model is the tangent at the trim: JSBSim's turbines are rate-limited ramps, so a 1 %
 #: step fits T_tau ≈ 0.014 s with an 81 % fit on the A4 while 0.1 % completes within a frame
@@ -119,11 +122,13 @@ class ConditionModel:
     def summary(self) -> dict[str, Any]:
         """Scalars for tables: trim, engine fit, modes."""
         d: dict[str, Any] = {
-            "V0": self.op.V0, "alpha_e_deg": math.degrees(self.op.alpha_e),
+            "V0": self.op.V0,
+            "alpha_e_deg": math.degrees(self.op.alpha_e),
             "theta_e_deg": math.degrees(self.op.theta_e),
             "elevator_e_deg": math.degrees(self.op.controls["elevator_rad"]),
             "throttle_e": float(np.mean(self.op.controls["throttle"])),
-            "k_tau": self.engine.k_tau, "T_tau": self.engine.T_tau,
+            "k_tau": self.engine.k_tau,
+            "T_tau": self.engine.T_tau,
             "engine_fit_percent": self.engine.fit_percent,
             "engine_adequate": bool(getattr(self.engine, "adequate", True)),
             "engine_model": str(getattr(self.engine, "model", "first-order lag")),
@@ -141,8 +146,15 @@ class ConditionModel:
         return d
 
 
-def validation_model(session, op, airframe: LinearModel, engine, *,
-                     coupling: bool = True, both_axes: LinearModel | None = None) -> LinearModel:
+def validation_model(
+    session,
+    op,
+    airframe: LinearModel,
+    engine,
+    *,
+    coupling: bool = True,
+    both_axes: LinearModel | None = None,
+) -> LinearModel:
     """The augmented model linval validates with, from the airframe model and the engine fit.
 
     Cook's eq. 5.133 plus height (:func:`linval.nonlinear.linearize.augmented_model`) with
@@ -186,18 +198,23 @@ def with_measured_thrust_derivatives(airframe: LinearModel, engine) -> LinearMod
     jets they agree with the geometry. The geometric values stay in ``condition``.
     """
     measured = getattr(engine, "accel_per_lbf", None) or {}
-    if "tau" not in airframe.inputs or not all(k in measured for k in ("x_tau", "z_tau",
-                                                                       "m_tau")):
+    if "tau" not in airframe.inputs or not all(k in measured for k in ("x_tau", "z_tau", "m_tau")):
         return airframe
     B = airframe.B
     j = airframe.input_index("tau")
-    geometric = {k: float(B[airframe.state_index(s), j])
-                 for k, s in (("x_tau", "u"), ("z_tau", "w"), ("m_tau", "q"))}
+    geometric = {
+        k: float(B[airframe.state_index(s), j])
+        for k, s in (("x_tau", "u"), ("z_tau", "w"), ("m_tau", "q"))
+    }
     for k, s in (("x_tau", "u"), ("z_tau", "w"), ("m_tau", "q")):
         B[airframe.state_index(s), j] = measured[k]
     return airframe.with_matrices(
-        B=B, condition={"thrust_derivatives_geometric": geometric,
-                        "thrust_derivatives": {k: float(measured[k]) for k in geometric}})
+        B=B,
+        condition={
+            "thrust_derivatives_geometric": geometric,
+            "thrust_derivatives": {k: float(measured[k]) for k in geometric},
+        },
+    )
 
 
 def with_normal_acceleration(model: LinearModel, op, *, dg_dh: float = 0.0) -> LinearModel:
@@ -251,11 +268,24 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
 
     ensure_at_trim(session, op)
     snap = TrimSnapshot(session, _ACC6 if lateral else _ACC)
-    rows = ({k: _ROW[s] for k, s in (("x_h", "u"), ("z_h", "w"), ("m_h", "q"), ("y_h", "v"),
-                                     ("l_h", "p"), ("n_h", "r"))} if lateral
-            else {"x_h": 0, "z_h": 1, "m_h": 2})
-    thrust_nodes = [session.node(f"propulsion/engine[{i}]/thrust-lbs")
-                    for i in range(session.n_engines)]
+    rows = (
+        {
+            k: _ROW[s]
+            for k, s in (
+                ("x_h", "u"),
+                ("z_h", "w"),
+                ("m_h", "q"),
+                ("y_h", "v"),
+                ("l_h", "p"),
+                ("n_h", "r"),
+            )
+        }
+        if lateral
+        else {"x_h": 0, "z_h": 1, "m_h": 2}
+    )
+    thrust_nodes = [
+        session.node(f"propulsion/engine[{i}]/thrust-lbs") for i in range(session.n_engines)
+    ]
     gravity = session.node("accelerations/gravity-ft_sec2")
 
     def both(offsets):
@@ -265,8 +295,11 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
     out: dict[str, float] = {}
     try:
         dv = VELOCITY_STEP_REL * op.V0
-        for state, ic, step in (("h", "ic/h-sl-ft", HEIGHT_STEP_FT), ("u", "ic/u-fps", dv),
-                                ("w", "ic/w-fps", dv)):
+        for state, ic, step in (
+            ("h", "ic/h-sl-ft", HEIGHT_STEP_FT),
+            ("u", "ic/u-fps", dv),
+            ("w", "ic/w-fps", dv),
+        ):
             ap, tp = both({ic: step})
             gp = gravity.get_double_value()
             am, tm = both({ic: -step})
@@ -284,8 +317,14 @@ def with_atmosphere_coupling(model: LinearModel, coupling: Mapping[str, float]) 
     """Put the height column (x_h, z_h, m_h) into A and the speed/height terms into ``tau``."""
     A, C = model.A, model.C
     ih = model.state_index("h")
-    for row, key in (("u", "x_h"), ("w", "z_h"), ("q", "m_h"), ("v", "y_h"), ("p", "l_h"),
-                     ("r", "n_h")):
+    for row, key in (
+        ("u", "x_h"),
+        ("w", "z_h"),
+        ("q", "m_h"),
+        ("v", "y_h"),
+        ("p", "l_h"),
+        ("r", "n_h"),
+    ):
         if key in coupling and row in model.states:
             A[model.state_index(row), ih] = coupling[key]
     if "tau" in model.outputs:
@@ -326,20 +365,27 @@ class ValidationResult:
             "engine": engine_facts(self.condition_model.engine, c),
             "test": c.test,
             "verdict": c.verdict,
-            "modes": [{"name": m.name, "wn": m.wn, "zeta": m.zeta}
-                      for m in self.condition_model.modes],
+            "modes": [
+                {"name": m.name, "wn": m.wn, "zeta": m.zeta} for m in self.condition_model.modes
+            ],
             "channels": [self._channel_dict(r) for r in c.channels],
             "estimated_modes": [m.to_dict() for m in c.modes],
             "tolerance": c.tolerance.name,
             "event": dict(self.event) if self.event else None,
             "pass": self.passed,
-            **({"diagnosis": self.diagnosis,
-                "decomposition": {"flights": self.decomposition.flights,
-                                  "model_threshold": self.decomposition.model_threshold,
-                                  **dict(self.decomposition.meta)}}
-               if self.decomposition is not None else {}),
-            **({"model_file": self.condition_model.source}
-               if self.condition_model.source else {}),
+            **(
+                {
+                    "diagnosis": self.diagnosis,
+                    "decomposition": {
+                        "flights": self.decomposition.flights,
+                        "model_threshold": self.decomposition.model_threshold,
+                        **dict(self.decomposition.meta),
+                    },
+                }
+                if self.decomposition is not None
+                else {}
+            ),
+            **({"model_file": self.condition_model.source} if self.condition_model.source else {}),
         }
 
     def _channel_dict(self, r) -> dict[str, Any]:
@@ -379,8 +425,13 @@ class Validator:
         height dependence to the book's model (default); off gives Cook's model unchanged.
     """
 
-    def __init__(self, dt: float | None = None, engine_step: float | None = None,
-                 coupling: bool = True, record_every: int | None = None):
+    def __init__(
+        self,
+        dt: float | None = None,
+        engine_step: float | None = None,
+        coupling: bool = True,
+        record_every: int | None = None,
+    ):
         from linval.inputs import time_step
         from linval.nonlinear.session import DEFAULT_DT
 
@@ -435,14 +486,19 @@ class Validator:
         that step: what a Richardson estimate of JSBSim's integration error needs.
         """
         if self._refined is None:
-            r = Validator(dt=self.dt / 2, engine_step=self.engine_step, coupling=self.coupling,
-                          record_every=2 * self.record_every)
+            r = Validator(
+                dt=self.dt / 2,
+                engine_step=self.engine_step,
+                coupling=self.coupling,
+                record_every=2 * self.record_every,
+            )
             r._parent = self
             self._refined = r
         return self._refined
 
-    def prepare(self, condition, model: str | LinearModel | None = None, *,
-                axis: str = "longitudinal") -> ConditionModel:
+    def prepare(
+        self, condition, model: str | LinearModel | None = None, *, axis: str = "longitudinal"
+    ) -> ConditionModel:
         """Trim, linearise and identify the engine for ``condition`` (cached).
 
         With ``model`` (a model file path or a :class:`LinearModel`), that model replaces
@@ -485,11 +541,14 @@ class Validator:
                 try:
                     both = linearize_axis(s, op, "both", heading=True, in_place=True)
                 except LinvalError as exc:  # no aileron or rudder linval can move
-                    uncoupled = (f"the propeller's torque couples the axes, but the 6-DoF "
-                                 f"model cannot be built ({exc}): the longitudinal model is "
-                                 "used, without that coupling")
-            model = validation_model(s, op, airframe, engine, coupling=self.coupling,
-                                     both_axes=both)
+                    uncoupled = (
+                        f"the propeller's torque couples the axes, but the 6-DoF "
+                        f"model cannot be built ({exc}): the longitudinal model is "
+                        "used, without that coupling"
+                    )
+            model = validation_model(
+                s, op, airframe, engine, coupling=self.coupling, both_axes=both
+            )
             if uncoupled:
                 model.condition["axes_note"] = uncoupled
             self._models[key] = ConditionModel(op, airframe, model, engine, modes(model))
@@ -505,8 +564,7 @@ class Validator:
             s = self.analysis_session(condition.aircraft)  # fresh, as prepare() explains
             lateral = axes.lateral_validation_model(s, self._trim(s, condition))
             model = axes.with_lateral(cm.model, lateral)
-            self._models[key] = ConditionModel(cm.op, cm.airframe, model, cm.engine,
-                                               modes(model))
+            self._models[key] = ConditionModel(cm.op, cm.airframe, model, cm.engine, modes(model))
         return self._models[key]
 
     def _trim(self, session, condition):
@@ -521,8 +579,10 @@ class Validator:
             op = self._trim(self.session(condition.aircraft), condition)
             ref = self.prepare(condition).op
             if op.states != ref.states:
-                raise LinvalError(f"the flight and analysis trims of {condition.label} differ; "
-                                  "JSBSim is not deterministic here")
+                raise LinvalError(
+                    f"the flight and analysis trims of {condition.label} differ; "
+                    "JSBSim is not deterministic here"
+                )
             self._models[key] = op
         return self._models[key]
 
@@ -534,16 +594,21 @@ class Validator:
         key = (self._key(condition), round(duration, 9), bool(lateral))
         if key not in self._baselines:
             s = self.session(condition.aircraft)
-            self._baselines[key] = fly(s, self._flight_trim(condition), Manoeuvre({}, duration),
-                                       record_dt=self.record_dt, baseline=True,
-                                       lateral=lateral)
+            self._baselines[key] = fly(
+                s,
+                self._flight_trim(condition),
+                Manoeuvre({}, duration),
+                record_dt=self.record_dt,
+                baseline=True,
+                lateral=lateral,
+            )
             self.flights += 1
         return self._baselines[key]
 
     # -- one case ------------------------------------------------------------------------------
-    def fly_pair(self, condition, manoeuvre: Manoeuvre, *,
-                 model: str | LinearModel | None = None
-                 ) -> tuple[Response, Response, dict | None]:
+    def fly_pair(
+        self, condition, manoeuvre: Manoeuvre, *, model: str | LinearModel | None = None
+    ) -> tuple[Response, Response, dict | None]:
         """Fly JSBSim (minus the baseline) and the linear model through ``manoeuvre``."""
         from linval.nonlinear.fly import fly
 
@@ -552,15 +617,17 @@ class Validator:
         check_model_inputs(cm, manoeuvre)
         s = self.session(condition.aircraft)
         lateral = axis != "longitudinal"
-        forced = fly(s, self._flight_trim(condition), manoeuvre, record_dt=self.record_dt,
-                     lateral=lateral)
+        forced = fly(
+            s, self._flight_trim(condition), manoeuvre, record_dt=self.record_dt, lateral=lateral
+        )
         self.flights += 1
         event = forced.meta.get("event")
         base = self.baseline(condition, manoeuvre.duration, lateral)
         if forced.n != base.n:
             base = _truncate(base, forced.n)
         nonlinear = forced.minus(base, source="jsbsim").with_meta(
-            **{k: v for k, v in forced.meta.items()})
+            **{k: v for k, v in forced.meta.items()}
+        )
         linear = self._linear(cm, manoeuvre, forced)
         return nonlinear, linear, event
 
@@ -576,8 +643,11 @@ class Validator:
         every = self.record_every
         n_fine = (forced.n - 1) * every + 1
         t_fine = np.arange(n_fine) * self.dt
-        inputs = {k: v for k, v in manoeuvre.sample(t_fine).items()
-                  if k in cm.model.inputs or k in manoeuvre.inputs}  # undriven axis: absent
+        inputs = {
+            k: v
+            for k, v in manoeuvre.sample(t_fine).items()
+            if k in cm.model.inputs or k in manoeuvre.inputs
+        }  # undriven axis: absent
         for v in inputs.values():
             v[0] = 0.0
         # The thrust is taken one step later than the other outputs, to JSBSim's frame order:
@@ -586,18 +656,24 @@ class Validator:
         # [t_n, t_n+1)): in the discrete model, the lag state after the step, τ[n+1]. (On the
         # A4 without it a 0.002 throttle step shows a 13.5 lbf "error" of 17 lbf in the very
         # first sample and nowhere else.) Only the recorded samples are computed.
-        lin = simulate(cm.model, t_fine, inputs, simulator=cm.simulator(self.dt),
-                       every=every, lead=("tau",))
+        lin = simulate(
+            cm.model, t_fine, inputs, simulator=cm.simulator(self.dt), every=every, lead=("tau",)
+        )
         return Response(forced.time, lin.values, lin.names, lin.units, lin.source, lin.meta)
 
-    def validate(self, condition, manoeuvre: Manoeuvre, *,
-                 tolerance: str | ToleranceSet | Mapping | None = None,
-                 channels: Sequence[str] | None = None,
-                 case: Mapping[str, Any] | None = None,
-                 model: str | LinearModel | None = None,
-                 decompose: bool = False,
-                 model_threshold: float | None = None,
-                 report_modes: bool = True) -> ValidationResult:
+    def validate(
+        self,
+        condition,
+        manoeuvre: Manoeuvre,
+        *,
+        tolerance: str | ToleranceSet | Mapping | None = None,
+        channels: Sequence[str] | None = None,
+        case: Mapping[str, Any] | None = None,
+        model: str | LinearModel | None = None,
+        decompose: bool = False,
+        model_threshold: float | None = None,
+        report_modes: bool = True,
+    ) -> ValidationResult:
         """Fly one case and compare; leaving the envelope is reported in ``event``.
 
         Parameters
@@ -617,13 +693,31 @@ class Validator:
         from linval._blas import single_thread
 
         with single_thread():
-            return self._validate(condition, manoeuvre, tolerance=tolerance,
-                                  channels=channels, case=case, model=model,
-                                  decompose=decompose, model_threshold=model_threshold,
-                                  report_modes=report_modes)
+            return self._validate(
+                condition,
+                manoeuvre,
+                tolerance=tolerance,
+                channels=channels,
+                case=case,
+                model=model,
+                decompose=decompose,
+                model_threshold=model_threshold,
+                report_modes=report_modes,
+            )
 
-    def _validate(self, condition, manoeuvre: Manoeuvre, *, tolerance, channels, case, model,
-                  decompose, model_threshold, report_modes=True) -> ValidationResult:
+    def _validate(
+        self,
+        condition,
+        manoeuvre: Manoeuvre,
+        *,
+        tolerance,
+        channels,
+        case,
+        model,
+        decompose,
+        model_threshold,
+        report_modes=True,
+    ) -> ValidationResult:
         from linval.decompose import check_threshold
         from linval.inputs import check_flight, mirrored
 
@@ -631,30 +725,50 @@ class Validator:
         cm = self.prepare(condition, model, axis=axes.axis_of(manoeuvre.inputs))
         check_flight(self, condition, manoeuvre)  # the travel left at this trim, before flying
         if decompose:
-            check_flight(self, condition, mirrored(manoeuvre), note="the decomposition also "
-                         "flies the input at the opposite sign")
+            check_flight(
+                self,
+                condition,
+                mirrored(manoeuvre),
+                note="the decomposition also flies the input at the opposite sign",
+            )
         nonlinear, linear, event = self.fly_pair(condition, manoeuvre, model=model)
         chans = _channels_of(cm, channels, nonlinear, manoeuvre.inputs)
-        comparison = self._compare(cm, manoeuvre, nonlinear, linear, event, tolerance, chans,
-                                   report_modes)
+        comparison = self._compare(
+            cm, manoeuvre, nonlinear, linear, event, tolerance, chans, report_modes
+        )
         result = ValidationResult(dict(case or {}), cm, comparison, nonlinear, linear, event)
         if decompose:
-            result = replace(result, decomposition=self._decompose(
-                condition, manoeuvre, result, model, threshold))
+            result = replace(
+                result,
+                decomposition=self._decompose(condition, manoeuvre, result, model, threshold),
+            )
         return result
 
-    def _compare(self, cm: ConditionModel, manoeuvre: Manoeuvre, nonlinear: Response,
-                 linear: Response, event, tolerance, chans: Sequence[str],
-                 report_modes: bool = True) -> Comparison:
+    def _compare(
+        self,
+        cm: ConditionModel,
+        manoeuvre: Manoeuvre,
+        nonlinear: Response,
+        linear: Response,
+        event,
+        tolerance,
+        chans: Sequence[str],
+        report_modes: bool = True,
+    ) -> Comparison:
         driven = set(manoeuvre.inputs)
         tol = self._tolerance(tolerance, driven, manoeuvre)
         judge = set().union(*(JUDGED_MODES[i] for i in driven)) if driven else set()
         return compare(
-            nonlinear, linear, channels=chans, tolerance=tol,
+            nonlinear,
+            linear,
+            channels=chans,
+            tolerance=tol,
             linear_poles=axes.poles_for(cm.oscillatory_poles(), driven, cm.modes),
             free_from=_input_end(manoeuvre),
-            judge_modes=judge, meta={"event": event} if event else None,
-            mode_channels=axes.mode_channels(driven), report_modes=report_modes,
+            judge_modes=judge,
+            meta={"event": event} if event else None,
+            mode_channels=axes.mode_channels(driven),
+            report_modes=report_modes,
         )
 
     def _tolerance(self, tolerance, driven: set[str], manoeuvre: Manoeuvre) -> ToleranceSet:
@@ -662,8 +776,11 @@ class Validator:
         (a shipped name, a set object, a table's content), driven inputs and manoeuvre timing:
         a campaign's cases share a few, and resolving the set again was 50 µs (warm) of every
         case. A tolerance file is read again each time (it may have changed)."""
-        if tolerance is None or isinstance(tolerance, ToleranceSet) or (
-                isinstance(tolerance, str) and tolerance in TOLERANCE_SETS):
+        if (
+            tolerance is None
+            or isinstance(tolerance, ToleranceSet)
+            or (isinstance(tolerance, str) and tolerance in TOLERANCE_SETS)
+        ):
             base = get_tolerance(tolerance)
             what: tuple = ("set", id(base))
         elif isinstance(tolerance, Mapping):
@@ -678,12 +795,15 @@ class Validator:
             if len(self._tolerances) >= 256:
                 self._tolerances.clear()
             # the source is kept with the result: alive, no other set can take its id
-            hit = self._tolerances[key] = (base, effective_tolerance(get_tolerance(tolerance),
-                                                                     driven, manoeuvre))
+            hit = self._tolerances[key] = (
+                base,
+                effective_tolerance(get_tolerance(tolerance), driven, manoeuvre),
+            )
         return hit[1]
 
-    def _decompose(self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model,
-                   threshold: float):
+    def _decompose(
+        self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model, threshold: float
+    ):
         """The error of ``result`` (flown at ``manoeuvre``) split into its parts."""
         from linval.decompose import Decomposition, error_model, parts_and_signals, worst
 
@@ -703,15 +823,24 @@ class Validator:
         n_flights = 3 + (fine.flights - before)  # ±a/2 and −a at dt; +a (and baseline) at dt/2
         if events or result.event:
             what = ", ".join(f"{k}×a" if isinstance(k, float) else k for k in events) or "+a"
-            return Decomposition(1.0, (), "nonlinear", n_flights, threshold,
-                                 {"note": f"not decomposed: the flight at {what} left the "
-                                          "envelope"})
+            return Decomposition(
+                1.0,
+                (),
+                "nonlinear",
+                n_flights,
+                threshold,
+                {"note": f"not decomposed: the flight at {what} left the envelope"},
+            )
         n = min(r[0].n for r in flights.values())
         n = min(n, nl2.n)
         cut = lambda r: {c: r[c][:n] for c in chans}  # noqa: E731
         pair = lambda k: (cut(flights[k][0]), cut(flights[k][1]))  # noqa: E731
-        em = error_model((0.5, pair(0.5), pair(-0.5)), (1.0, pair(1.0), pair(-1.0)),
-                         (1.0, cut(nl2), cut(lin2)), chans)
+        em = error_model(
+            (0.5, pair(0.5), pair(-0.5)),
+            (1.0, pair(1.0), pair(-1.0)),
+            (1.0, cut(nl2), cut(lin2)),
+            chans,
+        )
         parts, signals = [], {}
         time = result.nonlinear.time[:n]
         for r in result.comparison.channels:
@@ -719,24 +848,54 @@ class Validator:
             # sized on what the rule judges: its record window, or a thrust step's steady change
             steady = (r.details or {}).get("steady_window")
             window = steady or getattr(r.tolerance, "window", None)
-            select = None if window is None else (
-                (time >= window[0] - 1e-9) & (time <= window[1] + 1e-9))
+            select = (
+                None
+                if window is None
+                else ((time >= window[0] - 1e-9) & (time <= window[1] + 1e-9))
+            )
             cp, signals[r.name] = parts_and_signals(
-                em, r.name, m.unit, 1.0, result.nonlinear[r.name][:n],
-                result.linear[r.name][:n], excited=m.excited, failed=r.passed is False,
-                threshold=threshold, select=select, steady=steady is not None)
+                em,
+                r.name,
+                m.unit,
+                1.0,
+                result.nonlinear[r.name][:n],
+                result.linear[r.name][:n],
+                excited=m.excited,
+                failed=r.passed is False,
+                threshold=threshold,
+                select=select,
+                steady=steady is not None,
+            )
             parts.append(cp)
         judged = {r.name for r in result.comparison.channels if r.passed is not None}
         pool = [p.diagnosis for p in parts if p.name in judged] or [p.diagnosis for p in parts]
-        return Decomposition(1.0, tuple(parts), worst(pool), n_flights, threshold,
-                             signals=signals, time=result.nonlinear.time[:n])
+        return Decomposition(
+            1.0,
+            tuple(parts),
+            worst(pool),
+            n_flights,
+            threshold,
+            signals=signals,
+            time=result.nonlinear.time[:n],
+        )
 
-    def sweep(self, condition, input: str, shape: str, amplitudes: Iterable[float], *,
-              start: float = DEFAULT_START, width: float | None = None,
-              duration: float | None = None, tolerance=None,
-              channels: Sequence[str] | None = None, model: str | LinearModel | None = None,
-              decompose: bool = True, model_threshold: float | None = None,
-              dense: bool = False):
+    def sweep(
+        self,
+        condition,
+        input: str,
+        shape: str,
+        amplitudes: Iterable[float],
+        *,
+        start: float = DEFAULT_START,
+        width: float | None = None,
+        duration: float | None = None,
+        tolerance=None,
+        channels: Sequence[str] | None = None,
+        model: str | LinearModel | None = None,
+        decompose: bool = True,
+        model_threshold: float | None = None,
+        dense: bool = False,
+    ):
         """Amplitude sweep of one input shape: errors, validity limits, small-amplitude slope.
 
         With ``decompose`` (default) the error is split at the two smallest amplitudes
@@ -754,21 +913,25 @@ class Validator:
         base = get_tolerance(tolerance)
         tol = effective_tolerance(base, {inp})
         axis = axes.axis_of({inp})
-        chans = _channels_of(self.prepare(condition, model, axis=axis), channels,
-                             _ALL_CHANNELS, {inp})
+        chans = _channels_of(
+            self.prepare(condition, model, axis=axis), channels, _ALL_CHANNELS, {inp}
+        )
         fine = self.refined()
         before = self.flights + fine.flights
 
         def manoeuvre(a: float) -> Manoeuvre:
-            return manoeuvre_from_spec({"input": inp, "shape": shape, "amplitude": a,
-                                        "start": start, "width": width}, duration)
+            return manoeuvre_from_spec(
+                {"input": inp, "shape": shape, "amplitude": a, "start": start, "width": width},
+                duration,
+            )
 
         for a in {max(amplitudes), min(amplitudes)}:  # bisection stays between grid points
             check_flight(self, condition, manoeuvre(a))
 
         def evaluate(a: float, validator: Validator = self) -> Comparison:
-            r = validator.validate(condition, manoeuvre(a), tolerance=base, channels=chans,
-                                   model=model)
+            r = validator.validate(
+                condition, manoeuvre(a), tolerance=base, channels=chans, model=model
+            )
             if r.event:
                 ev = r.event
                 raise EnvelopeError(ev.get("message", ev["kind"]), ev["kind"], ev["time"])
@@ -776,17 +939,39 @@ class Validator:
 
         from linval.manoeuvres import INPUTS
 
-        res = sweep(evaluate, amplitudes, channels=chans, tolerance=tol, input=inp,
-                    unit=INPUTS[inp],
-                    refined=(lambda a: evaluate(a, fine)) if decompose else None,
-                    model_threshold=model_threshold, dense=dense)
+        res = sweep(
+            evaluate,
+            amplitudes,
+            channels=chans,
+            tolerance=tol,
+            input=inp,
+            unit=INPUTS[inp],
+            refined=(lambda a: evaluate(a, fine)) if decompose else None,
+            model_threshold=model_threshold,
+            dense=dense,
+        )
         res.meta["flights"] = self.flights + fine.flights - before
         return res
 
 
 #: Names a user's model may use: states, inputs and outputs (with their units).
-MODEL_STATES = ("u", "w", "alpha", "q", "theta", "h", "tau",
-                "v", "beta", "p", "r", "phi", "psi", "phi_dot", "psi_dot")
+MODEL_STATES = (
+    "u",
+    "w",
+    "alpha",
+    "q",
+    "theta",
+    "h",
+    "tau",
+    "v",
+    "beta",
+    "p",
+    "r",
+    "phi",
+    "psi",
+    "phi_dot",
+    "psi_dot",
+)
 MODEL_INPUTS = ("eta", "epsilon", "xi", "zeta")
 #: Outputs a user's model may have: every channel linval records, either axis.
 MODEL_OUTPUTS = axes.CHANNELS["longitudinal"] + axes.CHANNELS["lateral"]
@@ -810,18 +995,30 @@ def user_condition_model(base: ConditionModel, model: str | LinearModel) -> Cond
     if not isinstance(model, LinearModel):
         source = str(model)
         model = load_model(model)
-    for kind, names, valid in (("state", model.states, MODEL_STATES),
-                               ("input", model.inputs, MODEL_INPUTS),
-                               ("output", model.outputs, MODEL_OUTPUTS)):
+    for kind, names, valid in (
+        ("state", model.states, MODEL_STATES),
+        ("input", model.inputs, MODEL_INPUTS),
+        ("output", model.outputs, MODEL_OUTPUTS),
+    ):
         for n in names:
             if n not in valid:
-                raise ModelError(source, f"model.{kind}s", f"{unknown(kind, n, valid)}; "
-                                 f"linval's {kind}s are {', '.join(valid)}")
+                raise ModelError(
+                    source,
+                    f"model.{kind}s",
+                    f"{unknown(kind, n, valid)}; linval's {kind}s are {', '.join(valid)}",
+                )
     if not set(model.outputs) & set(MODEL_OUTPUTS):
-        raise ModelError(source, "model.outputs",
-                         f"no output linval records (valid: {', '.join(MODEL_OUTPUTS)})")
-    return ConditionModel(base.op, base.airframe, model, base.engine, modes(model),
-                          source=source or model.name or "user model")
+        raise ModelError(
+            source, "model.outputs", f"no output linval records (valid: {', '.join(MODEL_OUTPUTS)})"
+        )
+    return ConditionModel(
+        base.op,
+        base.airframe,
+        model,
+        base.engine,
+        modes(model),
+        source=source or model.name or "user model",
+    )
 
 
 def check_model_inputs(cm: ConditionModel, manoeuvre: Manoeuvre) -> None:
@@ -830,8 +1027,12 @@ def check_model_inputs(cm: ConditionModel, manoeuvre: Manoeuvre) -> None:
 
     missing = [i for i in manoeuvre.inputs if i not in cm.model.inputs]
     if missing:
-        raise ModelError(cm.source, "model.inputs", f"no input {missing[0]!r} for this "
-                         f"manoeuvre (the model's inputs: {', '.join(cm.model.inputs)})")
+        raise ModelError(
+            cm.source,
+            "model.inputs",
+            f"no input {missing[0]!r} for this "
+            f"manoeuvre (the model's inputs: {', '.join(cm.model.inputs)})",
+        )
 
 
 class _AllChannels:
@@ -844,8 +1045,12 @@ class _AllChannels:
 _ALL_CHANNELS = _AllChannels()
 
 
-def _channels_of(cm: ConditionModel, channels: Sequence[str] | None,
-                 nonlinear: Response | _AllChannels, driven: Iterable[str] = ()) -> list[str]:
+def _channels_of(
+    cm: ConditionModel,
+    channels: Sequence[str] | None,
+    nonlinear: Response | _AllChannels,
+    driven: Iterable[str] = (),
+) -> list[str]:
     """The channels to compare: those asked for (default all of the axis the ``driven``
     inputs belong to, :func:`linval.axes.channels_for`) that both sides have."""
     from linval.errors import ModelError
@@ -853,10 +1058,16 @@ def _channels_of(cm: ConditionModel, channels: Sequence[str] | None,
     if channels is not None and cm.source:
         for c in channels:
             if c not in cm.model.outputs:
-                raise ModelError(cm.source, "model.outputs", f"no output {c!r} (the "
-                                 f"model's outputs: {', '.join(cm.model.outputs)})")
-    return [c for c in (channels or axes.channels_for(driven))
-            if c in nonlinear and c in cm.model.outputs]
+                raise ModelError(
+                    cm.source,
+                    "model.outputs",
+                    f"no output {c!r} (the model's outputs: {', '.join(cm.model.outputs)})",
+                )
+    return [
+        c
+        for c in (channels or axes.channels_for(driven))
+        if c in nonlinear and c in cm.model.outputs
+    ]
 
 
 def _model_key(model: str | LinearModel) -> str:
@@ -871,8 +1082,9 @@ def _model_key(model: str | LinearModel) -> str:
         return str(model)  # load_model names the problem
 
 
-def effective_tolerance(tol: ToleranceSet, driven: Iterable[str],
-                        manoeuvre: Manoeuvre | None = None) -> ToleranceSet:
+def effective_tolerance(
+    tol: ToleranceSet, driven: Iterable[str], manoeuvre: Manoeuvre | None = None
+) -> ToleranceSet:
     """The tolerance set as it applies to a manoeuvre driving the inputs ``driven``.
 
     A set with named tests (``part60``, ``linval``) applies the test of the manoeuvre's kind,
@@ -938,20 +1150,30 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
             return run_frequency_case(v, condition, case)
         m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
         # the record keeps the verdict; the report estimates every mode from the histories
-        r = v.validate(condition, m, tolerance=case.get("tolerance"), case=case,
-                       model=_case_model(case), report_modes=False)
+        r = v.validate(
+            condition,
+            m,
+            tolerance=case.get("tolerance"),
+            case=case,
+            model=_case_model(case),
+            report_modes=False,
+        )
     except LinvalError as exc:
         return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
     except Exception as exc:  # a bug or a JSBSim exception: record it, keep the campaign going
         tb = traceback.format_exc(limit=3)
-        return CaseOutcome("failed", {"error_type": type(exc).__name__}, None,
-                           f"{type(exc).__name__}: {exc}\n{tb}")
+        return CaseOutcome(
+            "failed", {"error_type": type(exc).__name__}, None, f"{type(exc).__name__}: {exc}\n{tb}"
+        )
     summary = _case_summary(r)
     hist = _histories(r)
     if r.event:
-        return CaseOutcome("out-of-envelope", summary, hist,
-                           f"{r.event['kind']} at t = {r.event['time']:.2f} s: "
-                           f"{r.event.get('message', '')}")
+        return CaseOutcome(
+            "out-of-envelope",
+            summary,
+            hist,
+            f"{r.event['kind']} at t = {r.event['time']:.2f} s: {r.event.get('message', '')}",
+        )
     return CaseOutcome("ok", summary, hist, None)
 
 
@@ -968,8 +1190,15 @@ def _case_summary(r: ValidationResult) -> dict[str, Any]:
     d["verdict"] = r.comparison.verdict
     for ch in r.comparison.channels:
         m = ch.metrics
-        for key in ("peak_error", "t_peak_error", "rms_error", "fit_percent", "tic",
-                    "peak_value_error", "peak_time_error"):
+        for key in (
+            "peak_error",
+            "t_peak_error",
+            "rms_error",
+            "fit_percent",
+            "tic",
+            "peak_value_error",
+            "peak_time_error",
+        ):
             d[f"{m.name}.{key}"] = _f(getattr(m, key))
         d.update(ch.summary_fields())
         if ch.tolerance is not None and ch.margin is not None:
@@ -1008,15 +1237,26 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOut
     sw = dict(case.get("sweep") or {})
     amps = sw.get("amplitudes")
     if isinstance(amps, Mapping):
-        amps = geometric_grid(float(amps["min"]), float(amps["max"]), int(amps.get("n", 6)),
-                              bool(sw.get("both_signs", True)))
+        amps = geometric_grid(
+            float(amps["min"]),
+            float(amps["max"]),
+            int(amps.get("n", 6)),
+            bool(sw.get("both_signs", True)),
+        )
     elif amps is None:
         inp = canonical_input(man.get("input", "eta"))
         amps = default_amplitudes(inp, bool(sw.get("both_signs", True)))
-    res = v.sweep(condition, man.get("input", "eta"), man.get("shape", "doublet"), amps,
-                  start=float(man.get("start", DEFAULT_START)), width=man.get("width"),
-                  duration=case.get("duration"), tolerance=case.get("tolerance"),
-                  model=_case_model(case))
+    res = v.sweep(
+        condition,
+        man.get("input", "eta"),
+        man.get("shape", "doublet"),
+        amps,
+        start=float(man.get("start", DEFAULT_START)),
+        width=man.get("width"),
+        duration=case.get("duration"),
+        tolerance=case.get("tolerance"),
+        model=_case_model(case),
+    )
     d: dict[str, Any] = {}
     for ch in res.channels:
         lim = res.limits[ch]
@@ -1052,5 +1292,14 @@ def _f(x):
     return x if math.isfinite(x) else None
 
 
-__all__ = ["CHANNELS", "G0", "CaseOutcome", "ConditionModel", "ValidationResult", "Validator",
-           "manoeuvre_from_spec", "run_case", "with_normal_acceleration"]
+__all__ = [
+    "CHANNELS",
+    "G0",
+    "CaseOutcome",
+    "ConditionModel",
+    "ValidationResult",
+    "Validator",
+    "manoeuvre_from_spec",
+    "run_case",
+    "with_normal_acceleration",
+]

@@ -27,12 +27,15 @@ def _validators(dt: float):
     from linval.validate import RECORD_EVERY, Validator
 
     # same recording grid at dt and dt/2: record every RECORD_EVERY-th step at dt
-    return (Validator(dt=dt, record_every=RECORD_EVERY),
-            Validator(dt=dt / 2, record_every=2 * RECORD_EVERY))
+    return (
+        Validator(dt=dt, record_every=RECORD_EVERY),
+        Validator(dt=dt / 2, record_every=2 * RECORD_EVERY),
+    )
 
 
-def odd_errors(condition, spec: dict, *, dt: float | None = None,
-               channels=BAR_CHANNELS) -> dict[str, dict[str, float]]:
+def odd_errors(
+    condition, spec: dict, *, dt: float | None = None, channels=BAR_CHANNELS
+) -> dict[str, dict[str, float]]:
     """Relative odd mismatch at dt, at dt/2 and extrapolated to dt → 0, per channel [%].
 
     Parameters
@@ -59,9 +62,11 @@ def odd_errors(condition, spec: dict, *, dt: float | None = None,
         e1, e2 = errs["dt"][c], errs["dt/2"][c]
         n = min(e1.size, e2.size)
         e0 = 2 * e2[:n] - e1[:n]
-        out[c] = {"dt": 100 * float(np.max(np.abs(e1))) / scale,
-                  "dt/2": 100 * float(np.max(np.abs(e2))) / scale,
-                  "model": 100 * float(np.max(np.abs(e0))) / scale}
+        out[c] = {
+            "dt": 100 * float(np.max(np.abs(e1))) / scale,
+            "dt/2": 100 * float(np.max(np.abs(e2))) / scale,
+            "model": 100 * float(np.max(np.abs(e0))) / scale,
+        }
     return out
 
 
@@ -72,8 +77,13 @@ def fly_both_axes(v, condition, spec: dict):
     from linval.validate import manoeuvre_from_spec
 
     m = manoeuvre_from_spec(spec)
-    forced = fly(v.session(condition.aircraft), v._flight_trim(condition), m,
-                 record_dt=v.record_dt, lateral=True)
+    forced = fly(
+        v.session(condition.aircraft),
+        v._flight_trim(condition),
+        m,
+        record_dt=v.record_dt,
+        lateral=True,
+    )
     assert forced.meta.get("event") is None
     return forced.minus(v.baseline(condition, m.duration, lateral=True))
 
@@ -83,8 +93,10 @@ def _both_signs(v, condition, spec: dict):
     from linval.validate import manoeuvre_from_spec
 
     a = float(spec["amplitude"])
-    return tuple(v.fly_pair(condition, manoeuvre_from_spec({**spec, "amplitude": sign * a}))[:2]
-                 for sign in (1.0, -1.0))
+    return tuple(
+        v.fly_pair(condition, manoeuvre_from_spec({**spec, "amplitude": sign * a}))[:2]
+        for sign in (1.0, -1.0)
+    )
 
 
 def even_parts(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
@@ -95,8 +107,10 @@ def even_parts(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, flo
     from linval.validate import Validator
 
     (yp, lp), (ym, _) = _both_signs(Validator(), condition, spec)
-    return {c: 100 * float(np.max(np.abs((yp[c] + ym[c]) / 2)) / np.max(np.abs(lp[c])))
-            for c in channels}
+    return {
+        c: 100 * float(np.max(np.abs((yp[c] + ym[c]) / 2)) / np.max(np.abs(lp[c])))
+        for c in channels
+    }
 
 
 def fits(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
@@ -116,20 +130,34 @@ def main(argv: list[str]) -> None:
     alt = float(argv[1]) if len(argv) > 1 else 5000.0
     ktas = float(argv[2]) if len(argv) > 2 else 100.0
     cond = FlightCondition(aircraft=ac, altitude_ft=alt, ktas=ktas)
-    cases = {"elevator doublet 0.02 deg": {"input": "eta", "shape": "doublet",
-                                           "amplitude": math.radians(0.02)},
-             "elevator doublet 0.05 deg": {"input": "eta", "shape": "doublet",
-                                           "amplitude": math.radians(0.05)},
-             "throttle step 0.5 %": {"input": "epsilon", "shape": "step", "amplitude": 0.005}}
+    cases = {
+        "elevator doublet 0.02 deg": {
+            "input": "eta",
+            "shape": "doublet",
+            "amplitude": math.radians(0.02),
+        },
+        "elevator doublet 0.05 deg": {
+            "input": "eta",
+            "shape": "doublet",
+            "amplitude": math.radians(0.05),
+        },
+        "throttle step 0.5 %": {"input": "epsilon", "shape": "step", "amplitude": 0.005},
+    }
     print(f"{ac} {alt:g} ft {ktas:g} KTAS: odd mismatch max|e|/max|ŷ| [%]")
     for name, spec in cases.items():
         res = odd_errors(cond, spec)
-        print(f"  {name:28s} " + "  ".join(
-            f"{c}: dt {r['dt']:.2f} dt/2 {r['dt/2']:.2f} model {r['model']:.2f}"
-            for c, r in res.items()))
+        print(
+            f"  {name:28s} "
+            + "  ".join(
+                f"{c}: dt {r['dt']:.2f} dt/2 {r['dt/2']:.2f} model {r['model']:.2f}"
+                for c, r in res.items()
+            )
+        )
         even, fit = even_parts(cond, spec), fits(cond, spec)
-        print(f"  {'':28s} " + "  ".join(f"{c}: even {even[c]:.2f} fit {fit[c]:.1f}"
-                                         for c in BAR_CHANNELS))
+        print(
+            f"  {'':28s} "
+            + "  ".join(f"{c}: even {even[c]:.2f} fit {fit[c]:.1f}" for c in BAR_CHANNELS)
+        )
 
 
 if __name__ == "__main__":

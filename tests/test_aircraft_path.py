@@ -74,11 +74,11 @@ def test_a_folder_of_aircraft_folders_shadows_linval_and_bundled(tmp_path, monke
 
     planes = tmp_path / "planes"
     shutil.copytree(data_dir("jsbsim_models") / "cook_f104", planes / "cook_f104")
-    monkeypatch.setenv(AIRCRAFT_PATH_ENV, os.pathsep.join([str(tmp_path / "none"),
-                                                           str(planes)]))
+    monkeypatch.setenv(AIRCRAFT_PATH_ENV, os.pathsep.join([str(tmp_path / "none"), str(planes)]))
     info = resolve("cook_f104")
-    assert info.source == "user" and info.path == str(planes.resolve() / "cook_f104"
-                                                      / "cook_f104.xml")
+    assert info.source == "user" and info.path == str(
+        planes.resolve() / "cook_f104" / "cook_f104.xml"
+    )
     row = {a.name: a for a in list_aircraft()}["cook_f104"]
     assert row.shadows == (str(data_dir("jsbsim_models") / "cook_f104" / "cook_f104.xml"),)
     # linval's fixed f104 still hides the bundled one
@@ -134,8 +134,14 @@ def test_check_file_aircraft_path_is_relative_to_the_file(tmp_path):
     from linval.testing import check_case
 
     _jsbsim_root(tmp_path)
-    check = {"aircraft": "myjet", "aircraft_path": "root", "altitude": 15000, "mach": 0.7,
-             "amplitude": "0.1deg", "outputs": ["q", "theta"]}
+    check = {
+        "aircraft": "myjet",
+        "aircraft_path": "root",
+        "altitude": 15000,
+        "mach": 0.7,
+        "amplitude": "0.1deg",
+        "outputs": ["q", "theta"],
+    }
     result = check_case(check, file=str(tmp_path / "linval_mine.toml"))
     assert result.passed and result.condition_model.op.label.startswith("myjet")
     assert aircraft_path() == ()  # restored after the check
@@ -218,26 +224,30 @@ def test_probe_names_the_model_the_property_and_the_fix_and_caches(tmp_path, mon
 @pytest.mark.jsbsim
 def test_probe_child_really_dies_where_the_parent_would():
     """The probe's premise: flying the bundled f104 in-process aborts the interpreter."""
-    code = ("import os; os.environ['JSBSIM_DEBUG']='0'\n"
-            "import jsbsim\n"
-            "f = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())\n"
-            "f.load_model('f104')\n"
-            "f.reset_to_initial_conditions(0)\n")  # as Session.reset does
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    code = (
+        "import os; os.environ['JSBSIM_DEBUG']='0'\n"
+        "import jsbsim\n"
+        "f = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())\n"
+        "f.load_model('f104')\n"
+        "f.reset_to_initial_conditions(0)\n"
+    )  # as Session.reset does
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode < 0 and "systems/radar/range" in proc.stderr
 
 
 # -- start-up -------------------------------------------------------------------------------------
 def test_pytest_plugin_and_help_import_neither_numpy_nor_jsbsim():
-    code = ("import sys, linval.pytest_plugin\n"
-            "from linval.cli import build_parser\n"
-            "build_parser().format_help()\n"
-            "heavy = [m for m in ('numpy', 'jsbsim', 'control', 'scipy', 'pandas', "
-            "'matplotlib', 'pyarrow') if m in sys.modules]\n"
-            "print(heavy)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout
+    code = (
+        "import sys, linval.pytest_plugin\n"
+        "from linval.cli import build_parser\n"
+        "build_parser().format_help()\n"
+        "heavy = [m for m in ('numpy', 'jsbsim', 'control', 'scipy', 'pandas', "
+        "'matplotlib', 'pyarrow') if m in sys.modules]\n"
+        "print(heavy)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
     assert out.strip() == "[]"
 
 
@@ -282,29 +292,44 @@ def test_lag_fit_recovers_a_known_lag_and_beats_or_equals_least_squares():
 
 def test_startup_benchmark_prints_the_three_figures(tmp_path):
     out = tmp_path / "startup.json"
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "startup.py"), "--quick",
-                           "--json", str(out)], capture_output=True, text=True, timeout=600,
-                          cwd=tmp_path, env={**os.environ, "LINVAL_CACHE_DIR": str(tmp_path)})
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "startup.py"), "--quick", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+        env={**os.environ, "LINVAL_CACHE_DIR": str(tmp_path)},
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
-    for label in ("linval --help / import numpy", "linval aircraft / import numpy",
-                  "linval validate / import numpy, jsbsim, scipy.linalg",
-                  "import linval.pytest_plugin imports numpy / jsbsim"):
+    for label in (
+        "linval --help / import numpy",
+        "linval aircraft / import numpy",
+        "linval validate / import numpy, jsbsim, scipy.linalg",
+        "import linval.pytest_plugin imports numpy / jsbsim",
+    ):
         assert label in proc.stdout
     data = json.loads(out.read_text())
-    for cmd, floor in (("linval --help", "import numpy"),
-                       ("linval validate", "import numpy, jsbsim, scipy.linalg")):
+    for cmd, floor in (
+        ("linval --help", "import numpy"),
+        ("linval validate", "import numpy, jsbsim, scipy.linalg"),
+    ):
         assert data["ratios"][cmd] == pytest.approx(data["min"][cmd] / data["min"][floor])
     assert data["plugin_imports"] == []
 
 
 def test_readme_is_short_and_nothing_points_outside_the_project():
     assert len((ROOT / "README.md").read_text().splitlines()) <= 150
-    hits = subprocess.run(["git", "grep", "-n", "-I", "-E", r"THEORY\.md|\.\./shared"],
-                          cwd=ROOT, capture_output=True, text=True)
+    hits = subprocess.run(
+        ["git", "grep", "-n", "-I", "-E", r"THEORY\.md|\.\./shared"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     if hits.returncode == 128:
         pytest.skip("not a git checkout")
-    offenders = [h for h in hits.stdout.splitlines()
-                 if not h.startswith("tests/test_aircraft_path.py")]
+    offenders = [
+        h for h in hits.stdout.splitlines() if not h.startswith("tests/test_aircraft_path.py")
+    ]
     assert offenders == []
 
 

@@ -24,8 +24,12 @@ pytestmark = pytest.mark.jsbsim
 
 def _run(script: str, tmp_path: Path, *extra: str) -> tuple[str, dict]:
     out = tmp_path / f"{script}.json"
-    proc = subprocess.run([sys.executable, str(BENCH / script), "--quick", "--json", str(out),
-                           *extra], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, str(BENCH / script), "--quick", "--json", str(out), *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "machine: nproc" in proc.stdout
     return proc.stdout, json.loads(out.read_text())
@@ -87,7 +91,8 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
     assert [r["cases"] for r in data["memory"]] == [20, 60]
     for r in data["throughput"]:  # per case against the bare flight measured beside it
         assert r["case_over_bare"] == pytest.approx(
-            r["elapsed_s"] / r["cases"] / (data["bare_flight_ms"] / 1e3))
+            r["elapsed_s"] / r["cases"] / (data["bare_flight_ms"] / 1e3)
+        )
     assert 1.0 < data["bare_flight_ms"] < 1e3  # 4800 run() calls of a few µs each
     for r in data["throughput"] + data["memory"]:
         assert r["cases_per_s"] == pytest.approx(r["cases"] / r["elapsed_s"])
@@ -98,13 +103,16 @@ def test_campaign_benchmark_runs_every_case_and_measures_memory(tmp_path):
         assert 0.0 <= r["slowest_case_extra_ms"] < r["elapsed_s"] * 1e3
         # a worker's CPU time within its case's wall time; the parent's CPU over the cases
         assert -1.0 < r["case_wait_ms"] < r["elapsed_s"] * 1e3
-        assert r["parent_cpu_per_case_ms"] == pytest.approx(
-            r["parent_cpu_s"] / r["cases"] * 1e3)
+        assert r["parent_cpu_per_case_ms"] == pytest.approx(r["parent_cpu_s"] / r["cases"] * 1e3)
     one, two = data["throughput"]
     assert _target("campaign.py", data, "campaign case, 1 worker")[2:] == (
-        one["case_over_bare"], one["case_over_bare"] <= 1.3)
+        one["case_over_bare"],
+        one["case_over_bare"] <= 1.3,
+    )
     assert _target("campaign.py", data, "campaign, 2 workers")[2:] == (
-        two["scaling"], two["scaling"] >= 1.85)
+        two["scaling"],
+        two["scaling"] >= 1.85,
+    )
 
 
 def test_campaign_benchmark_tree_rss_counts_children(tmp_path):
@@ -115,8 +123,10 @@ def test_campaign_benchmark_tree_rss_counts_children(tmp_path):
         sys.path.remove(str(BENCH))
     alone = campaign.tree_rss()
     # a child that holds 200 MB resident (written, so really paged in)
-    code = "import time; b = bytearray(200 * 2**20); b[::4096] = b'x' * len(b[::4096]); " \
-           "print('ready', flush=True); time.sleep(30)"
+    code = (
+        "import time; b = bytearray(200 * 2**20); b[::4096] = b'x' * len(b[::4096]); "
+        "print('ready', flush=True); time.sleep(30)"
+    )
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == "ready"
@@ -158,8 +168,13 @@ def test_bare_loop_flies_the_same_trajectory_as_fly():
     e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
     thr = np.clip(op.controls["throttle"][0] + sig["epsilon"], 0.0, 1.0)
     restore_trim(s, op)  # where fly starts
-    props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
-             "position/h-sl-ft", "propulsion/engine[0]/thrust-lbs"]
+    props = [
+        "velocities/u-fps",
+        "velocities/q-rad_sec",
+        "attitude/theta-rad",
+        "position/h-sl-ft",
+        "propulsion/engine[0]/thrust-lbs",
+    ]
     rec = [[s.get(p) for p in props]]
     for k in range(n):
         s.fdm["fcs/elevator-cmd-norm"] = float(e_cmd[k])
@@ -178,11 +193,14 @@ def test_decompose_benchmark_times_both(tmp_path):
     _times_ok(t["validate"])
     _times_ok(t["validate --decompose"])
     # the printed ratio is the quotient of the two minima (no timing is asserted)
-    assert row["ratio"] == pytest.approx(t["validate --decompose"]["wall_min"]
-                                         / t["validate"]["wall_min"], rel=1e-12)
+    assert row["ratio"] == pytest.approx(
+        t["validate --decompose"]["wall_min"] / t["validate"]["wall_min"], rel=1e-12
+    )
     assert f"{row['ratio']:.2f}x" in stdout
     assert _target("decompose.py", data, "validate --decompose")[2:] == (
-        row["ratio"], row["ratio"] <= 4.2)
+        row["ratio"],
+        row["ratio"] <= 4.2,
+    )
 
 
 def test_sweep_benchmark_compares_the_modes(tmp_path):
@@ -192,9 +210,13 @@ def test_sweep_benchmark_compares_the_modes(tmp_path):
     assert row["worst_rel"] <= 0.02
     assert "largest limit difference" in stdout
     assert _target("sweep.py", data, "A4 elevator sweep, flights")[2:] == (
-        row["adaptive"]["flights"], row["adaptive"]["flights"] <= 16)
+        row["adaptive"]["flights"],
+        row["adaptive"]["flights"] <= 16,
+    )
     assert _target("sweep.py", data, "A4 elevator sweep, limits")[2:] == (
-        100 * row["worst_rel"], True)
+        100 * row["worst_rel"],
+        True,
+    )
 
 
 def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
@@ -208,7 +230,9 @@ def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
     # the bare loop and the flight fly the same number of steps
     assert run["steps"] == round(run["duration_s"] * 240)
     assert _target("frequency.py", data, "frequency-sweep flight")[2:] == (
-        run["flight_ratio"], run["flight_ratio"] <= 1.25)
+        run["flight_ratio"],
+        run["flight_ratio"] <= 1.25,
+    )
 
 
 def test_store_benchmark_times_every_encoding_and_both_compactions(tmp_path):
@@ -216,8 +240,10 @@ def test_store_benchmark_times_every_encoding_and_both_compactions(tmp_path):
     assert "reading the records back costs the compaction" in out
     assert data["cases"] == 20 and data["histories_columns"] == 21
     assert {"LZ4, byte-stream-split (linval's)", "its SHA-256"} <= set(data["histories"])
-    assert {"compaction from the records held (a run's end)",
-            "compaction reading the records back"} <= set(data["compaction"])
+    assert {
+        "compaction from the records held (a run's end)",
+        "compaction reading the records back",
+    } <= set(data["compaction"])
     for part in ("histories", "compaction"):
         for name, t in data[part].items():
             assert all(math.isfinite(v) and v > 0 for v in t.values()), (name, t)

@@ -66,12 +66,20 @@ def run_case(case, cache):
     q_lin = control.forced_response(sys, t, u).outputs
     q_nl = q_lin + NONLINEAR_C * q_lin**2
     err = float(np.max(np.abs(q_nl - q_lin)))
-    summary = {"q.peak_error": err, "q.pass": err <= PEAK_LIMIT, "pass": err <= PEAK_LIMIT,
-               "q.peak": float(np.max(np.abs(q_lin)))}
-    hist = Response(t, np.vstack([q_nl, q_lin, u]), ("nonlinear.q", "linear.q",
-                                                     f"input.{m['input']}"),
-                    ("rad/s", "rad/s", "rad" if m["input"] == "eta" else "1"), "fake",
-                    {"aircraft": case["aircraft"]})
+    summary = {
+        "q.peak_error": err,
+        "q.pass": err <= PEAK_LIMIT,
+        "pass": err <= PEAK_LIMIT,
+        "q.peak": float(np.max(np.abs(q_lin))),
+    }
+    hist = Response(
+        t,
+        np.vstack([q_nl, q_lin, u]),
+        ("nonlinear.q", "linear.q", f"input.{m['input']}"),
+        ("rad/s", "rad/s", "rad" if m["input"] == "eta" else "1"),
+        "fake",
+        {"aircraft": case["aircraft"]},
+    )
     return FakeOutcome("ok", summary, hist, None)
 
 
@@ -81,13 +89,15 @@ def crashy(case, cache):
     3 % crashes the worker process, 4 % raises a TrimError, 6 % raises a bug (ZeroDivisionError),
     7 % leaves the envelope, 8 % returns a failed outcome without histories.
     """
-    amp = round(case["manoeuvre"]["amplitude"], 6) if case["manoeuvre"]["input"] == "epsilon" \
+    amp = (
+        round(case["manoeuvre"]["amplitude"], 6)
+        if case["manoeuvre"]["input"] == "epsilon"
         else None
+    )
     if amp == 0.03:
         os._exit(3)
     if amp == 0.04:
-        raise TrimError("cannot trim: throttle saturated; try a lower altitude",
-                        {"udot": 0.5})
+        raise TrimError("cannot trim: throttle saturated; try a lower altitude", {"udot": 0.5})
     if amp == 0.06:
         return 1 / 0
     if amp == 0.07:
@@ -109,17 +119,37 @@ def counting(case, cache):
     prepared = cache.setdefault("prepared", set())
     prepared.add((case["aircraft"], case["condition"]["altitude_ft"]))
     out = run_case(case, cache)
-    return FakeOutcome("ok", {**out.summary, "pid": os.getpid(), "builds": len(prepared)},
-                       None, None)
+    return FakeOutcome(
+        "ok", {**out.summary, "pid": os.getpid(), "builds": len(prepared)}, None, None
+    )
 
 
 def _case(amplitude, shape="doublet", inp="eta", altitude=10000.0):
-    return {"kind": "validate", "aircraft": "A4",
-            "condition": {"altitude_ft": altitude, "mach": 0.5, "kcas": None, "ktas": None,
-                          "gamma_deg": 0.0, "gear": "up", "flaps": 0.0, "fuel_freeze": True},
-            "manoeuvre": {"input": inp, "shape": shape, "amplitude": amplitude, "start": 1.0,
-                          "width": None if shape == "step" else 1.0},
-            "duration": 20.0, "dt": None, "tolerance": "part60", "sweep": None}
+    return {
+        "kind": "validate",
+        "aircraft": "A4",
+        "condition": {
+            "altitude_ft": altitude,
+            "mach": 0.5,
+            "kcas": None,
+            "ktas": None,
+            "gamma_deg": 0.0,
+            "gear": "up",
+            "flaps": 0.0,
+            "fuel_freeze": True,
+        },
+        "manoeuvre": {
+            "input": inp,
+            "shape": shape,
+            "amplitude": amplitude,
+            "start": 1.0,
+            "width": None if shape == "step" else 1.0,
+        },
+        "duration": 20.0,
+        "dt": None,
+        "tolerance": "part60",
+        "sweep": None,
+    }
 
 
 def test_fake_step_settles_to_the_static_gain():
@@ -188,9 +218,17 @@ def sleepy(case, cache):
 
 
 # -- a campaign file of these runners ------------------------------------------------------
-def campaign_file(tmp_path: Path, runner: str = "run_case", *, throttle=("2%",),
-                  elevator=("0.5deg", "1deg"), name: str = "fake", aircraft=("A4", "c172p"),
-                  extra: str = "", tolerances: str = "") -> Path:
+def campaign_file(
+    tmp_path: Path,
+    runner: str = "run_case",
+    *,
+    throttle=("2%",),
+    elevator=("0.5deg", "1deg"),
+    name: str = "fake",
+    aircraft=("A4", "c172p"),
+    extra: str = "",
+    tolerances: str = "",
+) -> Path:
     """A small campaign of the fake runner ``runner`` (2 conditions × an elevator doublet and a
     throttle step × the aircraft and amplitudes given); ``extra`` adds lines to [campaign],
     ``tolerances`` tables after the matrix. Shared by the campaign test files."""
@@ -234,5 +272,6 @@ def stamped(case, cache):
     """:func:`run_case`, reporting when (wall clock) and where this case started."""
     started = time.time()
     out = run_case(case, cache)
-    return FakeOutcome("ok", {**out.summary, "started": started, "pid": os.getpid()},
-                       out.histories, None)
+    return FakeOutcome(
+        "ok", {**out.summary, "started": started, "pid": os.getpid()}, out.histories, None
+    )

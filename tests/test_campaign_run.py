@@ -39,8 +39,10 @@ def fakes_on_pythonpath():
     Python 3.11 ignores the parent's ``sys.path`` when it preloads the runner's module, so
     that without this every restarted worker would import python-control again)."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("PYTHONPATH", os.pathsep.join(
-            p for p in (str(TESTS), os.environ.get("PYTHONPATH")) if p))
+        mp.setenv(
+            "PYTHONPATH",
+            os.pathsep.join(p for p in (str(TESTS), os.environ.get("PYTHONPATH")) if p),
+        )
         yield
 
 
@@ -61,8 +63,16 @@ def test_local_pool_stores_one_row_per_case(reference):
     assert list(df.columns[:2]) == ["case_id", "kind"]
     assert sorted(df["case_id"]) == sorted(camp.ids) == list(df["case_id"])  # sorted, unique
     assert set(df["status"]) == {"ok"} and df["error"].isna().all()
-    for col in ("aircraft", "condition.altitude_ft", "condition.mach", "manoeuvre.input",
-                "manoeuvre.amplitude", "condition_name", "q.peak_error", "pass"):
+    for col in (
+        "aircraft",
+        "condition.altitude_ft",
+        "condition.mach",
+        "manoeuvre.input",
+        "manoeuvre.amplitude",
+        "condition_name",
+        "q.peak_error",
+        "pass",
+    ):
         assert col in df.columns
     assert df["pass"].dtype == bool
 
@@ -150,10 +160,14 @@ def test_two_runs_cannot_share_a_directory(reference, tmp_path):
 def test_failures_and_crashes_are_recorded_and_do_not_stop_the_rest(tmp_path, workers):
     # on one worker the case sent behind a crashing one is always waiting in its pipe: it
     # goes back to the queue and runs on the new worker (it is not blamed for the crash)
-    camp = load_campaign(campaign_file(tmp_path, "crashy", aircraft=("A4",),
-                                       throttle=("2%", "3%", "4%", "6%", "7%", "8%")))
-    result = run_campaign(camp, tmp_path / "out", workers=workers, progress=False,
-                          allow_runner=True)
+    camp = load_campaign(
+        campaign_file(
+            tmp_path, "crashy", aircraft=("A4",), throttle=("2%", "3%", "4%", "6%", "7%", "8%")
+        )
+    )
+    result = run_campaign(
+        camp, tmp_path / "out", workers=workers, progress=False, allow_runner=True
+    )
     df = pd.read_parquet(result.summary_path).set_index("case_id")
     assert len(df) == result.total == 2 * (2 + 6)
     amp = df["manoeuvre.amplitude"].round(6)
@@ -191,8 +205,15 @@ def test_dask_local_cluster_gives_the_same_summary(reference, tmp_path):
     pytest.importorskip("distributed")
     camp, result = reference
     out = tmp_path / "dask"
-    dres = run_campaign(camp, out, scheduler="local", workers=1, progress=False, allow_runner=True,
-                        dask_kwargs={"processes": False, "threads_per_worker": 2})
+    dres = run_campaign(
+        camp,
+        out,
+        scheduler="local",
+        workers=1,
+        progress=False,
+        allow_runner=True,
+        dask_kwargs={"processes": False, "threads_per_worker": 2},
+    )
     assert dres.counts == {"ok": 12}
     assert (out / "summary.parquet").read_bytes() == result.summary_path.read_bytes()
     cid = camp.ids[0]
@@ -206,11 +227,24 @@ def test_kill_minus_9_then_resume_has_every_case_exactly_once(reference, tmp_pat
     camp_ref, result = reference
     path = campaign_file(tmp_path, "slow")
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "linval.cli", "run", "--allow-runner",
-                             str(path), "--out",
-                             str(out), "--workers", "2", "--quiet"],
-                            start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "linval.cli",
+            "run",
+            "--allow-runner",
+            str(path),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            "--quiet",
+        ],
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         done = len(list((out / "cases").glob("*.json"))) if (out / "cases").is_dir() else 0
@@ -243,15 +277,29 @@ def test_kill_minus_9_then_resume_has_every_case_exactly_once(reference, tmp_pat
 def test_cli_run_and_status(tmp_path, capsys):
     path = campaign_file(tmp_path, "crashy", throttle=("2%", "4%"), elevator=("1deg",))
     out = tmp_path / "out"
-    code = cli.main(["run", "--allow-runner", str(path), "--out", str(out), "--workers", "2",
-                     "--quiet"])
+    code = cli.main(
+        ["run", "--allow-runner", str(path), "--out", str(out), "--workers", "2", "--quiet"]
+    )
     printed = capsys.readouterr().out
     assert code == 1  # some cases failed
     assert "12 cases (4 failed, 8 ok); ran 12, skipped 0" in printed
     assert cli.main(["run", "--allow-runner", str(path), "--out", str(out)]) == 2
     assert "--resume" in capsys.readouterr().err
-    assert cli.main(["run", "--allow-runner", str(path), "--out", str(out), "--resume",
-                     "--retry-failed", "--quiet"]) == 1
+    assert (
+        cli.main(
+            [
+                "run",
+                "--allow-runner",
+                str(path),
+                "--out",
+                str(out),
+                "--resume",
+                "--retry-failed",
+                "--quiet",
+            ]
+        )
+        == 1
+    )
     assert "ran 4, skipped 8 already done" in capsys.readouterr().out  # the 4 TrimErrors again
     assert cli.main(["status", str(out)]) == 0
     status = capsys.readouterr().out
@@ -333,8 +381,7 @@ def test_a_worker_gets_its_next_case_before_the_parent_has_stored_the_last(tmp_p
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(ResultStore, "stage_record", slow_stage)
-        res = run_campaign(camp, tmp_path / "out", workers=1, progress=False,
-                           allow_runner=True)
+        res = run_campaign(camp, tmp_path / "out", workers=1, progress=False, allow_runner=True)
     df = pd.read_parquet(res.summary_path).sort_values("started")
     assert len(df) == 6 and df["pid"].nunique() == 1
     ids, started = list(df["case_id"]), list(df["started"])

@@ -68,8 +68,15 @@ def test_product_expands_every_combination(tmp_path):
 def test_case_content_is_canonical_json_with_explicit_units(tmp_path):
     case = load_campaign(write(tmp_path, BASE)).cases[0]
     assert case.content["condition"] == {
-        "altitude_ft": 5000.0, "mach": 0.5, "kcas": None, "ktas": None, "gamma_deg": 0.0,
-        "gear": "up", "flaps": 0.0, "fuel_freeze": True}
+        "altitude_ft": 5000.0,
+        "mach": 0.5,
+        "kcas": None,
+        "ktas": None,
+        "gamma_deg": 0.0,
+        "gear": "up",
+        "flaps": 0.0,
+        "fuel_freeze": True,
+    }
     assert case.content["duration"] == 20.0 and case.content["dt"] is None
     assert case.content["tolerance"] == "part60" and case.content["sweep"] is None
     assert case.case_id == case_id(case.content)
@@ -128,57 +135,89 @@ def test_canonical_json_sorts_keys_and_rejects_nan():
 
 
 def test_zip_pairs_axes_and_broadcasts_length_one(tmp_path):
-    text = BASE.replace("[[matrix]]", "[[matrix]]\ncombine = \"zip\"").replace(
-        'manoeuvres = ["doublet", "step"]', 'manoeuvres = ["doublet"]').replace(
-        'amplitudes = { elevator = ["0.5deg", "1deg"], throttle = ["2%"] }',
-        'amplitudes = ["0.5deg", "1deg"]')
+    text = (
+        BASE.replace("[[matrix]]", '[[matrix]]\ncombine = "zip"')
+        .replace('manoeuvres = ["doublet", "step"]', 'manoeuvres = ["doublet"]')
+        .replace(
+            'amplitudes = { elevator = ["0.5deg", "1deg"], throttle = ["2%"] }',
+            'amplitudes = ["0.5deg", "1deg"]',
+        )
+    )
     c = load_campaign(write(tmp_path, text))
     assert len(c) == 2
-    pairs = [(k.content["aircraft"], k.labels["condition_name"],
-              round(math.degrees(k.content["manoeuvre"]["amplitude"]), 9)) for k in c.cases]
+    pairs = [
+        (
+            k.content["aircraft"],
+            k.labels["condition_name"],
+            round(math.degrees(k.content["manoeuvre"]["amplitude"]), 9),
+        )
+        for k in c.cases
+    ]
     assert pairs == [("A4", "low", 0.5), ("c172p", "high", 1.0)]
 
 
 def test_zip_with_unequal_axes_is_rejected(tmp_path):
-    text = BASE.replace("[[matrix]]", "[[matrix]]\ncombine = \"zip\"").replace(
-        '["0.5deg", "1deg"]', '["0.5deg", "1deg", "2deg"]')
+    text = BASE.replace("[[matrix]]", '[[matrix]]\ncombine = "zip"').replace(
+        '["0.5deg", "1deg"]', '["0.5deg", "1deg", "2deg"]'
+    )
     with pytest.raises(ConfigError, match=r"amplitudes\.eta has 3") as info:
         load_campaign(write(tmp_path, text))
     assert info.value.key == "matrix[0]"
 
 
 def test_duplicates_run_once(tmp_path):
-    text = BASE + """
+    text = (
+        BASE
+        + """
     [[matrix]]
     aircraft = ["A4"]
     conditions = ["low"]
     manoeuvres = ["step"]
     amplitudes = ["2%"]
     """
+    )
     c = load_campaign(write(tmp_path, text))
     assert len(c) == 12 and c.duplicates == 1
 
 
-@pytest.mark.parametrize(("old", "new", "key", "message"), [
-    ("altitude_ft = 5000", "altitude = 5000", "conditions.low.altitude",
-     "did you mean 'altitude_ft'"),
-    ("mach = 0.5", "mach = -0.5", "conditions.low.mach", "must be > 0"),
-    ("mach = 0.5", "mach = 0.5\nktas = 300", "conditions.low", "exactly one of mach"),
-    ('shape = "doublet"', 'shape = "dublet"', "manoeuvres.doublet.shape",
-     "did you mean 'doublet'"),
-    ('"0.5deg"', '"0.5%"', "matrix[0].amplitudes.elevator[0]", "not valid for input 'eta'"),
-    ('"2%"', '"2deg"', "matrix[0].amplitudes.throttle[0]", "not valid for input 'epsilon'"),
-    ('"2%"', '"0%"', "matrix[0].amplitudes.throttle[0]", "non-zero"),
-    ('aircraft = ["A4", "c172p"]', 'aircraft = ["A4", "c172"]', "matrix[0].aircraft[1]",
-     "c172p"),
-    ('conditions = ["low", "high"]', 'conditions = ["low", "hihg"]',
-     "matrix[0].conditions[1]", "did you mean 'high'"),
-    ('name = "t"', 'name = "t"\nworkers = 4', "campaign.workers", "unknown key"),
-    ('name = "t"', 'name = "my campaign"', "campaign.name", "not a valid name"),
-    ("width = 0.5", "width = 15", "manoeuvres.doublet", "after the flight ends"),
-    ('[[matrix]]', '[[matrix]]\ntolerances = ["part6"]', "matrix[0].tolerances[0]",
-     "part60"),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "key", "message"),
+    [
+        (
+            "altitude_ft = 5000",
+            "altitude = 5000",
+            "conditions.low.altitude",
+            "did you mean 'altitude_ft'",
+        ),
+        ("mach = 0.5", "mach = -0.5", "conditions.low.mach", "must be > 0"),
+        ("mach = 0.5", "mach = 0.5\nktas = 300", "conditions.low", "exactly one of mach"),
+        (
+            'shape = "doublet"',
+            'shape = "dublet"',
+            "manoeuvres.doublet.shape",
+            "did you mean 'doublet'",
+        ),
+        ('"0.5deg"', '"0.5%"', "matrix[0].amplitudes.elevator[0]", "not valid for input 'eta'"),
+        ('"2%"', '"2deg"', "matrix[0].amplitudes.throttle[0]", "not valid for input 'epsilon'"),
+        ('"2%"', '"0%"', "matrix[0].amplitudes.throttle[0]", "non-zero"),
+        (
+            'aircraft = ["A4", "c172p"]',
+            'aircraft = ["A4", "c172"]',
+            "matrix[0].aircraft[1]",
+            "c172p",
+        ),
+        (
+            'conditions = ["low", "high"]',
+            'conditions = ["low", "hihg"]',
+            "matrix[0].conditions[1]",
+            "did you mean 'high'",
+        ),
+        ('name = "t"', 'name = "t"\nworkers = 4', "campaign.workers", "unknown key"),
+        ('name = "t"', 'name = "my campaign"', "campaign.name", "not a valid name"),
+        ("width = 0.5", "width = 15", "manoeuvres.doublet", "after the flight ends"),
+        ("[[matrix]]", '[[matrix]]\ntolerances = ["part6"]', "matrix[0].tolerances[0]", "part60"),
+    ],
+)
 def test_bad_files_name_file_key_and_reason(tmp_path, old, new, key, message):
     path = write(tmp_path, BASE.replace(old, new, 1))
     with pytest.raises(ConfigError) as info:
@@ -191,12 +230,15 @@ def test_bad_files_name_file_key_and_reason(tmp_path, old, new, key, message):
 
 
 def test_inline_tolerance_table_is_checked_and_carried(tmp_path):
-    text = BASE + """
+    text = (
+        BASE
+        + """
     [tolerances.tight]
     based_on = "part60"
     [tolerances.tight.channels.q]
     peak_deg = 0.5
     """
+    )
     text = text.replace("[[matrix]]", '[[matrix]]\ntolerances = ["tight", "fit95"]')
     c = load_campaign(write(tmp_path, text))
     assert len(c) == 24
@@ -208,18 +250,25 @@ def test_inline_tolerance_table_is_checked_and_carried(tmp_path):
 
 
 def test_sweep_campaign_carries_the_amplitude_range(tmp_path):
-    text = BASE.replace('name = "t"', 'name = "t"\nkind = "sweep"').replace(
-        'amplitudes = { elevator = ["0.5deg", "1deg"], throttle = ["2%"] }\n', "") + """
+    text = (
+        BASE.replace('name = "t"', 'name = "t"\nkind = "sweep"').replace(
+            'amplitudes = { elevator = ["0.5deg", "1deg"], throttle = ["2%"] }\n', ""
+        )
+        + """
     [sweep]
     amplitudes = { elevator = { min = "0.1deg", max = "4deg", n = 6 }, throttle = ["1%", "5%"] }
     both_signs = false
     """
+    )
     c = load_campaign(write(tmp_path, text))
     assert len(c) == 2 * 2 * 2
     eta = next(k.content for k in c.cases if k.content["manoeuvre"]["input"] == "eta")
     assert eta["kind"] == "sweep"
-    assert_allclose([eta["sweep"]["amplitudes"]["min"], eta["sweep"]["amplitudes"]["max"]],
-                    [math.radians(0.1), math.radians(4.0)], rtol=1e-15)
+    assert_allclose(
+        [eta["sweep"]["amplitudes"]["min"], eta["sweep"]["amplitudes"]["max"]],
+        [math.radians(0.1), math.radians(4.0)],
+        rtol=1e-15,
+    )
     assert eta["sweep"]["amplitudes"]["n"] == 6 and eta["sweep"]["both_signs"] is False
     assert_allclose(eta["manoeuvre"]["amplitude"], math.radians(4.0), rtol=1e-15)
     eps = next(k.content for k in c.cases if k.content["manoeuvre"]["input"] == "epsilon")
@@ -227,12 +276,16 @@ def test_sweep_campaign_carries_the_amplitude_range(tmp_path):
 
 
 def test_missing_matrix_and_mapping_form():
-    data = {"campaign": {"name": "x"}, "conditions": {"c": {"altitude_ft": 0, "kcas": 100}},
-            "manoeuvres": {"m": {"input": "eta", "shape": "pulse"}}}
+    data = {
+        "campaign": {"name": "x"},
+        "conditions": {"c": {"altitude_ft": 0, "kcas": 100}},
+        "manoeuvres": {"m": {"input": "eta", "shape": "pulse"}},
+    }
     with pytest.raises(ConfigError, match=r"\[\[matrix\]\]"):
         campaign_from_mapping(data)
-    data["matrix"] = [{"aircraft": "c172p", "conditions": "c", "manoeuvres": "m",
-                       "amplitudes": "0.01rad"}]
+    data["matrix"] = [
+        {"aircraft": "c172p", "conditions": "c", "manoeuvres": "m", "amplitudes": "0.01rad"}
+    ]
     c = campaign_from_mapping(data)
     assert len(c) == 1 and c.cases[0].content["condition"]["kcas"] == 100.0
 

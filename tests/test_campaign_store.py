@@ -24,8 +24,14 @@ from linval.response import Response
 
 def test_histories_round_trip_keeps_values_units_and_meta(tmp_path):
     t = np.linspace(0.0, 2.0, 9)
-    r = Response(t, np.vstack([np.sin(t), np.cos(t)]), ("nonlinear.q", "input.eta"),
-                 ("rad/s", "rad"), "jsbsim", {"aircraft": "A4", "dt": np.float64(0.25)})
+    r = Response(
+        t,
+        np.vstack([np.sin(t), np.cos(t)]),
+        ("nonlinear.q", "input.eta"),
+        ("rad/s", "rad"),
+        "jsbsim",
+        {"aircraft": "A4", "dt": np.float64(0.25)},
+    )
     path = tmp_path / "h.parquet"
     store_mod.write_histories(path, store_mod.histories_payload(r))
     back = read_histories(path)
@@ -57,8 +63,12 @@ def test_histories_columns_are_required_and_nan_stays_a_value(tmp_path):
     assert_array_equal(back.values, vals)  # NaN and -inf where they were
     table = pq.read_table(path)
     old = tmp_path / "old.parquet"
-    pq.write_table(table.cast(pa.schema([f.with_nullable(True) for f in table.schema],
-                                        metadata=table.schema.metadata)), old)
+    pq.write_table(
+        table.cast(
+            pa.schema([f.with_nullable(True) for f in table.schema], metadata=table.schema.metadata)
+        ),
+        old,
+    )
     assert pq.ParquetFile(old).schema_arrow.field("time").nullable
     again = read_histories(old)
     assert_array_equal(again.values, vals)
@@ -82,13 +92,20 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
 
 
 def test_column_types_follow_values_not_order():
-    rows = [{"case_id": "b", "x": None, "ok": None, "n": 1},
-            {"case_id": "a", "x": 1, "ok": True, "n": 2, "extra": "s"},
-            {"case_id": "c", "x": 2.5, "ok": False, "n": 3}]
+    rows = [
+        {"case_id": "b", "x": None, "ok": None, "n": 1},
+        {"case_id": "a", "x": 1, "ok": True, "n": 2, "extra": "s"},
+        {"case_id": "c", "x": 2.5, "ok": False, "n": 3},
+    ]
     table = store_mod.rows_to_table(rows)
     types = {f.name: f.type for f in table.schema}
-    assert types == {"case_id": pa.string(), "x": pa.float64(), "ok": pa.bool_(),
-                     "n": pa.int64(), "extra": pa.string()}
+    assert types == {
+        "case_id": pa.string(),
+        "x": pa.float64(),
+        "ok": pa.bool_(),
+        "n": pa.int64(),
+        "extra": pa.string(),
+    }
     assert table.column("x").to_pylist() == [None, 1.0, 2.5]
 
 
@@ -96,16 +113,22 @@ def test_rows_with_the_same_keys_make_the_table_rows_in_any_key_order_make():
     # rows with the schema's keys in its order are transposed at once; any other row makes
     # the table be built column by column: both give the same table, and the types follow
     # the values (ints in a float column become floats, 2**60 included; a numpy float too)
-    rows = [{"case_id": "a", "x": 1, "y": np.float64(0.25), "ok": True, "s": "p"},
-            {"case_id": "b", "x": 2.5, "y": None, "ok": False, "s": None},
-            {"case_id": "c", "x": 2**60, "y": 1.5, "ok": None, "s": "q"}]
+    rows = [
+        {"case_id": "a", "x": 1, "y": np.float64(0.25), "ok": True, "s": "p"},
+        {"case_id": "b", "x": 2.5, "y": None, "ok": False, "s": None},
+        {"case_id": "c", "x": 2**60, "y": 1.5, "ok": None, "s": "q"},
+    ]
     fast = store_mod.rows_to_table(rows)
     shuffled = [rows[0], dict(reversed(list(rows[1].items()))), rows[2]]
     slow = store_mod.rows_to_table(shuffled, fast.schema)
     assert fast.equals(slow)
     assert {f.name: f.type for f in fast.schema} == {
-        "case_id": pa.string(), "x": pa.float64(), "y": pa.float64(), "ok": pa.bool_(),
-        "s": pa.string()}
+        "case_id": pa.string(),
+        "x": pa.float64(),
+        "y": pa.float64(),
+        "ok": pa.bool_(),
+        "s": pa.string(),
+    }
     assert fast.column("x").to_pylist() == [1.0, 2.5, float(2**60)]
     assert fast.column("y").to_pylist() == [0.25, None, 1.5]
     assert fast.column("ok").to_pylist() == [True, False, None]
@@ -131,12 +154,21 @@ def test_directory_hash_sees_content_and_names(tmp_path):
 
 
 def _campaign():
-    return campaign_from_mapping({
-        "campaign": {"name": "m", "runner": "test_campaign_fakes:run_case"},
-        "conditions": {"c": {"altitude_ft": 1000, "mach": 0.3}},
-        "manoeuvres": {"m": {"input": "eta", "shape": "pulse"}},
-        "matrix": [{"aircraft": ["A4", "c172p"], "conditions": "c", "manoeuvres": "m",
-                    "amplitudes": ["1deg"]}]})
+    return campaign_from_mapping(
+        {
+            "campaign": {"name": "m", "runner": "test_campaign_fakes:run_case"},
+            "conditions": {"c": {"altitude_ft": 1000, "mach": 0.3}},
+            "manoeuvres": {"m": {"input": "eta", "shape": "pulse"}},
+            "matrix": [
+                {
+                    "aircraft": ["A4", "c172p"],
+                    "conditions": "c",
+                    "manoeuvres": "m",
+                    "amplitudes": ["1deg"],
+                }
+            ],
+        }
+    )
 
 
 def test_manifest_records_versions_and_aircraft_hashes():
@@ -194,8 +226,17 @@ def test_compaction_in_row_groups_gives_the_same_table(tmp_path, monkeypatch):
         summary = {"pass": i % 2 == 0, "n": i}
         if i >= 7:  # appears only in the last row groups
             summary["k_tau"] = 0.5 * i
-        s.write_record({"case_id": cid, "case": case, "labels": {}, "status": "ok",
-                        "summary": summary, "error": None, "histories": None})
+        s.write_record(
+            {
+                "case_id": cid,
+                "case": case,
+                "labels": {},
+                "status": "ok",
+                "summary": summary,
+                "error": None,
+                "histories": None,
+            }
+        )
     monkeypatch.setattr(store_mod, "ROWS_PER_GROUP", 5)
     s.compact(ids)
     chunked = pd.read_parquet(s.summary_path)
@@ -219,13 +260,15 @@ def _record(cid, payload=None):
 
 def _payload():
     t = np.linspace(0.0, 1.0, 5)
-    return store_mod.histories_payload(Response(t, np.vstack([t, t * t]), ("a", "b"),
-                                                ("rad", "rad"), "case"))
+    return store_mod.histories_payload(
+        Response(t, np.vstack([t, t * t]), ("a", "b"), ("rad", "rad"), "case")
+    )
 
 
 @pytest.mark.parametrize("syncfs", [True, False], ids=["syncfs", "fsync"])
 def test_committer_makes_each_file_durable_before_it_appears_histories_first(
-        tmp_path, monkeypatch, syncfs):
+    tmp_path, monkeypatch, syncfs
+):
     import os
     import stat
 
@@ -259,8 +302,14 @@ def test_committer_makes_each_file_durable_before_it_appears_histories_first(
     moves = [e for e in events if e[0] == "replace"]
     # every case's files moved into place, its histories before its record, cases in order
     assert [Path(b).relative_to(tmp_path / "out").as_posix() for _, _, b in moves] == [
-        "histories/c0.parquet", "cases/c0.json", "histories/c1.parquet", "cases/c1.json",
-        "histories/c2.parquet", "cases/c2.json", "cases/c3.json"]
+        "histories/c0.parquet",
+        "cases/c0.json",
+        "histories/c1.parquet",
+        "cases/c1.json",
+        "histories/c2.parquet",
+        "cases/c2.json",
+        "cases/c3.json",
+    ]
     # and none before its bytes were on the disk: its own fsync or a syncfs after its write
     for k, e in enumerate(events):
         if e[0] == "replace":
@@ -269,10 +318,15 @@ def test_committer_makes_each_file_durable_before_it_appears_histories_first(
     assert syncfs == any(e[0] == "syncfs" for e in events)
     rec = store.read_record("c1")  # checksum verified
     assert rec["summary"]["x"] == 2.5 and store.check_histories(rec) is None
-    assert_array_equal(read_histories(tmp_path / "out" / rec["histories"]).values[1],
-                       np.linspace(0.0, 1.0, 5) ** 2)
-    leftovers = [p.name for d in (store.cases_dir, store.histories_dir) for p in d.iterdir()
-                 if p.name.endswith(".tmp")]
+    assert_array_equal(
+        read_histories(tmp_path / "out" / rec["histories"]).values[1], np.linspace(0.0, 1.0, 5) ** 2
+    )
+    leftovers = [
+        p.name
+        for d in (store.cases_dir, store.histories_dir)
+        for p in d.iterdir()
+        if p.name.endswith(".tmp")
+    ]
     assert leftovers == []
 
 
@@ -288,8 +342,7 @@ def test_committer_stores_what_was_put_when_the_run_is_interrupted(tmp_path):
 
 
 @pytest.mark.parametrize("where", ["syncfs", "fsync"])
-def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, monkeypatch,
-                                                                      where):
+def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, monkeypatch, where):
     import os
 
     store = ResultStore(tmp_path / "out")
@@ -315,8 +368,9 @@ def test_a_worker_staged_histories_file_is_committed_by_the_parent(tmp_path):
 
     store = ResultStore(tmp_path / "out")
     store.prepare()
-    rec = execute_case("c1", {"kind": "x"}, "test_campaign_store:_histories_runner",
-                       str(store.histories_dir))
+    rec = execute_case(
+        "c1", {"kind": "x"}, "test_campaign_store:_histories_runner", str(store.histories_dir)
+    )
     assert rec["status"] == "ok", rec["error"]
     tmp = store.histories_dir / rec["histories_tmp"]
     assert tmp.is_file() and not store.histories_path("c1").exists()  # staged, not in place
@@ -331,8 +385,16 @@ def test_a_runners_summary_keeps_plain_values_converts_numpy_scalars_refuses_the
     rec = execute_case("c1", {"summary": "numpy"}, "test_campaign_store:_summary_runner")
     assert rec["status"] == "ok", rec["error"]
     got = rec["summary"]
-    assert got == {"x": 2.5, "n": 3, "ok": True, "s": "a", "none": None, "f64": 0.25,
-                   "i64": 7, "b": False}
+    assert got == {
+        "x": 2.5,
+        "n": 3,
+        "ok": True,
+        "s": "a",
+        "none": None,
+        "f64": 0.25,
+        "i64": 7,
+        "b": False,
+    }
     assert [type(got[k]) for k in ("f64", "i64", "b")] == [float, int, bool]
     rec = execute_case("c2", {"summary": "list"}, "test_campaign_store:_summary_runner")
     assert rec["status"] == "failed"
@@ -340,8 +402,16 @@ def test_a_runners_summary_keeps_plain_values_converts_numpy_scalars_refuses_the
 
 
 def _summary_runner(case, cache):
-    summary = {"x": 2.5, "n": 3, "ok": True, "s": "a", "none": None,
-               "f64": np.float64(0.25), "i64": np.int64(7), "b": np.bool_(False)}
+    summary = {
+        "x": 2.5,
+        "n": 3,
+        "ok": True,
+        "s": "a",
+        "none": None,
+        "f64": np.float64(0.25),
+        "i64": np.int64(7),
+        "b": np.bool_(False),
+    }
     if case["summary"] == "list":
         summary["peaks"] = [1.0, 2.0]
     return {"status": "ok", "summary": summary, "error": None, "histories": None}
@@ -349,8 +419,12 @@ def _summary_runner(case, cache):
 
 def _histories_runner(case, cache):
     t = np.linspace(0.0, 1.0, 5)
-    return {"status": "ok", "summary": {}, "error": None,
-            "histories": Response(t, np.vstack([t]), ("a",), ("rad",), "case")}
+    return {
+        "status": "ok",
+        "summary": {},
+        "error": None,
+        "histories": Response(t, np.vstack([t]), ("a",), ("rad",), "case"),
+    }
 
 
 def test_a_record_kept_for_the_compaction_is_the_text_it_wrote_read_back(tmp_path):
@@ -359,11 +433,25 @@ def test_a_record_kept_for_the_compaction_is_the_text_it_wrote_read_back(tmp_pat
     of a float, numpy scalars, tuples and non-string keys as the file holds them."""
     store = ResultStore(tmp_path / "out")
     store.prepare()
-    rec = {"case_id": "c1", "status": "ok", "error": None, "histories": None,
-           "elapsed_s": 0.1 + 0.2, "cpu_s": np.float64(1 / 3), "worker": "h:1",
-           "case": {"z": 1, "a": (1.5, -0.0), 3: "three"},
-           "summary": {"q.peak_error": float("nan"), "u.tic": float("inf"), "b": np.bool_(1),
-                       "n": np.int64(7), "a.fit": -1e-300, "worst": "q", "m": 2.2250738585e-308}}
+    rec = {
+        "case_id": "c1",
+        "status": "ok",
+        "error": None,
+        "histories": None,
+        "elapsed_s": 0.1 + 0.2,
+        "cpu_s": np.float64(1 / 3),
+        "worker": "h:1",
+        "case": {"z": 1, "a": (1.5, -0.0), 3: "three"},
+        "summary": {
+            "q.peak_error": float("nan"),
+            "u.tic": float("inf"),
+            "b": np.bool_(1),
+            "n": np.int64(7),
+            "a.fit": -1e-300,
+            "worst": "q",
+            "m": 2.2250738585e-308,
+        },
+    }
     kept: dict = {}
     for t, final in store.stage_record(rec, kept):
         os.replace(t, final)

@@ -97,16 +97,23 @@ def _two_mode_flight():
     recovered by the pencil, after an input that ends at t = 1 s."""
     sp, fast = complex(-0.6, 2 * math.pi), complex(-0.9, 4 * math.pi)
     s = np.clip(T - 1.0, 0.0, None)
-    y = (np.exp(sp.real * s) * np.sin(sp.imag * s)
-         + 0.5 * np.exp(fast.real * s) * np.sin(fast.imag * s + 0.3)) * (T > 1.0)
+    y = (
+        np.exp(sp.real * s) * np.sin(sp.imag * s)
+        + 0.5 * np.exp(fast.real * s) * np.sin(fast.imag * s + 0.3)
+    ) * (T > 1.0)
     r = _resp(q=0.01 * y, theta=0.004 * np.gradient(y, T), u=0.3 * y)
     return r, [("short period", sp), ("fast", fast), ("phugoid", complex(-0.01, 0.05))]
 
 
 def test_modes_reported_not_judged_are_left_out_when_not_asked_for():
     r, poles = _two_mode_flight()
-    kw = dict(channels=["q"], tolerance="part60", linear_poles=poles, free_from=1.0,
-              mode_channels=["q", "theta", "u"])
+    kw = dict(
+        channels=["q"],
+        tolerance="part60",
+        linear_poles=poles,
+        free_from=1.0,
+        mode_channels=["q", "theta", "u"],
+    )
     everything = compare(r, r, judge_modes={"short period"}, **kw)
     # the phugoid's 126 s period does not fit the 9 s window: never estimated
     assert [m.name for m in everything.modes] == ["short period", "fast"]
@@ -142,11 +149,20 @@ def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n)
             nrmse = fit = tic = math.nan
         ky, kh = int(np.argmax(np.abs(y))), int(np.argmax(np.abs(yhat)))
         return ChannelMetrics(
-            name=name, unit=unit, peak_error=float(abs(e[k])), t_peak_error=float(time[k]),
-            rms_error=rms_e, nrmse=nrmse, fit_percent=fit, tic=tic,
-            peak_reference=float(y[ky]), peak_prediction=float(yhat[kh]),
+            name=name,
+            unit=unit,
+            peak_error=float(abs(e[k])),
+            t_peak_error=float(time[k]),
+            rms_error=rms_e,
+            nrmse=nrmse,
+            fit_percent=fit,
+            tic=tic,
+            peak_reference=float(y[ky]),
+            peak_prediction=float(yhat[kh]),
             peak_value_error=float(yhat[kh] - y[ky]),
-            peak_time_error=float(time[kh] - time[ky]), excited=bool(excited))
+            peak_time_error=float(time[kh] - time[ky]),
+            excited=bool(excited),
+        )
 
     rng = np.random.default_rng(n)
     names = ["u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az"]
@@ -162,9 +178,20 @@ def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n)
             assert got == want or (math.isnan(want) and math.isnan(got)), (name, key)
 
 
-@pytest.mark.parametrize("window", [(1.0, 2.0), (0.995 + 1e-10, 1.005 - 1e-10), (0.5, 0.5),
-                                    (1.0049, 1.0051), (4.0, 9.0), (7.0, 9.0), (-3.0, 0.3),
-                                    (2.0, 1.0), None])
+@pytest.mark.parametrize(
+    "window",
+    [
+        (1.0, 2.0),
+        (0.995 + 1e-10, 1.005 - 1e-10),
+        (0.5, 0.5),
+        (1.0049, 1.0051),
+        (4.0, 9.0),
+        (7.0, 9.0),
+        (-3.0, 0.3),
+        (2.0, 1.0),
+        None,
+    ],
+)
 def test_a_rules_record_window_is_the_samples_its_time_mask_selects(window):
     """The windowed peak error reads samples i0..i1-1, found by bisection: the same samples as
     (t >= w0 - 1e-9) & (t <= w1 + 1e-9) on a record grid (edges within rounding, empty and

@@ -54,8 +54,13 @@ def test_throttle_step_error_is_quadratic_with_the_tangent_engine_model():
     """With the engine fitted at a 0.1 % step (the tangent), even the total error of u and h
     falls like a² on the rate-limited A4 turbine: the throttle model is consistent."""
     v = Validator()
-    res = v.sweep(AIRCRAFT[0], "throttle", "step", geometric_grid(0.002, 0.008, 3),
-                  channels=["u", "h", "theta"])
+    res = v.sweep(
+        AIRCRAFT[0],
+        "throttle",
+        "step",
+        geometric_grid(0.002, 0.008, 3),
+        channels=["u", "h", "theta"],
+    )
     for ch in ("u", "h", "theta"):
         assert res.slope[ch] == pytest.approx(2.0, abs=0.15), ch
         assert res.odd_mismatch[ch] < ODD_MISMATCH_MAX, ch

@@ -36,9 +36,12 @@ def test_error_model_recovers_known_parts_exactly():
         return {"x": a * y1 + a * a * y2 + a**3 * y3 + a * c * step}, {"x": a * yhat1}
 
     a1, a2 = 0.1, 0.2
-    em = error_model((a1, flight(a1, dt), flight(-a1, dt)), (a2, flight(a2, dt),
-                                                             flight(-a2, dt)),
-                     (a1, *flight(a1, dt / 2)), ["x"])
+    em = error_model(
+        (a1, flight(a1, dt), flight(-a1, dt)),
+        (a2, flight(a2, dt), flight(-a2, dt)),
+        (a1, *flight(a1, dt / 2)),
+        ["x"],
+    )
     np.testing.assert_allclose(em.k_model["x"], y1 - yhat1, atol=1e-12)
     np.testing.assert_allclose(em.k_integration["x"], c * dt, atol=1e-12)
     np.testing.assert_allclose(em.k_cubic["x"], y3, atol=1e-9)
@@ -84,8 +87,12 @@ def test_small_inputs_hold_and_the_model_part_is_tiny(validator, cond, spec):
     n = d.time.size
     for ch, sig in d.signals.items():
         total = r.nonlinear[ch][:n] - r.linear[ch][:n]
-        np.testing.assert_allclose(sig["nonlinear"] + sig["model"] + sig["integration"], total,
-                                   rtol=0, atol=1e-12 * max(1.0, np.max(np.abs(total))))
+        np.testing.assert_allclose(
+            sig["nonlinear"] + sig["model"] + sig["integration"],
+            total,
+            rtol=0,
+            atol=1e-12 * max(1.0, np.max(np.abs(total))),
+        )
 
 
 @pytest.mark.jsbsim
@@ -115,7 +122,8 @@ def test_integration_part_is_first_order_in_dt():
         assert ratio == pytest.approx(2.0, rel=0.1), ch
         # and the model part does not depend on dt
         assert abs(coarse.channel(ch).model - fine.channel(ch).model) <= (
-            0.002 * coarse.channel(ch).linear_peak)
+            0.002 * coarse.channel(ch).linear_peak
+        )
 
 
 @pytest.mark.jsbsim
@@ -182,20 +190,35 @@ def test_c172p_has_no_model_error_with_the_propeller_speed_model(validator):
     u's model error is 2.0 %, h's 0.4 %, and the thrust's under a doublet 2.2 % (15 % without
     the pitch-rate term of the propeller's inflow) — measured at the sweep's smallest
     amplitude, 0.02°."""
-    res = validator.sweep(C172, "eta", "doublet", default_amplitudes("eta")[:2]
-                          + default_amplitudes("eta")[8:10])
+    res = validator.sweep(
+        C172, "eta", "doublet", default_amplitudes("eta")[:2] + default_amplitudes("eta")[8:10]
+    )
     assert not any(res.model_error.values()), res.model_error_percent
-    np.testing.assert_allclose([res.model_error_percent[c] for c in ("u", "h", "tau")],
-                               [1.98, 0.385, 2.22], atol=0.04)
+    np.testing.assert_allclose(
+        [res.model_error_percent[c] for c in ("u", "h", "tau")], [1.98, 0.385, 2.22], atol=0.04
+    )
 
 
 def test_model_file_errors_name_the_valid_names(tmp_path, capsys):
     f = tmp_path / "m.toml"
     # "x" is no state of either axis ("v" was, before the lateral axis made it one)
-    f.write_text('[model]\nstates = ["u", "x"]\ninputs = ["eta"]\nA = [[0, 0], [0, 0]]\n'
-                 'B = [[1], [0]]\n')
-    rc = main(["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--amplitude",
-               "0.1deg", "--model", str(f)])
+    f.write_text(
+        '[model]\nstates = ["u", "x"]\ninputs = ["eta"]\nA = [[0, 0], [0, 0]]\nB = [[1], [0]]\n'
+    )
+    rc = main(
+        [
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--amplitude",
+            "0.1deg",
+            "--model",
+            str(f),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 2 and len(err.strip().splitlines()) == 1
     assert "unknown state 'x'" in err and "alpha" in err
@@ -203,8 +226,20 @@ def test_model_file_errors_name_the_valid_names(tmp_path, capsys):
 
 @pytest.mark.jsbsim
 def test_cli_decompose_json_contract(capsys):
-    rc = main(["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--amplitude",
-               "0.05deg", "--decompose", "--json"])
+    rc = main(
+        [
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--amplitude",
+            "0.05deg",
+            "--decompose",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["diagnosis"] == "holds"
     for ch in d["channels"]:
@@ -214,9 +249,25 @@ def test_cli_decompose_json_contract(capsys):
 
 @pytest.mark.jsbsim
 def test_cli_decompose_text_says_each_channel():
-    out = subprocess.run([sys.executable, "-m", "linval.cli", "validate", "A4", "--altitude",
-                          "15000", "--mach", "0.7", "--amplitude", "0.05deg", "--decompose"],
-                         capture_output=True, text=True, check=False).stdout
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "linval.cli",
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--amplitude",
+            "0.05deg",
+            "--decompose",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout
     assert "error decomposition" in out
     assert any(line.strip().startswith("q: holds — nonlinear") for line in out.splitlines())
 
@@ -233,15 +284,26 @@ def test_model_in_a_campaign_and_a_pytest_check(validator, a4_model_files, tmp_p
     _, bad = a4_model_files
     shutil.copy(bad, tmp_path / "mine.toml")
     camp = tmp_path / "c.toml"
-    camp.write_text('[campaign]\nname = "m"\n[conditions.c]\naltitude_ft = 15000\nmach = 0.7\n'
-                    '[manoeuvres.d]\ninput = "elevator"\nshape = "doublet"\n'
-                    '[[matrix]]\naircraft = ["A4"]\nconditions = ["c"]\nmanoeuvres = ["d"]\n'
-                    'amplitudes = ["0.1deg"]\nmodel = "mine.toml"\n')
+    camp.write_text(
+        '[campaign]\nname = "m"\n[conditions.c]\naltitude_ft = 15000\nmach = 0.7\n'
+        '[manoeuvres.d]\ninput = "elevator"\nshape = "doublet"\n'
+        '[[matrix]]\naircraft = ["A4"]\nconditions = ["c"]\nmanoeuvres = ["d"]\n'
+        'amplitudes = ["0.1deg"]\nmodel = "mine.toml"\n'
+    )
     (case,) = load_campaign(camp).cases
     assert case.content["model"]["file"] == str(tmp_path / "mine.toml")
     out = run_case(case.content, {"validator": validator})
     assert out.status == "ok" and out.summary["model_file"] == str(tmp_path / "mine.toml")
     assert out.summary["q.fit_percent"] < 80  # m_w 30 % off
-    r = check_case({"aircraft": "A4", "altitude": 15000, "mach": 0.7, "amplitude": "0.1deg",
-                    "model": "mine.toml", "decompose": True}, file=str(tmp_path / "linval_x.toml"))
+    r = check_case(
+        {
+            "aircraft": "A4",
+            "altitude": 15000,
+            "mach": 0.7,
+            "amplitude": "0.1deg",
+            "model": "mine.toml",
+            "decompose": True,
+        },
+        file=str(tmp_path / "linval_x.toml"),
+    )
     assert r.diagnosis == "model"

@@ -80,10 +80,10 @@ def token_matches(shown: str, actual: str) -> bool:
     if not (ms and ma) or ms.group(1) != ma.group(1):
         return False
     a, b = _num(ms.group(2)), _num(ma.group(2))
-    close = (math.isclose(a, b, rel_tol=RTOL)
-             or abs(a - b) <= _last_unit(ms.group(2)) * (1 + 1e-9))
-    return close and token_matches(ms.group(3), ma.group(3)) if ms.group(3) or ma.group(3) \
-        else close
+    close = math.isclose(a, b, rel_tol=RTOL) or abs(a - b) <= _last_unit(ms.group(2)) * (1 + 1e-9)
+    return (
+        close and token_matches(ms.group(3), ma.group(3)) if ms.group(3) or ma.group(3) else close
+    )
 
 
 def line_matches(shown: str, actual: str) -> bool:
@@ -129,24 +129,46 @@ def test_the_docs_have_console_examples():
 # -- the examples -------------------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.jsbsim
-@pytest.mark.parametrize(("doc", "line", "block"), _blocks(),
-                         ids=[f"{d}:{n}" for d, n, _ in _blocks()])
+@pytest.mark.parametrize(
+    ("doc", "line", "block"), _blocks(), ids=[f"{d}:{n}" for d, n, _ in _blocks()]
+)
 def test_console_example(doc, line, block, tmp_path):
     for name in ("examples", "jsbsim_models"):
         (tmp_path / name).symlink_to(ROOT / name)
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
-           "LINVAL_CACHE_DIR": str(tmp_path / ".cache"), "COLUMNS": "100"}
+    env = {
+        **os.environ,
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+        "LINVAL_CACHE_DIR": str(tmp_path / ".cache"),
+        "COLUMNS": "100",
+    }
     env.pop("LINVAL_AIRCRAFT_PATH", None)
     env.pop("LINVAL_MODELS", None)
     for command, shown in parse(block):
-        cmd = re.sub(r"^(\.venv/bin/)?(linval|pytest|python)\b",
-                     lambda m: {"linval": "linval", "pytest": f"{sys.executable} -m pytest",
-                                "python": sys.executable}[m.group(2)], command)
-        proc = subprocess.run(["bash", "-c", f"set -o pipefail; {cmd}"], cwd=tmp_path, env=env,
-                              capture_output=True, text=True, timeout=600)
+        cmd = re.sub(
+            r"^(\.venv/bin/)?(linval|pytest|python)\b",
+            lambda m: {
+                "linval": "linval",
+                "pytest": f"{sys.executable} -m pytest",
+                "python": sys.executable,
+            }[m.group(2)],
+            command,
+        )
+        proc = subprocess.run(
+            ["bash", "-c", f"set -o pipefail; {cmd}"],
+            cwd=tmp_path,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         output = proc.stdout + proc.stderr
         assert proc.returncode in (0, 1), (
-            f"{doc}:{line}: `{command}` exited {proc.returncode}:\n{output[-3000:]}")
+            f"{doc}:{line}: `{command}` exited {proc.returncode}:\n{output[-3000:]}"
+        )
         missing = missing_lines(shown, output)
-        assert not missing, (f"{doc}:{line}: `{command}` no longer prints (in this order):\n"
-                             + "\n".join(missing) + "\n--- it printed:\n" + output[-4000:])
+        assert not missing, (
+            f"{doc}:{line}: `{command}` no longer prints (in this order):\n"
+            + "\n".join(missing)
+            + "\n--- it printed:\n"
+            + output[-4000:]
+        )

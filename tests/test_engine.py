@@ -129,12 +129,17 @@ def test_in_place_identification_restores_engine_and_airframe(a4):
     s, op = a4
     identify_engine(s, op, step=0.05, in_place=True)
     assert s.get("simulation/models/FGPropagate/enabled") == 1.0
-    np.testing.assert_allclose(s.get("propulsion/engine[0]/thrust-lbs"),
-                               op.controls["thrust_lbf"][0], rtol=1e-12)
+    np.testing.assert_allclose(
+        s.get("propulsion/engine[0]/thrust-lbs"), op.controls["thrust_lbf"][0], rtol=1e-12
+    )
     assert s.get("fcs/throttle-cmd-norm[0]") == op.controls["throttle"][0]
     for k in ("u", "w", "theta", "h"):
-        p = {"u": "velocities/u-fps", "w": "velocities/w-fps", "theta": "attitude/theta-rad",
-             "h": "position/h-sl-ft"}[k]
+        p = {
+            "u": "velocities/u-fps",
+            "w": "velocities/w-fps",
+            "theta": "attitude/theta-rad",
+            "h": "position/h-sl-ft",
+        }[k]
         assert s.get(p) == op.states[k]  # the frozen airframe did not move at all
     fuel = s.get("propulsion/total-fuel-lbs")
     s.run_frames(240)  # fuel freeze is still on (its property always reads 0: watch the fuel)

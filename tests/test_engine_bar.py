@@ -82,8 +82,9 @@ def test_throttle_step_meets_the_bar_without_propeller_torque(cond, no_propeller
     assert "p" not in Validator().prepare(cond).model.states
     res = odd_errors(cond, STEP)
     _assert_bar(res)
-    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
-                               TORQUE_OFF[cond.aircraft], atol=0.05)
+    np.testing.assert_allclose(
+        [res[c]["model"] for c in BAR_CHANNELS], TORQUE_OFF[cond.aircraft], atol=0.05
+    )
 
 
 @pytest.fixture
@@ -106,9 +107,11 @@ def test_throttle_step_with_propeller_torque_meets_the_bar(cond):
     assert "p" in Validator().prepare(cond).model.states  # chosen automatically
     res = odd_errors(cond, STEP)
     _assert_bar(res)
-    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
-                               {"c172p": [0.29, 0.11, 0.25], "J3Cub": [0.17, 0.15, 0.21]}
-                               [cond.aircraft], atol=0.05)
+    np.testing.assert_allclose(
+        [res[c]["model"] for c in BAR_CHANNELS],
+        {"c172p": [0.29, 0.11, 0.25], "J3Cub": [0.17, 0.15, 0.21]}[cond.aircraft],
+        atol=0.05,
+    )
 
 
 @pytest.mark.jsbsim
@@ -120,9 +123,11 @@ def test_longitudinal_model_misses_the_throttle_step(cond, longitudinal_only):
 
     assert "p" not in Validator().prepare(cond).model.states
     res = odd_errors(cond, STEP)
-    np.testing.assert_allclose([res[c]["model"] for c in BAR_CHANNELS],
-                               {"c172p": [5.77, 1.25, 1.41], "J3Cub": [10.1, 1.64, 2.71]}
-                               [cond.aircraft], rtol=0.03)
+    np.testing.assert_allclose(
+        [res[c]["model"] for c in BAR_CHANNELS],
+        {"c172p": [5.77, 1.25, 1.41], "J3Cub": [10.1, 1.64, 2.71]}[cond.aircraft],
+        rtol=0.03,
+    )
     assert res["u"]["model"] > 2 * BAR_PERCENT
 
 
@@ -152,8 +157,9 @@ def test_throttle_step_needs_the_heading_column(cond, no_heading_column):
     """docs/linearize.md: without the Coriolis column u kept 1.27 % (c172p) and 0.88 %
     (J3Cub), growing over the minute the propeller's torque turns the aeroplane."""
     res = odd_errors(cond, STEP)
-    assert res["u"]["model"] == pytest.approx({"c172p": 1.27, "J3Cub": 0.88}[cond.aircraft],
-                                              abs=0.05)
+    assert res["u"]["model"] == pytest.approx(
+        {"c172p": 1.27, "J3Cub": 0.88}[cond.aircraft], abs=0.05
+    )
 
 
 #: docs/linearize.md's table: model error of u, h, θ [%] (odd part, dt → 0), measured.

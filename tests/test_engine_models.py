@@ -35,12 +35,20 @@ J3 = FlightCondition("J3Cub", 3000, ktas=65)
 
 # -- the realised LTI component (no JSBSim) -----------------------------------------------------
 def _airframe():
-    A = [[-0.05, 0.1, -2.0, -32.0], [-0.3, -2.7, 160.0, -0.5], [0.01, -0.18, -5.0, 0.0],
-         [0, 0, 1, 0]]
+    A = [
+        [-0.05, 0.1, -2.0, -32.0],
+        [-0.3, -2.7, 160.0, -0.5],
+        [0.01, -0.18, -5.0, 0.0],
+        [0, 0, 1, 0],
+    ]
     B = [[-4.0, 0.017], [-37.0, 0.0], [-24.0, -6e-4], [0, 0]]
-    return LinearModel.from_matrices(A, B, states=["u", "w", "q", "theta"],
-                                     inputs=["eta", "tau"],
-                                     condition={"V0": 168.8, "theta_e": 0.0})
+    return LinearModel.from_matrices(
+        A,
+        B,
+        states=["u", "w", "q", "theta"],
+        inputs=["eta", "tau"],
+        condition={"V0": 168.8, "theta_e": 0.0},
+    )
 
 
 def _engine():
@@ -92,8 +100,9 @@ def test_engine_states_act_on_the_rows_named_with_their_direct_terms():
     as the 6-DoF model needs for the torque reaction; a row the model lacks is refused."""
     from linval.axes import with_lateral
 
-    lat = LinearModel.from_matrices(-np.eye(4), np.zeros((4, 1)), states=["v", "p", "r", "phi"],
-                                    inputs=["xi"])
+    lat = LinearModel.from_matrices(
+        -np.eye(4), np.zeros((4, 1)), states=["v", "p", "r", "phi"], inputs=["xi"]
+    )
     m = add_height(with_lateral(_airframe(), lat))
     A_e, b, E, K, c = _engine()
     rows = ("u", "v", "w", "p", "q", "r")
@@ -109,8 +118,7 @@ def test_engine_states_act_on_the_rows_named_with_their_direct_terms():
     lon = [aug.state_index(s) for s in ("u", "w", "q")]
     np.testing.assert_array_equal(aug.A[lon], ref.A[lon])
     with pytest.raises(ModelError, match="needs the state 'v'"):
-        add_engine_states(add_height(_airframe()), ["rpm", "map"], A_e, b, E, K6, c,
-                          K_rows=rows)
+        add_engine_states(add_height(_airframe()), ["rpm", "map"], A_e, b, E, K6, c, K_rows=rows)
 
 
 # -- JSBSim: the propeller-speed model ----------------------------------------------------------
@@ -154,7 +162,7 @@ def test_c172p_w_derivatives_have_a_breakpoint_at_the_trim(c172):
 def _prony_roots(y: np.ndarray, dt: float, order: int) -> np.ndarray:
     """Continuous roots of the increments of a step response (output only)."""
     d = np.diff(y)
-    rows = np.column_stack([d[order - 1 - j: len(d) - 1 - j] for j in range(order)])
+    rows = np.column_stack([d[order - 1 - j : len(d) - 1 - j] for j in range(order)])
     a = np.linalg.lstsq(rows, d[order:], rcond=None)[0]
     return np.log(np.roots(np.concatenate([[1.0], -a])).astype(complex)) / dt
 
@@ -175,8 +183,9 @@ def test_propeller_model_roots_match_jsbsims_recorded_step(c172):
         down = identify_engine(w, wop, step=-0.002, duration=6.0)
         odd = (up.thrust - down.thrust) / 2  # no quadratic part
         est[dt] = np.array(sorted(_prony_roots(odd[5:], dt, 2), key=lambda z: z.imag))
-        ident[dt] = np.array(sorted(identify_propeller_speed(w, wop).eigenvalues,
-                                    key=lambda z: z.imag))
+        ident[dt] = np.array(
+            sorted(identify_propeller_speed(w, wop).eigenvalues, key=lambda z: z.imag)
+        )
     model = sorted(em.propeller.eigenvalues, key=lambda z: z.imag)
     # the identification, done in JSBSim's in-frame order, does not depend on dt ...
     np.testing.assert_allclose(ident[s.dt / 2], ident[s.dt], rtol=1e-6)
@@ -288,8 +297,11 @@ def test_governed_propeller_is_refused_everywhere():
         identify_engine_model(s, op, step=0.001)
     with pytest.raises(LinvalError, match="constant-speed propeller"):
         Validator().prepare(cond)
-    case = {"aircraft": "DHC6", "condition": {"altitude_ft": 5000, "ktas": 140},
-            "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": 0.001}}
+    case = {
+        "aircraft": "DHC6",
+        "condition": {"altitude_ft": 5000, "ktas": 140},
+        "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": 0.001},
+    }
     out = run_case(case, {})
     assert out.status == "failed" and "constant-speed propeller" in out.error
     assert out.summary["error_type"] == "EngineModelError"
@@ -385,13 +397,11 @@ def test_rise_time_facts_match_the_recorded_steps(c172, a4):
 
     s, op, em = c172
     rec = identify_engine(s, op, step=0.002)
-    np.testing.assert_allclose(em.rise_time(0.002), _rise_time(rec.time, rec.thrust),
-                               rtol=0.01)
+    np.testing.assert_allclose(em.rise_time(0.002), _rise_time(rec.time, rec.thrust), rtol=0.01)
     s, op, em = a4
     for a in (0.05, -0.05):  # a ramp of rate R_up / R_down
         rec = identify_engine(s, op, step=a)
-        np.testing.assert_allclose(em.rise_time(a), _rise_time(rec.time, rec.thrust),
-                                   rtol=0.1)
+        np.testing.assert_allclose(em.rise_time(a), _rise_time(rec.time, rec.thrust), rtol=0.1)
     assert em.to_dict()["rise_time_10_90"] < s.dt  # small signal: within a frame
 
 
@@ -400,8 +410,19 @@ def test_validate_and_linearize_show_the_engine_model(capsys):
     from linval.cli import main
 
     args = ["c172p", "--altitude", "5000", "--ktas", "100"]
-    main(["validate", *args, "--input", "throttle", "--shape", "step", "--amplitude", "0.005",
-          "--json"])
+    main(
+        [
+            "validate",
+            *args,
+            "--input",
+            "throttle",
+            "--shape",
+            "step",
+            "--amplitude",
+            "0.005",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     e = d["engine"]
     assert e["model"] == MODEL_PROPELLER and e["states"] == ["rpm", "map"]
@@ -422,8 +443,25 @@ def test_validate_json_engine_carries_the_spool_facts(capsys):
     """The thrust verdict's engine object: the verdict's keys and the spool facts."""
     from linval.cli import main
 
-    main(["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "throttle",
-          "--shape", "step", "--amplitude", "0.002", "--tolerance", "linval", "--json"])
+    main(
+        [
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--input",
+            "throttle",
+            "--shape",
+            "step",
+            "--amplitude",
+            "0.002",
+            "--tolerance",
+            "linval",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     e = d["engine"]
     assert e["model"] == MODEL_SPOOL and e["static_gain"] and not e["lag_resolved"]

@@ -207,8 +207,10 @@ def test_time_convention_a_linear_model_stepped_like_jsbsim_needs_no_shift(a4):
         return np.array(out).T
 
     def err(x):
-        return max(np.abs(r[c] - x[i]).max() / np.abs(r[c]).max()
-                   for i, c in enumerate(("u", "w", "q", "theta")))
+        return max(
+            np.abs(r[c] - x[i]).max() / np.abs(r[c]).max()
+            for i, c in enumerate(("u", "w", "q", "theta"))
+        )
 
     aligned = err(stepped(0))
     assert aligned < 1e-2  # what is left is the linearisation itself (α̇ effects, steps)
@@ -241,7 +243,7 @@ def test_a_transient_excursion_mid_block_truncates_at_its_first_sample(a4):
         s.cache[key] = env
     assert cut.meta["event"]["kind"] == "diverged"
     assert cut.n == first + 1
-    np.testing.assert_array_equal(cut.values, free.values[:, :first + 1])
+    np.testing.assert_array_equal(cut.values, free.values[:, : first + 1])
 
 
 @pytest.mark.jsbsim
@@ -296,8 +298,13 @@ def _assert_plain_loop_bits(s, op, m, r, every):
     sig = m.sample(np.round(np.arange(1, n + 1) * s.dt, 12))
     e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + sig["eta"])
     restore_trim(s, op)
-    props = ["velocities/u-fps", "velocities/q-rad_sec", "attitude/theta-rad",
-             "position/h-sl-ft", "fcs/elevator-pos-rad"]
+    props = [
+        "velocities/u-fps",
+        "velocities/q-rad_sec",
+        "attitude/theta-rad",
+        "position/h-sl-ft",
+        "fcs/elevator-pos-rad",
+    ]
     rec = [[s.get(p) for p in props]]
     for k in range(n):
         s.fdm["fcs/elevator-cmd-norm"] = float(e_cmd[k])
@@ -312,8 +319,9 @@ def _assert_plain_loop_bits(s, op, m, r, every):
 
 @pytest.mark.jsbsim
 @pytest.mark.parametrize("every", [2, 3])
-def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monkeypatch, every,
-                                                                      loop):
+def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(
+    a4, monkeypatch, every, loop
+):
     """With one frame of lead, a doublet on whole seconds changes the command on an odd run:
     inside a sample recorded every second (or third) step. fly writes the commands only where
     they change, flying those samples run by run, and gets the bits of the plainest loop,
@@ -357,6 +365,7 @@ def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypat
             if calls["sparse"] == 0:
                 session.node("fcs/elevator-cmd-norm").set_double_value(0.123)
             calls["sparse"] += 1
+
         return step_and_overwrite
 
     monkeypatch.setattr(flymod, "_stepper", meddling)
@@ -375,9 +384,11 @@ def test_the_c_and_python_recording_loops_fly_the_same_bits(a4, monkeypatch):
 
     flymod = _fly_module(need_c=True)
     s, op = a4
-    flights = [Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 5.0),
-               Manoeuvre({"epsilon": Step(0.02, 1.0)}, 5.0),
-               Manoeuvre({"eta": Ramp(math.radians(0.5), start=0.2, duration=1.0)}, 2.0)]
+    flights = [
+        Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 5.0),
+        Manoeuvre({"epsilon": Step(0.02, 1.0)}, 5.0),
+        Manoeuvre({"eta": Ramp(math.radians(0.5), start=0.2, duration=1.0)}, 2.0),
+    ]
     for m in flights:
         out = {}
         for which in ("0", "1"):

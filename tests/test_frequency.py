@@ -78,8 +78,7 @@ def test_chirp_is_a_log_sweep_with_fades():
 
 
 def test_multisine_holds_only_its_harmonics_and_peaks_at_the_amplitude():
-    m = Multisine(0.02, start=0.0, duration=40.0, period=20.0, harmonics=(1, 2, 4, 8, 16),
-                  fade=0.0)
+    m = Multisine(0.02, start=0.0, duration=40.0, period=20.0, harmonics=(1, 2, 4, 8, 16), fade=0.0)
     n = 4000
     t = np.arange(n) * (20.0 / n)  # one period
     x = m(t)
@@ -90,10 +89,11 @@ def test_multisine_holds_only_its_harmonics_and_peaks_at_the_amplitude():
     assert abs(x).max() == pytest.approx(0.02, rel=1e-3)
     # on consecutive harmonics Schroeder's phases give a crest factor near 1.7 (Schroeder
     # 1970), against N / sqrt(N/2) = 4.47 for 10 cosines in phase
-    m10 = Multisine(1.0, start=0.0, duration=20.0, period=20.0, harmonics=tuple(range(1, 11)),
-                    fade=0.0)
+    m10 = Multisine(
+        1.0, start=0.0, duration=20.0, period=20.0, harmonics=tuple(range(1, 11)), fade=0.0
+    )
     x10 = m10(t)
-    crest = abs(x10).max() / np.sqrt(np.mean(x10 ** 2))
+    crest = abs(x10).max() / np.sqrt(np.mean(x10**2))
     assert 1.4 < crest < 2.0
 
 
@@ -193,8 +193,7 @@ def test_single_window_beats_composite(f104):
     errs = {}
     for comp in (False, True):
         H, coh = estimate(t, u, r["q"][::EVERY], om, composite=comp)
-        errs[comp] = cost(20 * np.log10(np.abs(H[0] / Hd)), np.degrees(np.angle(H[0] / Hd)),
-                          coh[0])
+        errs[comp] = cost(20 * np.log10(np.abs(H[0] / Hd)), np.degrees(np.angle(H[0] / Hd)), coh[0])
     assert errs[False] < errs[True]
 
 
@@ -214,8 +213,9 @@ def test_multisine_estimate_at_its_lines(f104):
 
 
 def test_sinestream_estimate_is_exact_in_steady_state(f104):
-    sig = Sinestream(math.radians(0.2), start=1.0, omegas=(0.5, 2.0, 6.0), cycles=12, settle=8,
-                     min_time=0.0)
+    sig = Sinestream(
+        math.radians(0.2), start=1.0, omegas=(0.5, 2.0, 6.0), cycles=12, settle=8, min_time=0.0
+    )
     t, u, r = _fly_linear(f104, sig, sig.end + 1.0)
     om, H, coh = estimate_sinestream(t, u, np.array([r["q"][::EVERY]]), sig)
     Hd = linear_frequency_response(f104, "eta", ["q"], om, DT)
@@ -227,20 +227,22 @@ def test_sinestream_estimate_is_exact_in_steady_state(f104):
 
 
 # -- CLI input checks (exit 2, one line, before JSBSim is touched) ------------------------------
-@pytest.mark.parametrize("extra, words", [
-    (["--band", "10,0.1"], "0 < LO < HI"),
-    (["--band", "a,b"], "LO,HI"),
-    (["--amplitude", "0.2furlong"], "is not valid for input"),
-    (["--amplitude", "0.2"], "has no unit"),
-    (["--amplitude", "0.2deg", "--amplitudes", "0.1deg,1deg"], "not both"),
-    (["--outputs", "qq"], "channel"),
-    (["--coherence", "2"], "coherence"),
-])
+@pytest.mark.parametrize(
+    "extra, words",
+    [
+        (["--band", "10,0.1"], "0 < LO < HI"),
+        (["--band", "a,b"], "LO,HI"),
+        (["--amplitude", "0.2furlong"], "is not valid for input"),
+        (["--amplitude", "0.2"], "has no unit"),
+        (["--amplitude", "0.2deg", "--amplitudes", "0.1deg,1deg"], "not both"),
+        (["--outputs", "qq"], "channel"),
+        (["--coherence", "2"], "coherence"),
+    ],
+)
 def test_freq_cli_bad_input_exits_2(capsys, extra, words):
     from linval.cli import main
 
-    rc = main(["freq", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-               *extra])
+    rc = main(["freq", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator", *extra])
     err = capsys.readouterr().err
     assert rc == 2
     assert words in err and err.count("\n") == 1 and "Traceback" not in err

@@ -41,12 +41,16 @@ SP_GAIN_DB = 0.5
 
 #: The costs J docs/validation.md quotes (elevator 0.2°, 0.3-10 rad/s; throttle 0.002,
 #: THROTTLE_BAND), reproduced here to 5 %.
-DOC_ELEVATOR_J = {"A4": {"q": 0.19, "theta": 0.41, "alpha": 0.18, "az": 0.36},
-                  "737": {"q": 0.14, "theta": 0.26, "alpha": 0.15, "az": 0.16},
-                  "cook_f104": {"q": 0.13, "theta": 0.35, "alpha": 0.10, "az": 0.11}}
-DOC_THROTTLE_J = {"A4": {"u": 3.98, "h": 4.15, "theta": 3.93},
-                  "737": {"u": 18.16, "h": 18.00, "theta": 17.68},
-                  "cook_f104": {"u": 0.75, "h": 0.87, "theta": 0.27}}
+DOC_ELEVATOR_J = {
+    "A4": {"q": 0.19, "theta": 0.41, "alpha": 0.18, "az": 0.36},
+    "737": {"q": 0.14, "theta": 0.26, "alpha": 0.15, "az": 0.16},
+    "cook_f104": {"q": 0.13, "theta": 0.35, "alpha": 0.10, "az": 0.11},
+}
+DOC_THROTTLE_J = {
+    "A4": {"u": 3.98, "h": 4.15, "theta": 3.93},
+    "737": {"u": 18.16, "h": 18.00, "theta": 17.68},
+    "cook_f104": {"u": 0.75, "h": 0.87, "theta": 0.27},
+}
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +63,9 @@ def validator():
 @pytest.mark.slow
 @pytest.mark.parametrize("aircraft", sorted(CONDITIONS))
 def test_small_elevator_sweep_matches_the_linear_bode(validator, aircraft):
-    r = run_frequency(validator, CONDITIONS[aircraft], "elevator", math.radians(0.2),
-                      band=PITCH_BAND)
+    r = run_frequency(
+        validator, CONDITIONS[aircraft], "elevator", math.radians(0.2), band=PITCH_BAND
+    )
     assert r.event is None
     for out in ("q", "theta", "az", "alpha"):
         x = r.response(out)
@@ -75,8 +80,14 @@ def test_small_elevator_sweep_matches_the_linear_bode(validator, aircraft):
 @pytest.mark.slow
 @pytest.mark.parametrize("aircraft", sorted(CONDITIONS))
 def test_small_throttle_sweep_matches_the_linear_bode(validator, aircraft):
-    r = run_frequency(validator, CONDITIONS[aircraft], "throttle", 0.002, band=THROTTLE_BAND,
-                      duration=THROTTLE_DURATION.get(aircraft))
+    r = run_frequency(
+        validator,
+        CONDITIONS[aircraft],
+        "throttle",
+        0.002,
+        band=THROTTLE_BAND,
+        duration=THROTTLE_DURATION.get(aircraft),
+    )
     assert r.event is None
     for out in ("u", "h", "theta"):
         x = r.response(out)
@@ -86,8 +97,11 @@ def test_small_throttle_sweep_matches_the_linear_bode(validator, aircraft):
 
 #: Amplitudes of the docs figure [deg] and the costs J it shows (A4, 0.3-10 rad/s).
 AMPLITUDES_DEG = (0.2, 0.5, 1.0, 2.0)
-DOC_COSTS = {"q": [0.19, 0.67, 2.71, 10.96], "alpha": [0.18, 0.62, 2.45, 9.62],
-             "az": [0.36, 2.01, 9.13, 40.02]}
+DOC_COSTS = {
+    "q": [0.19, 0.67, 2.71, 10.96],
+    "alpha": [0.18, 0.62, 2.45, 9.62],
+    "az": [0.36, 2.01, 9.13, 40.02],
+}
 DOC_BANDS_Q = [(0.3, 10.0), (0.3, 10.0), (0.3, 3.304), (0.5219, 2.7475)]
 
 
@@ -96,8 +110,14 @@ def test_large_amplitude_raises_j_and_shrinks_the_band(validator):
     """The figure of docs/validation.md: A4 elevator sweeps at 0.2° to 2° (at 4° the aircraft
     leaves the envelope: |q| > 2 rad/s near the short period's resonance)."""
     amps = [math.radians(a) for a in AMPLITUDES_DEG]
-    study = amplitude_study(validator, CONDITIONS["A4"], "elevator", amps, band=PITCH_BAND,
-                            outputs=("q", "theta", "alpha", "az"))
+    study = amplitude_study(
+        validator,
+        CONDITIONS["A4"],
+        "elevator",
+        amps,
+        band=PITCH_BAND,
+        outputs=("q", "theta", "alpha", "az"),
+    )
     for r in study.results:
         assert r.event is None
     for out in ("q", "alpha", "az"):
@@ -119,8 +139,25 @@ def test_freq_cli_json_contract(capsys, tmp_path):
     from linval.cli import main
 
     png = tmp_path / "bode.png"
-    rc = main(["freq", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-               "--amplitude", "0.2deg", "--band", "0.3,10", "--json", "--png", str(png)])
+    rc = main(
+        [
+            "freq",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--input",
+            "elevator",
+            "--amplitude",
+            "0.2deg",
+            "--band",
+            "0.3,10",
+            "--json",
+            "--png",
+            str(png),
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["pass"] is True
     assert set(d) >= {"case", "responses", "pass"}
@@ -130,8 +167,10 @@ def test_freq_cli_json_contract(capsys, tmp_path):
         n = len(r["omega"])
         assert n == 20 and r["omega"][0] == pytest.approx(0.3)
         assert r["omega"][-1] == pytest.approx(10.0)
-        for side, keys in (("jsbsim", ("gain_db", "phase_deg", "coherence")),
-                           ("linear", ("gain_db", "phase_deg"))):
+        for side, keys in (
+            ("jsbsim", ("gain_db", "phase_deg", "coherence")),
+            ("linear", ("gain_db", "phase_deg")),
+        ):
             for k in keys:
                 assert len(r[side][k]) == n
         assert r["cost"] <= J_MAX and r["band"] == pytest.approx([0.3, 10.0])
@@ -139,8 +178,24 @@ def test_freq_cli_json_contract(capsys, tmp_path):
     assert d["case"]["amplitude"] == pytest.approx(math.radians(0.2))
     assert png.stat().st_size > 10_000
     # a failing criterion gives exit 1
-    rc = main(["freq", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-               "--amplitude", "0.2deg", "--band", "0.3,10", "--max-cost", "0.01"])
+    rc = main(
+        [
+            "freq",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--input",
+            "elevator",
+            "--amplitude",
+            "0.2deg",
+            "--band",
+            "0.3,10",
+            "--max-cost",
+            "0.01",
+        ]
+    )
     out = capsys.readouterr().out
     assert rc == 1 and "FAIL" in out
 
@@ -150,9 +205,29 @@ def test_freq_cli_amplitudes(capsys, tmp_path):
     from linval.cli import main
 
     png = tmp_path / "amp.png"
-    rc = main(["freq", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-               "--amplitudes", "0.2deg,3deg", "--band", "1,10", "--duration", "60",
-               "--outputs", "q,az", "--json", "--png", str(png)])
+    rc = main(
+        [
+            "freq",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--input",
+            "elevator",
+            "--amplitudes",
+            "0.2deg,3deg",
+            "--band",
+            "1,10",
+            "--duration",
+            "60",
+            "--outputs",
+            "q,az",
+            "--json",
+            "--png",
+            str(png),
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert rc in (0, 1) and d["pass"] is (rc == 0)
     assert d["amplitudes"] == pytest.approx([math.radians(0.2), math.radians(3.0)])
@@ -164,12 +239,28 @@ def test_freq_cli_amplitudes(capsys, tmp_path):
 
 def test_required_band_fails_a_response_whose_band_is_short(validator):
     crit = FrequencyCriteria(required_band=(1.0, 10.0))
-    r = run_frequency(validator, CONDITIONS["A4"], "elevator", math.radians(0.2),
-                      band=(1.0, 10.0), duration=60.0, outputs=("q",), criteria=crit)
+    r = run_frequency(
+        validator,
+        CONDITIONS["A4"],
+        "elevator",
+        math.radians(0.2),
+        band=(1.0, 10.0),
+        duration=60.0,
+        outputs=("q",),
+        criteria=crit,
+    )
     assert r.response("q").band == pytest.approx((1.0, 10.0)) and r.passed
     crit = FrequencyCriteria(required_band=(0.5, 10.0))  # wider than analysed: cannot pass
-    r2 = run_frequency(validator, CONDITIONS["A4"], "elevator", math.radians(0.2),
-                       band=(1.0, 10.0), duration=60.0, outputs=("q",), criteria=crit)
+    r2 = run_frequency(
+        validator,
+        CONDITIONS["A4"],
+        "elevator",
+        math.radians(0.2),
+        band=(1.0, 10.0),
+        duration=60.0,
+        outputs=("q",),
+        criteria=crit,
+    )
     assert not r2.passed
     np.testing.assert_allclose(r2.response("q").gain_db, r.response("q").gain_db)
 
@@ -212,8 +303,9 @@ def test_frequency_campaign_stores_j_and_band_and_reports_them(tmp_path, validat
     df = pd.read_parquet(res.summary_path).sort_values("manoeuvre.amplitude")
     assert list(df["status"]) == ["ok", "ok"], df[["status", "error"]]
     # the stored J is what the library computes for the same case
-    direct = run_frequency(validator, CONDITIONS["A4"], "eta", math.radians(0.2),
-                           band=(1.0, 10.0), duration=60.0)
+    direct = run_frequency(
+        validator, CONDITIONS["A4"], "eta", math.radians(0.2), band=(1.0, 10.0), duration=60.0
+    )
     small = df.iloc[0]
     for out in ("q", "theta", "alpha", "az"):
         assert small[f"{out}.cost"] == pytest.approx(direct.response(out).cost, rel=1e-9)
@@ -255,7 +347,7 @@ def test_campaign_frequency_manoeuvre_errors(tmp_path):
     from linval.campaign import load_campaign
     from linval.errors import ConfigError
 
-    bad = CAMPAIGN.replace('band = [1.0, 10.0]', 'band = [10.0, 1.0]')
+    bad = CAMPAIGN.replace("band = [1.0, 10.0]", "band = [10.0, 1.0]")
     path = tmp_path / "bad.toml"
     path.write_text(textwrap.dedent(bad))
     with pytest.raises(ConfigError, match="band"):
@@ -266,7 +358,9 @@ def test_campaign_frequency_manoeuvre_errors(tmp_path):
 
 
 def test_pytest_frequency_check_kind(pytester):
-    pytester.makefile(".toml", linval_freq=textwrap.dedent("""
+    pytester.makefile(
+        ".toml",
+        linval_freq=textwrap.dedent("""
         [defaults]
         aircraft = "A4"
         altitude = 15000
@@ -286,11 +380,11 @@ def test_pytest_frequency_check_kind(pytester):
         [[check]]
         name = "impossible cost"
         max_cost = 0.0001
-    """))
+    """),
+    )
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     result.assert_outcomes(passed=1, failed=1)
-    result.stdout.fnmatch_lines(["*linval freq: A4 M0.70 15000 ft, elevator chirp*",
-                                 "*FAIL*"])
+    result.stdout.fnmatch_lines(["*linval freq: A4 M0.70 15000 ft, elevator chirp*", "*FAIL*"])
 
 
 @pytest.mark.slow
@@ -299,8 +393,16 @@ def test_other_shapes_agree_with_the_linear_bode(validator, shape):
     """Schroeder multisine and sinestream, each analysed at its own frequencies: on the A4 at
     0.2° J of q/η was 0.20 (multisine) and 0.13 (sinestream) over 1-10 rad/s, the estimator's
     share nil (exact lines, periodic or settled steady state)."""
-    r = run_frequency(validator, CONDITIONS["A4"], "elevator", math.radians(0.2),
-                      band=(1.0, 10.0), shape=shape, duration=120.0, outputs=("q", "az"))
+    r = run_frequency(
+        validator,
+        CONDITIONS["A4"],
+        "elevator",
+        math.radians(0.2),
+        band=(1.0, 10.0),
+        shape=shape,
+        duration=120.0,
+        outputs=("q", "az"),
+    )
     for out in ("q", "az"):
         x = r.response(out)
         assert x.cost <= 0.5, (shape, out, x.cost)
@@ -317,11 +419,11 @@ def test_lateral_inputs_match_the_linear_bode(inp):
     the gain was 8-9 dB off with coherence 1)."""
     from linval.validate import Validator
 
-    res = run_frequency(Validator(), CONDITIONS["737"], inp, math.radians(0.2),
-                        band=PITCH_BAND)
+    res = run_frequency(Validator(), CONDITIONS["737"], inp, math.radians(0.2), band=PITCH_BAND)
     assert res.mode_name == "dutch roll" and res.short_period_wn == pytest.approx(2.05, rel=0.05)
     assert [r.output for r in res.responses] == (
-        ["p", "phi", "beta", "r"] if inp == "aileron" else ["r", "beta", "p", "phi"])
+        ["p", "phi", "beta", "r"] if inp == "aileron" else ["r", "beta", "p", "phi"]
+    )
     for r in res.responses:
         assert r.cost <= J_MAX, r.output
         assert abs(r.gain_error_at(res.short_period_wn)) <= SP_GAIN_DB, r.output

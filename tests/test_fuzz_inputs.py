@@ -55,6 +55,7 @@ def sub(old: str, new: str):
     def f(text: str) -> str:
         assert old in text, old
         return text.replace(old, new, 1)
+
     return f
 
 
@@ -71,7 +72,7 @@ CAMPAIGN_MUTATIONS = {
     "only-comment": lambda t: "# nothing\n",
     "no-campaign-table": lambda t: t.replace("[campaign]\n", "[campaing]\n"),
     "unknown-section": add("[extra]\nx = 1", after=VALID.splitlines()[-1] + "\n"),
-    "campaign-not-table": lambda t: 'campaign = 5\n' + t.split("\n", 5)[-1],
+    "campaign-not-table": lambda t: "campaign = 5\n" + t.split("\n", 5)[-1],
     # [campaign]
     "no-name": sub('name = "fuzz"\n', ""),
     "name-empty": sub('name = "fuzz"', 'name = ""'),
@@ -84,8 +85,9 @@ CAMPAIGN_MUTATIONS = {
     "kind-number": add("kind = 1"),
     "combine-bad": add('combine = "cross"'),
     "runner-no-colon": sub('runner = "test_campaign_fakes:run_case"', 'runner = "os.system"'),
-    "runner-bad-chars": sub('runner = "test_campaign_fakes:run_case"',
-                            'runner = "os:system; rm -rf"'),
+    "runner-bad-chars": sub(
+        'runner = "test_campaign_fakes:run_case"', 'runner = "os:system; rm -rf"'
+    ),
     "runner-missing-module": sub("test_campaign_fakes:run_case", "no_such_module_xyz:f"),
     "runner-missing-function": sub("test_campaign_fakes:run_case", "test_campaign_fakes:nope"),
     "runner-not-callable": sub("test_campaign_fakes:run_case", "test_campaign_fakes:DT"),
@@ -107,10 +109,10 @@ CAMPAIGN_MUTATIONS = {
     "tolerance-unknown": add('tolerance = "part61"'),
     "tolerance-number": add("tolerance = 7"),
     # [conditions]
-    "no-conditions": lambda t: t.replace("[conditions.low]\naltitude_ft = 5000\nmach = 0.5\n",
-                                         ""),
-    "condition-not-table": sub("[conditions.low]\naltitude_ft = 5000\nmach = 0.5\n",
-                               "[conditions]\nlow = 5\n"),
+    "no-conditions": lambda t: t.replace("[conditions.low]\naltitude_ft = 5000\nmach = 0.5\n", ""),
+    "condition-not-table": sub(
+        "[conditions.low]\naltitude_ft = 5000\nmach = 0.5\n", "[conditions]\nlow = 5\n"
+    ),
     "altitude-missing": sub("altitude_ft = 5000\n", ""),
     "altitude-typo": sub("altitude_ft = 5000", "altitude = 5000"),
     "altitude-negative": sub("altitude_ft = 5000", "altitude_ft = -5"),
@@ -135,8 +137,9 @@ CAMPAIGN_MUTATIONS = {
     "fuel-freeze-string": sub("mach = 0.5", 'mach = 0.5\nfuel_freeze = "yes"'),
     "condition-unknown-key": sub("mach = 0.5", "mach = 0.5\nweight = 10000"),
     # [manoeuvres]
-    "no-manoeuvres": lambda t: t.split("[manoeuvres.doublet]")[0]
-    + "[[matrix]]" + t.split("[[matrix]]")[1],
+    "no-manoeuvres": lambda t: (
+        t.split("[manoeuvres.doublet]")[0] + "[[matrix]]" + t.split("[[matrix]]")[1]
+    ),
     "input-missing": sub('input = "elevator"\n', ""),
     "input-bad": sub('input = "elevator"', 'input = "rudder"'),
     "input-number": sub('input = "elevator"', "input = 1"),
@@ -178,26 +181,35 @@ CAMPAIGN_MUTATIONS = {
     "amplitude-throttle-deg": sub('"2%"', '"2deg"'),
     "amplitude-input-unknown": sub("throttle = [", "rudder = ["),
     "amplitudes-missing-input": sub(', throttle = ["2%"]', ""),
-    "tolerance-file-missing": sub('conditions = ["low"]',
-                                  'conditions = ["low"]\ntolerances = ["nope.toml"]'),
-    "tolerance-file-absolute": sub('conditions = ["low"]',
-                                   'conditions = ["low"]\ntolerances = ["/etc/tight.toml"]'),
-    "tolerance-file-home": sub('conditions = ["low"]',
-                               'conditions = ["low"]\ntolerances = ["~/tight.toml"]'),
-    "tolerances-unknown-name": sub('conditions = ["low"]',
-                                   'conditions = ["low"]\ntolerances = ["tighter"]'),
+    "tolerance-file-missing": sub(
+        'conditions = ["low"]', 'conditions = ["low"]\ntolerances = ["nope.toml"]'
+    ),
+    "tolerance-file-absolute": sub(
+        'conditions = ["low"]', 'conditions = ["low"]\ntolerances = ["/etc/tight.toml"]'
+    ),
+    "tolerance-file-home": sub(
+        'conditions = ["low"]', 'conditions = ["low"]\ntolerances = ["~/tight.toml"]'
+    ),
+    "tolerances-unknown-name": sub(
+        'conditions = ["low"]', 'conditions = ["low"]\ntolerances = ["tighter"]'
+    ),
     "zip-unequal": sub('conditions = ["low"]', 'conditions = ["low"]\ncombine = "zip"')
-    and (lambda t: sub('amplitudes = { elevator = ["1deg"]',
-                       'amplitudes = { elevator = ["1deg", "2deg", "3deg"]')(
-        sub('conditions = ["low"]', 'conditions = ["low"]\ncombine = "zip"')(t))),
+    and (
+        lambda t: sub(
+            'amplitudes = { elevator = ["1deg"]',
+            'amplitudes = { elevator = ["1deg", "2deg", "3deg"]',
+        )(sub('conditions = ["low"]', 'conditions = ["low"]\ncombine = "zip"')(t))
+    ),
     "combine-block-bad": sub('conditions = ["low"]', 'conditions = ["low"]\ncombine = "all"'),
     # sweeps
-    "sweep-without-kind": add("[sweep]\namplitudes = [\"1deg\"]",
-                              after=VALID.splitlines()[-1] + "\n"),
+    "sweep-without-kind": add(
+        '[sweep]\namplitudes = ["1deg"]', after=VALID.splitlines()[-1] + "\n"
+    ),
     "kind-sweep-without-table": add('kind = "sweep"'),
     # tolerance tables
-    "tolerance-table-not-table": add("[tolerances]\ntight = 5",
-                                     after=VALID.splitlines()[-1] + "\n"),
+    "tolerance-table-not-table": add(
+        "[tolerances]\ntight = 5", after=VALID.splitlines()[-1] + "\n"
+    ),
 }
 
 
@@ -247,8 +259,11 @@ def _write(tmp_path: Path, text: str | bytes, name: str = "c.toml") -> Path:
 @pytest.mark.parametrize("name", sorted(CAMPAIGN_MUTATIONS))
 def test_bad_campaign_file_is_refused_by_run(name, tmp_path, capsys):
     path = _write(tmp_path, CAMPAIGN_MUTATIONS[name](VALID))
-    line = refused(["run", "--allow-runner", str(path), "--out", str(tmp_path / "out"),
-                    "--quiet"], capsys, tmp_path)
+    line = refused(
+        ["run", "--allow-runner", str(path), "--out", str(tmp_path / "out"), "--quiet"],
+        capsys,
+        tmp_path,
+    )
     assert str(path) in line or "campaign" in line
 
 
@@ -270,8 +285,18 @@ def test_bad_campaign_mapping_is_refused_by_the_python_api(name, tmp_path):
 def test_the_valid_campaign_runs(tmp_path, capsys):
     """The base of the mutations is itself valid: each refusal is due to its mutation."""
     path = _write(tmp_path, VALID)
-    assert cli.main(["run", "--allow-runner", str(path), "--out", str(tmp_path / "out"),
-                     "--quiet", "--workers", "1"]) in (0, 1)
+    assert cli.main(
+        [
+            "run",
+            "--allow-runner",
+            str(path),
+            "--out",
+            str(tmp_path / "out"),
+            "--quiet",
+            "--workers",
+            "1",
+        ]
+    ) in (0, 1)
     assert (tmp_path / "out" / "summary.parquet").is_file()
 
 
@@ -286,8 +311,7 @@ RAW_FILES = {
 @pytest.mark.parametrize("name", sorted(RAW_FILES))
 def test_undecodable_campaign_file(name, tmp_path, capsys):
     path = _write(tmp_path, RAW_FILES[name])
-    refused(["run", "--allow-runner", str(path), "--out", str(tmp_path / "out")], capsys,
-            tmp_path)
+    refused(["run", "--allow-runner", str(path), "--out", str(tmp_path / "out")], capsys, tmp_path)
 
 
 @pytest.fixture
@@ -305,8 +329,9 @@ def store(tmp_path_factory):
 
     sys.path.insert(0, str(TESTS))
     try:
-        run_campaign(load_campaign(path), root / "out", workers=1, progress=False,
-                     allow_runner=True)
+        run_campaign(
+            load_campaign(path), root / "out", workers=1, progress=False, allow_runner=True
+        )
     finally:
         sys.path.remove(str(TESTS))
     return root / "out"
@@ -346,14 +371,14 @@ def test_run_out_is_a_file(campaign, tmp_path, capsys):
     f = tmp_path / "afile"
     f.write_text("x")
     refused(["run", "--allow-runner", str(campaign), "--out", str(f)], capsys, tmp_path)
-    refused(["run", "--allow-runner", str(campaign), "--out", str(f / "sub")], capsys,
-            tmp_path)
+    refused(["run", "--allow-runner", str(campaign), "--out", str(f / "sub")], capsys, tmp_path)
 
 
 @pytest.mark.parametrize("what", ["missing", "directory", "empty-name"])
 def test_run_campaign_path_is_not_a_file(what, tmp_path, capsys):
-    path = {"missing": str(tmp_path / "nope.toml"), "directory": str(tmp_path),
-            "empty-name": ""}[what]
+    path = {"missing": str(tmp_path / "nope.toml"), "directory": str(tmp_path), "empty-name": ""}[
+        what
+    ]
     refused(["run", "--allow-runner", path, "--out", str(tmp_path / "out")], capsys, tmp_path)
 
 
@@ -362,8 +387,7 @@ def test_run_without_resume_on_results_and_other_runner(store, tmp_path, capsys)
     root = store.parent
     refused(["run", "--allow-runner", str(path), "--out", str(store)], capsys, root)
     other = _write(tmp_path, VALID.replace("fakes:run_case", "fakes:slow"), "o.toml")
-    refused(["run", "--allow-runner", str(other), "--out", str(store), "--resume"], capsys,
-            root)
+    refused(["run", "--allow-runner", str(other), "--out", str(store), "--resume"], capsys, root)
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes in read-only directories")
@@ -373,8 +397,7 @@ def test_read_only_out_and_store(store, tmp_path, capsys):  # pragma: no cover -
     ro.chmod(0o555)
     path = _write(tmp_path, VALID)
     try:
-        refused(["run", "--allow-runner", str(path), "--out", str(ro / "out")], capsys,
-                tmp_path)
+        refused(["run", "--allow-runner", str(path), "--out", str(ro / "out")], capsys, tmp_path)
     finally:
         ro.chmod(0o755)
 
@@ -391,8 +414,9 @@ def test_read_only_store_is_refused_in_one_line(store, tmp_path, capsys, monkeyp
     monkeypatch.setattr(store_mod.tempfile, "mkstemp", refuse)
     path = _write(tmp_path, VALID)
     files = {p: p.stat().st_size for p in store.rglob("*") if p.is_file()}
-    line = refused(["run", "--allow-runner", str(path), "--out", str(store), "--resume"],
-                   capsys, tmp_path)
+    line = refused(
+        ["run", "--allow-runner", str(path), "--out", str(store), "--resume"], capsys, tmp_path
+    )
     assert "Read-only file system" in line
     assert {p: p.stat().st_size for p in store.rglob("*") if p.is_file()} == files
 
@@ -432,8 +456,7 @@ REPORT_ARGS = {
     "nothing": lambda tmp, store: [str(store), "--no-pdf", "--no-png"],
     "pdf-missing-dir": lambda tmp, store: [str(store), "--pdf", str(tmp / "no/such/dir/r.pdf")],
     "pdf-is-dir": lambda tmp, store: [str(store), "--pdf", str(tmp)],
-    "png-dir-is-file": lambda tmp, store: [str(store), "--png-dir",
-                                           str(_write(tmp, "x", "f.png"))],
+    "png-dir-is-file": lambda tmp, store: [str(store), "--png-dir", str(_write(tmp, "x", "f.png"))],
     "empty-store": lambda tmp, store: [str(_empty_store(tmp))],
 }
 
@@ -459,8 +482,18 @@ OTHER_COMMANDS = {
     "tf-not-toml": ["tf", "README.md"],
     "no-command-option": ["--bogus"],
     "unknown-command": ["frobnicate"],
-    "validate-png-missing-dir": ["validate", "A4", "--altitude", "15000", "--mach", "0.7",
-                                 "--amplitude", "1deg", "--png", "no/dir/x.png"],
+    "validate-png-missing-dir": [
+        "validate",
+        "A4",
+        "--altitude",
+        "15000",
+        "--mach",
+        "0.7",
+        "--amplitude",
+        "1deg",
+        "--png",
+        "no/dir/x.png",
+    ],
     "trim-unknown-aircraft": ["trim", "A5", "--altitude", "1000", "--mach", "0.3"],
     "trim-negative-altitude": ["trim", "A4", "--altitude", "-100", "--mach", "0.3"],
     "trim-two-speeds": ["trim", "A4", "--altitude", "1000", "--mach", "0.3", "--kcas", "200"],
@@ -470,8 +503,10 @@ OTHER_COMMANDS = {
 @pytest.mark.parametrize("name", sorted(OTHER_COMMANDS))
 def test_bad_other_commands(name, tmp_path, capsys):
     root = Path(__file__).resolve().parents[1]
-    argv = [a if not a.startswith(("examples/", "README")) else str(root / a)
-            for a in OTHER_COMMANDS[name]]
+    argv = [
+        a if not a.startswith(("examples/", "README")) else str(root / a)
+        for a in OTHER_COMMANDS[name]
+    ]
     refused(argv, capsys, tmp_path)
 
 
@@ -486,8 +521,12 @@ def test_jsbsim_model_out_is_a_file(tmp_path, capsys):
 
 
 def test_pytest_check_file_with_defaults_array(pytester):
-    pytester.makefile(".toml", linval_checks=(
-        '[[defaults]]\naircraft = "A4"\n[[check]]\nname = "a"\naltitude_ft = 1000\n'))
+    pytester.makefile(
+        ".toml",
+        linval_checks=(
+            '[[defaults]]\naircraft = "A4"\n[[check]]\nname = "a"\naltitude_ft = 1000\n'
+        ),
+    )
     res = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     text = res.stdout.str() + res.stderr.str()
     assert "defaults: must be a table" in text
@@ -499,27 +538,36 @@ API_CALLS = {
     "load-directory": lambda tmp, camp: load_campaign(tmp),
     "mapping-not-mapping": lambda tmp, camp: campaign_from_mapping([1, 2]),
     "mapping-empty": lambda tmp, camp: campaign_from_mapping({}),
-    "workers-zero": lambda tmp, camp: run_campaign(camp, tmp / "o", workers=0,
-                                                   progress=False, allow_runner=True),
-    "workers-negative": lambda tmp, camp: run_campaign(camp, tmp / "o", workers=-1,
-                                                       progress=False, allow_runner=True),
-    "resume-and-force": lambda tmp, camp: run_campaign(camp, tmp / "o", resume=True,
-                                                       force=True, progress=False,
-                                                       allow_runner=True),
-    "scheduler-garbage": lambda tmp, camp: run_campaign(camp, tmp / "o", scheduler="x y",
-                                                        progress=False, allow_runner=True),
-    "timeout-zero": lambda tmp, camp: run_campaign(camp, tmp / "o", case_timeout=0,
-                                                   progress=False, allow_runner=True),
-    "timeout-nan": lambda tmp, camp: run_campaign(camp, tmp / "o", case_timeout=float("nan"),
-                                                  progress=False, allow_runner=True),
+    "workers-zero": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", workers=0, progress=False, allow_runner=True
+    ),
+    "workers-negative": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", workers=-1, progress=False, allow_runner=True
+    ),
+    "resume-and-force": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", resume=True, force=True, progress=False, allow_runner=True
+    ),
+    "scheduler-garbage": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", scheduler="x y", progress=False, allow_runner=True
+    ),
+    "timeout-zero": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", case_timeout=0, progress=False, allow_runner=True
+    ),
+    "timeout-nan": lambda tmp, camp: run_campaign(
+        camp, tmp / "o", case_timeout=float("nan"), progress=False, allow_runner=True
+    ),
     "runner-not-allowed": lambda tmp, camp: run_campaign(camp, tmp / "o", progress=False),
-    "out-is-file": lambda tmp, camp: run_campaign(camp, _write(tmp, "x", "f"),
-                                                  progress=False, allow_runner=True),
+    "out-is-file": lambda tmp, camp: run_campaign(
+        camp, _write(tmp, "x", "f"), progress=False, allow_runner=True
+    ),
     "histories-missing": lambda tmp, camp: read_histories(tmp / "nope.parquet"),
     "histories-not-parquet": lambda tmp, camp: read_histories(_write(tmp, "x", "h.parquet")),
     "record-missing": lambda tmp, camp: ResultStore(tmp).read_record("0" * 16),
-    "manifest-damaged": lambda tmp, camp: (_write(tmp, "{", "m"), ResultStore(
-        tmp / "in").manifest_path.write_text("{"), ResultStore(tmp / "in").read_manifest()),
+    "manifest-damaged": lambda tmp, camp: (
+        _write(tmp, "{", "m"),
+        ResultStore(tmp / "in").manifest_path.write_text("{"),
+        ResultStore(tmp / "in").read_manifest(),
+    ),
 }
 
 
@@ -533,7 +581,20 @@ def test_bad_python_api_calls_raise_linval_errors(name, tmp_path):
 
 def test_fuzz_suite_counts_at_least_150_bad_inputs():
     """The number docs/campaigns.md quotes (``what survives what``)."""
-    n = (2 * len(CAMPAIGN_MUTATIONS) + len(RAW_FILES) + len(RUN_ARGS) + 2 + 3 + 2
-         + len(STATUS_ARGS) + len(REPORT_ARGS) + len(OTHER_COMMANDS) + 1 + 1 + 1 + len(API_CALLS))
+    n = (
+        2 * len(CAMPAIGN_MUTATIONS)
+        + len(RAW_FILES)
+        + len(RUN_ARGS)
+        + 2
+        + 3
+        + 2
+        + len(STATUS_ARGS)
+        + len(REPORT_ARGS)
+        + len(OTHER_COMMANDS)
+        + 1
+        + 1
+        + 1
+        + len(API_CALLS)
+    )
     assert n >= 150
     print(json.dumps({"bad_inputs": n}))

@@ -40,25 +40,38 @@ INTEGRATION_RTOL = 0.02
 def test_navion_table_reproduces_nelsons_modes():
     """Transcription check of the second data set: Nelson prints -2.5 ± 2.59j, -0.017 ± 0.213j."""
     spec = load_spec(NAVION)
-    lm = from_american(spec.derivatives, V0=spec.V0, theta_e=spec.theta_e, g=spec.g,
-                       outputs=("u", "w", "q", "theta"))
+    lm = from_american(
+        spec.derivatives,
+        V0=spec.V0,
+        theta_e=spec.theta_e,
+        g=spec.g,
+        outputs=("u", "w", "q", "theta"),
+    )
     lam = np.linalg.eigvals(lm.A[:4, :4])
     sp = lam[np.argmax(np.abs(lam))]
     ph = lam[np.argmin(np.abs(lam))]
-    assert_allclose([sp.real, abs(sp.imag)], [-2.5, 2.59], atol=0.02)   # Nelson's 2-3 digits
+    assert_allclose([sp.real, abs(sp.imag)], [-2.5, 2.59], atol=0.02)  # Nelson's 2-3 digits
     assert_allclose([ph.real, abs(ph.imag)], [-0.017, 0.213], atol=0.001)
 
 
 def test_f104_table_is_example_58():
     """The F-104 table, through the American-form builder, gives Example 5.8's concise A, B."""
     spec = load_spec(F104)
-    lm = from_american(spec.derivatives, V0=spec.V0, theta_e=spec.theta_e, g=spec.g,
-                       outputs=("u", "w", "q", "theta"))
+    lm = from_american(
+        spec.derivatives,
+        V0=spec.V0,
+        theta_e=spec.theta_e,
+        g=spec.g,
+        outputs=("u", "w", "q", "theta"),
+    )
     V0 = 305.0
     A = lm.A[:4, :4]
     # w → α scaling of §2.1: the α column ×V0, the α row ÷V0
-    assert_allclose([A[0, 1] * V0, A[1, 0] / V0, A[1, 1], A[1, 2] / V0, A[2, 1] * V0, A[2, 2]],
-                    [32.6342, -7.016e-4, -0.4400, 1.0, -4.6829, -0.4498], rtol=1e-6)
+    assert_allclose(
+        [A[0, 1] * V0, A[1, 0] / V0, A[1, 1], A[1, 2] / V0, A[2, 1] * V0, A[2, 2]],
+        [32.6342, -7.016e-4, -0.4400, 1.0, -4.6829, -0.4498],
+        rtol=1e-6,
+    )
     assert_allclose(lm.B[1:3, 0] / [V0, 1.0], [-0.0725, -4.6580], rtol=1e-6)
     assert A[0, 3] == pytest.approx(-32.2)
 
@@ -66,8 +79,13 @@ def test_f104_table_is_example_58():
 def test_trim_loads_balance_gravity_and_thrust():
     """Physical identity: constant aero force + thrust + weight = 0 in body axes at the design."""
     spec = load_spec(F104)
-    spec = AircraftSpec(**{**{k: getattr(spec, k) for k in spec.__dataclass_fields__},
-                           "theta_e": math.radians(3.0), "gamma_e": math.radians(1.0)})
+    spec = AircraftSpec(
+        **{
+            **{k: getattr(spec, k) for k in spec.__dataclass_fields__},
+            "theta_e": math.radians(3.0),
+            "gamma_e": math.radians(1.0),
+        }
+    )
     L = spec.trim_loads()
     m, g, th = spec.mass_slug, spec.g, spec.theta_e
     assert L.X_lbf + L.thrust_lbf - m * g * math.sin(th) == pytest.approx(0.0, abs=1e-9)
@@ -90,11 +108,14 @@ def test_xml_holds_the_derivatives(tmp_path):
     assert "accelerations/wdot-ft_sec2" not in coeffs  # the F-104 table has no ẇ terms
 
 
-@pytest.mark.parametrize(("patch", "key"), [
-    ("Xx = 1.0\n", "derivatives.Xx"),
-    ("Zw = 'a'\n", "derivatives.Zw"),
-    ("Zwdot = 1.5\n", "derivatives.Zwdot"),
-])
+@pytest.mark.parametrize(
+    ("patch", "key"),
+    [
+        ("Xx = 1.0\n", "derivatives.Xx"),
+        ("Zw = 'a'\n", "derivatives.Zw"),
+        ("Zwdot = 1.5\n", "derivatives.Zwdot"),
+    ],
+)
 def test_bad_tables_name_file_and_key(tmp_path, patch, key):
     text = F104.read_text().replace("[derivatives]\n", "[derivatives]\n" + patch, 1)
     if "Zw = 'a'" in patch:
@@ -161,16 +182,23 @@ def test_trims_at_design_and_linearises_to_its_table(table):
 
     lm = linearize(s, op)
     # the table's model at the trim JSBSim actually reached (θe, αe within DESIGN_ALPHA_TOL)
-    ref = from_american(spec.derivatives, V0=op.V0, theta_e=op.theta_e, gamma_e=op.gamma_e,
-                        g=spec.g, outputs=("u", "w", "q", "theta"))
+    ref = from_american(
+        spec.derivatives,
+        V0=op.V0,
+        theta_e=op.theta_e,
+        gamma_e=op.gamma_e,
+        g=spec.g,
+        outputs=("u", "w", "q", "theta"),
+    )
     scale = np.abs(ref.A[:3, :4]).max(axis=1, keepdims=True)
     assert_allclose(lm.A[:3, :4] / scale, ref.A[:3, :4] / scale, atol=LINEARISATION_RTOL)
     bscale = np.abs(ref.B[:3, 0]).max()
     assert_allclose(lm.B[:3, 0] / bscale, ref.B[:3, 0] / bscale, atol=LINEARISATION_RTOL)
     td = spec.thrust_derivatives()
     assert_allclose(lm.B[:3, 1], [td["x_tau"], td["z_tau"], td["m_tau"]], atol=1e-12)
-    assert_allclose(np.sort_complex(lm.poles()), np.sort_complex(np.linalg.eigvals(ref.A[:4, :4])),
-                    rtol=1e-7)
+    assert_allclose(
+        np.sort_complex(lm.poles()), np.sort_complex(np.linalg.eigvals(ref.A[:4, :4])), rtol=1e-7
+    )
 
 
 @pytest.mark.jsbsim
@@ -227,8 +255,14 @@ def test_nonlinear_minus_linear_is_second_order_in_amplitude():
             y[:, k + 1] = [nd.get_double_value() for nd in nodes]
         return y - x0[:, None]
 
-    lm = from_american(spec.derivatives, V0=op.V0, theta_e=op.theta_e, gamma_e=op.gamma_e,
-                       g=spec.g, outputs=("u", "w", "q", "theta"))
+    lm = from_american(
+        spec.derivatives,
+        V0=op.V0,
+        theta_e=op.theta_e,
+        gamma_e=op.gamma_e,
+        g=spec.g,
+        outputs=("u", "w", "q", "theta"),
+    )
     base = fly(0.0)
     even, odd_err = [], []
     for a in (math.radians(2.0), math.radians(1.0)):

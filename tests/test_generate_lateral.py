@@ -65,7 +65,7 @@ def test_lateral_data_are_the_lateral_files_in_jsbsim_signs():
     lam = np.sort(np.linalg.eigvals(ours.A))
     real = sorted(x.real for x in lam if abs(x.imag) < 1e-9)
     dutch = next(x for x in lam if x.imag > 1e-9)
-    assert real == pytest.approx([-8.435, -0.0088], abs=6e-4)   # Nelson's roll and spiral
+    assert real == pytest.approx([-8.435, -0.0088], abs=6e-4)  # Nelson's roll and spiral
     assert dutch.imag == pytest.approx(2.335, abs=1e-3)
 
 
@@ -75,20 +75,23 @@ def test_xml_holds_the_lateral_derivatives(tmp_path):
 
     def coeffs(axis):
         terms = root.find(f"aerodynamics/axis[@name='{axis}']/function/sum")
-        return {p.find(".//property").text: float(p.find("value").text)
-                for p in terms.findall("product")}
+        return {
+            p.find(".//property").text: float(p.find("value").text)
+            for p in terms.findall("product")
+        }
 
     roll, yaw, side = coeffs("ROLL"), coeffs("YAW"), coeffs("Y")
     assert roll["velocities/p-rad_sec"] == pytest.approx(1048.0 * -8.402)
-    assert roll["fcs/left-aileron-pos-rad"] == pytest.approx(1048.0 * 28.916)   # sign flipped
+    assert roll["fcs/left-aileron-pos-rad"] == pytest.approx(1048.0 * 28.916)  # sign flipped
     assert yaw["velocities/v-aero-fps"] == pytest.approx(3530.0 * 4.495 / 176.0)
     assert yaw["fcs/rudder-pos-rad"] == pytest.approx(3530.0 * -4.597)
     assert side["fcs/rudder-pos-rad"] == pytest.approx(spec.mass_slug * 12.24)
     names = {c.get("name") for c in root.findall("flight_control/channel")}
     assert {"Pitch", "Roll", "Yaw", "Engine lag"} == names
     # a longitudinal-only table writes neither lateral axes nor lateral channels
-    lon = ET.parse(write_aircraft(dataclasses.replace(spec, lateral={}),
-                                  tmp_path / "lon").xml).getroot()
+    lon = ET.parse(
+        write_aircraft(dataclasses.replace(spec, lateral={}), tmp_path / "lon").xml
+    ).getroot()
     assert lon.find("aerodynamics/axis[@name='ROLL']") is None
     assert lon.find("flight_control/channel[@name='Roll']") is None
 
@@ -98,8 +101,20 @@ def test_primed_inline_lateral_table_is_unprimed_exactly(tmp_path):
     them, and the model built from the unprimed ones through the descriptor form equals the
     primed formula's model."""
     ixz = 150.0
-    primed = {"Yv": -0.26, "Lv": -0.09, "Lp": -8.4, "Lr": 2.2, "Nv": 0.026, "Np": -0.35,
-              "Nr": -0.76, "Lxi": 28.9, "Nxi": 0.22, "Yzeta": 12.2, "Lzeta": 2.5, "Nzeta": -4.6}
+    primed = {
+        "Yv": -0.26,
+        "Lv": -0.09,
+        "Lp": -8.4,
+        "Lr": 2.2,
+        "Nv": 0.026,
+        "Np": -0.35,
+        "Nr": -0.76,
+        "Lxi": 28.9,
+        "Nxi": 0.22,
+        "Yzeta": 12.2,
+        "Lzeta": 2.5,
+        "Nzeta": -4.6,
+    }
     text = NAVION.read_text().replace('lateral = "nelson_navion_lateral.toml"\n', "")
     text = text.replace("xi_sign = -1.0\n", "").replace("Ixz = 0.0", f"Ixz = {ixz}")
     text += "\n[lateral]\nprimed = true\n" + "".join(f"{k} = {v}\n" for k, v in primed.items())
@@ -113,21 +128,40 @@ def test_primed_inline_lateral_table_is_unprimed_exactly(tmp_path):
     assert_allclose(spec.lateral_model().B, ref.B, rtol=1e-12, atol=1e-15)
 
 
-@pytest.mark.parametrize(("where", "old", "new", "key", "reason"), [
-    ("lateral", "V0 = 176.0", "V0 = 180.0", "derivatives.V0", "one flight condition"),
-    ("lateral", "g = 32.2", "g = 32.174", "derivatives.g", "one flight condition"),
-    ("lateral", 'theta_e = 0.0', 'theta_e = 2.0', "derivatives.theta_e", "deg differs"),
-    ("lateral", 'axis = "lateral"', 'axis = "longitudinal"', "derivatives.axis", "lateral"),
-    ("lateral", "Nr = -0.7605", "Nrr = -0.7605", "derivatives.Nrr", "did you mean"),
-    ("lateral", "Ybeta = -45.72", "Ybeta = -45.72\nYv = -0.26", "derivatives.Ybeta", "not both"),
-    ("lateral", "g = 32.2", "g = 32.2\nIx = 1000.0", "derivatives.Ix", "jsbsim.Ixx"),
-    ("main", "xi_sign = -1.0\n", "", "jsbsim.xi_sign", "rolls left"),
-    ("main", "xi_sign = -1.0\n", "xi_sign = -1.0\nzeta_sign = -1.0\n", "jsbsim.zeta_sign",
-     "nose right"),
-    ("main", "xi_sign = -1.0\n", "xi_sign = 2.0\n", "jsbsim.xi_sign", "1 or -1"),
-    ("main", 'lateral = "nelson_navion_lateral.toml"', 'lateral = "nope.toml"',
-     "jsbsim.lateral", "no such file"),
-])
+@pytest.mark.parametrize(
+    ("where", "old", "new", "key", "reason"),
+    [
+        ("lateral", "V0 = 176.0", "V0 = 180.0", "derivatives.V0", "one flight condition"),
+        ("lateral", "g = 32.2", "g = 32.174", "derivatives.g", "one flight condition"),
+        ("lateral", "theta_e = 0.0", "theta_e = 2.0", "derivatives.theta_e", "deg differs"),
+        ("lateral", 'axis = "lateral"', 'axis = "longitudinal"', "derivatives.axis", "lateral"),
+        ("lateral", "Nr = -0.7605", "Nrr = -0.7605", "derivatives.Nrr", "did you mean"),
+        (
+            "lateral",
+            "Ybeta = -45.72",
+            "Ybeta = -45.72\nYv = -0.26",
+            "derivatives.Ybeta",
+            "not both",
+        ),
+        ("lateral", "g = 32.2", "g = 32.2\nIx = 1000.0", "derivatives.Ix", "jsbsim.Ixx"),
+        ("main", "xi_sign = -1.0\n", "", "jsbsim.xi_sign", "rolls left"),
+        (
+            "main",
+            "xi_sign = -1.0\n",
+            "xi_sign = -1.0\nzeta_sign = -1.0\n",
+            "jsbsim.zeta_sign",
+            "nose right",
+        ),
+        ("main", "xi_sign = -1.0\n", "xi_sign = 2.0\n", "jsbsim.xi_sign", "1 or -1"),
+        (
+            "main",
+            'lateral = "nelson_navion_lateral.toml"',
+            'lateral = "nope.toml"',
+            "jsbsim.lateral",
+            "no such file",
+        ),
+    ],
+)
 def test_bad_lateral_tables_name_file_and_key(tmp_path, where, old, new, key, reason):
     main_text, lat_text = NAVION.read_text(), NAVION_LATERAL.read_text()
     if where == "lateral":
@@ -152,8 +186,18 @@ def test_cli_reports_the_lateral_axis(tmp_path, capsys):
     lat = json.loads(capsys.readouterr().out)["lateral"]
     assert lat["source"] == "nelson_navion_lateral.toml" and lat["xi_sign"] == -1.0
     assert lat["derivatives"]["Lxi"] == 28.916 and lat["derivatives"]["Nzeta"] == -4.597
-    assert main(["jsbsim-model", str(TABLES / "cook_f104.toml"), "--out",
-                 str(tmp_path / "f104"), "--json"]) == 0
+    assert (
+        main(
+            [
+                "jsbsim-model",
+                str(TABLES / "cook_f104.toml"),
+                "--out",
+                str(tmp_path / "f104"),
+                "--json",
+            ]
+        )
+        == 0
+    )
     assert json.loads(capsys.readouterr().out)["lateral"] is None
 
 
@@ -211,7 +255,7 @@ def test_lateral_linearisation_is_the_table(tmp_path, monkeypatch, ixz):
     assert 1e-9 < rel[spiral] < 3e-9  # the g h²/6 below, on the root most sensitive to it
     assert np.max(np.delete(rel, spiral)) < 1e-10
     # the one difference: the finite-difference truncation of sin φ in the gravity term
-    truncation = ref.A[0, 3] * THETA_STEP ** 2 / 6
+    truncation = ref.A[0, 3] * THETA_STEP**2 / 6
     assert ref.A[0, 3] - lm.A[0, 3] == pytest.approx(truncation, rel=1e-3)
     exact = ref.A.copy()
     exact[0, 3] -= truncation
@@ -240,8 +284,9 @@ def test_lateral_doublets_fit_and_are_exactly_odd(inp):
     v = Validator()
     runs = {}
     for sign in (1.0, -1.0):
-        m = manoeuvre_from_spec({"input": inp, "shape": "doublet",
-                                 "amplitude": sign * math.radians(0.2)})
+        m = manoeuvre_from_spec(
+            {"input": inp, "shape": "doublet", "amplitude": sign * math.radians(0.2)}
+        )
         runs[sign] = v.validate(cond, m)
     r = runs[1.0]
     fits = {ch.name: ch.metrics.fit_percent for ch in r.comparison.channels}
@@ -255,8 +300,7 @@ def test_lateral_doublets_fit_and_are_exactly_odd(inp):
 
 @pytest.mark.jsbsim
 @pytest.mark.parametrize("inp", ["aileron", "rudder"])
-def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeypatch, capsys,
-                                                               inp):
+def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeypatch, capsys, inp):
     """The sweep's decomposition on the smooth aircraft: on the shipped (non-rotating) Navion
     the lateral channels' even part is zero (no slope: there is nothing to fit); on the same
     aircraft over a planet rotating at the Earth's rate, Coriolis terms couple the
@@ -267,16 +311,27 @@ def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeyp
 
     monkeypatch.delenv("LINVAL_AIRCRAFT_PATH", raising=False)
     spec = _spec()
-    args = ["sweep", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
-            "--input", inp, "--json"]
+    args = [
+        "sweep",
+        spec.name,
+        "--altitude",
+        "5000",
+        "--ktas",
+        f"{spec.ktas:.4f}",
+        "--input",
+        inp,
+        "--json",
+    ]
     assert main(args) in (0, 1)
     flat = json.loads(capsys.readouterr().out)
     for ch in ("beta", "p", "r", "phi", "ay"):  # even part exactly zero: nothing to fit
         assert flat["slope_even"][ch] is None, (ch, flat["slope_even"][ch])
     psi = flat["slope_even"]["psi"]  # a constant round-off offset of the heading, if any
     assert psi is None or abs(psi) < 0.1
-    write_aircraft(dataclasses.replace(spec, name="navrot", planet_rotation_rad_s=EARTH_RATE),
-                   tmp_path / "navrot")
+    write_aircraft(
+        dataclasses.replace(spec, name="navrot", planet_rotation_rad_s=EARTH_RATE),
+        tmp_path / "navrot",
+    )
     args[1] = "navrot"
     assert main([*args, "--aircraft-path", str(tmp_path)]) in (0, 1)
     rot = json.loads(capsys.readouterr().out)
@@ -324,8 +379,22 @@ def test_lateral_nonlinear_part_is_cubic(capsys, inp):
     spec = _spec()
     parts = []
     for a in ("1deg", "2deg"):
-        code = main(["validate", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
-                     "--input", inp, "--amplitude", a, "--decompose", "--json"])
+        code = main(
+            [
+                "validate",
+                spec.name,
+                "--altitude",
+                "5000",
+                "--ktas",
+                f"{spec.ktas:.4f}",
+                "--input",
+                inp,
+                "--amplitude",
+                a,
+                "--decompose",
+                "--json",
+            ]
+        )
         assert code in (0, 1)
         out = json.loads(capsys.readouterr().out)
         parts.append({c["name"]: c["error_parts"]["nonlinear"] for c in out["channels"]})
@@ -345,8 +414,12 @@ def test_longitudinal_response_to_a_lateral_input_is_even_and_quadratic(inp):
 
     _, s, op = _generated(None, "")
     base = fly(s, op, Manoeuvre({}, 10.0), record_dt=2 * s.dt, baseline=True, lateral=True)
-    runs = {a: fly(s, op, Manoeuvre({inp: Doublet(math.radians(a), 1.0, 1.0)}, 10.0),
-                   record_dt=2 * s.dt) for a in (0.2, -0.2, 0.4)}
+    runs = {
+        a: fly(
+            s, op, Manoeuvre({inp: Doublet(math.radians(a), 1.0, 1.0)}, 10.0), record_dt=2 * s.dt
+        )
+        for a in (0.2, -0.2, 0.4)
+    }
     for ch in ("u", "alpha", "q", "theta", "h"):
         y = {a: r[ch] - base[ch] for a, r in runs.items()}
         assert np.max(np.abs(y[0.2] - y[-0.2])) == 0.0, ch
@@ -365,9 +438,23 @@ def test_the_lateral_table_itself_as_the_model(capsys):
     spec = _spec()
     fits = {}
     for inp in ("rudder", "aileron"):
-        code = main(["validate", spec.name, "--altitude", "5000", "--ktas", f"{spec.ktas:.4f}",
-                     "--input", inp, "--amplitude", "0.2deg", "--model", str(NAVION_LATERAL),
-                     "--json"])
+        code = main(
+            [
+                "validate",
+                spec.name,
+                "--altitude",
+                "5000",
+                "--ktas",
+                f"{spec.ktas:.4f}",
+                "--input",
+                inp,
+                "--amplitude",
+                "0.2deg",
+                "--model",
+                str(NAVION_LATERAL),
+                "--json",
+            ]
+        )
         out = json.loads(capsys.readouterr().out)
         assert code == 0 and out["pass"] is True
         fits[inp] = {c["name"]: c["fit_percent"] for c in out["channels"]}

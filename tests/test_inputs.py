@@ -47,22 +47,25 @@ def test_amplitude_units():
     assert inputs.amplitude(0.01, "eta", unit_required=False) == 0.01
 
 
-@pytest.mark.parametrize(("value", "inp", "strict", "message"), [
-    ("0.5", "elevator", True, "0.5 has no unit: write 0.5deg or 0.5rad"),
-    (0.5, "elevator", True, "0.5 has no unit: write 0.5deg or 0.5rad"),
-    ("0.5", "elevator", False, "0.5 has no unit"),  # text always says its unit
-    ("0deg", "elevator", True, "0deg is zero"),
-    (0.0, "elevator", False, "0 is zero"),
-    ("0%", "throttle", True, "non-zero"),
-    ("2", "throttle", True, "more than the whole lever travel"),
-    ("150%", "throttle", True, "more than the whole lever travel"),
-    ("31deg", "elevator", True, "beyond any elevator's travel"),
-    ("2deg", "throttle", True, "not valid for input 'epsilon'"),
-    ("2%", "elevator", True, "not valid for input 'eta'"),
-    ("lots", "elevator", True, "not an amplitude"),
-    (float("nan"), "throttle", True, "not a finite amplitude"),
-    (True, "throttle", True, "not an amplitude"),
-])
+@pytest.mark.parametrize(
+    ("value", "inp", "strict", "message"),
+    [
+        ("0.5", "elevator", True, "0.5 has no unit: write 0.5deg or 0.5rad"),
+        (0.5, "elevator", True, "0.5 has no unit: write 0.5deg or 0.5rad"),
+        ("0.5", "elevator", False, "0.5 has no unit"),  # text always says its unit
+        ("0deg", "elevator", True, "0deg is zero"),
+        (0.0, "elevator", False, "0 is zero"),
+        ("0%", "throttle", True, "non-zero"),
+        ("2", "throttle", True, "more than the whole lever travel"),
+        ("150%", "throttle", True, "more than the whole lever travel"),
+        ("31deg", "elevator", True, "beyond any elevator's travel"),
+        ("2deg", "throttle", True, "not valid for input 'epsilon'"),
+        ("2%", "elevator", True, "not valid for input 'eta'"),
+        ("lots", "elevator", True, "not an amplitude"),
+        (float("nan"), "throttle", True, "not a finite amplitude"),
+        (True, "throttle", True, "not an amplitude"),
+    ],
+)
 def test_bad_amplitudes(value, inp, strict, message):
     with pytest.raises(InputError, match=re.escape(message)):
         inputs.amplitude(value, inp, unit_required=strict)
@@ -76,18 +79,21 @@ def test_cli_key_reads_as_the_command_line():
 
 
 # -- timing, dt, sweep points -----------------------------------------------------------------
-@pytest.mark.parametrize(("kw", "message"), [
-    ({"width": 0.0}, "0 is not positive: the doublet half-period must be > 0 s"),
-    ({"width": -1.0}, "-1 is not positive"),
-    ({"start": 50.0, "duration": 5.0}, "50 is at or after the end of the flight (5 s)"),
-    ({"start": 20.0}, "20 is at or after the end of the flight (20 s)"),
-    ({"start": -1.0}, "-1 is before the flight starts"),
-    ({"duration": 0.0}, "0 is not a flight length"),
-    ({"duration": -3.0}, "-3 is not a flight length"),
-    ({"start": 4.0, "duration": 5.0}, "the input ends at 6 s, after the flight ends (5 s)"),
-    ({"shape": "dublet"}, "did you mean 'doublet'"),
-    ({"input": "elevatr"}, "unknown input 'elevatr'"),
-])
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"width": 0.0}, "0 is not positive: the doublet half-period must be > 0 s"),
+        ({"width": -1.0}, "-1 is not positive"),
+        ({"start": 50.0, "duration": 5.0}, "50 is at or after the end of the flight (5 s)"),
+        ({"start": 20.0}, "20 is at or after the end of the flight (20 s)"),
+        ({"start": -1.0}, "-1 is before the flight starts"),
+        ({"duration": 0.0}, "0 is not a flight length"),
+        ({"duration": -3.0}, "-3 is not a flight length"),
+        ({"start": 4.0, "duration": 5.0}, "the input ends at 6 s, after the flight ends (5 s)"),
+        ({"shape": "dublet"}, "did you mean 'doublet'"),
+        ({"input": "elevatr"}, "unknown input 'elevatr'"),
+    ],
+)
 def test_bad_timing(kw, message):
     args = {"input": "elevator", "shape": "doublet", **kw}
     with pytest.raises(InputError, match=re.escape(message)):
@@ -120,19 +126,41 @@ class _Trim:
     controls: typing.ClassVar[dict] = {"throttle": (0.59, 0.59), "elevator_rad": math.radians(-2.0)}
 
 
-@pytest.mark.parametrize(("shape", "amp", "message"), [
-    ("step", "100%", "throttle step +1 exceeds the lever travel left above the trim "
-                     "(0.41: trim 0.59 of 1)"),
-    ("step", "-0.6", "throttle step -0.6 exceeds the lever travel left below the trim "
-                     "(0.59: trim 0.59 of 1)"),
-    ("doublet", "0.5", "throttle doublet +0.5 exceeds the lever travel left above the trim "
-                       "(0.41: trim 0.59 of 1); from this trim"),
-    ("doublet", "-0.42", "throttle doublet -0.42 exceeds the lever travel left above the trim "
-                         "(0.41: trim 0.59 of 1) (a doublet goes both ways)"),
-    ("3211", "-0.45", "throttle 3211 -0.45 exceeds the lever travel left above the trim "
-                      "(0.41: trim 0.59 of 1) (a 3211 goes both ways)"),
-    ("pulse", "0.45", "at most +0.41 / -0.59"),
-])
+@pytest.mark.parametrize(
+    ("shape", "amp", "message"),
+    [
+        (
+            "step",
+            "100%",
+            "throttle step +1 exceeds the lever travel left above the trim (0.41: trim 0.59 of 1)",
+        ),
+        (
+            "step",
+            "-0.6",
+            "throttle step -0.6 exceeds the lever travel left below the trim "
+            "(0.59: trim 0.59 of 1)",
+        ),
+        (
+            "doublet",
+            "0.5",
+            "throttle doublet +0.5 exceeds the lever travel left above the trim "
+            "(0.41: trim 0.59 of 1); from this trim",
+        ),
+        (
+            "doublet",
+            "-0.42",
+            "throttle doublet -0.42 exceeds the lever travel left above the trim "
+            "(0.41: trim 0.59 of 1) (a doublet goes both ways)",
+        ),
+        (
+            "3211",
+            "-0.45",
+            "throttle 3211 -0.45 exceeds the lever travel left above the trim "
+            "(0.41: trim 0.59 of 1) (a 3211 goes both ways)",
+        ),
+        ("pulse", "0.45", "at most +0.41 / -0.59"),
+    ],
+)
 def test_throttle_beyond_the_lever_travel_left_at_the_trim(shape, amp, message):
     m = inputs.manoeuvre("throttle", shape, amp)
     with pytest.raises(InputError, match=re.escape(message)):
@@ -152,14 +180,22 @@ def test_elevator_beyond_the_surface_travel_at_the_trim():
     ok = inputs.manoeuvre("elevator", "step", f"{up - 1e-6}deg")
     inputs.check_at_trim(ok, _Trim, dt=1 / 240, elevator_range=rng)
     bad = inputs.manoeuvre("elevator", "step", "19.3deg")
-    with pytest.raises(InputError, match=re.escape(
+    with pytest.raises(
+        InputError,
+        match=re.escape(
             "elevator step +19.3deg exceeds the surface travel left above the trim "
-            "(19.2 deg: trim -2 deg, travel -20.1 to +17.2 deg)")):
+            "(19.2 deg: trim -2 deg, travel -20.1 to +17.2 deg)"
+        ),
+    ):
         inputs.check_at_trim(bad, _Trim, dt=1 / 240, elevator_range=rng)
     both = inputs.manoeuvre("elevator", "doublet", "18.5deg")  # fits above, not below
-    with pytest.raises(InputError, match=re.escape(
+    with pytest.raises(
+        InputError,
+        match=re.escape(
             "left below the trim (18.1 deg: trim -2 deg, travel -20.1 to +17.2 deg) "
-            "(a doublet goes both ways)")):
+            "(a doublet goes both ways)"
+        ),
+    ):
         inputs.check_at_trim(both, _Trim, dt=1 / 240, elevator_range=rng)
 
 
@@ -171,40 +207,47 @@ def test_input_that_moves_nothing_during_the_flight():
     with pytest.raises(InputError, match="moves nothing during the 5 s flight"):
         inputs.check_at_trim(Manoeuvre({"eta": Step(0.01, 8.0)}, 5.0), _Trim, dt=1 / 240)
     with pytest.raises(InputError, match="moves nothing"):  # narrower than a frame, off-grid
-        inputs.check_at_trim(Manoeuvre({"eta": Pulse(0.01, 1.001, 1e-4)}, 5.0), _Trim,
-                             dt=1 / 240)
+        inputs.check_at_trim(Manoeuvre({"eta": Pulse(0.01, 1.001, 1e-4)}, 5.0), _Trim, dt=1 / 240)
 
 
 # -- every entry point: the command line ------------------------------------------------------
-@pytest.mark.parametrize(("args", "message"), [
-    (["--amplitude", "0.5"], "--amplitude 0.5 has no unit: write 0.5deg or 0.5rad"),
-    (["--amplitude", "0deg"], "--amplitude 0deg is zero"),
-    (["--input", "throttle", "--amplitude", "2"], "--amplitude 2 is more than the whole lever"),
-    (["--amplitude", "0.5deg", "--width", "0"], "--width 0 is not positive"),
-    (["--amplitude", "0.5deg", "--width", "-1"], "--width -1 is not positive"),
-    (["--amplitude", "0.5deg", "--start", "50", "--duration", "5"],
-     "--start 50 is at or after the end of the flight (5 s)"),
-    (["--amplitude", "0.5deg", "--start", "-1"], "--start -1 is before the flight starts"),
-    (["--amplitude", "0.5deg", "--duration", "0"], "--duration 0 is not a flight length"),
-    (["--amplitude", "0.5deg", "--dt", "0"], "--dt 0 is not a time step in (0, 0.1] s"),
-    (["--amplitude", "0.5deg", "--dt", "-0.01"], "--dt -0.01 is not a time step"),
-])
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--amplitude", "0.5"], "--amplitude 0.5 has no unit: write 0.5deg or 0.5rad"),
+        (["--amplitude", "0deg"], "--amplitude 0deg is zero"),
+        (["--input", "throttle", "--amplitude", "2"], "--amplitude 2 is more than the whole lever"),
+        (["--amplitude", "0.5deg", "--width", "0"], "--width 0 is not positive"),
+        (["--amplitude", "0.5deg", "--width", "-1"], "--width -1 is not positive"),
+        (
+            ["--amplitude", "0.5deg", "--start", "50", "--duration", "5"],
+            "--start 50 is at or after the end of the flight (5 s)",
+        ),
+        (["--amplitude", "0.5deg", "--start", "-1"], "--start -1 is before the flight starts"),
+        (["--amplitude", "0.5deg", "--duration", "0"], "--duration 0 is not a flight length"),
+        (["--amplitude", "0.5deg", "--dt", "0"], "--dt 0 is not a time step in (0, 0.1] s"),
+        (["--amplitude", "0.5deg", "--dt", "-0.01"], "--dt -0.01 is not a time step"),
+    ],
+)
 def test_cli_validate_refuses_bad_inputs(capsys, args, message):
     err = _one_line_error(capsys, ["validate", *A4, *args])
     assert err == f"linval validate: error: {message}" or message in err, err
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["--points", "100000"], "--points 100000 is not a number of sweep points from 2 to 200"),
-    (["--points", "1"], "--points 1 is not a number of sweep points"),
-    (["--min", "0.05"], "--min 0.05 has no unit: write 0.05deg or 0.05rad"),
-    (["--max", "0deg"], "--max 0deg is zero"),
-    (["--min", "2deg", "--max", "1deg"], "need 0 < min < max"),
-    (["--input", "throttle", "--max", "1.5"], "--max 1.5 is more than the whole lever travel"),
-    (["--width", "0"], "--width 0 is not positive"),
-    (["--start", "30"], "--start 30 is at or after the end of the flight (20 s)"),
-    (["--dt", "0"], "--dt 0 is not a time step"),
-])
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--points", "100000"], "--points 100000 is not a number of sweep points from 2 to 200"),
+        (["--points", "1"], "--points 1 is not a number of sweep points"),
+        (["--min", "0.05"], "--min 0.05 has no unit: write 0.05deg or 0.05rad"),
+        (["--max", "0deg"], "--max 0deg is zero"),
+        (["--min", "2deg", "--max", "1deg"], "need 0 < min < max"),
+        (["--input", "throttle", "--max", "1.5"], "--max 1.5 is more than the whole lever travel"),
+        (["--width", "0"], "--width 0 is not positive"),
+        (["--start", "30"], "--start 30 is at or after the end of the flight (20 s)"),
+        (["--dt", "0"], "--dt 0 is not a time step"),
+    ],
+)
 def test_cli_sweep_refuses_bad_inputs(capsys, args, message):
     err = _one_line_error(capsys, ["sweep", *A4, *args])
     assert message in err, err
@@ -243,23 +286,31 @@ amplitudes = { elevator = ["0.5deg"], throttle = ["2%"] }
 """
 
 
-@pytest.mark.parametrize(("old", "new", "message"), [
-    ('elevator = ["0.5deg"]', "elevator = [0.5]",
-     "matrix[0].amplitudes.elevator[0]: 0.5 has no unit: write 0.5deg or 0.5rad"),
-    ('elevator = ["0.5deg"]', 'elevator = ["0.5"]', "0.5 has no unit"),
-    ('elevator = ["0.5deg"]', 'elevator = ["0deg"]', "amplitudes.elevator[0]: 0deg is zero"),
-    ('throttle = ["2%"]', 'throttle = ["200%"]', "more than the whole lever travel"),
-    ("width = 1.0", "width = 0.0", "manoeuvres.doublet.width: must be > 0"),
-    ("start = 1.0", "start = 20.0",
-     "manoeuvres.step.start: 20 is at or after the end of the flight (20 s)"),
-    ("start = 1.0", "start = 25.0", "at or after the end of the flight"),
-    ("duration = 20.0", "duration = 20.0\ndt = 0.0", "campaign.dt: must be > 0"),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            'elevator = ["0.5deg"]',
+            "elevator = [0.5]",
+            "matrix[0].amplitudes.elevator[0]: 0.5 has no unit: write 0.5deg or 0.5rad",
+        ),
+        ('elevator = ["0.5deg"]', 'elevator = ["0.5"]', "0.5 has no unit"),
+        ('elevator = ["0.5deg"]', 'elevator = ["0deg"]', "amplitudes.elevator[0]: 0deg is zero"),
+        ('throttle = ["2%"]', 'throttle = ["200%"]', "more than the whole lever travel"),
+        ("width = 1.0", "width = 0.0", "manoeuvres.doublet.width: must be > 0"),
+        (
+            "start = 1.0",
+            "start = 20.0",
+            "manoeuvres.step.start: 20 is at or after the end of the flight (20 s)",
+        ),
+        ("start = 1.0", "start = 25.0", "at or after the end of the flight"),
+        ("duration = 20.0", "duration = 20.0\ndt = 0.0", "campaign.dt: must be > 0"),
+    ],
+)
 def test_campaign_refuses_bad_inputs_before_any_case_flies(tmp_path, capsys, old, new, message):
     path = tmp_path / "bad.toml"
     path.write_text(textwrap.dedent(CAMPAIGN).replace(old, new, 1))
-    err = _one_line_error(capsys, ["run", str(path), "--out", str(tmp_path / "out"),
-                                   "--quiet"])
+    err = _one_line_error(capsys, ["run", str(path), "--out", str(tmp_path / "out"), "--quiet"])
     assert message in err, err
     assert not (tmp_path / "out").exists()  # nothing ran
 
@@ -267,8 +318,10 @@ def test_campaign_refuses_bad_inputs_before_any_case_flies(tmp_path, capsys, old
 def test_campaign_sweep_points_are_capped(tmp_path, capsys):
     text = textwrap.dedent(CAMPAIGN).replace('name = "bad"', 'name = "bad"\nkind = "sweep"')
     text = text.replace('amplitudes = { elevator = ["0.5deg"], throttle = ["2%"] }', "")
-    text += ('\n[sweep]\namplitudes = { elevator = { min = "0.1deg", max = "1deg", '
-             'n = 100000 }, throttle = ["2%"] }\n')
+    text += (
+        '\n[sweep]\namplitudes = { elevator = { min = "0.1deg", max = "1deg", '
+        'n = 100000 }, throttle = ["2%"] }\n'
+    )
     path = tmp_path / "bad.toml"
     path.write_text(text)
     err = _one_line_error(capsys, ["run", str(path), "--out", str(tmp_path / "out"), "--quiet"])
@@ -277,16 +330,20 @@ def test_campaign_sweep_points_are_capped(tmp_path, capsys):
 
 # -- every entry point: pytest check files ----------------------------------------------------
 BAD_CHECKS = {
-    "linval_nounit": ('amplitude = 0.5', "amplitude: 0.5 has no unit: write 0.5deg or 0.5rad"),
+    "linval_nounit": ("amplitude = 0.5", "amplitude: 0.5 has no unit: write 0.5deg or 0.5rad"),
     "linval_nounitstr": ('amplitude = "0.5"', "amplitude: 0.5 has no unit"),
     "linval_zero": ('amplitude = "0deg"', "amplitude: 0deg is zero"),
     "linval_width": ('amplitude = "0.1deg"\nwidth = 0', "width: 0 is not positive"),
     "linval_negwidth": ('amplitude = "0.1deg"\nwidth = -1', "width: -1 is not positive"),
-    "linval_late": ('amplitude = "0.1deg"\nstart = 50\nduration = 5',
-                    "start: 50 is at or after the end of the flight (5 s)"),
+    "linval_late": (
+        'amplitude = "0.1deg"\nstart = 50\nduration = 5',
+        "start: 50 is at or after the end of the flight (5 s)",
+    ),
     "linval_dt": ('amplitude = "0.1deg"\ndt = 0', "dt: 0 is not a time step in (0, 0.1] s"),
-    "linval_throttle": ('input = "throttle"\nshape = "step"\namplitude = 2',
-                        "amplitude: 2 is more than the whole lever travel"),
+    "linval_throttle": (
+        'input = "throttle"\nshape = "step"\namplitude = 2',
+        "amplitude: 2 is more than the whole lever travel",
+    ),
 }
 
 
@@ -315,16 +372,19 @@ def test_assert_linear_holds_refuses_bad_inputs_before_flying():
 
 
 # -- every entry point: the Python API --------------------------------------------------------
-@pytest.mark.parametrize(("spec", "duration", "message"), [
-    ({"input": "eta", "amplitude": 0.0}, None, "0 is zero"),
-    ({"input": "eta", "amplitude": "0.5"}, None, "0.5 has no unit"),
-    ({"input": "eta", "amplitude": 0.01, "width": 0}, None, "0 is not positive"),
-    ({"input": "eta", "amplitude": 0.01, "start": 50}, 5.0, "at or after the end"),
-    ({"input": "eta", "amplitude": 0.01}, 0.0, "not a flight length"),
-    ({"input": "throttle", "shape": "step", "amplitude": 2.0}, None, "whole lever travel"),
-    ({"input": "eta"}, None, "amplitude: missing"),
-    ({"input": "eta", "amplitude": 0.01, "widht": 1}, None, "unknown key"),
-])
+@pytest.mark.parametrize(
+    ("spec", "duration", "message"),
+    [
+        ({"input": "eta", "amplitude": 0.0}, None, "0 is zero"),
+        ({"input": "eta", "amplitude": "0.5"}, None, "0.5 has no unit"),
+        ({"input": "eta", "amplitude": 0.01, "width": 0}, None, "0 is not positive"),
+        ({"input": "eta", "amplitude": 0.01, "start": 50}, 5.0, "at or after the end"),
+        ({"input": "eta", "amplitude": 0.01}, 0.0, "not a flight length"),
+        ({"input": "throttle", "shape": "step", "amplitude": 2.0}, None, "whole lever travel"),
+        ({"input": "eta"}, None, "amplitude: missing"),
+        ({"input": "eta", "amplitude": 0.01, "widht": 1}, None, "unknown key"),
+    ],
+)
 def test_manoeuvre_from_spec_refuses_bad_inputs(spec, duration, message):
     from linval.validate import manoeuvre_from_spec
 
@@ -362,9 +422,11 @@ def test_validator_refuses_bad_time_steps_and_sweeps():
 # -- the docs' and examples' amplitudes still parse --------------------------------------------
 def _documented_amplitudes():
     # docs/inputs.md shows refused inputs on purpose (the tests above reproduce them)
-    texts = [ROOT / "README.md", *sorted(p for p in (ROOT / "docs").glob("*.md")
-                                         if p.name != "inputs.md"),
-             *sorted((ROOT / "examples").rglob("*.toml"))]
+    texts = [
+        ROOT / "README.md",
+        *sorted(p for p in (ROOT / "docs").glob("*.md") if p.name != "inputs.md"),
+        *sorted((ROOT / "examples").rglob("*.toml")),
+    ]
     found = []
     for path in texts:
         for line in path.read_text(encoding="utf-8").splitlines():
@@ -377,16 +439,20 @@ def _documented_amplitudes():
                 for a in re.findall(r'"([^"]+)"', m.group(2)):
                     found.append((path.name, m.group(1), a))
             for m in re.finditer(r'elevator = \{ min = "([^"]+)", max = "([^"]+)"', line):
-                found += [(path.name, "elevator", m.group(1)), (path.name, "elevator",
-                                                                  m.group(2))]
+                found += [(path.name, "elevator", m.group(1)), (path.name, "elevator", m.group(2))]
     return found
 
 
 def test_documented_amplitudes_parse_with_their_units():
     found = _documented_amplitudes()
     names = {f for f, _, _ in found}
-    assert {"README.md", "validation.md", "campaigns.md", "quick.toml",
-            "linval_a4.toml"} <= names, names
+    assert {
+        "README.md",
+        "validation.md",
+        "campaigns.md",
+        "quick.toml",
+        "linval_a4.toml",
+    } <= names, names
     assert len(found) >= 20
     for file, inp, text in found:
         a = inputs.amplitude(text, inp)  # strict: as the command line and files require
@@ -412,10 +478,13 @@ def test_cli_throttle_step_beyond_the_lever_travel(a4, capsys):
     _, _, op, _ = a4
     thr = max(op.controls["throttle"])
     assert 0.3 < thr < 0.9  # the A4 cruises well inside its lever travel
-    err = _one_line_error(capsys, ["validate", *A4, "--input", "throttle", "--shape", "step",
-                                   "--amplitude", "100%"])
-    assert (f"throttle step +1 exceeds the lever travel left above the trim ({1 - thr:.3g}: "
-            f"trim {thr:.3g} of 1)") in err, err
+    err = _one_line_error(
+        capsys, ["validate", *A4, "--input", "throttle", "--shape", "step", "--amplitude", "100%"]
+    )
+    assert (
+        f"throttle step +1 exceeds the lever travel left above the trim ({1 - thr:.3g}: "
+        f"trim {thr:.3g} of 1)"
+    ) in err, err
 
 
 @pytest.mark.jsbsim
@@ -440,11 +509,14 @@ def test_validator_flies_the_whole_travel_left_and_refuses_more(a4):
     with pytest.raises(InputError, match="exceeds the lever travel left above the trim"):
         v.validate(cond, over)
     # -0.46 fits below the trim, but the doublet's second half goes 0.46 above it
-    with pytest.raises(InputError, match=re.escape(
+    with pytest.raises(
+        InputError,
+        match=re.escape(
             f"throttle doublet {-(1.0 - thr + 0.05):+.4g} exceeds the lever travel left above "
-            f"the trim ({1 - thr:.3g}: trim {thr:.3g} of 1) (a doublet goes both ways)")):
-        v.sweep(cond, "throttle", "doublet", [0.05, -(1.0 - thr + 0.05)], width=0.5,
-                duration=3.0)
+            f"the trim ({1 - thr:.3g}: trim {thr:.3g} of 1) (a doublet goes both ways)"
+        ),
+    ):
+        v.sweep(cond, "throttle", "doublet", [0.05, -(1.0 - thr + 0.05)], width=0.5, duration=3.0)
 
 
 @pytest.mark.jsbsim
@@ -463,15 +535,20 @@ def test_campaign_case_beyond_the_travel_fails_alone_with_the_reason(a4, tmp_pat
     df = pd.read_parquet(res.summary_path).set_index("manoeuvre.input")
     assert df.loc["eta", "status"] == "ok"
     assert df.loc["epsilon", "status"] == "failed"
-    assert (f"throttle step +1 exceeds the lever travel left above the trim ({1 - thr:.3g}: "
-            f"trim {thr:.3g} of 1)") in df.loc["epsilon", "error"]
+    assert (
+        f"throttle step +1 exceeds the lever travel left above the trim ({1 - thr:.3g}: "
+        f"trim {thr:.3g} of 1)"
+    ) in df.loc["epsilon", "error"]
 
 
 @pytest.mark.jsbsim
 def test_pytest_check_beyond_the_travel_fails_in_one_line(pytester):
-    pytester.makefile(".toml", linval_travel='[[check]]\naircraft = "A4"\naltitude = 15000\n'
-                      'mach = 0.7\ninput = "throttle"\nshape = "step"\namplitude = "100%"\n'
-                      "duration = 5\n")
+    pytester.makefile(
+        ".toml",
+        linval_travel='[[check]]\naircraft = "A4"\naltitude = 15000\n'
+        'mach = 0.7\ninput = "throttle"\nshape = "step"\namplitude = "100%"\n'
+        "duration = 5\n",
+    )
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     result.assert_outcomes(failed=1)
     out = result.stdout.str()
@@ -484,8 +561,11 @@ def test_docs_console_examples_are_what_linval_prints(capsys):
     import shlex
 
     lines = (ROOT / "docs" / "inputs.md").read_text(encoding="utf-8").splitlines()
-    examples = [(lines[i].strip()[2:], lines[i + 1].strip()) for i in range(len(lines) - 1)
-                if lines[i].strip().startswith("$ linval ")]
+    examples = [
+        (lines[i].strip()[2:], lines[i + 1].strip())
+        for i in range(len(lines) - 1)
+        if lines[i].strip().startswith("$ linval ")
+    ]
     assert len(examples) == 4
     for command, expected in examples:
         argv = shlex.split(command)[1:]
@@ -498,9 +578,17 @@ def test_the_decompositions_opposite_sign_is_checked_too():
 
     m = inputs.manoeuvre("throttle", "step", "50%")
     inputs.check_at_trim(m, LowTrim, dt=1 / 240)  # +0.5 fits: 0.7 is left above
-    with pytest.raises(InputError, match=re.escape(
+    with pytest.raises(
+        InputError,
+        match=re.escape(
             "throttle step -0.5 exceeds the lever travel left below the trim (0.3: trim 0.3 of "
-            "1) (the decomposition also flies the input at the opposite sign)")):
-        inputs.check_at_trim(inputs.mirrored(m), LowTrim, dt=1 / 240,
-                             note="the decomposition also flies the input at the opposite sign")
+            "1) (the decomposition also flies the input at the opposite sign)"
+        ),
+    ):
+        inputs.check_at_trim(
+            inputs.mirrored(m),
+            LowTrim,
+            dt=1 / 240,
+            note="the decomposition also flies the input at the opposite sign",
+        )
     assert inputs.mirrored(m).inputs["epsilon"](2.0) == -0.5

@@ -101,13 +101,19 @@ def test_inertia_map_is_what_jsbsim_integrates(trimmed, name):
     other sign misses the 737's rudder ṗ by a third)."""
     s, op = trimmed(name)
     work = scratch_session(s, op)
-    snap = TrimSnapshot(work, ("moments/l-total-lbsft", "moments/n-total-lbsft",
-                               "accelerations/pdot-rad_sec2", "accelerations/rdot-rad_sec2"))
+    snap = TrimSnapshot(
+        work,
+        (
+            "moments/l-total-lbsft",
+            "moments/n-total-lbsft",
+            "accelerations/pdot-rad_sec2",
+            "accelerations/rdot-rad_sec2",
+        ),
+    )
     try:
         for which in ("xi", "zeta"):
             c = _control_column(work, snap, which, 1e-3)
-            np.testing.assert_allclose(inverse_inertia(work) @ c[:2], c[2:], rtol=1e-9,
-                                       atol=1e-12)
+            np.testing.assert_allclose(inverse_inertia(work) @ c[:2], c[2:], rtol=1e-9, atol=1e-12)
     finally:
         snap.restore()
     assert work.get("inertia/ixz-slugs_ft2") != 0  # the check exercises the cross term
@@ -117,8 +123,7 @@ def test_steps_halved_or_doubled(trimmed):
     s, op = trimmed("737")
     ref = np.sort_complex(np.linalg.eigvals(linearize_axis(s, op, "lateral").A))
     for k in (0.5, 2.0):
-        e = np.sort_complex(np.linalg.eigvals(linearize_axis(s, op, "lateral",
-                                                             step_scale=k).A))
+        e = np.sort_complex(np.linalg.eigvals(linearize_axis(s, op, "lateral", step_scale=k).A))
         np.testing.assert_allclose(e, ref, rtol=STEP_RTOL)
 
 
@@ -162,8 +167,7 @@ def test_thrust_asymmetry_of_one_engine(trimmed):
     assert np.sign(t["n_tau"]) == -np.sign(y)  # engine on the left (y < 0): nose right
     L = y * -math.sin(eng.pitch_rad) - z * math.cos(eng.pitch_rad) * math.sin(eng.yaw_rad)
     N = x * math.cos(eng.pitch_rad) * math.sin(eng.yaw_rad) - y * fx
-    np.testing.assert_allclose([t["l_tau"], t["n_tau"]], inverse_inertia(work) @ [L, N],
-                               rtol=1e-12)
+    np.testing.assert_allclose([t["l_tau"], t["n_tau"]], inverse_inertia(work) @ [L, N], rtol=1e-12)
 
 
 def test_errors(trimmed):
@@ -173,8 +177,23 @@ def test_errors(trimmed):
 
 
 def test_cli_linearize_lateral_json(capsys):
-    assert main(["linearize", "737", "--altitude", "30000", "--mach", "0.78", "--axis",
-                 "lateral", "--heading", "--json"]) == 0
+    assert (
+        main(
+            [
+                "linearize",
+                "737",
+                "--altitude",
+                "30000",
+                "--mach",
+                "0.78",
+                "--axis",
+                "lateral",
+                "--heading",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["axis"] == "lateral"
     assert out["states"] == ["v", "p", "r", "phi", "psi"]
@@ -185,34 +204,59 @@ def test_cli_linearize_lateral_json(capsys):
 
 
 def test_cli_linearize_both_and_errors(capsys):
-    assert main(["linearize", "737", "--altitude", "30000", "--mach", "0.78", "--axis",
-                 "both", "--json"]) == 0
+    assert (
+        main(
+            [
+                "linearize",
+                "737",
+                "--altitude",
+                "30000",
+                "--mach",
+                "0.78",
+                "--axis",
+                "both",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["states"] == ["u", "w", "q", "theta", "v", "p", "r", "phi"]
-    assert [m["name"] for m in out["modes"]] == ["short period", "phugoid", "dutch roll",
-                                                 "roll", "spiral"]
-    assert main(["linearize", "737", "--altitude", "30000", "--mach", "0.78",
-                 "--heading"]) == 2
+    assert [m["name"] for m in out["modes"]] == [
+        "short period",
+        "phugoid",
+        "dutch roll",
+        "roll",
+        "spiral",
+    ]
+    assert main(["linearize", "737", "--altitude", "30000", "--mach", "0.78", "--heading"]) == 2
     assert "--heading" in capsys.readouterr().err
 
 
 def test_docs_737_mode_lines(capsys):
     """docs/lateral.md quotes these lines of the text output."""
-    assert main(["linearize", "737", "--altitude", "30000", "--mach", "0.78", "--axis",
-                 "lateral"]) == 0
+    assert (
+        main(["linearize", "737", "--altitude", "30000", "--mach", "0.78", "--axis", "lateral"])
+        == 0
+    )
     out = capsys.readouterr().out
     doc = (Path(__file__).parents[1] / "docs" / "lateral.md").read_text(encoding="utf-8")
-    for line in ("  dutch roll      -0.72928 ± 1.9894j           2.1188       0.3442    3.1584",
-                 "  roll            -1.2071                      1.2071       -         -",
-                 "  spiral          -0.059768                    0.059768     -         -"):
+    for line in (
+        "  dutch roll      -0.72928 ± 1.9894j           2.1188       0.3442    3.1584",
+        "  roll            -1.2071                      1.2071       -         -",
+        "  spiral          -0.059768                    0.059768     -         -",
+    ):
         assert line in out.splitlines()
         assert line.strip() in doc
 
 
-@pytest.mark.parametrize("name, cond, rtol", [
-    ("A320", FlightCondition("A320", 30000, mach=0.78), 1e-5),
-    ("A4", FlightCondition("A4", 15000, mach=0.7), 1e-5),
-])
+@pytest.mark.parametrize(
+    "name, cond, rtol",
+    [
+        ("A320", FlightCondition("A320", 30000, mach=0.78), 1e-5),
+        ("A4", FlightCondition("A4", 15000, mach=0.7), 1e-5),
+    ],
+)
 def test_docs_other_jets_against_fglinearization(name, cond, rtol):
     """The A320 and A4 figures docs/lateral.md quotes (not in the four-jet set above)."""
     s = Session(name)
@@ -224,8 +268,9 @@ def test_docs_other_jets_against_fglinearization(name, cond, rtol):
     if name == "A4":
         names = [mo.name for mo in modes(m)]
         assert names[0] == "roll" and names[-1] == "spiral" and len(names) == 4
-        np.testing.assert_allclose(sorted(ours.real), [-8.4772, -3.6766, -2.1705, -0.42215],
-                                   rtol=1e-4)
+        np.testing.assert_allclose(
+            sorted(ours.real), [-8.4772, -3.6766, -2.1705, -0.42215], rtol=1e-4
+        )
 
 
 def test_six_dof_coriolis_figure_in_docs(trimmed):

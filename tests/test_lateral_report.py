@@ -23,15 +23,28 @@ def test_report_of_aileron_and_rudder_cases(tmp_path, capsys):
     store.prepare()
     ids = []
     for k, inp in enumerate(("xi", "zeta")):
-        case = {"kind": "validate", "aircraft": "737", "condition": COND,
-                "manoeuvre": {"input": inp, "shape": "doublet",
-                              "amplitude": math.radians(0.2), "start": 1.0, "width": 1.0},
-                "duration": 12.0, "dt": None, "tolerance": "part60", "sweep": None}
+        case = {
+            "kind": "validate",
+            "aircraft": "737",
+            "condition": COND,
+            "manoeuvre": {
+                "input": inp,
+                "shape": "doublet",
+                "amplitude": math.radians(0.2),
+                "start": 1.0,
+                "width": 1.0,
+            },
+            "duration": 12.0,
+            "dt": None,
+            "tolerance": "part60",
+            "sweep": None,
+        }
         ids.append(f"lat{k:013d}")
         rec = execute_case(ids[-1], case, "linval.validate:run_case", str(store.histories_dir))
         assert rec["status"] == "ok", rec
-        rec.update(case=case, labels={"condition_name": "cruise",
-                                      "manoeuvre_name": f"{inp}_doublet"})
+        rec.update(
+            case=case, labels={"condition_name": "cruise", "manoeuvre_name": f"{inp}_doublet"}
+        )
         store.write_record(rec)
     store.compact(ids)
     store.write_manifest({"linval": "0.2.0", "campaign": {"name": "lateral"}})
@@ -40,8 +53,7 @@ def test_report_of_aileron_and_rudder_cases(tmp_path, capsys):
     capsys.readouterr()
     text = "\n".join(p.extract_text() for p in pypdf.PdfReader(pdf).pages)
     assert "rebuilt model differs" not in text  # the lateral block rebuilt bit-identically
-    for word in ("dutch roll", "spiral", "heading", "aileron", "rudder", "roll rate p",
-                 "sideslip"):
+    for word in ("dutch roll", "spiral", "heading", "aileron", "rudder", "roll rate p", "sideslip"):
         assert word in text, word
 
 

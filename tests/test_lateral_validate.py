@@ -27,8 +27,10 @@ pytestmark = pytest.mark.jsbsim
 #: The issue's bar for 0.2° doublets (measured 97.6-99.8 % on the 737, B747, 787-8, MD11 and
 #: A4; the lowest is the A4's yaw rate under a rudder doublet).
 FIT_MIN = 95.0
-COND = {"737": FlightCondition("737", 30000, mach=0.78),
-        "B747": FlightCondition("B747", 30000, mach=0.8)}
+COND = {
+    "737": FlightCondition("737", 30000, mach=0.78),
+    "B747": FlightCondition("B747", 30000, mach=0.8),
+}
 
 
 @pytest.fixture(scope="module")
@@ -67,8 +69,7 @@ def test_fly_aileron_in_radians_and_lateral_channels_only_when_lateral():
 @pytest.mark.parametrize("name", list(COND))
 @pytest.mark.parametrize("inp", ["xi", "zeta"])
 def test_lateral_doublets_fit(validator, name, inp):
-    m = manoeuvre_from_spec({"input": inp, "shape": "doublet",
-                             "amplitude": math.radians(0.2)})
+    m = manoeuvre_from_spec({"input": inp, "shape": "doublet", "amplitude": math.radians(0.2)})
     r = validator.validate(COND[name], m)
     assert r.event is None
     fits = {ch.name: ch.metrics.fit_percent for ch in r.comparison.channels}
@@ -106,8 +107,21 @@ def _freq(model, out, inp, s):
 
 
 def test_cli_validate_rudder_json(capsys):
-    code = main(["validate", "737", "--altitude", "30000", "--mach", "0.78", "--input",
-                 "rudder", "--amplitude", "0.2deg", "--json"])
+    code = main(
+        [
+            "validate",
+            "737",
+            "--altitude",
+            "30000",
+            "--mach",
+            "0.78",
+            "--input",
+            "rudder",
+            "--amplitude",
+            "0.2deg",
+            "--json",
+        ]
+    )
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["pass"] is True
     assert [c["name"] for c in out["channels"]] == list(axes.CHANNELS["lateral"])
@@ -118,13 +132,29 @@ def test_docs_rudder_table(capsys):
     """docs/lateral.md quotes this table."""
     from pathlib import Path
 
-    code = main(["validate", "737", "--altitude", "30000", "--mach", "0.78", "--input",
-                 "rudder", "--amplitude", "0.2deg"])
+    code = main(
+        [
+            "validate",
+            "737",
+            "--altitude",
+            "30000",
+            "--mach",
+            "0.78",
+            "--input",
+            "rudder",
+            "--amplitude",
+            "0.2deg",
+        ]
+    )
     out = capsys.readouterr().out.splitlines()
     doc = (Path(__file__).parents[1] / "docs" / "lateral.md").read_text(encoding="utf-8")
     assert code == 0
-    rows = [ln for ln in out if ln.split()[:1] and ln.split()[0] in
-            ("beta", "p", "r", "phi", "psi", "ay", "mode", "test:")]
+    rows = [
+        ln
+        for ln in out
+        if ln.split()[:1]
+        and ln.split()[0] in ("beta", "p", "r", "phi", "psi", "ay", "mode", "test:")
+    ]
     assert len(rows) == 9
     for ln in rows:
         assert ln in doc, ln
@@ -137,8 +167,9 @@ def test_even_part_of_a_lateral_doublet_grows_like_the_amplitude(validator):
     for a_deg in (0.05, 0.8):
         parts = {}
         for sgn in (1, -1):
-            m = manoeuvre_from_spec({"input": "xi", "shape": "doublet",
-                                     "amplitude": sgn * math.radians(a_deg)})
+            m = manoeuvre_from_spec(
+                {"input": "xi", "shape": "doublet", "amplitude": sgn * math.radians(a_deg)}
+            )
             parts[sgn] = validator.fly_pair(COND["737"], m)[0]
         for ch in ("u", "p"):
             even = 0.5 * (parts[1][ch] + parts[-1][ch])
@@ -153,8 +184,17 @@ def test_pytest_check_of_an_aileron_doublet():
     """The pytest plugin's entry point takes lateral inputs and channels like the others."""
     from linval.testing import check_case
 
-    r = check_case({"aircraft": "737", "altitude": 30000, "mach": 0.78, "input": "aileron",
-                    "amplitude": "0.2deg", "outputs": ["p", "phi"], "tolerance": "fit95"})
+    r = check_case(
+        {
+            "aircraft": "737",
+            "altitude": 30000,
+            "mach": 0.78,
+            "input": "aileron",
+            "amplitude": "0.2deg",
+            "outputs": ["p", "phi"],
+            "tolerance": "fit95",
+        }
+    )
     assert [c.name for c in r.comparison.channels] == ["p", "phi"]
     assert r.passed
 
@@ -184,17 +224,19 @@ def test_user_lateral_model_file(tmp_path, validator):
     lat = ax.lateral_validation_model(s, validator._trim(s, COND["737"]))
 
     def rows(M):
-        return "[" + ", ".join("[" + ", ".join(repr(float(x)) for x in r) + "]"
-                               for r in M) + "]"
+        return "[" + ", ".join("[" + ", ".join(repr(float(x)) for x in r) + "]" for r in M) + "]"
 
     f = tmp_path / "lat.toml"
-    f.write_text("[model]\n"
-                 f"states = {list(lat.states)!r}\ninputs = {list(lat.inputs)!r}\n"
-                 f"outputs = {list(lat.outputs)!r}\n"
-                 f"A = {rows(lat.A)}\nB = {rows(lat.B)}\nC = {rows(lat.C)}\nD = {rows(lat.D)}\n"
-                 .replace("'", '"'), encoding="utf-8")
-    m = manoeuvre_from_spec({"input": "zeta", "shape": "doublet",
-                             "amplitude": math.radians(0.2)})
+    f.write_text(
+        "[model]\n"
+        f"states = {list(lat.states)!r}\ninputs = {list(lat.inputs)!r}\n"
+        f"outputs = {list(lat.outputs)!r}\n"
+        f"A = {rows(lat.A)}\nB = {rows(lat.B)}\nC = {rows(lat.C)}\nD = {rows(lat.D)}\n".replace(
+            "'", '"'
+        ),
+        encoding="utf-8",
+    )
+    m = manoeuvre_from_spec({"input": "zeta", "shape": "doublet", "amplitude": math.radians(0.2)})
     own = validator.validate(COND["737"], m)
     user = validator.validate(COND["737"], m, model=str(f))
     assert [c.name for c in user.comparison.channels] == list(ax.CHANNELS["lateral"])
@@ -216,15 +258,29 @@ def test_both_axes_in_one_manoeuvre(validator):
     judged = {me.name: me.passed for me in r.comparison.modes}
     # part60 judges the Dutch roll (the rudder/aileron tests); 2.c.10 reports the short period
     assert judged["dutch roll"] is True and "short period" in judged
-    assert "short period" in r.comparison.tolerance.test and "roll response" in \
-        r.comparison.tolerance.test
+    assert (
+        "short period" in r.comparison.tolerance.test
+        and "roll response" in r.comparison.tolerance.test
+    )
 
 
 def test_rudder_beyond_its_travel_is_refused_before_flying(capsys):
     """The same input check as the elevator's: the travel left at the trim, one line, exit 2
     (the 737's rudder reaches ±0.35 rad = ±20.05°)."""
-    code = main(["validate", "737", "--altitude", "30000", "--mach", "0.78", "--input",
-                 "rudder", "--amplitude", "25deg"])
+    code = main(
+        [
+            "validate",
+            "737",
+            "--altitude",
+            "30000",
+            "--mach",
+            "0.78",
+            "--input",
+            "rudder",
+            "--amplitude",
+            "25deg",
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1
     assert "exceeds the rudder's travel left above the trim (20.1 deg" in err
@@ -239,11 +295,21 @@ def _synthetic(err_p_deg_s: float, peak_p_deg_s: float):
     xi = np.where((t >= 1) & (t < 2), 0.01, 0.0) - np.where((t >= 2) & (t < 3), 0.01, 0.0)
     p = math.radians(peak_p_deg_s) * np.sin(np.pi * np.clip(t - 1, 0, 2) / 2)
     names = ("p", "phi", "xi")
-    ref = Response(t, np.array([p, np.cumsum(p) * 0.01, xi]), names,
-                   tuple(CHANNEL_UNITS[n] for n in names), "jsbsim")
+    ref = Response(
+        t,
+        np.array([p, np.cumsum(p) * 0.01, xi]),
+        names,
+        tuple(CHANNEL_UNITS[n] for n in names),
+        "jsbsim",
+    )
     bump = math.radians(err_p_deg_s) * np.exp(-((t - 2) ** 2) / 0.01)
-    pred = Response(t, np.array([p + bump, np.cumsum(p) * 0.01, xi]), names,
-                    tuple(CHANNEL_UNITS[n] for n in names), "linear")
+    pred = Response(
+        t,
+        np.array([p + bump, np.cumsum(p) * 0.01, xi]),
+        names,
+        tuple(CHANNEL_UNITS[n] for n in names),
+        "linear",
+    )
     return ref, pred
 
 
@@ -288,7 +354,8 @@ def test_a_jets_even_lateral_part_is_the_earths_rotation(tmp_path, monkeypatch):
     xml = (root / "aircraft" / "737" / "737.xml").read_text()
     assert xml.count("    </mass_balance>") == 1 and "<planet" not in xml
     xml = xml.replace("    </mass_balance>", _STILL_PLANET).replace(
-        '<fdm_config name="737"', '<fdm_config name="b737still"', 1)
+        '<fdm_config name="737"', '<fdm_config name="b737still"', 1
+    )
     (tmp_path / "aircraft" / "b737still" / "b737still.xml").write_text(xml)
     add_aircraft_path([tmp_path])
     even = {}
@@ -298,10 +365,21 @@ def test_a_jets_even_lateral_part_is_the_earths_rotation(tmp_path, monkeypatch):
         op = trim(s, FlightCondition(ac, 30000, mach=0.78))
         base = fly(s, op, Manoeuvre({}, 20.0), record_dt=2 * s.dt, baseline=True, lateral=True)
         for deg in (1.0, 2.0):
-            runs = {a: fly(s, op, Manoeuvre({"zeta": Doublet(math.radians(a), 1.0, 1.0)}, 20.0),
-                           record_dt=2 * s.dt) for a in (deg, -deg)}
-            even[ac, deg] = [np.max(np.abs(runs[deg][ch] + runs[-deg][ch] - 2 * base[ch])) / 2
-                             / np.max(np.abs(runs[deg][ch] - base[ch])) for ch in chans]
+            runs = {
+                a: fly(
+                    s,
+                    op,
+                    Manoeuvre({"zeta": Doublet(math.radians(a), 1.0, 1.0)}, 20.0),
+                    record_dt=2 * s.dt,
+                )
+                for a in (deg, -deg)
+            }
+            even[ac, deg] = [
+                np.max(np.abs(runs[deg][ch] + runs[-deg][ch] - 2 * base[ch]))
+                / 2
+                / np.max(np.abs(runs[deg][ch] - base[ch]))
+                for ch in chans
+            ]
     # docs/lateral.md quotes these fractions of the peak (the same at 1° and 2°: ∝ |a|)
     np.testing.assert_allclose(even["737", 1.0], [3.8e-6, 4.9e-6, 3.8e-6, 2.0e-5], rtol=0.05)
     np.testing.assert_allclose(even["737", 2.0], [4.1e-6, 5.0e-6, 3.6e-6, 1.4e-5], rtol=0.05)

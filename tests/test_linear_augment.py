@@ -22,17 +22,34 @@ RTOL = 1e-9
 S = np.array([0.05j, 0.02 + 0.3j, 2.2j, -0.3 + 1.0j, 5.0 + 7.0j])
 
 V0 = 305.0
-F104 = dict(x_u=-0.0352, x_w=32.6342 / V0, x_theta=-32.2, z_u=-7.016e-4 * V0, z_w=-0.44,
-            z_q=V0, m_u=1.198e-4, m_w=-4.6829 / V0, m_q=-0.4498, z_eta=-0.0725 * V0,
-            m_eta=-4.658, x_tau=1 / 500.0, z_tau=-0.1 / 500.0, m_tau=2e-5)
+F104 = dict(
+    x_u=-0.0352,
+    x_w=32.6342 / V0,
+    x_theta=-32.2,
+    z_u=-7.016e-4 * V0,
+    z_w=-0.44,
+    z_q=V0,
+    m_u=1.198e-4,
+    m_w=-4.6829 / V0,
+    m_q=-0.4498,
+    z_eta=-0.0725 * V0,
+    m_eta=-4.658,
+    x_tau=1 / 500.0,
+    z_tau=-0.1 / 500.0,
+    m_tau=2e-5,
+)
 
 
 def G(model: LinearModel, out: str, inp: str) -> np.ndarray:
     """Frequency response of one channel, straight from the matrices (independent of tf())."""
     i, j = model.output_index(out), model.input_index(inp)
     n = len(model.states)
-    return np.array([(model.C[i] @ np.linalg.solve(s * np.eye(n) - model.A, model.B[:, j])
-                      + model.D[i, j]) for s in S])
+    return np.array(
+        [
+            (model.C[i] @ np.linalg.solve(s * np.eye(n) - model.A, model.B[:, j]) + model.D[i, j])
+            for s in S
+        ]
+    )
 
 
 @pytest.fixture()
@@ -56,7 +73,7 @@ def test_alpha_with_trim_incidence_is_the_linearised_arctangent(base):
     m = augment.alpha_for_w(base.replace(condition=cond))
     # α = atan(W/U) − αe; its gradient in (u, w) at (Ue, We)
     Ue, We = V0 * math.cos(ae), V0 * math.sin(ae)
-    da_du, da_dw = -We / V0 ** 2, Ue / V0 ** 2
+    da_du, da_dw = -We / V0**2, Ue / V0**2
     ref = da_du * G(base, "u", "eta") + da_dw * G(base, "w", "eta")
     assert_allclose(G(m, "alpha", "eta"), ref, rtol=RTOL)
 
@@ -75,9 +92,11 @@ def test_height_row_is_the_gradient_of_the_nonlinear_climb_rate(base, state, te_
         return U * math.sin(te + th) - W * math.cos(te + th)
 
     eps = 1e-6
-    grad = [(hdot(eps, 0, 0) - hdot(-eps, 0, 0)) / (2 * eps),
-            (hdot(0, eps, 0) - hdot(0, -eps, 0)) / (2 * eps),
-            (hdot(0, 0, eps) - hdot(0, 0, -eps)) / (2 * eps)]
+    grad = [
+        (hdot(eps, 0, 0) - hdot(-eps, 0, 0)) / (2 * eps),
+        (hdot(0, eps, 0) - hdot(0, -eps, 0)) / (2 * eps),
+        (hdot(0, 0, eps) - hdot(0, 0, -eps)) / (2 * eps),
+    ]
     row = m.A[m.state_index("h")]
     got = [row[m.state_index("u")], row[m.state_index(state)], row[m.state_index("theta")]]
     assert_allclose(got, grad, rtol=1e-7)
@@ -86,8 +105,7 @@ def test_height_row_is_the_gradient_of_the_nonlinear_climb_rate(base, state, te_
 
 @pytest.mark.parametrize("order", list(itertools.permutations(["alpha", "height", "gamma"])))
 def test_augmentations_commute_and_keep_original_channels(base, order):
-    ops = {"alpha": augment.alpha_for_w, "height": augment.add_height,
-           "gamma": augment.add_gamma}
+    ops = {"alpha": augment.alpha_for_w, "height": augment.add_height, "gamma": augment.add_gamma}
     m = base
     for op in order:
         m = ops[op](m)
@@ -117,14 +135,21 @@ def test_engine_lag_from_thrust_input(base):
 
 def test_engine_lag_from_explicit_derivatives_matches_thrust_input(base):
     no_tau = from_concise({k: v for k, v in F104.items() if not k.endswith("tau")}, V0=V0)
-    explicit = augment.add_engine_lag(no_tau, 4000.0, 0.6, x_tau=F104["x_tau"],
-                                      z_tau=F104["z_tau"], m_tau=F104["m_tau"])
+    explicit = augment.add_engine_lag(
+        no_tau, 4000.0, 0.6, x_tau=F104["x_tau"], z_tau=F104["z_tau"], m_tau=F104["m_tau"]
+    )
     via_input = augment.add_engine_lag(base, 4000.0, 0.6)
     assert_allclose(explicit.A, via_input.A)
     assert_allclose(explicit.B, via_input.B)
     # in α form (α̇ = ẇ / V0 picks up z_tau/V0), in either order
-    a1 = augment.add_engine_lag(augment.alpha_for_w(no_tau), 4000.0, 0.6,
-                                x_tau=F104["x_tau"], z_tau=F104["z_tau"], m_tau=F104["m_tau"])
+    a1 = augment.add_engine_lag(
+        augment.alpha_for_w(no_tau),
+        4000.0,
+        0.6,
+        x_tau=F104["x_tau"],
+        z_tau=F104["z_tau"],
+        m_tau=F104["m_tau"],
+    )
     a2 = augment.alpha_for_w(explicit)
     for out in a1.outputs:
         assert_allclose(G(a1, out, "epsilon"), G(a2, out, "epsilon"), rtol=RTOL)
@@ -133,8 +158,12 @@ def test_engine_lag_from_explicit_derivatives_matches_thrust_input(base):
 
 
 def test_engine_lag_feeds_az_through_wdot():
-    am = from_american(dict(Xu=-0.02, Zw=-0.6, Mw=-0.01, Mq=-0.5, Zeta=-30.0, Meta=-5.0),
-                       V0=600.0, theta_e=0.0, outputs=("u", "w", "q", "theta", "az"))
+    am = from_american(
+        dict(Xu=-0.02, Zw=-0.6, Mw=-0.01, Mq=-0.5, Zeta=-30.0, Meta=-5.0),
+        V0=600.0,
+        theta_e=0.0,
+        outputs=("u", "w", "q", "theta", "az"),
+    )
     m = augment.add_engine_lag(am, 3000.0, 0.5, x_tau=1e-3, z_tau=-2e-4, m_tau=1e-5)
     ref = S * G(m, "w", "epsilon") - 600.0 * G(m, "q", "epsilon")  # a_z = ẇ − Ue q (θe = 0)
     assert_allclose(G(m, "az", "epsilon"), ref, rtol=1e-8)
@@ -161,7 +190,8 @@ def test_series_components(base):
 
 def test_add_output_by_name(base):
     m = augment.add_output(base, "nz_like", {"w": 2.0, "q": -V0}, {"eta": 1.5}, unit="ft/s^2")
-    assert_allclose(G(m, "nz_like", "eta"), 2 * G(base, "w", "eta") - V0 * G(base, "q", "eta")
-                    + 1.5, rtol=RTOL)
+    assert_allclose(
+        G(m, "nz_like", "eta"), 2 * G(base, "w", "eta") - V0 * G(base, "q", "eta") + 1.5, rtol=RTOL
+    )
     with pytest.raises(ModelError, match="did you mean 'w'"):
         augment.add_output(base, "x", {"wdot": 1.0})

@@ -24,8 +24,12 @@ def test_cook_f104_table_in_american_form_gives_example_5_8():
     formulations of one aircraft: the characteristic polynomials must agree."""
     table = solve(load_model(EXAMPLES / "derivatives" / "cook_f104.toml"))
     book = solve(load_model(EXAMPLES / "f104_example58.toml"))
-    assert_allclose(np.sort_complex(table.denominator.roots),
-                    np.sort_complex(book.denominator.roots), rtol=1e-9, atol=1e-12)
+    assert_allclose(
+        np.sort_complex(table.denominator.roots),
+        np.sort_complex(book.denominator.roots),
+        rtol=1e-9,
+        atol=1e-12,
+    )
 
 
 def test_nelson_navion_modes_as_printed():

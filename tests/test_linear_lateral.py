@@ -47,9 +47,22 @@ def _mode(model, name):
 
 def _concise_navion(sideslip="beta", heading=False):
     """The concise form written from Nelson's numbers (per ft/s of v)."""
-    d = {"y_v": YB / V0, "y_phi": G, "y_r": -V0, "l_v": LB / V0, "l_p": LP, "l_r": LR,
-         "n_v": NB / V0, "n_p": NP, "n_r": NR, "y_zeta": YZ, "l_xi": LXI, "l_zeta": LZ,
-         "n_xi": NXI, "n_zeta": NZ}
+    d = {
+        "y_v": YB / V0,
+        "y_phi": G,
+        "y_r": -V0,
+        "l_v": LB / V0,
+        "l_p": LP,
+        "l_r": LR,
+        "n_v": NB / V0,
+        "n_p": NP,
+        "n_r": NR,
+        "y_zeta": YZ,
+        "l_xi": LXI,
+        "l_zeta": LZ,
+        "n_xi": NXI,
+        "n_zeta": NZ,
+    }
     return from_concise_lateral(d, V0=V0, sideslip=sideslip, heading=heading)
 
 
@@ -64,8 +77,13 @@ def _same_tfs(a: LinearModel, b: LinearModel, outputs, inputs=("xi", "zeta")):
     for o in outputs:
         for u in inputs:
             for s in S_POINTS:
-                assert_allclose(_freq(a, o, u, s), _freq(b, o, u, s), rtol=FORMS_RTOL,
-                                atol=1e-14, err_msg=f"{o}/{u} at s={s}")
+                assert_allclose(
+                    _freq(a, o, u, s),
+                    _freq(b, o, u, s),
+                    rtol=FORMS_RTOL,
+                    atol=1e-14,
+                    err_msg=f"{o}/{u} at s={s}",
+                )
 
 
 def test_nelson_navion_lateral_roots_as_printed():
@@ -90,8 +108,7 @@ def test_concise_american_and_laplace_forms_agree():
     assert_allclose(np.sort_complex(concise.poles()), ref, rtol=FORMS_RTOL)
     lap_poles = np.sort_complex(lap.poles())
     assert np.min(np.abs(lap_poles)) < 1e-12  # the heading root
-    assert_allclose(np.sort_complex(lap_poles[np.abs(lap_poles) > 1e-12]), ref,
-                    rtol=FORMS_RTOL)
+    assert_allclose(np.sort_complex(lap_poles[np.abs(lap_poles) > 1e-12]), ref, rtol=FORMS_RTOL)
     assert_allclose(american.A, concise.A, rtol=FORMS_RTOL, atol=1e-14)
     assert_allclose(american.B, concise.B, rtol=FORMS_RTOL, atol=1e-14)
     _same_tfs(american, concise, ("beta", "p", "r", "phi"))
@@ -99,8 +116,9 @@ def test_concise_american_and_laplace_forms_agree():
     # v and beta forms are one system: v = V0 beta
     v = _concise_navion(sideslip="v")
     for s in S_POINTS:
-        assert_allclose(_freq(v, "v", "zeta", s), V0 * _freq(concise, "beta", "zeta", s),
-                        rtol=FORMS_RTOL)
+        assert_allclose(
+            _freq(v, "v", "zeta", s), V0 * _freq(concise, "beta", "zeta", s), rtol=FORMS_RTOL
+        )
 
 
 #: A cross product of inertia for the primed/unprimed check (hypothetical for the Navion,
@@ -109,19 +127,35 @@ IX, IZ, IXZ = 1048.0, 3530.0, 120.0
 
 
 def _unprimed():
-    return {"Ybeta": YB, "Lbeta": LB, "Lp": LP, "Lr": LR, "Nbeta": NB, "Np": NP, "Nr": NR,
-            "Yzeta": YZ, "Lxi": LXI, "Lzeta": LZ, "Nxi": NXI, "Nzeta": NZ}
+    return {
+        "Ybeta": YB,
+        "Lbeta": LB,
+        "Lp": LP,
+        "Lr": LR,
+        "Nbeta": NB,
+        "Np": NP,
+        "Nr": NR,
+        "Yzeta": YZ,
+        "Lxi": LXI,
+        "Lzeta": LZ,
+        "Nxi": NXI,
+        "Nzeta": NZ,
+    }
 
 
 def test_primed_and_unprimed_agree_and_laplace_with_ixz():
     """Unprimed data with Ixz solved in descriptor form = the primed formula's model =
     a Laplace form carrying the cross-inertia s² terms."""
     un = _unprimed()
-    descriptor = from_american_lateral(un, V0=V0, g=G, Ix=IX, Iz=IZ, Ixz=IXZ,
-                                       sideslip="beta")
+    descriptor = from_american_lateral(un, V0=V0, g=G, Ix=IX, Iz=IZ, Ixz=IXZ, sideslip="beta")
     pr = dict(un)
-    for a, b in (("Lbeta", "Nbeta"), ("Lp", "Np"), ("Lr", "Nr"), ("Lxi", "Nxi"),
-                 ("Lzeta", "Nzeta")):
+    for a, b in (
+        ("Lbeta", "Nbeta"),
+        ("Lp", "Np"),
+        ("Lr", "Nr"),
+        ("Lxi", "Nxi"),
+        ("Lzeta", "Nzeta"),
+    ):
         pr[a], pr[b] = primed(un[a], un[b], IX, IZ, IXZ)
     formula = from_american_lateral(pr, V0=V0, g=G, primed=True, sideslip="beta")
     assert_allclose(descriptor.A, formula.A, rtol=FORMS_RTOL, atol=1e-14)
@@ -129,12 +163,15 @@ def test_primed_and_unprimed_agree_and_laplace_with_ixz():
     # Ixz really changes the model (the check is not vacuous)
     assert np.max(np.abs(descriptor.A - load_model(NAVION).A)) > 1e-2
     kx, kz = IXZ / IX, IXZ / IZ
-    P = [[[1.0, -YB / V0], [-G / V0], [1.0, 0.0]],
-         [[-LB], [1.0, -LP, 0.0], [-kx, -LR, 0.0]],
-         [[-NB], [-kz, -NP, 0.0], [1.0, -NR, 0.0]]]
+    P = [
+        [[1.0, -YB / V0], [-G / V0], [1.0, 0.0]],
+        [[-LB], [1.0, -LP, 0.0], [-kx, -LR, 0.0]],
+        [[-NB], [-kz, -NP, 0.0], [1.0, -NR, 0.0]],
+    ]
     Q = [[[0.0], [YZ / V0]], [[LXI], [LZ]], [[NXI], [NZ]]]
-    sys_ = laplace.check(P, Q, ["beta", "phi", "psi"], ["xi", "zeta"],
-                         rates={"p": "phi", "r": "psi"})
+    sys_ = laplace.check(
+        P, Q, ["beta", "phi", "psi"], ["xi", "zeta"], rates={"p": "phi", "r": "psi"}
+    )
     lap = laplace.realise(sys_, outputs=["beta", "p", "r", "phi"])
     _same_tfs(descriptor, lap, ("beta", "p", "r", "phi"))
 
@@ -154,12 +191,13 @@ def test_laplace_realisation_equals_cramers_rule_both_ways():
             got = sol.transfer_function(x, u).numerator.coefficients
             want = nums[(x, u)] / lead
             want = np.trim_zeros(want, "f")
-            assert_allclose(got, want, rtol=1e-8, atol=1e-10 * np.max(np.abs(want)),
-                            err_msg=f"{x}/{u}")
+            assert_allclose(
+                got, want, rtol=1e-8, atol=1e-10 * np.max(np.abs(want)), err_msg=f"{x}/{u}"
+            )
             for s in S_POINTS:
-                assert_allclose(_freq(m, x, u, s),
-                                np.polyval(nums[(x, u)], s) / np.polyval(den, s),
-                                rtol=1e-10)
+                assert_allclose(
+                    _freq(m, x, u, s), np.polyval(nums[(x, u)], s) / np.polyval(den, s), rtol=1e-10
+                )
     # the rates are the derivatives: p = s phi
     for s in S_POINTS:
         assert_allclose(_freq(m, "p", "xi", s), s * _freq(m, "phi", "xi", s), rtol=1e-10)
@@ -168,8 +206,7 @@ def test_laplace_realisation_equals_cramers_rule_both_ways():
 def test_laplace_any_degree_and_algebraic_unknowns():
     """A cubic entry, an algebraic unknown (degree 0 column) and a D term: the realisation
     still equals Cramer's rule, and an output at the highest derivative gets feed-through."""
-    P = [[[1.0, 2.0, 3.0, 4.0], [1.0]],
-         [[-1.0], [2.0]]]
+    P = [[[1.0, 2.0, 3.0, 4.0], [1.0]], [[-1.0], [2.0]]]
     Q = [[[1.0]], [[0.5]]]
     sys_ = laplace.check(P, Q, ["x", "y"], ["u"], rates={"xd": "x"})
     m = laplace.realise(sys_, outputs=["x", "y", "xd"])
@@ -178,8 +215,9 @@ def test_laplace_any_degree_and_algebraic_unknowns():
     assert_allclose(np.poly(m.A), den / den[0], rtol=1e-12)
     for s in S_POINTS:
         for v in ("x", "y"):
-            assert_allclose(_freq(m, v, "u", s),
-                            np.polyval(nums[(v, "u")], s) / np.polyval(den, s), rtol=1e-10)
+            assert_allclose(
+                _freq(m, v, "u", s), np.polyval(nums[(v, "u")], s) / np.polyval(den, s), rtol=1e-10
+            )
     assert m.D[m.output_index("y"), 0] != 0  # y = (0.5 + x)/2: feed-through from u
 
 
@@ -189,20 +227,39 @@ def _write(tmp_path, body: str) -> Path:
     return f
 
 
-@pytest.mark.parametrize("body, key, reason", [
-    ('P = [[[1.0, 1.0], [1.0]]]\nQ = [[[1.0]]]', "laplace.P", "square"),
-    ('P = [[[1.0, 1.0], [1.0]], [[1.0]]]\nQ = [[[1.0]], [[1.0]]]', "laplace.P[1]", "square"),
-    ('P = [[[1.0, 1.0], [0.0]], [[2.0, 2.0], [0.0]]]\nQ = [[[1.0]], [[1.0]]]', "laplace.P",
-     "singular"),
-    ('P = [[[1.0, 1.0], "x"], [[0.0], [1.0]]]\nQ = [[[1.0]], [[1.0]]]', "laplace.P[0][1]",
-     "coefficients"),
-    ('P = [[[1.0, 1.0], [0.0]], [[0.0], [1.0, 3.0]]]\nQ = [[[1.0, 0.0]], [[1.0]]]',
-     "laplace.Q[0][0]", "constants"),
-    ('P = [[[1.0, 1.0], [0.0]], [[0.0], [1.0, 3.0]]]\nQ = [[[1.0]], [[1.0]]]\n'
-     'outputs = ["a", "bogus"]', "laplace.outputs", "unknown output 'bogus'"),
-    ('P = [[[1.0, 1.0], [1.0, 0.0]], [[1.0, 2.0], [1.0, 3.0]]]\nQ = [[[1.0]], [[1.0]]]',
-     "laplace.P[*][0]", "not column-reduced"),
-])
+@pytest.mark.parametrize(
+    "body, key, reason",
+    [
+        ("P = [[[1.0, 1.0], [1.0]]]\nQ = [[[1.0]]]", "laplace.P", "square"),
+        ("P = [[[1.0, 1.0], [1.0]], [[1.0]]]\nQ = [[[1.0]], [[1.0]]]", "laplace.P[1]", "square"),
+        (
+            "P = [[[1.0, 1.0], [0.0]], [[2.0, 2.0], [0.0]]]\nQ = [[[1.0]], [[1.0]]]",
+            "laplace.P",
+            "singular",
+        ),
+        (
+            'P = [[[1.0, 1.0], "x"], [[0.0], [1.0]]]\nQ = [[[1.0]], [[1.0]]]',
+            "laplace.P[0][1]",
+            "coefficients",
+        ),
+        (
+            "P = [[[1.0, 1.0], [0.0]], [[0.0], [1.0, 3.0]]]\nQ = [[[1.0, 0.0]], [[1.0]]]",
+            "laplace.Q[0][0]",
+            "constants",
+        ),
+        (
+            "P = [[[1.0, 1.0], [0.0]], [[0.0], [1.0, 3.0]]]\nQ = [[[1.0]], [[1.0]]]\n"
+            'outputs = ["a", "bogus"]',
+            "laplace.outputs",
+            "unknown output 'bogus'",
+        ),
+        (
+            "P = [[[1.0, 1.0], [1.0, 0.0]], [[1.0, 2.0], [1.0, 3.0]]]\nQ = [[[1.0]], [[1.0]]]",
+            "laplace.P[*][0]",
+            "not column-reduced",
+        ),
+    ],
+)
 def test_laplace_errors_name_file_entry_and_reason(tmp_path, body, key, reason):
     f = _write(tmp_path, '[laplace]\nvariables = ["a", "b"]\ninputs = ["u"]\n' + body + "\n")
     with pytest.raises(ModelError) as exc:
@@ -215,8 +272,16 @@ def test_laplace_errors_name_file_entry_and_reason(tmp_path, body, key, reason):
 def test_cli_tf_json_of_a_laplace_file_has_the_model_schema(capsys):
     assert main(["tf", str(NAVION_LAPLACE), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"name", "states", "inputs", "outputs", "units", "denominator",
-                        "transfer_functions", "modes"}
+    assert set(out) == {
+        "name",
+        "states",
+        "inputs",
+        "outputs",
+        "units",
+        "denominator",
+        "transfer_functions",
+        "modes",
+    }
     assert [m["name"] for m in out["modes"]] == ["dutch roll", "roll", "spiral", "heading"]
     assert out["outputs"] == ["beta", "p", "r", "phi", "psi"]
     assert len(out["transfer_functions"]) == 10
@@ -233,8 +298,9 @@ def test_mode_names_in_a_six_dof_model():
     lat = _concise_navion(heading=True)
     A = block_diag(lon.A, lat.A)
     B = block_diag(lon.B, lat.B)
-    m = LinearModel.from_matrices(A, B, states=[*lon.states, *lat.states],
-                                  inputs=[*lon.inputs, *lat.inputs])
+    m = LinearModel.from_matrices(
+        A, B, states=[*lon.states, *lat.states], inputs=[*lon.inputs, *lat.inputs]
+    )
     names = [mo.name for mo in modes(m)]
     assert names[:5] == ["short period", "phugoid", "dutch roll", "roll", "spiral"]
     assert sorted(names[5:]) == ["heading", "height"]
@@ -262,9 +328,11 @@ def test_docs_mode_table_is_what_tf_prints(capsys):
     """docs/lateral.md quotes this table."""
     assert main(["tf", str(NAVION)]) == 0
     out = capsys.readouterr().out
-    for line in ("dutch roll  -0.48945 ± 2.3353j  2.386        0.20513  2.6906      1.4162",
-                 "roll        -8.4346             8.4346       -        -           0.082179",
-                 "spiral      -0.0087509          0.0087509    -        -           79.209"):
+    for line in (
+        "dutch roll  -0.48945 ± 2.3353j  2.386        0.20513  2.6906      1.4162",
+        "roll        -8.4346             8.4346       -        -           0.082179",
+        "spiral      -0.0087509          0.0087509    -        -           79.209",
+    ):
         assert line in out
     doc = (Path(__file__).parents[1] / "docs" / "lateral.md").read_text(encoding="utf-8")
     assert "dutch roll  -0.48945 ± 2.3353j  2.386        0.20513  2.6906      1.4162" in doc

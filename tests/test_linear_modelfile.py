@@ -59,8 +59,9 @@ def test_american_example_equals_example58():
         t58, tam = s58.transfer_function(out, "eta"), sam.transfer_function(out, "eta")
         # the example file's entries are printed to 4-5 digits
         assert tam.numerator.gain == pytest.approx(t58.numerator.gain, rel=2e-5)
-        assert_allclose(tam.numerator.coefficients, t58.numerator.coefficients, rtol=2e-5,
-                        atol=1e-9)
+        assert_allclose(
+            tam.numerator.coefficients, t58.numerator.coefficients, rtol=2e-5, atol=1e-9
+        )
     # a_z = ẇ − V0 q = −V0 γ̇ = −ḧ in level flight: N_az = −s² N_h
     h = sam.transfer_function("h", "eta").numerator.coefficients
     az = sam.transfer_function("az", "eta").numerator.coefficients
@@ -68,7 +69,9 @@ def test_american_example_equals_example58():
 
 
 def test_derivative_form_converts_degrees(tmp_path):
-    p = _write(tmp_path, """
+    p = _write(
+        tmp_path,
+        """
 [derivatives]
 notation = "American"
 V0 = 800.0
@@ -76,40 +79,76 @@ theta_e = 2.0
 Xu = -0.02
 Mw = -0.005
 outputs = ["u", "w", "q", "theta", "h", "az"]
-""")
+""",
+    )
     m = load_model(p)
     assert m.condition["theta_e"] == pytest.approx(math.radians(2.0))
     assert m.A[0, 3] == pytest.approx(-32.174 * math.cos(math.radians(2.0)))
-    conc = load_model(_write(tmp_path, """
+    conc = load_model(
+        _write(
+            tmp_path,
+            """
 [derivatives]
 notation = "concise"
 V0 = 300.0
 x_u = -0.1
 m_eta = -4.0
-"""))
+""",
+        )
+    )
     assert conc.states == ("u", "w", "q", "theta") and conc.B[2, 0] == -4.0
 
 
 BAD = {
-    "missing key": (GOOD_MODEL.replace('A = [[-1.0, 0.5], [0.0, -2.0]]\n', ""),
-                    ModelError, "model.A", "missing"),
-    "wrong shape": (GOOD_MODEL.replace("B = [[0.0], [1.0]]", "B = [[0.0], [1.0], [2.0]]"),
-                    ModelError, "model.B", "expected a 2x1 matrix"),
-    "ragged row": (GOOD_MODEL.replace("[0.0, -2.0]]", "[0.0]]"),
-                   ModelError, "model.A[1]", "row 1 has 1 entries"),
-    "non-numeric": (GOOD_MODEL.replace("0.5]", '"half"]'),
-                    ModelError, "model.A[0][1]", "'half'"),
-    "unknown model key": (GOOD_MODEL + "Bmat = 1\n", ConfigError, "model.Bmat",
-                          "unknown key 'Bmat'; did you mean"),
-    "unknown notation": ('[derivatives]\nnotation = "british"\nV0 = 300.0\n',
-                         ConfigError, "derivatives.notation", "american, concise"),
-    "singular M": ('[derivatives]\nnotation = "american"\nV0 = 300.0\ntheta_e = 0.0\n'
-                   "Zwdot = 1.0\n", ModelError, "derivatives.Zwdot", "singular"),
-    "missing V0": ('[derivatives]\nnotation = "american"\ntheta_e = 0.0\nXu = -0.1\n',
-                   ModelError, "derivatives.V0", "missing"),
-    "unknown derivative": ('[derivatives]\nnotation = "american"\nV0 = 300.0\n'
-                           "theta_e = 0.0\nMalpha = -3.0\n", ConfigError,
-                           "derivatives.Malpha", "American derivative"),
+    "missing key": (
+        GOOD_MODEL.replace("A = [[-1.0, 0.5], [0.0, -2.0]]\n", ""),
+        ModelError,
+        "model.A",
+        "missing",
+    ),
+    "wrong shape": (
+        GOOD_MODEL.replace("B = [[0.0], [1.0]]", "B = [[0.0], [1.0], [2.0]]"),
+        ModelError,
+        "model.B",
+        "expected a 2x1 matrix",
+    ),
+    "ragged row": (
+        GOOD_MODEL.replace("[0.0, -2.0]]", "[0.0]]"),
+        ModelError,
+        "model.A[1]",
+        "row 1 has 1 entries",
+    ),
+    "non-numeric": (GOOD_MODEL.replace("0.5]", '"half"]'), ModelError, "model.A[0][1]", "'half'"),
+    "unknown model key": (
+        GOOD_MODEL + "Bmat = 1\n",
+        ConfigError,
+        "model.Bmat",
+        "unknown key 'Bmat'; did you mean",
+    ),
+    "unknown notation": (
+        '[derivatives]\nnotation = "british"\nV0 = 300.0\n',
+        ConfigError,
+        "derivatives.notation",
+        "american, concise",
+    ),
+    "singular M": (
+        '[derivatives]\nnotation = "american"\nV0 = 300.0\ntheta_e = 0.0\nZwdot = 1.0\n',
+        ModelError,
+        "derivatives.Zwdot",
+        "singular",
+    ),
+    "missing V0": (
+        '[derivatives]\nnotation = "american"\ntheta_e = 0.0\nXu = -0.1\n',
+        ModelError,
+        "derivatives.V0",
+        "missing",
+    ),
+    "unknown derivative": (
+        '[derivatives]\nnotation = "american"\nV0 = 300.0\ntheta_e = 0.0\nMalpha = -3.0\n',
+        ConfigError,
+        "derivatives.Malpha",
+        "American derivative",
+    ),
     "no table": ("[modle]\nA = 1\n", ConfigError, "modle", "did you mean 'model'"),
     "not toml": ("[model\n", ConfigError, None, "not valid TOML"),
 }

@@ -27,9 +27,19 @@ COEF_RTOL = 1e-9
 NUM_DUST = 1e-10
 
 #: The F-104 concise derivatives behind Example 5.8 (w form); V0 = 305 ft/s.
-F104 = dict(x_u=-0.0352, x_w=32.6342 / 305, x_theta=-32.2, z_u=-7.016e-4 * 305, z_w=-0.44,
-            z_q=305.0, m_u=1.198e-4, m_w=-4.6829 / 305, m_q=-0.4498, z_eta=-0.0725 * 305,
-            m_eta=-4.658)
+F104 = dict(
+    x_u=-0.0352,
+    x_w=32.6342 / 305,
+    x_theta=-32.2,
+    z_u=-7.016e-4 * 305,
+    z_w=-0.44,
+    z_q=305.0,
+    m_u=1.198e-4,
+    m_w=-4.6829 / 305,
+    m_q=-0.4498,
+    z_eta=-0.0725 * 305,
+    m_eta=-4.658,
+)
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +62,7 @@ def _ss2tf(model: LinearModel, out: str, inp: str):
     num, den = scipy.signal.ss2tf(model.A, model.B, model.C[[i]], model.D[[i]], input=j)
     num = num[0]
     big = np.nonzero(np.abs(num) > NUM_DUST * np.abs(num).max())[0]
-    return num[big[0]:], den
+    return num[big[0] :], den
 
 
 def test_denominator_is_det_sI_minus_A(ex58, sol58):
@@ -68,8 +78,9 @@ def test_every_numerator_matches_scipy_ss2tf(ex58, sol58):
     for t in sol58.transfer_functions:
         ref, _ = _ss2tf(ex58, t.output, t.input)
         got = t.numerator.coefficients
-        assert_allclose(got, ref, rtol=1e-7, atol=1e-9 * np.abs(ref).max(),
-                        err_msg=f"{t.output}/{t.input}")
+        assert_allclose(
+            got, ref, rtol=1e-7, atol=1e-9 * np.abs(ref).max(), err_msg=f"{t.output}/{t.input}"
+        )
         assert t.numerator.gain == pytest.approx(ref[0], rel=1e-9)
 
 
@@ -85,19 +96,24 @@ def test_height_integrator_cancels_except_in_h(sol58):
 
 
 def test_uaqt_equal_the_fourth_order_model(ex58, sol58):
-    four = LinearModel.from_matrices(ex58.A[:4, :4], ex58.B[:4], states=ex58.states[:4],
-                                     inputs=ex58.inputs)
+    four = LinearModel.from_matrices(
+        ex58.A[:4, :4], ex58.B[:4], states=ex58.states[:4], inputs=ex58.inputs
+    )
     sol4 = solve(four)
-    assert_allclose(sorted(sol58.denominator.roots, key=lambda r: (abs(r), r.imag))[1:],
-                    sorted(sol4.denominator.roots, key=lambda r: (abs(r), r.imag)), rtol=1e-9)
+    assert_allclose(
+        sorted(sol58.denominator.roots, key=lambda r: (abs(r), r.imag))[1:],
+        sorted(sol4.denominator.roots, key=lambda r: (abs(r), r.imag)),
+        rtol=1e-9,
+    )
     for out in four.outputs:
         n5, n4 = sol58.transfer_function(out, "eta"), sol4.transfer_function(out, "eta")
         assert n5.numerator.gain == pytest.approx(n4.numerator.gain, rel=1e-9)
         r5 = list(n5.numerator.roots)
         r5.remove(0j)  # the cancelled height root
         key = lambda r: (abs(r), r.imag)  # noqa: E731
-        assert_allclose(sorted(r5, key=key), sorted(n4.numerator.roots, key=key),
-                        rtol=1e-8, atol=1e-12)
+        assert_allclose(
+            sorted(r5, key=key), sorted(n4.numerator.roots, key=key), rtol=1e-8, atol=1e-12
+        )
         # and the python-control objects agree as functions of s
         s = np.array([0.3j, 1.0 + 2j, -0.2 + 0.5j])
         assert_allclose(sol58.tf(out, "eta")(s), four.tf(out, "eta")(s), rtol=1e-9)
@@ -118,15 +134,22 @@ def test_zero_root_stays_clean_in_rotated_coordinates(ex58, sol58):
     rng = np.random.default_rng(5)
     T = np.linalg.qr(rng.standard_normal((5, 5)))[0] @ np.diag([1.0, 300.0, 2.0, 1.0, 0.01])
     Ti = np.linalg.inv(T)
-    rot = LinearModel.from_matrices(T @ ex58.A @ Ti, T @ ex58.B, ex58.C @ Ti, ex58.D,
-                                    states=[f"z{k}" for k in range(5)], inputs=["eta"],
-                                    outputs=ex58.outputs)
+    rot = LinearModel.from_matrices(
+        T @ ex58.A @ Ti,
+        T @ ex58.B,
+        ex58.C @ Ti,
+        ex58.D,
+        states=[f"z{k}" for k in range(5)],
+        inputs=["eta"],
+        outputs=ex58.outputs,
+    )
     assert np.abs(np.linalg.eigvals(rot.A)).min() > 0  # the zero really is smeared
     sol = solve(rot)
     assert sum(1 for r in sol.denominator.roots if r == 0) == 1
     for t, t0 in zip(sol.transfer_functions, sol58.transfer_functions, strict=True):
-        assert [r == 0 for r in t.numerator.roots].count(True) == \
-            [r == 0 for r in t0.numerator.roots].count(True), t.output
+        assert [r == 0 for r in t.numerator.roots].count(True) == [
+            r == 0 for r in t0.numerator.roots
+        ].count(True), t.output
         assert t.numerator.gain == pytest.approx(t0.numerator.gain, rel=1e-6)
 
 
@@ -175,8 +198,7 @@ def test_engine_and_actuator_modes():
 
 def test_json_schema(ex58, sol58):
     doc = json.loads(json.dumps(solution_to_json(sol58)))  # survives a JSON round trip
-    assert {"states", "inputs", "outputs", "denominator", "transfer_functions",
-            "modes"} <= set(doc)
+    assert {"states", "inputs", "outputs", "denominator", "transfer_functions", "modes"} <= set(doc)
     assert doc["states"] == list(ex58.states) and doc["outputs"] == list(ex58.outputs)
     assert doc["denominator"]["gain"] == 1.0
     assert len(doc["denominator"]["roots"]) == 5
@@ -197,8 +219,10 @@ def test_format_prints_the_book_form(sol58):
     den = next(line for line in text.splitlines() if "Δ(s) =" in line)
     # s, then the phugoid and short-period quadratics with their coefficients
     sp, ph = sol58.modes[0], sol58.modes[1]
-    assert den.split("= ")[1] == (f"s (s^2 + {2 * ph.zeta * ph.wn:.4g} s + {ph.wn ** 2:.4g}) "
-                                  f"(s^2 + {2 * sp.zeta * sp.wn:.4g} s + {sp.wn ** 2:.4g})")
+    assert den.split("= ")[1] == (
+        f"s (s^2 + {2 * ph.zeta * ph.wn:.4g} s + {ph.wn**2:.4g}) "
+        f"(s^2 + {2 * sp.zeta * sp.wn:.4g} s + {sp.wn**2:.4g})"
+    )
     theta = next(line for line in text.splitlines() if "N_eta^theta" in line)
     assert theta.split("= ")[1].startswith("-4.658 s (s + ")
     assert theta.endswith("[rad/rad]")
@@ -212,13 +236,19 @@ def test_high_relative_degree_in_scrambled_coordinates():
     rng = np.random.default_rng(11)
     T = rng.standard_normal((4, 4)) * np.array([1.0, 30.0, 0.1, 3.0])
     Ti = np.linalg.inv(T)
-    m = LinearModel.from_matrices(T @ sys.A @ Ti, T @ sys.B, sys.C @ Ti, sys.D,
-                                  states=["a", "b", "c", "d"], inputs=["x"], outputs=["y"])
+    m = LinearModel.from_matrices(
+        T @ sys.A @ Ti,
+        T @ sys.B,
+        sys.C @ Ti,
+        sys.D,
+        states=["a", "b", "c", "d"],
+        inputs=["x"],
+        outputs=["y"],
+    )
     t = solve(m).transfer_function("y", "x").numerator
     assert t.gain == pytest.approx(2.0, rel=1e-9)
     assert len(t.roots) == 1 and t.roots[0] == pytest.approx(-3.0, rel=1e-9)
-    assert_allclose(sorted(r.real for r in solve(m).denominator.roots), [-5, -4, -2, -1],
-                    rtol=1e-9)
+    assert_allclose(sorted(r.real for r in solve(m).denominator.roots), [-5, -4, -2, -1], rtol=1e-9)
 
 
 def test_identically_zero_numerator():
@@ -238,5 +268,5 @@ def test_example58_modes_match_the_classical_approximations(sol58):
     sp, ph = sol58.modes[0], sol58.modes[1]
     # approximations neglect couplings of order (phugoid/short-period frequency)²: a few %
     assert ph.wn == pytest.approx(np.sqrt(2) * 32.2 / 305.0, rel=0.02)
-    assert sp.wn ** 2 == pytest.approx((-0.44) * (-0.4498) + 4.6829, rel=0.02)
+    assert sp.wn**2 == pytest.approx((-0.44) * (-0.4498) + 4.6829, rel=0.02)
     assert 2 * sp.zeta * sp.wn == pytest.approx(0.44 + 0.4498, rel=0.02)

@@ -207,8 +207,9 @@ def test_inclined_thrust_line_gives_z_tau_and_its_moment():
     np.testing.assert_allclose(td["x_tau"], math.cos(kappa) / op.mass_slug, rtol=1e-12)
     np.testing.assert_allclose(td["z_tau"], -math.sin(kappa) / op.mass_slug, rtol=1e-12)
     x, _, z = s.engine_arm_ft(0)
-    np.testing.assert_allclose(td["m_tau"], (z * math.cos(kappa) + x * math.sin(kappa))
-                               / op.iyy_slugft2, rtol=1e-12)
+    np.testing.assert_allclose(
+        td["m_tau"], (z * math.cos(kappa) + x * math.sin(kappa)) / op.iyy_slugft2, rtol=1e-12
+    )
     # this session was modified after loading, so a scratch copy cannot reproduce it
     with pytest.raises(TrimError, match="in_place"):
         linearize(s, op)
@@ -221,8 +222,20 @@ def test_model_names_units_condition(models, trimmed):
     m = models("A4")
     assert m.states == STATES and m.inputs == ("eta", "tau") and m.outputs == STATES
     assert m.units["eta"] == "rad" and m.units["tau"] == "lbf" and m.units["q"] == "rad/s"
-    for k in ("V0", "Ue", "We", "theta_e", "alpha_e", "gamma_e", "altitude_ft", "mach",
-              "aircraft", "mass", "Iyy", "trim"):
+    for k in (
+        "V0",
+        "Ue",
+        "We",
+        "theta_e",
+        "alpha_e",
+        "gamma_e",
+        "altitude_ft",
+        "mach",
+        "aircraft",
+        "mass",
+        "Iyy",
+        "trim",
+    ):
         assert k in m.condition
     assert m.condition["trim"] is op and m.condition["aircraft"] == "A4"
     np.testing.assert_allclose(m.condition["mach"], 0.7, rtol=1e-9)
@@ -245,13 +258,18 @@ def test_default_linearize_leaves_the_session_alone(trimmed):
 def test_in_place_linearize_leaves_the_trimmed_airframe(trimmed):
     s, op = trimmed("737")
     linearize(s, op, in_place=True)
-    for k, p in (("u", "velocities/u-fps"), ("w", "velocities/w-fps"),
-                 ("theta", "attitude/theta-rad")):
+    for k, p in (
+        ("u", "velocities/u-fps"),
+        ("w", "velocities/w-fps"),
+        ("theta", "attitude/theta-rad"),
+    ):
         np.testing.assert_allclose(s.get(p), op.states[k], rtol=1e-13)
     for k in ("udot", "wdot", "qdot"):
-        np.testing.assert_allclose(s.get(f"accelerations/{k}-" + ("ft_sec2" if k[0] in "uw"
-                                                                  else "rad_sec2")),
-                                   op.residuals[k], atol=1e-9)
+        np.testing.assert_allclose(
+            s.get(f"accelerations/{k}-" + ("ft_sec2" if k[0] in "uw" else "rad_sec2")),
+            op.residuals[k],
+            atol=1e-9,
+        )
 
 
 def test_augmented_model_rows_against_jsbsim_and_geometry(models, trimmed):
@@ -259,8 +277,17 @@ def test_augmented_model_rows_against_jsbsim_and_geometry(models, trimmed):
 
     s, op = trimmed("A4")
     base = models("A4")
-    fit = EngineFit(k_tau=8000.0, T_tau=0.5, delay=0.0, rms_residual=0.0, fit_percent=100.0,
-                    step=0.01, kind="turbine", time=np.zeros(1), thrust=np.zeros(1))
+    fit = EngineFit(
+        k_tau=8000.0,
+        T_tau=0.5,
+        delay=0.0,
+        rms_residual=0.0,
+        fit_percent=100.0,
+        step=0.01,
+        kind="turbine",
+        time=np.zeros(1),
+        thrust=np.zeros(1),
+    )
     aug = augmented_model(s, op, fit, model=base)
     assert aug.states == ("u", "w", "q", "theta", "h", "tau")
     assert aug.inputs == ("eta", "epsilon")
@@ -272,8 +299,9 @@ def test_augmented_model_rows_against_jsbsim_and_geometry(models, trimmed):
     # height row against JSBSim's own h-dot for perturbed u, w, theta
     snap = TrimSnapshot(scratch_session(s, op))
     hdot = snap.session.node("velocities/h-dot-fps")
-    for j, (key, h) in enumerate((("ic/u-fps", 0.1), ("ic/w-fps", 0.1), (None, 0),
-                                  ("ic/theta-rad", 1e-4))):
+    for j, (key, h) in enumerate(
+        (("ic/u-fps", 0.1), ("ic/w-fps", 0.1), (None, 0), ("ic/theta-rad", 1e-4))
+    ):
         if key is None:
             continue
         snap.evaluate({key: h})
@@ -303,8 +331,7 @@ def test_bad_inputs_give_clear_errors(trimmed):
 def test_cli_linearize_json(capsys):
     assert main(["linearize", "A4", "--altitude", "15000", "--mach", "0.7", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    for key in ("aircraft", "condition", "trim", "states", "inputs", "A", "B", "modes",
-                "engine"):
+    for key in ("aircraft", "condition", "trim", "states", "inputs", "A", "B", "modes", "engine"):
         assert key in out
     assert out["states"] == ["u", "w", "q", "theta", "h", "tau"]
     assert out["inputs"] == ["eta", "epsilon"]
@@ -312,8 +339,7 @@ def test_cli_linearize_json(capsys):
     eig = np.linalg.eigvals(np.array(out["A"]))
     names = {m["name"]: m for m in out["modes"]}
     sp = names["short period"]
-    np.testing.assert_allclose(sp["wn"], np.max(np.abs(eig[np.abs(eig.imag) > 0])),
-                               rtol=1e-9)
+    np.testing.assert_allclose(sp["wn"], np.max(np.abs(eig[np.abs(eig.imag) > 0])), rtol=1e-9)
     assert {"short period", "phugoid", "engine", "height"} <= set(names)
 
 

@@ -31,8 +31,9 @@ def test_shapes_have_the_right_area_and_edges():
     # 3-2-1-1: +3 -2 +1 -1 units -> net +1 unit
     assert area(ThreeTwoOneOne(1.0, start=1.0, unit=0.5)) == pytest.approx(0.5, abs=1e-9)
     assert Step(0.1, start=2.0)(np.array([1.99, 2.0, 5.0])).tolist() == [0.0, 0.1, 0.1]
-    assert_allclose(Ramp(1.0, start=1.0, duration=2.0)(np.array([0.0, 2.0, 3.0, 9.0])),
-                    [0.0, 0.5, 1.0, 1.0])
+    assert_allclose(
+        Ramp(1.0, start=1.0, duration=2.0)(np.array([0.0, 2.0, 3.0, 9.0])), [0.0, 0.5, 1.0, 1.0]
+    )
     assert ThreeTwoOneOne(1.0, start=1.0, unit=0.5).end == pytest.approx(4.5)
 
 
@@ -40,8 +41,7 @@ def test_composition_and_manoeuvre_sampling():
     s = Step(0.01, start=1.0) + 2 * Pulse(0.005, start=3.0, width=1.0).delayed(1.0)
     v = s(np.array([0.5, 1.5, 4.5, 6.0]))
     assert_allclose(v, [0.0, 0.01, 0.02, 0.01])
-    m = Manoeuvre({"elevator": Doublet(math.radians(0.5)), "throttle": Step(0.02)},
-                  duration=10.0)
+    m = Manoeuvre({"elevator": Doublet(math.radians(0.5)), "throttle": Step(0.02)}, duration=10.0)
     assert set(m.inputs) == {"eta", "epsilon"}
     samples = m.scaled(2.0).sample(T)
     assert samples["eta"].max() == pytest.approx(math.radians(1.0))

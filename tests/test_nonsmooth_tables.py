@@ -33,11 +33,15 @@ CDWBH = ((0.0, 0.0052), (0.0175, 0.0099), (0.0349, 0.0162))
 
 _EDITS = {
     "c172p": ("<value>0.1700</value>", "<value>0.0</value>", "aero/coefficient/CDbeta"),
-    "J3Cub": ("""              -0.26    0.0500
+    "J3Cub": (
+        """              -0.26    0.0500
                0.00    0.0000
-               0.26    0.0500""", """              -0.26    0.0000
+               0.26    0.0500""",
+        """              -0.26    0.0000
                0.00    0.0000
-               0.26    0.0000""", "aero/force/Drag_beta"),
+               0.26    0.0000""",
+        "aero/force/Drag_beta",
+    ),
 }
 
 
@@ -53,7 +57,7 @@ def smooth_dir(tmp_path_factory):
         text = xml.read_text()
         i = text.index(where)
         j = text.index(old, i)
-        xml.write_text(text[:j] + new + text[j + len(old):])
+        xml.write_text(text[:j] + new + text[j + len(old) :])
     return root
 
 
@@ -101,8 +105,9 @@ def test_c172p_x_w_kink_is_the_drag_tables_alpha_breakpoint():
 
 @pytest.mark.jsbsim
 @pytest.mark.slow
-def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(smooth_dir,
-                                                                              monkeypatch):
+def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(
+    smooth_dir, monkeypatch
+):
     """c172p 95 KTAS (α 0.0258 rad, between CDwbh rows): the even part of u is ~8 % of the
     peak at 0.02° and at 0.1° (first order: a kink at the trim); without the |β| drag it is
     ~0.1 % at 0.02° and grows in proportion to the amplitude (second order)."""
@@ -118,13 +123,17 @@ def test_even_part_is_first_order_with_the_beta_kink_and_second_order_without(sm
 
 @pytest.mark.jsbsim
 @pytest.mark.slow
-@pytest.mark.parametrize("cond", [FlightCondition("c172p", 5000, ktas=95),
-                                  FlightCondition("J3Cub", 3000, ktas=65)],
-                         ids=["c172p-95", "J3Cub"])
+@pytest.mark.parametrize(
+    "cond",
+    [FlightCondition("c172p", 5000, ktas=95), FlightCondition("J3Cub", 3000, ktas=65)],
+    ids=["c172p-95", "J3Cub"],
+)
 def test_fit_bar_is_met_where_the_tables_are_smooth(cond, smooth):
     """u, h, θ fit ≥ 92 % at a 0.05° doublet and a 0.5 % throttle step (docs/linearize.md)."""
-    expect = {"c172p": ((99.8, 99.7, 99.5), (95.6, 99.0, 98.6)),
-              "J3Cub": ((99.9, 99.8, 99.6), (96.3, 99.4, 99.2))}[cond.aircraft]
+    expect = {
+        "c172p": ((99.8, 99.7, 99.5), (95.6, 99.0, 98.6)),
+        "J3Cub": ((99.9, 99.8, 99.6), (96.3, 99.4, 99.2)),
+    }[cond.aircraft]
     for spec, want in zip((DOUBLET, STEP), expect, strict=True):
         f = fits(cond, spec)
         assert min(f.values()) >= FIT_BAR, (spec["input"], f)
@@ -134,16 +143,36 @@ def test_fit_bar_is_met_where_the_tables_are_smooth(cond, smooth):
 #: docs/linearize.md's table on the stock aircraft: u, h, θ fit [%] and the even part of u, h
 #: [% of peak].
 STOCK = {
-    "c172p 100 doublet": (FlightCondition("c172p", 5000, ktas=100), DOUBLET,
-                          (77.7, 65.1, 91.6), (16.7, 28.6)),
-    "c172p 100 throttle": (FlightCondition("c172p", 5000, ktas=100), STEP,
-                           (95.5, 96.7, 93.8), (2.2, 2.5)),
-    "c172p 95 doublet": (FlightCondition("c172p", 5000, ktas=95), DOUBLET,
-                         (90.6, 84.3, 96.0), (7.9, 14.6)),
-    "J3Cub doublet": (FlightCondition("J3Cub", 3000, ktas=65), DOUBLET,
-                      (91.0, 82.4, 95.2), (8.0, 14.2)),
-    "J3Cub throttle": (FlightCondition("J3Cub", 3000, ktas=65), STEP,
-                       (80.3, 88.8, 81.6), (8.0, 7.5)),
+    "c172p 100 doublet": (
+        FlightCondition("c172p", 5000, ktas=100),
+        DOUBLET,
+        (77.7, 65.1, 91.6),
+        (16.7, 28.6),
+    ),
+    "c172p 100 throttle": (
+        FlightCondition("c172p", 5000, ktas=100),
+        STEP,
+        (95.5, 96.7, 93.8),
+        (2.2, 2.5),
+    ),
+    "c172p 95 doublet": (
+        FlightCondition("c172p", 5000, ktas=95),
+        DOUBLET,
+        (90.6, 84.3, 96.0),
+        (7.9, 14.6),
+    ),
+    "J3Cub doublet": (
+        FlightCondition("J3Cub", 3000, ktas=65),
+        DOUBLET,
+        (91.0, 82.4, 95.2),
+        (8.0, 14.2),
+    ),
+    "J3Cub throttle": (
+        FlightCondition("J3Cub", 3000, ktas=65),
+        STEP,
+        (80.3, 88.8, 81.6),
+        (8.0, 7.5),
+    ),
 }
 
 

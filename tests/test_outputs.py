@@ -47,10 +47,8 @@ def _states_from_jsbsim(model, nl):
     coupling = model.condition.get("atmosphere_coupling", {})
     x = {s: nl[s] for s in ("u", "w", "q", "theta", "h")}
     if "v" in model.states:  # the 6-DoF model of a turning propeller: v = V0 β to first order
-        x.update({s: nl[s] for s in ("p", "r", "phi", "psi")}, v=model.condition["V0"]
-                 * nl["beta"])
-    engine_thrust = nl["tau"] - sum(coupling.get(f"T_{s}", 0.0) * nl[s]
-                                    for s in ("u", "w", "h"))
+        x.update({s: nl[s] for s in ("p", "r", "phi", "psi")}, v=model.condition["V0"] * nl["beta"])
+    engine_thrust = nl["tau"] - sum(coupling.get(f"T_{s}", 0.0) * nl[s] for s in ("u", "w", "h"))
     if "tau" in model.states:
         x["tau"] = engine_thrust
     else:
@@ -62,8 +60,10 @@ def _states_from_jsbsim(model, nl):
                 assert model.C[model.output_index(out), model.state_index("map")] == 0.0
         x["rpm"] = engine_thrust / c["rpm"]
         x["map"] = np.zeros_like(engine_thrust)
-    return (np.array([x[s] for s in model.states]),
-            np.array([nl[i] if i in nl.names else np.zeros(nl.n) for i in model.inputs]))
+    return (
+        np.array([x[s] for s in model.states]),
+        np.array([nl[i] if i in nl.names else np.zeros(nl.n) for i in model.inputs]),
+    )
 
 
 #: The output rows checked (the lateral ones of a 6-DoF model are its states but a_y).
@@ -109,19 +109,22 @@ def test_az_excludes_the_gravity_gradient(validator):
     assert coupling["g_h"] == pytest.approx(-2 * 32.17 / 20.9e6, rel=0.05)
     k, ih = model.output_index("az"), model.state_index("h")
     assert model.C[k, ih] == pytest.approx(
-        coupling["z_h"] - math.cos(op.theta_e) * coupling["g_h"], rel=1e-12)
+        coupling["z_h"] - math.cos(op.theta_e) * coupling["g_h"], rel=1e-12
+    )
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("aircraft, altitude, mach", [("A4", 15000.0, 0.7),
-                                                      ("787-8", 35000.0, 0.8),
-                                                      ("MD11", 30000.0, 0.8)])
+@pytest.mark.parametrize(
+    "aircraft, altitude, mach",
+    [("A4", 15000.0, 0.7), ("787-8", 35000.0, 0.8), ("MD11", 30000.0, 0.8)],
+)
 def test_az_fit_on_a_small_throttle_step(aircraft, altitude, mach):
     """A 0.2 % throttle step: a_z fits ≥ 95 % (it fitted −23 % on the 787-8 and 74 % on the
     MD11 while the row lacked z_h); u, θ and h ≥ 90 % (the MD11's u is 91 %)."""
     v = Validator()
-    r = v.validate(FlightCondition(aircraft, altitude, mach=mach),
-                   manoeuvre_from_spec(MANOEUVRES["throttle"]))
+    r = v.validate(
+        FlightCondition(aircraft, altitude, mach=mach), manoeuvre_from_spec(MANOEUVRES["throttle"])
+    )
     assert r.comparison.channel("az").metrics.fit_percent >= 95.0
     for ch in ("u", "theta", "h"):
         assert r.comparison.channel(ch).metrics.fit_percent >= 90.0, ch

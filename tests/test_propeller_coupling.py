@@ -52,8 +52,10 @@ def _propeller_ixx(session) -> float:
     from linval.nonlinear.session import _find_file, _search_dirs
 
     eng = session.engines[0]
-    path = _find_file(eng.thruster, _search_dirs(Path(session.info.path),
-                                                 session.info.based_on, "Engines", "engine"))
+    path = _find_file(
+        eng.thruster,
+        _search_dirs(Path(session.info.path), session.info.based_on, "Engines", "engine"),
+    )
     return float(ET.parse(path).getroot().findtext("ixx"))
 
 
@@ -98,8 +100,9 @@ def test_coupled_model_has_the_book_modes_of_both_axes(models, ac):
         assert abs(a - b) <= 4e-3 * abs(b), (name, a, b)
     alone = complex(ref["spiral"].eigenvalues[0]).real
     if ac == "c172p":
-        np.testing.assert_allclose([complex(got["spiral"].eigenvalues[0]).real, alone],
-                                   [-0.0196, -0.0190], atol=5e-5)
+        np.testing.assert_allclose(
+            [complex(got["spiral"].eigenvalues[0]).real, alone], [-0.0196, -0.0190], atol=5e-5
+        )
         assert abs(complex(got["heading"].eigenvalues[0])) < 1e-4
         docs = {"phugoid": -0.0250 + 0.2506j, "dutch roll": -0.423 + 2.242j, "roll": -6.25}
         for name, want in docs.items():  # docs/linearize.md
@@ -108,8 +111,9 @@ def test_coupled_model_has_the_book_modes_of_both_axes(models, ac):
     else:
         assert "spiral" not in got and "heading" not in got
         pair = complex(max(got["oscillatory (phi)"].eigenvalues, key=lambda z: complex(z).imag))
-        np.testing.assert_allclose([pair.real, pair.imag, alone], [-0.00055, 0.00144, -0.00118],
-                                   atol=3e-5)
+        np.testing.assert_allclose(
+            [pair.real, pair.imag, alone], [-0.00055, 0.00144, -0.00118], atol=3e-5
+        )
     assert all(complex(z).real < 1e-4 for m in cm.modes for z in m.eigenvalues)
 
 
@@ -124,10 +128,15 @@ def test_kinematics_at_the_trims_bank_and_the_heading_column(models):
     v, cm, _, _ = models["c172p"]
     m, phi_e = cm.model, cm.op.states["phi"]
     assert m.A[m.state_index("theta"), m.state_index("r")] == pytest.approx(-math.sin(phi_e))
-    np.testing.assert_allclose(m.A[m.state_index("w"), m.state_index("psi")],
-                               -2 * 7.292115e-5 * cm.op.V0, rtol=0.02)
-    odd = [fly_both_axes(v, C172, {"input": "xi", "shape": "doublet",
-                                   "amplitude": sign * math.radians(0.2)}) for sign in (1, -1)]
+    np.testing.assert_allclose(
+        m.A[m.state_index("w"), m.state_index("psi")], -2 * 7.292115e-5 * cm.op.V0, rtol=0.02
+    )
+    odd = [
+        fly_both_axes(
+            v, C172, {"input": "xi", "shape": "doublet", "amplitude": sign * math.radians(0.2)}
+        )
+        for sign in (1, -1)
+    ]
     part = {c: (odd[0][c] - odd[1][c]) / 2 for c in ("theta", "q", "r")}
     k = slice(10, 1200)
     rate = np.gradient(part["theta"], odd[0].time)[k]
@@ -153,8 +162,9 @@ def test_gyroscopic_terms_are_in_the_airframe_derivatives(models):
     np.testing.assert_allclose(A[q, r], H / s.get("inertia/iyy-slugs_ft2"), rtol=0.01)
     gyro_r = (inverse_inertia(s) @ np.array([0.0, -H]))[1]
     assert abs(A[r, q] - gyro_r) < 0.02
-    np.testing.assert_allclose([H / s.get("inertia/iyy-slugs_ft2"), gyro_r], [0.274, -0.150],
-                               atol=1e-3)
+    np.testing.assert_allclose(
+        [H / s.get("inertia/iyy-slugs_ft2"), gyro_r], [0.274, -0.150], atol=1e-3
+    )
     np.testing.assert_allclose([A[q, r], A[r, q]], [0.272, -0.134], atol=1e-3)
 
 
@@ -198,8 +208,9 @@ def test_without_a_6dof_model_the_longitudinal_one_is_used_and_said(monkeypatch)
         raise LinvalError("c172p: aileron: the surface does not move when commanded")
 
     monkeypatch.setattr(lateral, "linearize_axis", no_surfaces)
-    r = Validator().validate(C172, manoeuvre_from_spec(
-        {"input": "throttle", "shape": "step", "amplitude": 0.005}, 30.0))
+    r = Validator().validate(
+        C172, manoeuvre_from_spec({"input": "throttle", "shape": "step", "amplitude": 0.005}, 30.0)
+    )
     assert "p" not in r.condition_model.model.states
     note = r.condition_model.model.condition["axes_note"]
     assert "longitudinal model is used" in note and "does not move" in note

@@ -22,7 +22,8 @@ def test_example_checks_one_pass_one_readable_failure(pytester):
 
 
 def test_python_api_failure_message_is_the_table(pytester):
-    pytester.makepyfile(test_user="""
+    pytester.makepyfile(
+        test_user="""
         import pytest
         from linval.testing import LinearModelMismatch, assert_linear_holds
 
@@ -36,14 +37,18 @@ def test_python_api_failure_message_is_the_table(pytester):
                 tight = {"channels": {"q": {"peak_deg": 1e-4}}}
                 assert_linear_holds("A4", altitude=15000, mach=0.7, amplitude="0.5deg",
                                     outputs=["q"], tolerance=tight)
-    """)
+    """
+    )
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     result.assert_outcomes(passed=2)
 
 
 def test_bad_check_file_names_file_key_and_reason(pytester):
-    pytester.makefile(".toml", linval_bad='[[check]]\naircraft = "A4"\naltitude = 1000\n'
-                      'mach = 0.5\namplitude = "0.1deg"\nshap = "doublet"\n')
+    pytester.makefile(
+        ".toml",
+        linval_bad='[[check]]\naircraft = "A4"\naltitude = 1000\n'
+        'mach = 0.5\namplitude = "0.1deg"\nshap = "doublet"\n',
+    )
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     # a bad file is a collection error (exit 2, like linval's own), not a failed check
     result.assert_outcomes(errors=1)

@@ -32,16 +32,33 @@ MIN_COLOURS = 8
 SP = complex(-1.2, 3.8)
 Q2 = 60.0
 CHANNELS = ("u", "alpha", "q", "theta", "h", "gamma", "tau", "az")
-SCALE = {"u": 20.0, "alpha": 1.0, "q": 3.0, "theta": 1.0, "h": 500.0, "gamma": 0.8,
-         "tau": 5000.0, "az": 60.0}
+SCALE = {
+    "u": 20.0,
+    "alpha": 1.0,
+    "q": 3.0,
+    "theta": 1.0,
+    "h": 500.0,
+    "gamma": 0.8,
+    "tau": 5000.0,
+    "az": 60.0,
+}
 
 
 #: Peak bounds on every channel, each on its own (no Part 60 alternatives): the report's
 #: machinery is tested here, not the rules (tests/test_verdict.py).
-PEAK_BOUNDS = {"name": "part60", "channels": {
-    "q": {"peak_deg": 2.0}, "theta": {"peak_deg": 1.5}, "alpha": {"peak_deg": 1.5},
-    "gamma": {"peak_deg": 1.5}, "az": {"peak": 0.1 * 32.174}, "u": {"peak": 3 * 1.6878099},
-    "h": {"peak": 100.0}, "tau": {"relative": 0.05}}}
+PEAK_BOUNDS = {
+    "name": "part60",
+    "channels": {
+        "q": {"peak_deg": 2.0},
+        "theta": {"peak_deg": 1.5},
+        "alpha": {"peak_deg": 1.5},
+        "gamma": {"peak_deg": 1.5},
+        "az": {"peak": 0.1 * 32.174},
+        "u": {"peak": 3 * 1.6878099},
+        "h": {"peak": 100.0},
+        "tau": {"relative": 0.05},
+    },
+}
 
 
 def q_limit() -> float:
@@ -61,20 +78,40 @@ def _responses(a: float, dt: float = 0.05, duration: float = 20.0):
         nl.append(y + k * a * a * (3.0 * shape if ch == "q" else shape))
     eta = a * (((t >= 1) & (t < 2)).astype(float) - ((t >= 2) & (t < 3)).astype(float))
     units = tuple(CHANNEL_UNITS[c] for c in CHANNELS)
-    return (t, Response(t, np.vstack([*nl, eta]), (*CHANNELS, "eta"), (*units, "rad"), "jsbsim"),
-            Response(t, np.vstack(lin), CHANNELS, units, "linear"))
+    return (
+        t,
+        Response(t, np.vstack([*nl, eta]), (*CHANNELS, "eta"), (*units, "rad"), "jsbsim"),
+        Response(t, np.vstack(lin), CHANNELS, units, "linear"),
+    )
 
 
 def _record(case_id, aircraft, cond_name, cond, a):
     t, nl, lin = _responses(a)
-    c = compare(nl, lin, channels=CHANNELS, tolerance=PEAK_BOUNDS,
-                linear_poles=[("short period", SP)], free_from=3.0)
-    summary = {"pass": c.passed, "k_tau": 8000.0, "T_tau": 0.5, "V0": 740.0,
-               "alpha_e_deg": 0.75, "theta_e_deg": 0.75, "elevator_e_deg": -0.7,
-               "throttle_e": 0.6, "engine_fit_percent": 99.0,
-               "mode.short_period.wn": abs(SP), "mode.short_period.zeta": -SP.real / abs(SP),
-               "mode.phugoid.wn": 0.07, "mode.phugoid.zeta": 0.08,
-               "mode.engine.wn": 2.0, "mode.engine.zeta": None}
+    c = compare(
+        nl,
+        lin,
+        channels=CHANNELS,
+        tolerance=PEAK_BOUNDS,
+        linear_poles=[("short period", SP)],
+        free_from=3.0,
+    )
+    summary = {
+        "pass": c.passed,
+        "k_tau": 8000.0,
+        "T_tau": 0.5,
+        "V0": 740.0,
+        "alpha_e_deg": 0.75,
+        "theta_e_deg": 0.75,
+        "elevator_e_deg": -0.7,
+        "throttle_e": 0.6,
+        "engine_fit_percent": 99.0,
+        "mode.short_period.wn": abs(SP),
+        "mode.short_period.zeta": -SP.real / abs(SP),
+        "mode.phugoid.wn": 0.07,
+        "mode.phugoid.zeta": 0.08,
+        "mode.engine.wn": 2.0,
+        "mode.engine.zeta": None,
+    }
     worst, wm = None, -1.0
     for r in c.channels:
         m = r.metrics
@@ -96,29 +133,67 @@ def _record(case_id, aircraft, cond_name, cond, a):
     names.append("input.eta")
     units.append("rad")
     rows.append(nl["eta"])
-    payload = {"time": t, "values": np.array(rows), "names": names, "units": units,
-               "source": "case", "meta": {}}
-    return {"case_id": case_id, "case": _case(aircraft, cond, a), "status": "ok",
-            "labels": {"condition_name": cond_name, "manoeuvre_name": "elevator_doublet",
-                       "tolerance_name": "part60"},
-            "summary": summary, "error": None, "histories_payload": payload}
+    payload = {
+        "time": t,
+        "values": np.array(rows),
+        "names": names,
+        "units": units,
+        "source": "case",
+        "meta": {},
+    }
+    return {
+        "case_id": case_id,
+        "case": _case(aircraft, cond, a),
+        "status": "ok",
+        "labels": {
+            "condition_name": cond_name,
+            "manoeuvre_name": "elevator_doublet",
+            "tolerance_name": "part60",
+        },
+        "summary": summary,
+        "error": None,
+        "histories_payload": payload,
+    }
 
 
 def _case(aircraft, cond, a):
-    return {"kind": "validate", "aircraft": aircraft,
-            "condition": {"altitude_ft": cond[0], "mach": cond[1], "kcas": None, "ktas": None,
-                          "gamma_deg": 0.0, "gear": "up", "flaps": 0.0, "fuel_freeze": True},
-            "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": a, "start": 1.0,
-                          "width": 1.0},
-            "duration": 20.0, "dt": None, "tolerance": "part60", "sweep": None}
+    return {
+        "kind": "validate",
+        "aircraft": aircraft,
+        "condition": {
+            "altitude_ft": cond[0],
+            "mach": cond[1],
+            "kcas": None,
+            "ktas": None,
+            "gamma_deg": 0.0,
+            "gear": "up",
+            "flaps": 0.0,
+            "fuel_freeze": True,
+        },
+        "manoeuvre": {
+            "input": "eta",
+            "shape": "doublet",
+            "amplitude": a,
+            "start": 1.0,
+            "width": 1.0,
+        },
+        "duration": 20.0,
+        "dt": None,
+        "tolerance": "part60",
+        "sweep": None,
+    }
 
 
 FAILED_REASON = "TrimError: JSBSim could not trim A4 M0.95 45000 ft (trim mode 0)"
 STALL_REASON = "stall at t = 4.20 s: alpha 18.3 deg beyond the stall warning"
 
 
-def synthetic_store(root, conditions=(("a4_mid", (15000.0, 0.7)), ("a4_high", (25000.0, 0.8))),
-                    amplitudes_deg=(0.5, 1.0, 2.0, 4.0), failed=True):
+def synthetic_store(
+    root,
+    conditions=(("a4_mid", (15000.0, 0.7)), ("a4_high", (25000.0, 0.8))),
+    amplitudes_deg=(0.5, 1.0, 2.0, 4.0),
+    failed=True,
+):
     """A store written with the store's own writers; metrics from linval.compare."""
     store = ResultStore(root)
     store.prepare()
@@ -134,20 +209,36 @@ def synthetic_store(root, conditions=(("a4_mid", (15000.0, 0.7)), ("a4_high", (2
         stall.update(status="out-of-envelope", error=STALL_REASON)
         store.write_record(stall)
         ids.append("zzstall00000001")
-        store.write_record({"case_id": "zzfailed0000001", "case": _case("A4", (45000.0, 0.95),
-                                                                        0.5 * DEG),
-                            "labels": {"condition_name": "a4_edge",
-                                       "manoeuvre_name": "elevator_doublet"},
-                            "status": "failed", "summary": {"error_type": "TrimError"},
-                            "error": FAILED_REASON})
+        store.write_record(
+            {
+                "case_id": "zzfailed0000001",
+                "case": _case("A4", (45000.0, 0.95), 0.5 * DEG),
+                "labels": {"condition_name": "a4_edge", "manoeuvre_name": "elevator_doublet"},
+                "status": "failed",
+                "summary": {"error_type": "TrimError"},
+                "error": FAILED_REASON,
+            }
+        )
         ids.append("zzfailed0000001")
     store.compact(ids)
-    store.write_manifest({"linval": "0.1.0", "jsbsim": "1.3.3", "python": "3.11",
-                          "campaign": {"name": "synthetic", "cases": len(ids),
-                                       "runner": "linval.validate:run_case"},
-                          "aircraft": {"A4": {"sha256": "ab" * 32, "files": 1, "paths": []}}})
-    store.write_text("campaign.toml", '[campaign]\nname = "synthetic"\n'
-                     'description = "made-up responses with a known quadratic error"\n')
+    store.write_manifest(
+        {
+            "linval": "0.1.0",
+            "jsbsim": "1.3.3",
+            "python": "3.11",
+            "campaign": {
+                "name": "synthetic",
+                "cases": len(ids),
+                "runner": "linval.validate:run_case",
+            },
+            "aircraft": {"A4": {"sha256": "ab" * 32, "files": 1, "paths": []}},
+        }
+    )
+    store.write_text(
+        "campaign.toml",
+        '[campaign]\nname = "synthetic"\n'
+        'description = "made-up responses with a known quadratic error"\n',
+    )
     return store, ids
 
 
@@ -160,7 +251,7 @@ def assert_not_blank(path):
     assert len(colours) >= MIN_COLOURS, f"{path}: only {len(colours)} colours"
     # ink on both halves of the picture (nothing collapsed into one corner)
     h, w = grey.shape
-    for part in (grey[:, : w // 2], grey[:, w // 2:], grey[: h // 2], grey[h // 2:]):
+    for part in (grey[:, : w // 2], grey[:, w // 2 :], grey[: h // 2], grey[h // 2 :]):
         assert (part < 0.9).mean() > 0.002
 
 
@@ -261,8 +352,12 @@ def test_interpolated_limit_matches_the_quadratic_error_law(report):
 
 
 def test_same_results_give_the_same_pdf(tmp_path):
-    synthetic_store(tmp_path / "s", conditions=(("a4_mid", (15000.0, 0.7)),),
-                    amplitudes_deg=(0.5, 2.0), failed=False)
+    synthetic_store(
+        tmp_path / "s",
+        conditions=(("a4_mid", (15000.0, 0.7)),),
+        amplitudes_deg=(0.5, 2.0),
+        failed=False,
+    )
     one = write_report(tmp_path / "s", tmp_path / "one.pdf", models=False, worst=1)
     two = write_report(tmp_path / "s", tmp_path / "two.pdf", models=False, worst=1)
     assert one.pages == two.pages == 4 + 4  # title, summary, failures, limits; condition
@@ -278,8 +373,16 @@ def test_report_of_a_store_that_is_not_one_says_what_to_give(tmp_path):
 
 
 # -- real JSBSim -----------------------------------------------------------------------------
-A4 = {"altitude_ft": 15000.0, "mach": 0.7, "kcas": None, "ktas": None, "gamma_deg": 0.0,
-      "gear": "up", "flaps": 0.0, "fuel_freeze": True}
+A4 = {
+    "altitude_ft": 15000.0,
+    "mach": 0.7,
+    "kcas": None,
+    "ktas": None,
+    "gamma_deg": 0.0,
+    "gear": "up",
+    "flaps": 0.0,
+    "fuel_freeze": True,
+}
 
 
 @pytest.mark.jsbsim
@@ -287,8 +390,22 @@ def test_validate_png_on_a_real_a4_doublet(tmp_path):
     from linval.cli import main
 
     png = tmp_path / "case.png"
-    status = main(["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--amplitude",
-                   "0.1deg", "--duration", "8", "--png", str(png)])
+    status = main(
+        [
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--amplitude",
+            "0.1deg",
+            "--duration",
+            "8",
+            "--png",
+            str(png),
+        ]
+    )
     assert status in (0, 1)
     assert_not_blank(png)
     assert mpimg.imread(png).shape[:2] == (int(11.69 * 110), int(8.27 * 110))  # A4 at 110 dpi
@@ -305,14 +422,27 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
     store.prepare()
     ids = []
     for k, amp in enumerate((0.1, 0.3)):
-        case = {"kind": "validate", "aircraft": "A4", "condition": A4,
-                "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": amp * DEG,
-                              "start": 1.0, "width": 1.0},
-                "duration": 8.0, "dt": None, "tolerance": "part60", "sweep": None}
+        case = {
+            "kind": "validate",
+            "aircraft": "A4",
+            "condition": A4,
+            "manoeuvre": {
+                "input": "eta",
+                "shape": "doublet",
+                "amplitude": amp * DEG,
+                "start": 1.0,
+                "width": 1.0,
+            },
+            "duration": 8.0,
+            "dt": None,
+            "tolerance": "part60",
+            "sweep": None,
+        }
         ids.append(f"real{k:012d}")
         rec = execute_case(ids[-1], case, "linval.validate:run_case", str(store.histories_dir))
-        rec.update(case=case, labels={"condition_name": "a4_cruise",
-                                      "manoeuvre_name": "elevator_doublet"})
+        rec.update(
+            case=case, labels={"condition_name": "a4_cruise", "manoeuvre_name": "elevator_doublet"}
+        )
         store.write_record(rec)
     bad = {**json.loads(json.dumps(case)), "aircraft": "no_such_aircraft"}
     ids.append("bad000000000000")
@@ -351,8 +481,12 @@ def test_sweep_and_pole_figures_of_a_real_a4_sweep(tmp_path):
         assert bound in ("within", "above", "below", "none")
     F.amplitude_figure(res, tmp_path / "sweep.png", title="A4 M0.70 15000 ft")
     assert_not_blank(tmp_path / "sweep.png")
-    r = v.validate(cond, __import__("linval.validate", fromlist=["manoeuvre_from_spec"])
-                   .manoeuvre_from_spec({"input": "eta", "amplitude": 0.5 * DEG}, 8.0))
+    r = v.validate(
+        cond,
+        __import__("linval.validate", fromlist=["manoeuvre_from_spec"]).manoeuvre_from_spec(
+            {"input": "eta", "amplitude": 0.5 * DEG}, 8.0
+        ),
+    )
     ps = F.pole_set(v.prepare(cond), r.comparison.modes)
     assert len(ps.linear) == 6  # u, w, q, theta, h, tau: six eigenvalues
     assert [name for name, _ in ps.estimated] == ["short period"]
@@ -368,21 +502,46 @@ def test_sweep_cases_report_their_stored_limits(tmp_path):
     condition page and the limit chart use them as stored."""
     from linval.report.pdf import _group, limit_entries
 
-    store, ids = synthetic_store(tmp_path / "s", conditions=(("a4_mid", (15000.0, 0.7)),),
-                                 amplitudes_deg=(0.5,), failed=False)
-    case = {**_case("A4", (15000.0, 0.7), None), "kind": "sweep",
-            "sweep": {"amplitudes": {"min": 0.001, "max": 0.08, "n": 6}}}
+    store, ids = synthetic_store(
+        tmp_path / "s",
+        conditions=(("a4_mid", (15000.0, 0.7)),),
+        amplitudes_deg=(0.5,),
+        failed=False,
+    )
+    case = {
+        **_case("A4", (15000.0, 0.7), None),
+        "kind": "sweep",
+        "sweep": {"amplitudes": {"min": 0.001, "max": 0.08, "n": 6}},
+    }
     case["manoeuvre"] = {**case["manoeuvre"], "amplitude": None}
     lim = 1.234 * DEG
-    summary = {"q.validity_limit": lim, "q.limit_bound": "within/within", "q.slope": 1.97,
-               "u.validity_limit": 2 * lim, "u.limit_bound": "within/above", "u.slope": 2.01,
-               "validity_limit": lim, "k_tau": 8000.0, "T_tau": 0.5, "V0": 740.0,
-               "alpha_e_deg": 0.75, "theta_e_deg": 0.75, "elevator_e_deg": -0.7,
-               "throttle_e": 0.6, "engine_fit_percent": 99.0}
-    store.write_record({"case_id": "sweep0000000001", "case": case, "status": "ok",
-                        "labels": {"condition_name": "a4_mid",
-                                   "manoeuvre_name": "doublet_sweep"},
-                        "summary": summary, "error": None})
+    summary = {
+        "q.validity_limit": lim,
+        "q.limit_bound": "within/within",
+        "q.slope": 1.97,
+        "u.validity_limit": 2 * lim,
+        "u.limit_bound": "within/above",
+        "u.slope": 2.01,
+        "validity_limit": lim,
+        "k_tau": 8000.0,
+        "T_tau": 0.5,
+        "V0": 740.0,
+        "alpha_e_deg": 0.75,
+        "theta_e_deg": 0.75,
+        "elevator_e_deg": -0.7,
+        "throttle_e": 0.6,
+        "engine_fit_percent": 99.0,
+    }
+    store.write_record(
+        {
+            "case_id": "sweep0000000001",
+            "case": case,
+            "status": "ok",
+            "labels": {"condition_name": "a4_mid", "manoeuvre_name": "doublet_sweep"},
+            "summary": summary,
+            "error": None,
+        }
+    )
     store.compact([*ids, "sweep0000000001"])
     rep = write_report(store.root, models=False, worst=0)
     text = "\n".join(_pages_text(rep.pdf))

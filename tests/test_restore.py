@@ -29,13 +29,26 @@ pytestmark = pytest.mark.jsbsim
 A4 = FlightCondition("A4", 15000, mach=0.7)  # longitudinal trim
 C172 = FlightCondition("c172p", 5000, ktas=100)  # full trim: bank, sideslip, aileron, rudder
 #: What a flight depends on: the airframe state, the engine, the FCS and the accelerations.
-STATE = ("velocities/u-fps", "velocities/v-fps", "velocities/w-fps", "velocities/p-rad_sec",
-         "velocities/q-rad_sec", "velocities/r-rad_sec", "attitude/phi-rad",
-         "attitude/theta-rad", "attitude/psi-rad", "position/h-sl-ft",
-         "propulsion/engine[0]/thrust-lbs", "fcs/elevator-pos-rad",
-         "accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2",
-         "accelerations/qdot-rad_sec2", "accelerations/pdot-rad_sec2",
-         "accelerations/rdot-rad_sec2", "aero/alphadot-rad_sec")
+STATE = (
+    "velocities/u-fps",
+    "velocities/v-fps",
+    "velocities/w-fps",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "position/h-sl-ft",
+    "propulsion/engine[0]/thrust-lbs",
+    "fcs/elevator-pos-rad",
+    "accelerations/udot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+    "aero/alphadot-rad_sec",
+)
 
 
 def _state(s):
@@ -128,8 +141,10 @@ def test_a_restore_that_misses_the_trim_falls_back_to_retrimming():
     incidence in the restore point) is not trusted, and that trim is re-trimmed instead."""
     s = Session("A4")
     op = trim(s, A4)
-    point = {"ic": {"ic/alpha-rad": op.states["alpha"] + 0.01},
-             "commands": dict(op.restore_point["commands"])}
+    point = {
+        "ic": {"ic/alpha-rad": op.states["alpha"] + 0.01},
+        "commands": dict(op.restore_point["commands"]),
+    }
     bad = replace(op, restore_point=point)
     assert restore_trim(s, bad) == "re-trim"
     assert s.get("velocities/u-fps") == op.states["u"]  # the exact trim
@@ -160,14 +175,14 @@ def test_governed_propellers_are_restored_since_the_engines_start_at_the_trim_th
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cond", [A4, C172, FlightCondition("DHC6", 8000, ktas=150)],
-                         ids=["A4", "c172p", "DHC6"])
+@pytest.mark.parametrize(
+    "cond", [A4, C172, FlightCondition("DHC6", 8000, ktas=150)], ids=["A4", "c172p", "DHC6"]
+)
 def test_restore_without_the_full_throttle_steady_state_flies_the_same_bits(cond, monkeypatch):
     # restore_trim starts the engines without JSBSim's full-throttle steady state (1.87 ms on
     # the DHC6's governed turboprops) and finds the steady state at the trimmed throttle: the
     # same state, to the bit, as with the full-throttle iteration first
-    man = Manoeuvre({"eta": Doublet(math.radians(0.3), 1.0, 1.0),
-                     "epsilon": Step(0.02, 2.0)}, 10.0)
+    man = Manoeuvre({"eta": Doublet(math.radians(0.3), 1.0, 1.0), "epsilon": Step(0.02, 2.0)}, 10.0)
     s = Session(cond.aircraft)
     op = trim(s, cond)
     fast = fly(s, op, man)

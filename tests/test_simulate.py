@@ -10,8 +10,13 @@ from linval.linear.simulate import DiscreteSimulator, simulate
 from linval.manoeuvres import Doublet
 
 # Cook Example 5.8 (docs/theory.md §3): [u, alpha, q, theta, h], input eta.
-A = [[-0.0352, 32.6342, 0, -32.2, 0], [-7.016e-4, -0.4400, 1, 0, 0],
-     [1.198e-4, -4.6829, -0.4498, 0, 0], [0, 0, 1, 0, 0], [0, -305, 0, 305, 0]]
+A = [
+    [-0.0352, 32.6342, 0, -32.2, 0],
+    [-7.016e-4, -0.4400, 1, 0, 0],
+    [1.198e-4, -4.6829, -0.4498, 0, 0],
+    [0, 0, 1, 0, 0],
+    [0, -305, 0, 305, 0],
+]
 B = [[0], [-0.0725], [-4.6580], [0], [0]]
 # The reference integrator runs at rtol 1e-11, far tighter than the 1e-8 we check to.
 RTOL = 1e-8
@@ -19,8 +24,7 @@ RTOL = 1e-8
 
 @pytest.fixture
 def f104():
-    return LinearModel.from_matrices(A, B, states=["u", "alpha", "q", "theta", "h"],
-                                     inputs=["eta"])
+    return LinearModel.from_matrices(A, B, states=["u", "alpha", "q", "theta", "h"], inputs=["eta"])
 
 
 def _reference(A, B, t, u):
@@ -29,8 +33,14 @@ def _reference(A, B, t, u):
     for k in range(t.size):
         out.append(x)
         if k + 1 < t.size:
-            sol = solve_ivp(lambda _, x, uk=u[k]: A @ x + B * uk, (t[k], t[k + 1]), x,
-                            method="DOP853", rtol=1e-11, atol=1e-14)
+            sol = solve_ivp(
+                lambda _, x, uk=u[k]: A @ x + B * uk,
+                (t[k], t[k + 1]),
+                x,
+                method="DOP853",
+                rtol=1e-11,
+                atol=1e-14,
+            )
             x = sol.y[:, -1]
     return np.array(out).T
 
@@ -75,11 +85,19 @@ def test_superposed_step_responses_equal_the_recursion():
     from linval.linear.model import LinearModel
     from linval.linear.simulate import MAX_SUPERPOSED_CHANGES, DiscreteSimulator
 
-    A = np.array([[-0.0352, 32.63, 0, -32.2, 0], [-7.0e-4, -0.44, 1, 0, 0],
-                  [1.2e-4, -4.68, -0.45, 0, 0], [0, 0, 1, 0, 0], [0, -305, 0, 305, 0]])
+    A = np.array(
+        [
+            [-0.0352, 32.63, 0, -32.2, 0],
+            [-7.0e-4, -0.44, 1, 0, 0],
+            [1.2e-4, -4.68, -0.45, 0, 0],
+            [0, 0, 1, 0, 0],
+            [0, -305, 0, 305, 0],
+        ]
+    )
     B = np.array([[0, 1.0], [-0.0725, 0], [-4.658, 0.01], [0, 0], [0, 0]])
-    m = LinearModel.from_matrices(A, B, states=["u", "alpha", "q", "theta", "h"],
-                                  inputs=["eta", "epsilon"])
+    m = LinearModel.from_matrices(
+        A, B, states=["u", "alpha", "q", "theta", "h"], inputs=["eta", "epsilon"]
+    )
     sim = DiscreteSimulator(m, 1 / 240)
     n = 4801
     u = np.zeros((2, n))
@@ -99,11 +117,19 @@ def test_outputs_at_the_recorded_samples_are_those_of_the_whole_run(every):
     with the last one held — is what the whole run gives at those samples, to the last bit,
     for a few-edged input (superposed at the kept samples only, changes at odd and even fine
     samples) and for a dense one (the recursion)."""
-    A = np.array([[-0.02, 30.0, 0, -32.2, 0.5], [-7.0e-4, -0.44, 1, 0, 0],
-                  [1.2e-4, -4.68, -0.45, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 0, -2.0]])
+    A = np.array(
+        [
+            [-0.02, 30.0, 0, -32.2, 0.5],
+            [-7.0e-4, -0.44, 1, 0, 0],
+            [1.2e-4, -4.68, -0.45, 0, 0],
+            [0, 0, 1, 0, 0],
+            [0, 0, 0, 0, -2.0],
+        ]
+    )
     B = np.array([[0, 0.0], [-0.0725, 0], [-4.658, 0.0], [0, 0], [0, 2.0]])
-    m = LinearModel.from_matrices(A, B, states=["u", "alpha", "q", "theta", "tau"],
-                                  inputs=["eta", "epsilon"])
+    m = LinearModel.from_matrices(
+        A, B, states=["u", "alpha", "q", "theta", "tau"], inputs=["eta", "epsilon"]
+    )
     sim = DiscreteSimulator(m, 1 / 240)
     n = 1201 - (1200 % every)  # ends on a kept sample, as a recorded flight does
     u = np.zeros((2, n))
@@ -123,8 +149,7 @@ def test_outputs_at_the_recorded_samples_are_those_of_the_whole_run(every):
         want = y[:, ::every].copy()
         want[lead[0]] = y[lead[0], np.minimum(np.arange(0, n2, every) + 1, n2 - 1)]
         np.testing.assert_array_equal(sim.outputs(u2, every, lead), want)
-    r = simulate(m, np.arange(n) / 240, {"eta": u[0], "epsilon": u[1]}, every=every,
-                 lead=("tau",))
+    r = simulate(m, np.arange(n) / 240, {"eta": u[0], "epsilon": u[1]}, every=every, lead=("tau",))
     assert r.values.shape == (len(m.outputs) + 2, len(range(0, n, every)))
     np.testing.assert_array_equal(r.time, (np.arange(n) / 240)[::every])
     np.testing.assert_array_equal(r["epsilon"], u[1, ::every])

@@ -32,8 +32,7 @@ TOL = ToleranceSet("t", {"q": ChannelTolerance(peak=1.0 * DEG)})
 
 def test_limit_is_bisected_to_the_exact_crossing():
     k2 = 10.0
-    res = sweep(_evaluate_factory(k2), geometric_grid(1e-3, 1.0, 7), channels=["q"],
-                tolerance=TOL)
+    res = sweep(_evaluate_factory(k2), geometric_grid(1e-3, 1.0, 7), channels=["q"], tolerance=TOL)
     exact = math.sqrt(1.0 * DEG / k2)  # peak error k2 a² = tolerance
     lim = res.limits["q"]
     assert lim.bound_positive == "within" and lim.bound_negative == "within"
@@ -73,8 +72,9 @@ def test_envelope_exit_counts_as_failure_and_is_reported():
 def test_even_odd_split_separates_nonlinearity_from_a_linear_mismatch():
     # reference = 1.02·a·s (a 2 % "integration error", odd) + 10·a²·s² (even nonlinearity)
     def evaluate(a):
-        ref = Response(T, (1.02 * a * SHAPE + 10 * a * a * SHAPE**2)[np.newaxis], ("q",),
-                       ("rad/s",), "ref")
+        ref = Response(
+            T, (1.02 * a * SHAPE + 10 * a * a * SHAPE**2)[np.newaxis], ("q",), ("rad/s",), "ref"
+        )
         pred = Response(T, (a * SHAPE)[np.newaxis], ("q",), ("rad/s",), "lin")
         return compare(ref, pred, tolerance=TOL)
 
@@ -104,8 +104,10 @@ def test_adaptive_sweep_finds_the_dense_limits_in_a_third_of_the_flights():
     judged = 0
     for ch in dense.channels:
         a, b = dense.limits[ch], fast.limits[ch]
-        for x, y, bx, by in ((a.positive, b.positive, a.bound_positive, b.bound_positive),
-                             (a.negative, b.negative, a.bound_negative, b.bound_negative)):
+        for x, y, bx, by in (
+            (a.positive, b.positive, a.bound_positive, b.bound_positive),
+            (a.negative, b.negative, a.bound_negative, b.bound_negative),
+        ):
             assert bx == by, ch
             if x is not None:
                 judged += 1

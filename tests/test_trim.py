@@ -19,20 +19,23 @@ from linval.nonlinear.trim import (
 )
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(altitude_ft=-500, mach=0.5),
-    dict(altitude_ft=1e6, mach=0.5),
-    dict(altitude_ft=float("nan"), mach=0.5),
-    dict(altitude_ft=10000, mach=-0.3),
-    dict(altitude_ft=10000, kcas=0.0),
-    dict(altitude_ft=10000, ktas=50000),
-    dict(altitude_ft=10000, mach=25),
-    dict(altitude_ft=10000),  # no speed
-    dict(altitude_ft=10000, mach=0.5, kcas=300),  # two speeds
-    dict(altitude_ft=10000, mach=0.5, gamma_deg=80),
-    dict(altitude_ft=10000, mach=0.5, gear="sideways"),
-    dict(altitude_ft=10000, mach=0.5, flaps=3),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(altitude_ft=-500, mach=0.5),
+        dict(altitude_ft=1e6, mach=0.5),
+        dict(altitude_ft=float("nan"), mach=0.5),
+        dict(altitude_ft=10000, mach=-0.3),
+        dict(altitude_ft=10000, kcas=0.0),
+        dict(altitude_ft=10000, ktas=50000),
+        dict(altitude_ft=10000, mach=25),
+        dict(altitude_ft=10000),  # no speed
+        dict(altitude_ft=10000, mach=0.5, kcas=300),  # two speeds
+        dict(altitude_ft=10000, mach=0.5, gamma_deg=80),
+        dict(altitude_ft=10000, mach=0.5, gear="sideways"),
+        dict(altitude_ft=10000, mach=0.5, flaps=3),
+    ],
+)
 def test_absurd_conditions_raise_condition_error(kwargs):
     with pytest.raises(ConditionError):
         FlightCondition("A4", **kwargs)

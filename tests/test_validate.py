@@ -24,8 +24,9 @@ def validator():
 
 
 def _doublet(deg, duration=20.0):
-    return manoeuvre_from_spec({"input": "eta", "shape": "doublet",
-                                "amplitude": math.radians(deg)}, duration)
+    return manoeuvre_from_spec(
+        {"input": "eta", "shape": "doublet", "amplitude": math.radians(deg)}, duration
+    )
 
 
 def test_small_doublet_agrees_to_a_few_percent(validator):
@@ -59,36 +60,61 @@ def test_even_part_is_quadratic_and_odd_part_is_linear(validator):
 
 
 def test_large_input_is_reported_out_of_envelope_not_a_crash():
-    out = run_case({"aircraft": "c172p", "condition": {"altitude_ft": 3000.0, "ktas": 100.0},
-                    "manoeuvre": {"input": "eta", "shape": "step", "amplitude": -0.35},
-                    "duration": 30.0}, {})
+    out = run_case(
+        {
+            "aircraft": "c172p",
+            "condition": {"altitude_ft": 3000.0, "ktas": 100.0},
+            "manoeuvre": {"input": "eta", "shape": "step", "amplitude": -0.35},
+            "duration": 30.0,
+        },
+        {},
+    )
     assert out.status == "out-of-envelope", out.error
     assert "at t = " in out.error
     assert out.histories is not None
 
 
 def test_untrimmable_case_fails_with_reason():
-    out = run_case({"aircraft": "c172p", "condition": {"altitude_ft": 3000.0, "ktas": 300.0},
-                    "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": 0.001}}, {})
+    out = run_case(
+        {
+            "aircraft": "c172p",
+            "condition": {"altitude_ft": 3000.0, "ktas": 300.0},
+            "manoeuvre": {"input": "eta", "shape": "doublet", "amplitude": 0.001},
+        },
+        {},
+    )
     assert out.status == "failed" and "trim" in out.error.lower()
     assert "udot" in out.error  # the residuals are named
 
 
 def test_validate_json_contract(capsys):
-    rc = main(["validate", "A4", "--altitude", "15000", "--mach", "0.7", "--input", "elevator",
-               "--shape", "doublet", "--amplitude", "0.1deg", "--json"])
+    rc = main(
+        [
+            "validate",
+            "A4",
+            "--altitude",
+            "15000",
+            "--mach",
+            "0.7",
+            "--input",
+            "elevator",
+            "--shape",
+            "doublet",
+            "--amplitude",
+            "0.1deg",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["pass"] is True
     assert set(d) >= {"case", "channels", "pass"}
     ch = {c["name"]: c for c in d["channels"]}
-    assert set(ch["q"]) >= {"name", "unit", "peak_error", "rms_error", "fit_percent", "tic",
-                            "pass"}
+    assert set(ch["q"]) >= {"name", "unit", "peak_error", "rms_error", "fit_percent", "tic", "pass"}
     assert ch["q"]["unit"] == "rad/s" and ch["q"]["fit_percent"] > 95
 
 
 def test_cli_errors_are_one_line(capsys):
-    rc = main(["validate", "A44", "--altitude", "15000", "--mach", "0.7", "--amplitude",
-               "0.1deg"])
+    rc = main(["validate", "A44", "--altitude", "15000", "--mach", "0.7", "--amplitude", "0.1deg"])
     err = capsys.readouterr().err
     assert rc == 2 and "A4" in err and "Traceback" not in err
 
@@ -117,8 +143,9 @@ def test_linear_side_is_flown_at_the_integration_step(validator):
     r = validator.validate(A4, _doublet(0.1))
     cm = r.condition_model
     coarse = simulate(cm.model, r.linear.time, {"eta": r.nonlinear["eta"]})
-    np.testing.assert_allclose(r.linear["q"], coarse["q"], rtol=0,
-                               atol=1e-9 * np.max(np.abs(coarse["q"])))
+    np.testing.assert_allclose(
+        r.linear["q"], coarse["q"], rtol=0, atol=1e-9 * np.max(np.abs(coarse["q"]))
+    )
 
 
 def test_resolved_tolerance_is_kept_per_set_inputs_and_timing_and_equals_a_fresh_one():
@@ -130,12 +157,15 @@ def test_resolved_tolerance_is_kept_per_set_inputs_and_timing_and_equals_a_fresh
 
     v = Validator()
     table = {"name": "mine", "based_on": "part60", "channels": {"q": {"peak_deg": 1.0}}}
-    early = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "amplitude": 0.01,
-                                 "start": 1.0}, 20.0)
-    late = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "amplitude": 0.02,
-                                "start": 3.0}, 20.0)
-    thr = manoeuvre_from_spec({"input": "epsilon", "shape": "step", "amplitude": 0.01,
-                               "start": 1.0}, 20.0)
+    early = manoeuvre_from_spec(
+        {"input": "eta", "shape": "doublet", "amplitude": 0.01, "start": 1.0}, 20.0
+    )
+    late = manoeuvre_from_spec(
+        {"input": "eta", "shape": "doublet", "amplitude": 0.02, "start": 3.0}, 20.0
+    )
+    thr = manoeuvre_from_spec(
+        {"input": "epsilon", "shape": "step", "amplitude": 0.01, "start": 1.0}, 20.0
+    )
     for spec in ("part60", None, TOLERANCE_SETS["linval"], table):
         for m in (early, late, thr):
             got = v._tolerance(spec, set(m.inputs), m)
@@ -145,5 +175,6 @@ def test_resolved_tolerance_is_kept_per_set_inputs_and_timing_and_equals_a_fresh
     assert (p60[0].channels["q"].t_on, p60[1].channels["q"].t_on) == (1.0, 3.0)  # timed
     assert set(p60[2].channels) != set(p60[0].channels)  # the power-change test
     other = {**table, "channels": {"q": {"peak_deg": 2.0}}}
-    assert (v._tolerance(other, {"eta"}, early).channels["q"].peak
-            == pytest.approx(2 * v._tolerance(table, {"eta"}, early).channels["q"].peak))
+    assert v._tolerance(other, {"eta"}, early).channels["q"].peak == pytest.approx(
+        2 * v._tolerance(table, {"eta"}, early).channels["q"].peak
+    )

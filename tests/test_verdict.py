@@ -20,15 +20,29 @@ from linval.compare import (
 from linval.response import Response
 
 DT = 1 / 120  # linval's record step at the default dt [s]
-UNITS = {"u": "ft/s", "q": "rad/s", "theta": "rad", "h": "ft", "az": "ft/s^2", "tau": "lbf",
-         "alpha": "rad", "eta": "rad", "epsilon": "norm"}
+UNITS = {
+    "u": "ft/s",
+    "q": "rad/s",
+    "theta": "rad",
+    "h": "ft",
+    "az": "ft/s^2",
+    "tau": "lbf",
+    "alpha": "rad",
+    "eta": "rad",
+    "epsilon": "norm",
+}
 
 
 def _pair(t, ref: dict, pred: dict, inputs: dict):
     names = tuple(ref)
     units = tuple(UNITS[n] for n in names)
-    nl = Response(t, np.array([ref[n] for n in names] + [inputs[k] for k in inputs]),
-                  names + tuple(inputs), units + tuple(UNITS[k] for k in inputs), "jsbsim")
+    nl = Response(
+        t,
+        np.array([ref[n] for n in names] + [inputs[k] for k in inputs]),
+        names + tuple(inputs),
+        units + tuple(UNITS[k] for k in inputs),
+        "jsbsim",
+    )
     lin = Response(t, np.array([pred[n] for n in names]), names, units, "linear")
     return nl, lin
 
@@ -39,11 +53,13 @@ def _doublet_pair(theta_err_deg: float, q_err_degs: float, az_err_g: float = 0.0
     eta = np.where((t >= 1) & (t < 2), DEG, 0.0) - np.where((t >= 2) & (t < 3), DEG, 0.0)
     base = np.sin(2.0 * np.clip(t - 1, 0, None)) * (t > 1)
     late = (t >= 3.0).astype(float)
-    ref = {"theta": 3 * DEG * base, "q": 6 * DEG * base, "az": 0.5 * G0 * base,
-           "u": 0.0 * base}
-    pred = {"theta": ref["theta"] + theta_err_deg * DEG * late,
-            "q": ref["q"] + q_err_degs * DEG * late,
-            "az": ref["az"] + az_err_g * G0 * late, "u": 10.0 * KT * late}
+    ref = {"theta": 3 * DEG * base, "q": 6 * DEG * base, "az": 0.5 * G0 * base, "u": 0.0 * base}
+    pred = {
+        "theta": ref["theta"] + theta_err_deg * DEG * late,
+        "q": ref["q"] + q_err_degs * DEG * late,
+        "az": ref["az"] + az_err_g * G0 * late,
+        "u": 10.0 * KT * late,
+    }
     return _pair(t, ref, pred, {"eta": eta})
 
 
@@ -63,8 +79,9 @@ def test_short_period_pitch_angle_or_pitch_rate():
     # airspeed is 10 kt off, but 2.c.10 does not judge it
     u = c.channel("u")
     assert u.passed is None
-    assert u.rule == ("not judged: part60 2.c.10 short period dynamics does not judge "
-                      "airspeed (body-axis u)")
+    assert u.rule == (
+        "not judged: part60 2.c.10 short period dynamics does not judge airspeed (body-axis u)"
+    )
     # the JSON channel objects carry the rule
     d = {ch.name: ch.to_dict() for ch in c.channels}
     json.dumps(d)
@@ -108,8 +125,9 @@ def test_power_change_pitch_percentage_on_the_largest_change():
     assert_allclose(th.allowed, 0.20 * ref_max, rtol=1e-12)
     assert th.allowed > 1.5 * DEG and th.passed is True
     # (θ peaks at 10° at t = 16.7 s, after the window closes at 16 s: 9.975° within it)
-    assert th.allowed_text == ("±1.995 deg (20 % of the largest change 9.975 deg, larger than "
-                               "±1.5 deg)")
+    assert th.allowed_text == (
+        "±1.995 deg (20 % of the largest change 9.975 deg, larger than ±1.5 deg)"
+    )
     # θ changes by up to 5°: 20 % is 1°, so ±1.5° applies and 1.8° fails
     c = compare(*_power_change(5.0, 1.8), tolerance="part60")
     th = c.channel("theta")
@@ -133,8 +151,10 @@ def test_power_change_record_window():
     cut = lambda r: Response(r.time[keep], r.values[:, keep], r.names, r.units, r.source)  # noqa: E731
     th = compare(cut(nl), cut(lin), tolerance="part60").channel("theta")
     assert th.passed is True
-    assert th.measured_text.endswith("; the record ends 9 s after the input, short of the 15 s "
-                                     "the rule's window asks for: judged over what it has")
+    assert th.measured_text.endswith(
+        "; the record ends 9 s after the input, short of the 15 s "
+        "the rule's window asks for: judged over what it has"
+    )
 
 
 def _thrust_pair(ref_tau: np.ndarray, pred_tau: np.ndarray, t: np.ndarray):
@@ -179,8 +199,10 @@ def test_thrust_ramp_below_dt_is_judged_on_its_steady_change():
     c = compare(*_thrust_pair(ramp, 151.2 * (t >= 1.0), t), tolerance="linval")
     tau = c.channel("tau")
     assert tau.passed is False
-    assert tau.reason == ("steady thrust change: linear 151.2 lbf against JSBSim's 168 lbf, an "
-                          "error of 16.8 lbf beyond the ±8.4 lbf (5 %) allowed")
+    assert tau.reason == (
+        "steady thrust change: linear 151.2 lbf against JSBSim's 168 lbf, an "
+        "error of 16.8 lbf beyond the ±8.4 lbf (5 %) allowed"
+    )
 
 
 def test_resolved_lag_is_judged_on_its_rise_time():
@@ -192,8 +214,9 @@ def test_resolved_lag_is_judged_on_its_rise_time():
     assert tau.details["rise_judged"] is True
     assert tau.passed is False  # 0.6 s against 0.4 s: 50 % beyond ±20 %
     assert_allclose(tau.details["rise_linear"], 0.6 * math.log(9), rtol=1e-2)
-    assert tau.reason.startswith("10-90 % rise time: linear 1.31 s against JSBSim's 0.879 s, "
-                                 "beyond the ±0.176 s allowed")
+    assert tau.reason.startswith(
+        "10-90 % rise time: linear 1.31 s against JSBSim's 0.879 s, beyond the ±0.176 s allowed"
+    )
     c = compare(*_thrust_pair(ref, 40.0 * -np.expm1(-s / 0.44), t), tolerance="linval")
     assert c.channel("tau").passed is True  # 10 % slower is within ±20 %
 
@@ -209,7 +232,8 @@ def test_part60_does_not_judge_thrust_and_linval_labels_its_own():
         for ch, ct in test.channels.items():
             # Part 60's rows (the lateral ones named by their table, A2A) or own with a reason
             assert ct.source.startswith(("part60 2.c.", "part60 A2A")) or (
-                ct.source == "linval (own)" and ct.reason), (inp, ch)
+                ct.source == "linval (own)" and ct.reason
+            ), (inp, ch)
 
 
 def test_custom_file_based_on_part60_overrides_every_test(tmp_path):
@@ -221,7 +245,8 @@ def test_custom_file_based_on_part60_overrides_every_test(tmp_path):
         assert r.channels["u"].peak == 1.0
         window = " (record from 5 s before the input to 15 s after it)" * (inp == "epsilon")
         assert r.channels["u"].rule_text("u", "ft/s", r.name) == (
-            "mine: airspeed (body-axis u) ±1 ft/s" + window)
+            "mine: airspeed (body-axis u) ±1 ft/s" + window
+        )
     # the inherited Part 60 rows stay as written
     assert resolve_tolerance(tol, {"epsilon"}, 1.0, 1.0).channels["h"].peak == 100.0
     # a tighter pitch rate keeps 2.c.10's "pitch angle or pitch rate" and 2.c.1's window
@@ -237,8 +262,10 @@ def test_custom_file_based_on_part60_overrides_every_test(tmp_path):
 def test_relative_bound_says_measured_against_allowed():
     t = np.arange(0.0, 10.0, 0.01)
     y = 49.42 * np.sin(t)
-    c = compare(*_pair(t, {"tau": y}, {"tau": y + 7.214 * (t > 5)}, {}),
-                tolerance={"channels": {"tau": {"relative": 0.05}}})
+    c = compare(
+        *_pair(t, {"tau": y}, {"tau": y + 7.214 * (t > 5)}, {}),
+        tolerance={"channels": {"tau": {"relative": 0.05}}},
+    )
     why = c.channel("tau").reason
     assert why.startswith("peak error 7.214 lbf at t = ")
     assert why.endswith("exceeds the ±2.471 lbf (5 % of the largest change 49.42 lbf) allowed")
@@ -294,18 +321,21 @@ def test_quick_campaign_throttle_steps_as_docs_say():
 
     v = Validator()
     step = lambda a: manoeuvre_from_spec(  # noqa: E731
-        {"input": "epsilon", "shape": "step", "amplitude": a}, 20.0)
+        {"input": "epsilon", "shape": "step", "amplitude": a}, 20.0
+    )
     a4 = v.validate(FlightCondition("A4", 15000.0, mach=0.7), step(0.02), tolerance="linval")
     tau = a4.comparison.channel("tau")
     assert a4.comparison.verdict == "pass"
-    assert tau.measured_text.startswith("steady change (mean over t = 3-4 s) 171.7 lbf (JSBSim) "
-                                        "against 168.9 lbf (linear)")
+    assert tau.measured_text.startswith(
+        "steady change (mean over t = 3-4 s) 171.7 lbf (JSBSim) against 168.9 lbf (linear)"
+    )
     assert "JSBSim rises in 0.0421 s (10-90 %, mean rate 3.27 klbf/s)" in tau.measured_text
     # the one-frame spike the old peak rule judged: 154 lbf at the step edge
     assert tau.metrics.peak_error == pytest.approx(154.3, abs=0.05)
     assert tau.metrics.t_peak_error == pytest.approx(1.0, abs=1e-9)
-    c172 = v.validate(FlightCondition("c172p", 4000.0, ktas=100.0, gear="down"), step(0.05),
-                      tolerance="linval")
+    c172 = v.validate(
+        FlightCondition("c172p", 4000.0, ktas=100.0, gear="down"), step(0.05), tolerance="linval"
+    )
     tau = c172.comparison.channel("tau")
     assert c172.comparison.verdict == "fail" and tau.passed is False
     assert [ch.name for ch in c172.comparison.failures()] == ["tau"]
@@ -313,15 +343,26 @@ def test_quick_campaign_throttle_steps_as_docs_say():
     # first-order lag gave 2.34 s) and the steady change is 3.5 lbf off (the lag: 5.9 lbf)
     assert tau.reason == (
         "steady thrust change: linear 42.99 lbf against JSBSim's 46.52 lbf, an error of 3.539 lbf"
-        " beyond the ±2.326 lbf (5 %) allowed")
+        " beyond the ±2.326 lbf (5 %) allowed"
+    )
     assert "linear model rises in 1.92 s" in tau.measured_text
     assert tau.details["steady_window"] == pytest.approx([6.975, 7.967], abs=1e-3)
     # and the campaign's four elevator doublets pass 2.c.10
-    for cond in (FlightCondition("A4", 15000.0, mach=0.7),
-                 FlightCondition("c172p", 4000.0, ktas=100.0, gear="down")):
+    for cond in (
+        FlightCondition("A4", 15000.0, mach=0.7),
+        FlightCondition("c172p", 4000.0, ktas=100.0, gear="down"),
+    ):
         for deg in (0.5, 1.0):
-            m = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "start": 1.0,
-                                     "width": 1.0, "amplitude": math.radians(deg)}, 20.0)
+            m = manoeuvre_from_spec(
+                {
+                    "input": "eta",
+                    "shape": "doublet",
+                    "start": 1.0,
+                    "width": 1.0,
+                    "amplitude": math.radians(deg),
+                },
+                20.0,
+            )
             c = v.validate(cond, m, tolerance="part60").comparison
             assert (c.test, c.verdict) == ("part60 2.c.10 short period dynamics", "pass")
 
@@ -331,8 +372,16 @@ def test_readme_validate_example():
     """README's `linval validate A4 ... --amplitude 0.5deg` output, line by line."""
     from linval.testing import check_case, describe
 
-    r = check_case({"aircraft": "A4", "altitude": 15000, "mach": 0.7, "input": "elevator",
-                    "shape": "doublet", "amplitude": "0.5deg"})
+    r = check_case(
+        {
+            "aircraft": "A4",
+            "altitude": 15000,
+            "mach": 0.7,
+            "input": "elevator",
+            "shape": "doublet",
+            "amplitude": "0.5deg",
+        }
+    )
     lines = describe(r).split("\n")
     assert lines[2] == "test: part60 2.c.10 short period dynamics — verdict: pass"
     rows = {ln.split()[0]: ln.split() for ln in lines[5:14]}
@@ -340,8 +389,9 @@ def test_readme_validate_example():
     assert rows["theta"][1:5] == ["pass", "0.02273", "deg", "±1.5"]
     assert rows["az"][1:5] == ["pass", "0.2328", "ft/s^2", "±3.217"]
     assert rows["u"][1:3] == ["not", "judged"] and rows["u"][5:7] == ["0.1267", "ft/s"]
-    assert ("  not judged by part60 2.c.10 short period dynamics: u, w, alpha, h, gamma, tau"
-            in lines)
+    assert (
+        "  not judged by part60 2.c.10 short period dynamics: u, w, alpha, h, gamma, tau" in lines
+    )
 
 
 @pytest.mark.jsbsim
@@ -355,8 +405,9 @@ def test_a4_throttle_sweep_thrust_limit_under_linval():
     v = Validator()
     amps = default_amplitudes("epsilon", both_signs=False)
     assert amps == pytest.approx(geometric_grid(0.002, 0.3, 8, False))
-    res = v.sweep(FlightCondition("A4", 15000.0, mach=0.7), "epsilon", "step", amps,
-                  tolerance="linval")
+    res = v.sweep(
+        FlightCondition("A4", 15000.0, mach=0.7), "epsilon", "step", amps, tolerance="linval"
+    )
     assert res.limits["tau"].limit == pytest.approx(0.0613, abs=0.0005)
     assert res.limits["u"].limit == pytest.approx(0.1387, abs=0.0005)
 
@@ -366,17 +417,59 @@ def test_docs_fit99_failure_example():
     """The pytest-check failure docs/validation.md and README show (fit99, 3° doublet)."""
     from linval.testing import check_case, describe
 
-    r = check_case({"aircraft": "A4", "altitude": 15000, "mach": 0.7, "input": "elevator",
-                    "shape": "doublet", "amplitude": "3deg", "tolerance": "fit99",
-                    "outputs": ["q", "theta", "alpha", "az"]})
+    r = check_case(
+        {
+            "aircraft": "A4",
+            "altitude": 15000,
+            "mach": 0.7,
+            "input": "elevator",
+            "shape": "doublet",
+            "amplitude": "3deg",
+            "tolerance": "fit99",
+            "outputs": ["q", "theta", "alpha", "az"],
+        }
+    )
     lines = describe(r).split("\n")
     assert lines[2] == "test: fit99 — verdict: fail"
-    assert lines[5].split() == ["q", "FAIL", "-", "-", "0.9735", "deg/s", "3.01", "0.1714",
-                                "deg/s", "95.3", "0.023"]
-    assert lines[6].split() == ["theta", "FAIL", "-", "-", "0.5191", "deg", "3.28", "0.3457",
-                                "deg", "73.8", "0.125"]
-    assert lines[8].split() == ["az", "FAIL", "-", "-", "5.613", "ft/s^2", "3.17", "0.9298",
-                                "ft/s^2", "94.8", "0.025"]
+    assert lines[5].split() == [
+        "q",
+        "FAIL",
+        "-",
+        "-",
+        "0.9735",
+        "deg/s",
+        "3.01",
+        "0.1714",
+        "deg/s",
+        "95.3",
+        "0.023",
+    ]
+    assert lines[6].split() == [
+        "theta",
+        "FAIL",
+        "-",
+        "-",
+        "0.5191",
+        "deg",
+        "3.28",
+        "0.3457",
+        "deg",
+        "73.8",
+        "0.125",
+    ]
+    assert lines[8].split() == [
+        "az",
+        "FAIL",
+        "-",
+        "-",
+        "5.613",
+        "ft/s^2",
+        "3.17",
+        "0.9298",
+        "ft/s^2",
+        "94.8",
+        "0.025",
+    ]
     assert "      FAIL: fit 95.3 % is below the 99 % required" in lines
 
 
@@ -384,19 +477,32 @@ def test_pdf_condition_page_prints_the_recorded_verdict():
     from linval.report.pdf import _verdict_lines
 
     nan = float("nan")
-    row = {"case_id": "abc", "kind": "validate", "status": "ok", "verdict": "fail",
-           "test": "linval: part60 2.c.1 power change dynamics plus linval's own rules",
-           "manoeuvre_name": "throttle_step", "manoeuvre.input": "epsilon",
-           "manoeuvre.shape": "step", "manoeuvre.amplitude": 0.05,
-           "u.pass": True, "u.rule": "part60 2.c.1: airspeed (body-axis u) ±3 kt (5.063 ft/s)",
-           "u.measured": "peak error 0.5689 ft/s at t = 10.60 s", "u.allowed": "±5.063 ft/s",
-           "u.reason": nan, "u.peak_error": 0.57,
-           "tau.pass": False, "tau.rule": "linval (own): thrust steady change ±5 %",
-           "tau.measured": "steady change 46.52 lbf (JSBSim) against 40.58 lbf (linear)",
-           "tau.allowed": "steady change ±2.326 lbf (5 %)", "tau.peak_error": 7.2,
-           "tau.reason": "steady thrust change: linear 40.58 lbf against JSBSim's 46.52 lbf",
-           "w.pass": nan, "w.rule": "not judged: ... does not judge body-axis w",
-           "w.peak_error": 0.1}
+    row = {
+        "case_id": "abc",
+        "kind": "validate",
+        "status": "ok",
+        "verdict": "fail",
+        "test": "linval: part60 2.c.1 power change dynamics plus linval's own rules",
+        "manoeuvre_name": "throttle_step",
+        "manoeuvre.input": "epsilon",
+        "manoeuvre.shape": "step",
+        "manoeuvre.amplitude": 0.05,
+        "u.pass": True,
+        "u.rule": "part60 2.c.1: airspeed (body-axis u) ±3 kt (5.063 ft/s)",
+        "u.measured": "peak error 0.5689 ft/s at t = 10.60 s",
+        "u.allowed": "±5.063 ft/s",
+        "u.reason": nan,
+        "u.peak_error": 0.57,
+        "tau.pass": False,
+        "tau.rule": "linval (own): thrust steady change ±5 %",
+        "tau.measured": "steady change 46.52 lbf (JSBSim) against 40.58 lbf (linear)",
+        "tau.allowed": "steady change ±2.326 lbf (5 %)",
+        "tau.peak_error": 7.2,
+        "tau.reason": "steady thrust change: linear 40.58 lbf against JSBSim's 46.52 lbf",
+        "w.pass": nan,
+        "w.rule": "not judged: ... does not judge body-axis w",
+        "w.peak_error": 0.1,
+    }
     lines = [ln if isinstance(ln, str) else ln[0] for ln in _verdict_lines([row])]
     text = "\n".join(lines)
     assert "FAIL — linval: part60 2.c.1 power change dynamics" in text
@@ -411,12 +517,25 @@ def test_stored_case_view_uses_the_recorded_rule_and_allowed_figure():
     from linval.report.figures import case_view_from_store
 
     t = np.arange(0.0, 5.0, 0.01)
-    h = Response(t, np.array([np.sin(t), 1.1 * np.sin(t), 0.01 * (t > 1)]),
-                 ("nonlinear.q", "linear.q", "input.eta"), ("rad/s", "rad/s", "rad"), "case")
-    row = {"case_id": "x", "status": "ok", "pass": True, "aircraft": "A4",
-           "tolerance": "part60", "q.pass": True, "q.margin": 0.3,
-           "q.rule": "part60 2.c.10: pitch rate ±2 deg/s", "q.allowed_value": 2.0 * DEG,
-           "q.reason": "a reason in words"}
+    h = Response(
+        t,
+        np.array([np.sin(t), 1.1 * np.sin(t), 0.01 * (t > 1)]),
+        ("nonlinear.q", "linear.q", "input.eta"),
+        ("rad/s", "rad/s", "rad"),
+        "case",
+    )
+    row = {
+        "case_id": "x",
+        "status": "ok",
+        "pass": True,
+        "aircraft": "A4",
+        "tolerance": "part60",
+        "q.pass": True,
+        "q.margin": 0.3,
+        "q.rule": "part60 2.c.10: pitch rate ±2 deg/s",
+        "q.allowed_value": 2.0 * DEG,
+        "q.reason": "a reason in words",
+    }
     view = case_view_from_store(h, row)
     (q,) = view.channels
     assert q.rule == "part60 2.c.10: pitch rate ±2 deg/s"
@@ -431,8 +550,12 @@ def test_a4_doublet_sweep_under_part60_as_written():
     from linval.sweep import geometric_grid
     from linval.validate import Validator
 
-    res = Validator().sweep(FlightCondition("A4", 15000.0, mach=0.7), "eta", "doublet",
-                            geometric_grid(math.radians(0.02), math.radians(5.0), 4, False))
+    res = Validator().sweep(
+        FlightCondition("A4", 15000.0, mach=0.7),
+        "eta",
+        "doublet",
+        geometric_grid(math.radians(0.02), math.radians(5.0), 4, False),
+    )
     assert math.degrees(res.limits["az"].limit) == pytest.approx(2.172, abs=0.005)
     for ch in ("q", "theta"):  # the pair: one holding suffices
         assert res.limits[ch].bound_positive == "above"  # ≥ the largest amplitude, 5°
@@ -453,8 +576,10 @@ def test_phugoid_by_2c9_says_which_damping_alternative_held():
     tol = resolve_tolerance(TOLERANCE_SETS["part60"], {"eta"}, 1.0, 1.0)
     (m,) = estimate_modes(ref, [("phugoid", p_lin)], 0.0, tol, judge=tol.judged_modes)
     assert m.passed is True
-    assert m.rule == ("part60 2.c.9: period ±10 %, and time to half amplitude ±10 % or damping "
-                      "ratio ±0.02 (the damping-ratio alternative was used)")
+    assert m.rule == (
+        "part60 2.c.9: period ±10 %, and time to half amplitude ±10 % or damping "
+        "ratio ±0.02 (the damping-ratio alternative was used)"
+    )
     # the short period is not a 2.c.9 row: part60 reports it only
     (s,) = estimate_modes(ref, [("short period", p_lin)], 0.0, tol, judge=tol.judged_modes)
     assert s.passed is None
@@ -468,8 +593,10 @@ def test_thrust_step_rule_does_not_judge_a_throttle_pulse():
     nl, lin = _pair(t, {"tau": pulse}, {"tau": 0.9 * pulse}, {"epsilon": eps})
     tau = compare(nl, lin, tolerance="linval").channel("tau")
     assert tau.passed is None and tau.tolerance is None
-    assert tau.rule == ("not judged: linval (own) judges thrust on throttle steps and ramps (a "
-                        "settled change); this input returns towards trim")
+    assert tau.rule == (
+        "not judged: linval (own) judges thrust on throttle steps and ramps (a "
+        "settled change); this input returns towards trim"
+    )
 
 
 def _pole(period_s: float, zeta: float) -> complex:
@@ -480,20 +607,24 @@ def _pole(period_s: float, zeta: float) -> complex:
 
 
 @pytest.mark.parametrize("set_name", ["part60", "linval"])
-@pytest.mark.parametrize(("mode", "period", "estimated", "ok"), [
-    # period 3 s: 10 % is 0.3 s, so ±0.5 s (the larger) applies to the Dutch roll
-    ("dutch roll", 3.0, 3.45, True),
-    ("dutch roll", 3.0, 2.55, True),
-    ("dutch roll", 3.0, 3.55, False),
-    # period 8 s: 10 % is 0.8 s, larger than 0.5 s, so ±10 % applies
-    ("dutch roll", 8.0, 8.75, True),
-    ("dutch roll", 8.0, 8.85, False),
-    # the phugoid (2.c.9) has no absolute alternative: 3.45 s against 3 s fails
-    ("phugoid", 3.0, 3.45, False),
-    ("phugoid", 3.0, 3.25, True),
-])
+@pytest.mark.parametrize(
+    ("mode", "period", "estimated", "ok"),
+    [
+        # period 3 s: 10 % is 0.3 s, so ±0.5 s (the larger) applies to the Dutch roll
+        ("dutch roll", 3.0, 3.45, True),
+        ("dutch roll", 3.0, 2.55, True),
+        ("dutch roll", 3.0, 3.55, False),
+        # period 8 s: 10 % is 0.8 s, larger than 0.5 s, so ±10 % applies
+        ("dutch roll", 8.0, 8.75, True),
+        ("dutch roll", 8.0, 8.85, False),
+        # the phugoid (2.c.9) has no absolute alternative: 3.45 s against 3 s fails
+        ("phugoid", 3.0, 3.45, False),
+        ("phugoid", 3.0, 3.25, True),
+    ],
+)
 def test_dutch_roll_period_is_the_larger_of_half_a_second_and_ten_percent(
-        set_name, mode, period, estimated, ok):
+    set_name, mode, period, estimated, ok
+):
     """Part 60's Dutch roll: "±0.5 s or ±10 % of period", the less restrictive (issue 16)."""
     from linval.compare import _judge_mode, _mode_rule
 
@@ -507,17 +638,20 @@ def test_dutch_roll_period_is_the_larger_of_half_a_second_and_ten_percent(
     assert ("±0.5 s or ±10 %, the larger" in rule) is (mode == "dutch roll")
 
 
-@pytest.mark.parametrize(("zeta_est", "ok", "used"), [
-    (0.20, True, "time to half amplitude holds"),
-    # ζ 0.215 at the same frequency: t½ 7 % shorter, ±10 % holds
-    (0.215, True, "time to half amplitude holds"),
-    # ζ 0.235: t½ 15 % shorter (fails ±10 %), ζ within ±0.02? no (0.035): fails
-    (0.235, False, ""),
-    # a lightly damped Dutch roll: ζ 0.05 vs 0.065, t½ off by 23 % but ζ within ±0.02
-    (0.065, True, "the damping-ratio alternative was used"),
-])
+@pytest.mark.parametrize(
+    ("zeta_est", "ok", "used"),
+    [
+        (0.20, True, "time to half amplitude holds"),
+        # ζ 0.215 at the same frequency: t½ 7 % shorter, ±10 % holds
+        (0.215, True, "time to half amplitude holds"),
+        # ζ 0.235: t½ 15 % shorter (fails ±10 %), ζ within ±0.02? no (0.035): fails
+        (0.235, False, ""),
+        # a lightly damped Dutch roll: ζ 0.05 vs 0.065, t½ off by 23 % but ζ within ±0.02
+        (0.065, True, "the damping-ratio alternative was used"),
+    ],
+)
 def test_dutch_roll_damping_time_to_half_or_zeta(zeta_est, ok, used):
-    """"±10 % of time to ½ amplitude or ±0.02 damping ratio", either alternative sufficing."""
+    """ "±10 % of time to ½ amplitude or ±0.02 damping ratio", either alternative sufficing."""
     from linval.compare import _judge_mode
 
     tol = TOLERANCE_SETS["part60"]

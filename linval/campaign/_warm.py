@@ -16,9 +16,15 @@ import os
 
 from linval.nonlinear.session import _find_models, _missing_external, resolve
 
-for _module in ("linval.nonlinear.engine", "linval.nonlinear.fly", "linval.nonlinear.linearize",
-                "linval.nonlinear.trim", "linval.nonlinear._lagfit", "linval.nonlinear.probe",
-                "linval.decompose"):
+for _module in (
+    "linval.nonlinear.engine",
+    "linval.nonlinear.fly",
+    "linval.nonlinear.linearize",
+    "linval.nonlinear.trim",
+    "linval.nonlinear._lagfit",
+    "linval.nonlinear.probe",
+    "linval.decompose",
+):
     importlib.import_module(_module)
 
 # the BLAS thread controller every validation enters: threadpoolctl's scan of the loaded
@@ -32,8 +38,16 @@ with contextlib.suppress(Exception):
 
     with single_thread():
         pass
-    _histories_file_bytes({"time": _np.zeros(2), "values": _np.zeros((1, 2)), "names": ["x"],
-                           "units": [""], "source": "", "meta": {}})
+    _histories_file_bytes(
+        {
+            "time": _np.zeros(2),
+            "values": _np.zeros((1, 2)),
+            "names": ["x"],
+            "units": [""],
+            "source": "",
+            "meta": {},
+        }
+    )
 
 with contextlib.suppress(Exception):  # a failure here is met again, and said, by the case
     _find_models()  # the name → model scan (the header of every aircraft XML, cached)

@@ -129,8 +129,13 @@ def _aircraft_path_env() -> str | None:
     return os.environ.get(AIRCRAFT_PATH_ENV)
 
 
-def _worker_main(conn, runner: str, histories_dir: str | None,
-                 aircraft_path: str | None = None, umask: int | None = None) -> None:
+def _worker_main(
+    conn,
+    runner: str,
+    histories_dir: str | None,
+    aircraft_path: str | None = None,
+    umask: int | None = None,
+) -> None:
     """A local worker: run the cases it is sent, one at a time, until told to stop."""
     _init_worker()
     from linval.paths import AIRCRAFT_PATH_ENV
@@ -182,9 +187,11 @@ class _Slot:
         self.conn, child = ctx.Pipe(duplex=True)
         from linval.campaign.store import _umask
 
-        self.proc = ctx.Process(target=_worker_main,
-                                args=(child, runner, histories_dir, _aircraft_path_env(),
-                                      _umask()), daemon=True)
+        self.proc = ctx.Process(
+            target=_worker_main,
+            args=(child, runner, histories_dir, _aircraft_path_env(), _umask()),
+            daemon=True,
+        )
         with _single_threaded_children():  # the first start also launches the fork server
             self.proc.start()
         child.close()
@@ -233,9 +240,13 @@ class LocalExecutor:
         Workers write each case's histories there directly.
     """
 
-    def __init__(self, runner: str, workers: int | None = None,
-                 histories_dir: str | Path | None = None,
-                 timeout: Callable[[Mapping[str, Any]], float | None] | None = None):
+    def __init__(
+        self,
+        runner: str,
+        workers: int | None = None,
+        histories_dir: str | Path | None = None,
+        timeout: Callable[[Mapping[str, Any]], float | None] | None = None,
+    ):
         self.runner = runner
         self.workers = int(workers or default_workers())
         if self.workers < 1:
@@ -253,8 +264,9 @@ class LocalExecutor:
             return
         ctx = _mp_context(self.runner)
         n = min(self.workers, sum(len(g) for g in groups.values()))
-        aircraft = sorted({str(t[1].get("aircraft")) for g in groups.values() for t in g
-                           if t[1].get("aircraft")})
+        aircraft = sorted(
+            {str(t[1].get("aircraft")) for g in groups.values() for t in g if t[1].get("aircraft")}
+        )
         with _warm_aircraft(aircraft):  # read by the fork server if this starts it
             slots = [_Slot(ctx, self.runner, self.histories_dir) for _ in range(n)]
         failed = False
@@ -271,8 +283,10 @@ class LocalExecutor:
                     busy = [slots[0]]
                 if not busy:
                     return
-                ready = mp_wait([s.conn for s in busy] + [s.proc.sentinel for s in busy],
-                                timeout=self._wait_time(busy))
+                ready = mp_wait(
+                    [s.conn for s in busy] + [s.proc.sentinel for s in busy],
+                    timeout=self._wait_time(busy),
+                )
                 for k, slot in enumerate(slots):
                     if slot.task is None:
                         continue
@@ -310,8 +324,7 @@ class LocalExecutor:
     def _wait_time(self, busy: list[_Slot]) -> float | None:
         """Seconds until the first running case reaches its time limit (``None``: no limit)."""
         now = time.perf_counter()
-        left = [slot.started + lim - now for slot in busy
-                if (lim := self._limit(slot)) is not None]
+        left = [slot.started + lim - now for slot in busy if (lim := self._limit(slot)) is not None]
         return max(0.0, min(left)) + 0.01 if left else None
 
     def _overdue(self, slot: _Slot) -> bool:
@@ -326,15 +339,22 @@ class LocalExecutor:
         slot.proc.kill()
         slot.proc.join(timeout=10)
         slot.conn.close()
-        return {"case_id": task[0], "status": "timeout", "summary": {}, "histories": None,
-                "error": f"timeout: still running after {elapsed:.0f} s (limit {lim:g} s, "
-                         "campaign.timeout_s or --case-timeout); its worker was stopped and "
-                         "the other cases carried on",
-                "elapsed_s": elapsed, "worker": f"local:{slot.proc.pid}"}
+        return {
+            "case_id": task[0],
+            "status": "timeout",
+            "summary": {},
+            "histories": None,
+            "error": f"timeout: still running after {elapsed:.0f} s (limit {lim:g} s, "
+            "campaign.timeout_s or --case-timeout); its worker was stopped and "
+            "the other cases carried on",
+            "elapsed_s": elapsed,
+            "worker": f"local:{slot.proc.pid}",
+        }
 
     @classmethod
-    def _fill(cls, slot: _Slot, groups: dict[str, collections.deque[Task]],
-              slots: list[_Slot]) -> None:
+    def _fill(
+        cls, slot: _Slot, groups: dict[str, collections.deque[Task]], slots: list[_Slot]
+    ) -> None:
         """Keep :data:`PIPELINE` cases sent to ``slot``: the worker finds its next case in
         its pipe when it finishes one, without waiting for the parent to wake, read the
         record and answer (1-3 ms a case on 2 busy cores)."""
@@ -351,8 +371,12 @@ class LocalExecutor:
         slot.queue.clear()
 
     @staticmethod
-    def _give(slot: _Slot, groups: dict[str, collections.deque[Task]], slots: list[_Slot],
-              steal_min: int = 0) -> bool:
+    def _give(
+        slot: _Slot,
+        groups: dict[str, collections.deque[Task]],
+        slots: list[_Slot],
+        steal_min: int = 0,
+    ) -> bool:
         """Its own warm group first, then a group no worker has prepared, then (helping
         another worker finish) the largest group, if it has at least ``steal_min`` cases."""
         warm_elsewhere = set().union(*(s.warm for s in slots if s is not slot))
@@ -382,19 +406,26 @@ class LocalExecutor:
         task = slot.task
         assert task is not None
         code = slot.proc.exitcode
-        rec = {"case_id": task[0], "status": "failed", "summary": {}, "histories": None,
-               "error": f"worker process crashed: it {_describe_exit(code)} "
-                        "while running this case (a crash in native code, os._exit or out "
-                        "of memory); the other cases were not affected",
-               "elapsed_s": time.perf_counter() - slot.started,
-               "worker": f"local:{slot.proc.pid}"}
+        rec = {
+            "case_id": task[0],
+            "status": "failed",
+            "summary": {},
+            "histories": None,
+            "error": f"worker process crashed: it {_describe_exit(code)} "
+            "while running this case (a crash in native code, os._exit or out "
+            "of memory); the other cases were not affected",
+            "elapsed_s": time.perf_counter() - slot.started,
+            "worker": f"local:{slot.proc.pid}",
+        }
         if code == -signal.SIGKILL:
             # SIGKILL comes from outside the case (the out-of-memory killer, an operator):
             # not a result of the case, so a plain --resume runs it again
-            rec.update(status="interrupted",
-                       error=f"interrupted: its worker process {_describe_exit(code)} while "
-                             "running this case (the out-of-memory killer or an operator); "
-                             "not a result: --resume runs it again")
+            rec.update(
+                status="interrupted",
+                error=f"interrupted: its worker process {_describe_exit(code)} while "
+                "running this case (the out-of-memory killer or an operator); "
+                "not a result: --resume runs it again",
+            )
         return rec
 
 
@@ -402,9 +433,11 @@ def _need_dask() -> None:
     try:
         import distributed  # noqa: F401
     except ImportError:
-        raise LinvalError("--scheduler needs Dask distributed, which is not installed: "
-                          "pip install 'linval[dask]' (or run without --scheduler to use "
-                          "the local process pool)") from None
+        raise LinvalError(
+            "--scheduler needs Dask distributed, which is not installed: "
+            "pip install 'linval[dask]' (or run without --scheduler to use "
+            "the local process pool)"
+        ) from None
 
 
 class InfrastructureError(LinvalError):
@@ -425,8 +458,10 @@ DASK_NO_WORKERS_S = 60.0
 #: Timeout of connecting to a Dask scheduler.
 DASK_CONNECT_TIMEOUT = "10s"
 #: LocalCluster arguments that keep every listening socket on 127.0.0.1.
-LOCAL_CLUSTER_LOOPBACK = {"dashboard_address": "127.0.0.1:0",
-                          "worker_dashboard_address": "127.0.0.1:0"}
+LOCAL_CLUSTER_LOOPBACK = {
+    "dashboard_address": "127.0.0.1:0",
+    "worker_dashboard_address": "127.0.0.1:0",
+}
 #: Seconds between two looks at the Dask cluster's health while waiting for cases.
 DASK_POLL_S = 1.0
 
@@ -438,8 +473,10 @@ def check_scheduler_address(address: str) -> None:
     if address == "local":
         return
     if not re.match(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s/:]+(:\d{1,5})?/?$", address):
-        raise LinvalError(f"--scheduler {address!r} is not a scheduler address: give "
-                          "tcp://HOST:PORT (for example tcp://127.0.0.1:8786) or 'local'")
+        raise LinvalError(
+            f"--scheduler {address!r} is not a scheduler address: give "
+            "tcp://HOST:PORT (for example tcp://127.0.0.1:8786) or 'local'"
+        )
 
 
 class DaskExecutor:
@@ -467,26 +504,34 @@ class DaskExecutor:
         Called with a sentence when something is worth telling (workers gone, ...).
     """
 
-    def __init__(self, runner: str, address: str, workers: int | None = None,
-                 cluster_kwargs: Mapping[str, Any] | None = None,
-                 timeout: Callable[[Mapping[str, Any]], float | None] | None = None,
-                 say: Callable[[str], None] | None = None):
+    def __init__(
+        self,
+        runner: str,
+        address: str,
+        workers: int | None = None,
+        cluster_kwargs: Mapping[str, Any] | None = None,
+        timeout: Callable[[Mapping[str, Any]], float | None] | None = None,
+        say: Callable[[str], None] | None = None,
+    ):
         check_scheduler_address(address)
         self.runner = runner
         self.address = address
         self.workers = int(workers or default_workers())
         self.cluster_kwargs = dict(cluster_kwargs or {})
         self.timeout = timeout
-        self.say = say or (lambda text: print(f"linval run: {text}", file=sys.stderr,
-                                              flush=True))
+        self.say = say or (lambda text: print(f"linval run: {text}", file=sys.stderr, flush=True))
         self.crashes = 0
 
     def _connect(self):
         from distributed import Client, LocalCluster
 
         if self.address == "local":
-            kw = {"n_workers": self.workers, "threads_per_worker": 1, "processes": True,
-                  **self.cluster_kwargs}
+            kw = {
+                "n_workers": self.workers,
+                "threads_per_worker": 1,
+                "processes": True,
+                **self.cluster_kwargs,
+            }
             # Everything on the loopback interface. The scheduler's and each worker's HTTP
             # servers listen on every interface by default, even with dashboard_address=None
             # (measured: 0.0.0.0:8787 and a random port), so they are bound explicitly.
@@ -499,9 +544,11 @@ class DaskExecutor:
             return None, Client(self.address, timeout=DASK_CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             first = (str(exc).splitlines() or [""])[0]
-            raise LinvalError(f"cannot reach the Dask scheduler at {self.address!r} "
-                              f"({type(exc).__name__}: {first}); check the address "
-                              "(tcp://HOST:8786) or use --scheduler local") from None
+            raise LinvalError(
+                f"cannot reach the Dask scheduler at {self.address!r} "
+                f"({type(exc).__name__}: {first}); check the address "
+                "(tcp://HOST:8786) or use --scheduler local"
+            ) from None
 
     _conn: tuple[Any, Any] | None = None
 
@@ -528,8 +575,11 @@ class DaskExecutor:
 
         # distributed logs every lost connection and dead worker at ERROR level to stderr;
         # what matters reaches the user once, in linval's own words
-        loggers = [logging.getLogger(n) for n in list(logging.root.manager.loggerDict)
-                   if n == "distributed" or n.startswith("distributed.")]
+        loggers = [
+            logging.getLogger(n)
+            for n in list(logging.root.manager.loggerDict)
+            if n == "distributed" or n.startswith("distributed.")
+        ]
         loggers.append(logging.getLogger("distributed"))
         levels = [lg.level for lg in loggers]
         for lg in loggers:  # each has its own level (distributed's logging config sets them)
@@ -581,16 +631,21 @@ class DaskExecutor:
         serial = itertools.count()
 
         def submit(task: Task) -> None:
-            fut = client.submit(execute_case, task[0], dict(task[1]), self.runner, None,
-                                key=f"linval-case-{task[0]}-{next(serial)}",
-                                pure=False)
+            fut = client.submit(
+                execute_case,
+                task[0],
+                dict(task[1]),
+                self.runner,
+                None,
+                key=f"linval-case-{task[0]}-{next(serial)}",
+                pure=False,
+            )
             flying[fut] = task
 
         def refill() -> None:
             limit = 1 if alone else cap
             while len(flying) < limit:
-                nxt = next(tasks, None) if not alone else (suspects.pop(0) if suspects
-                                                           else None)
+                nxt = next(tasks, None) if not alone else (suspects.pop(0) if suspects else None)
                 if nxt is None:
                     return
                 submit(nxt)
@@ -606,8 +661,9 @@ class DaskExecutor:
                 refill()
                 continue
             try:
-                done, _ = dask_wait(list(flying), timeout=DASK_POLL_S,
-                                    return_when="FIRST_COMPLETED")
+                done, _ = dask_wait(
+                    list(flying), timeout=DASK_POLL_S, return_when="FIRST_COMPLETED"
+                )
             except TimeoutError:
                 done = set()
             except Exception:  # the connection went while waiting
@@ -624,9 +680,12 @@ class DaskExecutor:
                         rec = fut.result()
                 if rec is None and fut.status == "cancelled" and client.status != "running":
                     lost_since = lost_since or now
-                    rec = _dask_record(task[0], "interrupted",
-                                       "interrupted: its Dask task was cancelled (scheduler "
-                                       "connection lost); not a result: --resume runs it again")
+                    rec = _dask_record(
+                        task[0],
+                        "interrupted",
+                        "interrupted: its Dask task was cancelled (scheduler "
+                        "connection lost); not a result: --resume runs it again",
+                    )
                 elif rec is None and not alone:
                     # a worker died under it (KilledWorker), or the task was lost with it:
                     # perhaps innocent, so it runs again alone once the rest is done
@@ -637,14 +696,19 @@ class DaskExecutor:
                     exc = None if fut.status == "cancelled" else fut.exception()
                     if isinstance(exc, KilledWorker):
                         self.crashes += 1
-                        rec = _dask_record(task[0], "failed",
-                                           "worker process crashed: run alone, it killed its "
-                                           f"Dask worker again (dask: KilledWorker: {exc})")
+                        rec = _dask_record(
+                            task[0],
+                            "failed",
+                            "worker process crashed: run alone, it killed its "
+                            f"Dask worker again (dask: KilledWorker: {exc})",
+                        )
                     else:
                         what = "cancelled" if exc is None else f"{type(exc).__name__}: {exc}"
-                        rec = _dask_record(task[0], "interrupted",
-                                           f"interrupted: dask: {what}; not a result: "
-                                           "--resume runs it again")
+                        rec = _dask_record(
+                            task[0],
+                            "interrupted",
+                            f"interrupted: dask: {what}; not a result: --resume runs it again",
+                        )
                 fut.release()
                 yield rec
             # a case's clock starts when a worker thread starts executing it (not when it was
@@ -663,17 +727,21 @@ class DaskExecutor:
                     started.pop(fut, None)
                     with contextlib.suppress(Exception):
                         client.cancel(fut, force=True)
-                    yield _dask_record(task[0], "timeout",
-                                       f"timeout: still running after {now - t0:.0f} s (limit "
-                                       f"{lim:g} s, campaign.timeout_s or --case-timeout); "
-                                       "cancelled on Dask (the thread it ran on finishes it "
-                                       "in the background)")
+                    yield _dask_record(
+                        task[0],
+                        "timeout",
+                        f"timeout: still running after {now - t0:.0f} s (limit "
+                        f"{lim:g} s, campaign.timeout_s or --case-timeout); "
+                        "cancelled on Dask (the thread it ran on finishes it "
+                        "in the background)",
+                    )
             # health of the cluster
             connected = client.status == "running"
             lost_since = None if connected else (lost_since or now)
             if lost_since is not None and now - lost_since >= DASK_LOST_S:
-                yield from self._give_up(flying, "the Dask scheduler was lost (no answer for "
-                                         f"{DASK_LOST_S:.0f} s)")
+                yield from self._give_up(
+                    flying, f"the Dask scheduler was lost (no answer for {DASK_LOST_S:.0f} s)"
+                )
                 return
             if connected and now - last_check >= 5.0:
                 last_check = now
@@ -683,11 +751,14 @@ class DaskExecutor:
                 elif n == 0:
                     if no_workers_since is None:
                         no_workers_since = now
-                        self.say("the Dask cluster has no workers; waiting up to "
-                                 f"{DASK_NO_WORKERS_S:.0f} s for one")
+                        self.say(
+                            "the Dask cluster has no workers; waiting up to "
+                            f"{DASK_NO_WORKERS_S:.0f} s for one"
+                        )
                     elif now - no_workers_since >= DASK_NO_WORKERS_S:
-                        yield from self._give_up(flying, "the Dask cluster had no workers for "
-                                                 f"{DASK_NO_WORKERS_S:.0f} s")
+                        yield from self._give_up(
+                            flying, f"the Dask cluster had no workers for {DASK_NO_WORKERS_S:.0f} s"
+                        )
                         return
                 else:
                     no_workers_since = None
@@ -698,11 +769,14 @@ class DaskExecutor:
 
     def _give_up(self, flying: Mapping[Any, Task], why: str) -> Iterator[dict[str, Any]]:
         for task in flying.values():
-            yield _dask_record(task[0], "interrupted", f"interrupted: {why}; not a result: "
-                               "--resume runs it again")
-        raise InfrastructureError(f"{why}: the run stopped; {len(flying)} case(s) in flight "
-                                  "recorded as interrupted, finished cases kept; "
-                                  "'linval run ... --resume' carries on")
+            yield _dask_record(
+                task[0], "interrupted", f"interrupted: {why}; not a result: --resume runs it again"
+            )
+        raise InfrastructureError(
+            f"{why}: the run stopped; {len(flying)} case(s) in flight "
+            "recorded as interrupted, finished cases kept; "
+            "'linval run ... --resume' carries on"
+        )
 
 
 def _executing_keys(dask_worker) -> list[str]:
@@ -711,8 +785,15 @@ def _executing_keys(dask_worker) -> list[str]:
 
 
 def _dask_record(case_id: str, status: str, error: str) -> dict[str, Any]:
-    return {"case_id": case_id, "status": status, "summary": {}, "histories": None,
-            "error": error, "elapsed_s": None, "worker": None}
+    return {
+        "case_id": case_id,
+        "status": status,
+        "summary": {},
+        "histories": None,
+        "error": error,
+        "elapsed_s": None,
+        "worker": None,
+    }
 
 
 @dataclass(frozen=True)
@@ -818,11 +899,16 @@ class Estimate:
     def line(self) -> str:
         from linval.campaign.progress import _fmt_time
 
-        t = ("unknown (custom runner)" if self.seconds is None
-             else f"about {_fmt_time(self.seconds)}")
+        t = (
+            "unknown (custom runner)"
+            if self.seconds is None
+            else f"about {_fmt_time(self.seconds)}"
+        )
         free = "" if self.free_bytes is None else f" of {_fmt_bytes(self.free_bytes)} free"
-        return (f"{self.cases} cases to run, estimated time {t}, disk about "
-                f"{_fmt_bytes(self.disk_bytes)}{free}")
+        return (
+            f"{self.cases} cases to run, estimated time {t}, disk about "
+            f"{_fmt_bytes(self.disk_bytes)}{free}"
+        )
 
 
 def _fmt_bytes(n: float) -> str:
@@ -833,8 +919,9 @@ def _fmt_bytes(n: float) -> str:
     return f"{n:.3g} TB"  # pragma: no cover
 
 
-def estimate(campaign: Campaign, todo: Iterable[Mapping[str, Any]], out_dir: Path,
-             workers: int) -> Estimate:
+def estimate(
+    campaign: Campaign, todo: Iterable[Mapping[str, Any]], out_dir: Path, workers: int
+) -> Estimate:
     """Time and disk a campaign's remaining cases will take (see the constants above)."""
     from linval.campaign.spec import DEFAULT_RUNNER
 
@@ -848,7 +935,8 @@ def estimate(campaign: Campaign, todo: Iterable[Mapping[str, Any]], out_dir: Pat
     seconds = None
     if campaign.runner == DEFAULT_RUNNER:
         seconds = (PREPARE_S * len(conditions) + CASE_S_PER_20S * flight_s / 20.0) / max(
-            1, min(workers, n or 1))
+            1, min(workers, n or 1)
+        )
     where = Path(out_dir).resolve()
     while not where.exists() and where != where.parent:
         where = where.parent
@@ -859,11 +947,21 @@ def estimate(campaign: Campaign, todo: Iterable[Mapping[str, Any]], out_dir: Pat
     return Estimate(n, seconds, samples * HISTORY_BYTES_PER_SAMPLE + n * RECORD_BYTES, free)
 
 
-def run_campaign(campaign: Campaign, out_dir: str | Path, *, workers: int | None = None,
-                 scheduler: str | None = None, resume: bool = False, force: bool = False,
-                 retry_failed: bool = False, progress: bool | Progress = True,
-                 dask_kwargs: Mapping[str, Any] | None = None, allow_runner: bool = False,
-                 case_timeout: float | None = None, yes: bool = False) -> RunResult:
+def run_campaign(
+    campaign: Campaign,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    force: bool = False,
+    retry_failed: bool = False,
+    progress: bool | Progress = True,
+    dask_kwargs: Mapping[str, Any] | None = None,
+    allow_runner: bool = False,
+    case_timeout: float | None = None,
+    yes: bool = False,
+) -> RunResult:
     """Run every case of ``campaign`` not yet recorded in ``out_dir``.
 
     Parameters
@@ -911,11 +1009,13 @@ def run_campaign(campaign: Campaign, out_dir: str | Path, *, workers: int | None
     t0 = time.monotonic()
     store = ResultStore(out_dir)
     if resume and force:
-        raise LinvalError("--resume keeps the results in the directory and --force deletes "
-                          "them: choose one")
+        raise LinvalError(
+            "--resume keeps the results in the directory and --force deletes them: choose one"
+        )
     if case_timeout is not None and not (case_timeout > 0 and math.isfinite(case_timeout)):
-        raise LinvalError(f"--case-timeout must be a positive number of seconds, got "
-                          f"{case_timeout!r}")
+        raise LinvalError(
+            f"--case-timeout must be a positive number of seconds, got {case_timeout!r}"
+        )
     if workers is not None and int(workers) < 1:
         raise LinvalError(f"--workers must be at least 1, got {workers}")
     if scheduler is not None:
@@ -939,10 +1039,12 @@ def run_campaign(campaign: Campaign, out_dir: str | Path, *, workers: int | None
     limit = campaign_timeout(campaign, case_timeout)
     if scheduler is None:
         executor: LocalExecutor | DaskExecutor = LocalExecutor(
-            campaign.runner, workers, store.histories_dir, timeout=limit)
+            campaign.runner, workers, store.histories_dir, timeout=limit
+        )
     else:
-        executor = DaskExecutor(campaign.runner, scheduler, workers, dask_kwargs,
-                                timeout=limit, say=say)
+        executor = DaskExecutor(
+            campaign.runner, scheduler, workers, dask_kwargs, timeout=limit, say=say
+        )
         if scheduler != "local":
             executor.open()  # an unreachable scheduler is refused before DIR is touched
     try:
@@ -951,20 +1053,36 @@ def run_campaign(campaign: Campaign, out_dir: str | Path, *, workers: int | None
         if not force and store.root.is_dir() and store.has_results():
             _refuse_to_mix(store, manifest, resume)  # before the lock file: nothing written
         with store.lock(note=say):
-            return _run_locked(campaign, store, t0, executor, resume=resume, force=force,
-                               retry_failed=retry_failed, progress=progress, workers=workers,
-                               yes=yes, say=say, notes=notes, manifest=manifest)
+            return _run_locked(
+                campaign,
+                store,
+                t0,
+                executor,
+                resume=resume,
+                force=force,
+                retry_failed=retry_failed,
+                progress=progress,
+                workers=workers,
+                yes=yes,
+                say=say,
+                notes=notes,
+                manifest=manifest,
+            )
     except PermissionError as exc:
-        raise LinvalError(f"cannot write in {store.root}: {exc.strerror or exc} "
-                          f"({exc.filename or store.root}); choose another --out") from None
+        raise LinvalError(
+            f"cannot write in {store.root}: {exc.strerror or exc} "
+            f"({exc.filename or store.root}); choose another --out"
+        ) from None
     except (NotADirectoryError, FileExistsError, IsADirectoryError) as exc:
-        raise LinvalError(f"cannot use {store.root} as the results directory: "
-                          f"{exc.strerror or exc} ({exc.filename}); choose another --out"
-                          ) from None
+        raise LinvalError(
+            f"cannot use {store.root} as the results directory: "
+            f"{exc.strerror or exc} ({exc.filename}); choose another --out"
+        ) from None
     except OSError as exc:
         if exc.errno in (errno.EROFS, errno.ENOSPC, errno.EDQUOT):
-            raise LinvalError(f"cannot write in {store.root}: {exc.strerror} "
-                              f"({exc.filename or store.root})") from None
+            raise LinvalError(
+                f"cannot write in {store.root}: {exc.strerror} ({exc.filename or store.root})"
+            ) from None
         raise
     finally:
         if isinstance(executor, DaskExecutor):
@@ -981,25 +1099,41 @@ def _refuse_to_mix(store: ResultStore, manifest: Mapping[str, Any], resume: bool
         raise LinvalError(
             f"{exc}: cannot tell which linval, JSBSim and aircraft files the results "
             f"in {store.root} were produced with; use --force to start over, or "
-            "another --out") from None
+            "another --out"
+        ) from None
     if not resume:
         raise LinvalError(
             f"{store.root} already holds results ({len(store.done_ids())} cases, "
             f"campaign {old.get('campaign', {}).get('name', '?')!r}); pass --resume "
             "to run only the missing cases, --force to delete them and start over, "
-            "or choose another --out")
+            "or choose another --out"
+        )
     conflicts = manifest_conflicts(old, manifest)
     if conflicts:
         raise LinvalError(
             f"cannot resume in {store.root}: its results were produced with "
             + "; ".join(conflicts)
             + ". Mixing them would give an inconsistent summary: use --force to start "
-            "over, or another --out")
+            "over, or another --out"
+        )
 
 
-def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, workers,
-                resume, force, retry_failed, progress, yes, say, notes,
-                manifest) -> RunResult:
+def _run_locked(
+    campaign: Campaign,
+    store: ResultStore,
+    t0: float,
+    executor,
+    *,
+    workers,
+    resume,
+    force,
+    retry_failed,
+    progress,
+    yes,
+    say,
+    notes,
+    manifest,
+) -> RunResult:
     from linval.campaign.store import RETRY_STATUSES, DamagedStoreError
     from linval.campaign.verdict import count_verdicts
 
@@ -1033,17 +1167,24 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
     est = estimate(campaign, (c for _, c in todo), store.root, nworkers)
     if not yes:
         if len(campaign) > MAX_CASES:
-            raise LinvalError(f"{campaign.source or campaign.name}: {len(campaign)} cases is "
-                              f"more than {MAX_CASES} ({est.line()}); pass --yes to run it "
-                              "anyway, or split the campaign")
+            raise LinvalError(
+                f"{campaign.source or campaign.name}: {len(campaign)} cases is "
+                f"more than {MAX_CASES} ({est.line()}); pass --yes to run it "
+                "anyway, or split the campaign"
+            )
         if est.free_bytes is not None and est.disk_bytes > est.free_bytes:
-            raise LinvalError(f"{est.line()}: not enough free disk in {store.root}; free some "
-                              "space, choose another --out, or pass --yes to try anyway")
+            raise LinvalError(
+                f"{est.line()}: not enough free disk in {store.root}; free some "
+                "space, choose another --out, or pass --yes to try anyway"
+            )
     store.prepare()
     if damaged:
         ids = sorted({d.case_id for d in damaged if d.case_id})
-        say(f"{len(ids)} damaged case(s) will run again: "
-            + "; ".join(str(d) for d in damaged[:5]) + (" ..." if len(damaged) > 5 else ""))
+        say(
+            f"{len(ids)} damaged case(s) will run again: "
+            + "; ".join(str(d) for d in damaged[:5])
+            + (" ..." if len(damaged) > 5 else "")
+        )
         for cid in ids:  # their damaged files would otherwise stay beside the new ones
             store.record_path(cid).unlink(missing_ok=True)
     store.write_text("campaign.toml", campaign.text)
@@ -1055,8 +1196,11 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
         say(est.line())
 
     by_id = {c.case_id: c for c in campaign.cases}
-    bar = progress if isinstance(progress, Progress) else Progress(
-        len(campaign), len(done), enabled=bool(progress))
+    bar = (
+        progress
+        if isinstance(progress, Progress)
+        else Progress(len(campaign), len(done), enabled=bool(progress))
+    )
     try:
         # finished cases are committed (fsynced, renamed) by the committer's thread: the
         # loop hands the workers their next cases without waiting for the disk
@@ -1077,16 +1221,24 @@ def _run_locked(campaign: Campaign, store: ResultStore, t0: float, executor, *, 
     for rec in recs:
         counts[rec["status"]] = counts.get(rec["status"], 0) + 1
     verdicts = count_verdicts(recs, total=len(campaign))
-    return RunResult(out_dir=store.root, total=len(campaign), skipped=len(done), ran=len(todo),
-                     counts=counts, summary_path=store.summary_path,
-                     elapsed_s=time.monotonic() - t0,
-                     crashes=getattr(executor, "crashes", 0), verdicts=verdicts,
-                     damaged=len({d.case_id for d in damaged if d.case_id}),
-                     notes=tuple(notes))
+    return RunResult(
+        out_dir=store.root,
+        total=len(campaign),
+        skipped=len(done),
+        ran=len(todo),
+        counts=counts,
+        summary_path=store.summary_path,
+        elapsed_s=time.monotonic() - t0,
+        crashes=getattr(executor, "crashes", 0),
+        verdicts=verdicts,
+        damaged=len({d.case_id for d in damaged if d.case_id}),
+        notes=tuple(notes),
+    )
 
 
-def campaign_timeout(campaign: Campaign, case_timeout: float | None = None
-                     ) -> Callable[[Mapping[str, Any]], float]:
+def campaign_timeout(
+    campaign: Campaign, case_timeout: float | None = None
+) -> Callable[[Mapping[str, Any]], float]:
     """The time limit of each case [s]: ``case_timeout``, else the campaign's ``timeout_s``,
     else :func:`default_timeout`."""
     fixed = case_timeout if case_timeout is not None else getattr(campaign, "timeout_s", None)

@@ -28,8 +28,14 @@ class Progress:
         ``False`` writes nothing.
     """
 
-    def __init__(self, total: int, already: int = 0, stream: IO[str] | None = None,
-                 interval: float = 5.0, enabled: bool = True):
+    def __init__(
+        self,
+        total: int,
+        already: int = 0,
+        stream: IO[str] | None = None,
+        interval: float = 5.0,
+        enabled: bool = True,
+    ):
         self.total = total
         self.already = already
         self.stream = stream if stream is not None else sys.stderr
@@ -42,8 +48,14 @@ class Progress:
         if enabled and getattr(self.stream, "isatty", lambda: False)():
             from tqdm import tqdm
 
-            self._bar = tqdm(total=total, initial=already, file=self.stream, unit="case",
-                             dynamic_ncols=True, smoothing=0.1)
+            self._bar = tqdm(
+                total=total,
+                initial=already,
+                file=self.stream,
+                unit="case",
+                dynamic_ncols=True,
+                smoothing=0.1,
+            )
             self._postfix()
         elif enabled:
             self._line(f"{total} cases, {already} already done, {total - already} to run")
@@ -89,8 +101,9 @@ class Progress:
     def status_line(self) -> str:
         eta = self.eta()
         done = self.already + self.ran
-        return (f"{done}/{self.total} done ({self.failed} failed, {self.remaining} remaining)"
-                + ("" if eta is None else f", ETA {_fmt_time(eta)}"))
+        return f"{done}/{self.total} done ({self.failed} failed, {self.remaining} remaining)" + (
+            "" if eta is None else f", ETA {_fmt_time(eta)}"
+        )
 
     def close(self) -> None:
         if self._bar is not None:
@@ -98,8 +111,7 @@ class Progress:
             self._bar = None
 
     def _postfix(self) -> None:
-        self._bar.set_postfix_str(f"failed={self.failed} remaining={self.remaining}",
-                                  refresh=False)
+        self._bar.set_postfix_str(f"failed={self.failed} remaining={self.remaining}", refresh=False)
 
     def _line(self, text: str) -> None:
         print(f"linval run: {text}", file=self.stream, flush=True)

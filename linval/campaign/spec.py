@@ -37,15 +37,41 @@ COMBINE = ("product", "zip")
 ID_LENGTH = 16
 
 _TOP_KEYS = ("campaign", "conditions", "manoeuvres", "tolerances", "sweep", "matrix")
-_CAMPAIGN_KEYS = ("name", "description", "kind", "combine", "runner", "duration", "dt",
-                  "tolerance", "aircraft_path", "timeout_s")
-_CONDITION_KEYS = ("altitude_ft", "mach", "kcas", "ktas", "gamma_deg", "gear", "flaps",
-                   "fuel_freeze", "model")
+_CAMPAIGN_KEYS = (
+    "name",
+    "description",
+    "kind",
+    "combine",
+    "runner",
+    "duration",
+    "dt",
+    "tolerance",
+    "aircraft_path",
+    "timeout_s",
+)
+_CONDITION_KEYS = (
+    "altitude_ft",
+    "mach",
+    "kcas",
+    "ktas",
+    "gamma_deg",
+    "gear",
+    "flaps",
+    "fuel_freeze",
+    "model",
+)
 _MANOEUVRE_KEYS = ("input", "shape", "start", "width", "duration", "kind", "band")
 #: Manoeuvre kinds: a time-domain input, or a frequency-rich one (linval.frequency).
 MANOEUVRE_KINDS = ("time", "frequency")
-_MATRIX_KEYS = ("aircraft", "conditions", "manoeuvres", "amplitudes", "tolerances", "combine",
-                "model")
+_MATRIX_KEYS = (
+    "aircraft",
+    "conditions",
+    "manoeuvres",
+    "amplitudes",
+    "tolerances",
+    "combine",
+    "model",
+)
 _SWEEP_KEYS = ("amplitudes", "both_signs")
 _SPEEDS = ("mach", "kcas", "ktas")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -127,8 +153,9 @@ class Campaign:
 # -- canonical form and ids ------------------------------------------------------------------
 def canonical_json(obj: Any) -> str:
     """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False,
-                      ensure_ascii=True)
+    return json.dumps(
+        obj, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True
+    )
 
 
 def case_id(content: Mapping[str, Any]) -> str:
@@ -156,9 +183,12 @@ def load_campaign(path: str | Path) -> Campaign:
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(str(path), None, f"not UTF-8 text (byte {exc.start}: "
-                          f"{exc.object[exc.start:exc.start + 1]!r}); save it as UTF-8"
-                          ) from None
+        raise ConfigError(
+            str(path),
+            None,
+            f"not UTF-8 text (byte {exc.start}: "
+            f"{exc.object[exc.start : exc.start + 1]!r}); save it as UTF-8",
+        ) from None
     except OSError as exc:
         raise ConfigError(str(path), None, f"cannot read it: {exc.strerror or exc}") from None
     try:
@@ -168,8 +198,13 @@ def load_campaign(path: str | Path) -> Campaign:
     return campaign_from_mapping(data, file=str(path), text=text, base_dir=path.parent)
 
 
-def campaign_from_mapping(data: Mapping[str, Any], *, file: str | None = None, text: str = "",
-                          base_dir: Path | None = None) -> Campaign:
+def campaign_from_mapping(
+    data: Mapping[str, Any],
+    *,
+    file: str | None = None,
+    text: str = "",
+    base_dir: Path | None = None,
+) -> Campaign:
     """Check and expand a campaign given as a mapping (the parsed TOML)."""
     p = _Parser(file, base_dir or Path.cwd())
     return p.campaign(data, text)
@@ -194,10 +229,20 @@ class _Parser:
         return table
 
     # -- scalars ------------------------------------------------------------------------------
-    def number(self, value: Any, key: str, lo: float | None = None, hi: float | None = None,
-               *, open_lo: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) \
-                or not math.isfinite(value):
+    def number(
+        self,
+        value: Any,
+        key: str,
+        lo: float | None = None,
+        hi: float | None = None,
+        *,
+        open_lo: bool = False,
+    ) -> float:
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
             raise self.fail(key, f"must be a number, got {value!r}")
         v = float(value)
         if lo is not None and (v < lo or (open_lo and v == lo)):
@@ -227,26 +272,32 @@ class _Parser:
             raise self.fail("campaign", "missing [campaign] table (needs at least name = ...)")
         head = self.keys(data["campaign"], _CAMPAIGN_KEYS, "campaign", "key")
         if "name" not in head:
-            raise self.fail("campaign.name", "missing: give the campaign a name "
-                            "(letters, digits, _ . -); results go to reports/<name>/")
+            raise self.fail(
+                "campaign.name",
+                "missing: give the campaign a name "
+                "(letters, digits, _ . -); results go to reports/<name>/",
+            )
         name = self.string(head["name"], "campaign.name")
         if not _NAME.match(name):
-            raise self.fail("campaign.name", f"{name!r} is not a valid name: use letters, "
-                            "digits, '_', '.', '-' (it becomes a directory name)")
+            raise self.fail(
+                "campaign.name",
+                f"{name!r} is not a valid name: use letters, "
+                "digits, '_', '.', '-' (it becomes a directory name)",
+            )
         kind = self.string(head.get("kind", "validate"), "campaign.kind", KINDS)
         combine = self.string(head.get("combine", "product"), "campaign.combine", COMBINE)
         runner = self.string(head.get("runner", DEFAULT_RUNNER), "campaign.runner")
         if not re.match(r"^[\w.]+:\w+$", runner):
             raise self.fail("campaign.runner", f"{runner!r} must look like 'module:function'")
-        duration = self.number(head.get("duration", 20.0), "campaign.duration", 0.0, 3600.0,
-                               open_lo=True)
+        duration = self.number(
+            head.get("duration", 20.0), "campaign.duration", 0.0, 3600.0, open_lo=True
+        )
         dt = head.get("dt")
         if dt is not None:
             dt = self.number(dt, "campaign.dt", 0.0, 0.1, open_lo=True)
         timeout_s = head.get("timeout_s")
         if timeout_s is not None:
-            timeout_s = self.number(timeout_s, "campaign.timeout_s", 0.0, 7 * 86400.0,
-                                    open_lo=True)
+            timeout_s = self.number(timeout_s, "campaign.timeout_s", 0.0, 7 * 86400.0, open_lo=True)
         description = head.get("description", "")
         if not isinstance(description, str):
             raise self.fail("campaign.description", "must be a string")
@@ -255,22 +306,31 @@ class _Parser:
 
             add_aircraft_path(head["aircraft_path"], self.base_dir, file=self.file)
 
-        conditions = {n: self.condition(t, f"conditions.{n}")
-                      for n, t in self.table(data, "conditions").items()}
-        manoeuvres = {n: self.manoeuvre(t, f"manoeuvres.{n}", duration)
-                      for n, t in self.table(data, "manoeuvres").items()}
+        conditions = {
+            n: self.condition(t, f"conditions.{n}")
+            for n, t in self.table(data, "conditions").items()
+        }
+        manoeuvres = {
+            n: self.manoeuvre(t, f"manoeuvres.{n}", duration)
+            for n, t in self.table(data, "manoeuvres").items()
+        }
         if not isinstance(data.get("tolerances", {}), Mapping):
             raise self.fail("tolerances", "must be a table of named tolerance tables")
-        tolerances = {n: self.tolerance_table(t, f"tolerances.{n}")
-                      for n, t in dict(data.get("tolerances", {})).items()}
+        tolerances = {
+            n: self.tolerance_table(t, f"tolerances.{n}")
+            for n, t in dict(data.get("tolerances", {})).items()
+        }
         default_tol = head.get("tolerance", "part60")
         sweep = self.sweep(data.get("sweep"), kind, manoeuvres)
 
         matrices = data.get("matrix")
         if matrices is None:
-            raise self.fail("matrix", "no [[matrix]] block: add at least one, e.g. "
-                            "[[matrix]] aircraft = [...], conditions = [...], "
-                            "manoeuvres = [...], amplitudes = [...]")
+            raise self.fail(
+                "matrix",
+                "no [[matrix]] block: add at least one, e.g. "
+                "[[matrix]] aircraft = [...], conditions = [...], "
+                "manoeuvres = [...], amplitudes = [...]",
+            )
         if isinstance(matrices, Mapping):
             matrices = [matrices]
         if not isinstance(matrices, list) or not matrices:
@@ -281,18 +341,36 @@ class _Parser:
         duplicates = 0
         for i, block in enumerate(matrices):
             where = f"matrix[{i}]"
-            for case in self.matrix(block, where, kind=kind, combine=combine,
-                                    conditions=conditions, manoeuvres=manoeuvres,
-                                    tolerances=tolerances, default_tol=default_tol,
-                                    sweep=sweep, dt=dt, known_aircraft=known_aircraft):
+            for case in self.matrix(
+                block,
+                where,
+                kind=kind,
+                combine=combine,
+                conditions=conditions,
+                manoeuvres=manoeuvres,
+                tolerances=tolerances,
+                default_tol=default_tol,
+                sweep=sweep,
+                dt=dt,
+                known_aircraft=known_aircraft,
+            ):
                 if case.case_id in cases:
                     duplicates += 1
                 else:
                     cases[case.case_id] = case
         aircraft = tuple(sorted({c.content["aircraft"] for c in cases.values()}))
-        return Campaign(name=name, cases=tuple(cases.values()), runner=runner, kind=kind,
-                        aircraft=aircraft, source=self.file, text=text,
-                        description=description, duplicates=duplicates, timeout_s=timeout_s)
+        return Campaign(
+            name=name,
+            cases=tuple(cases.values()),
+            runner=runner,
+            kind=kind,
+            aircraft=aircraft,
+            source=self.file,
+            text=text,
+            description=description,
+            duplicates=duplicates,
+            timeout_s=timeout_s,
+        )
 
     def table(self, data: Mapping[str, Any], section: str) -> Mapping[str, Any]:
         table = data.get(section)
@@ -308,17 +386,20 @@ class _Parser:
             raise self.fail(f"{where}.altitude_ft", "missing: trim altitude [ft]")
         speeds = [k for k in _SPEEDS if t.get(k) is not None]
         if len(speeds) != 1:
-            raise self.fail(where, "give exactly one of mach, kcas, ktas "
-                            f"(got {', '.join(speeds) or 'none'})")
+            raise self.fail(
+                where, f"give exactly one of mach, kcas, ktas (got {', '.join(speeds) or 'none'})"
+            )
         out: dict[str, Any] = {
             "altitude_ft": self.number(t["altitude_ft"], f"{where}.altitude_ft", 0.0, 100000.0),
-            "mach": None, "kcas": None, "ktas": None,
+            "mach": None,
+            "kcas": None,
+            "ktas": None,
         }
         limits = {"mach": 5.0, "kcas": 2000.0, "ktas": 3000.0}
-        out[speeds[0]] = self.number(t[speeds[0]], f"{where}.{speeds[0]}", 0.0,
-                                     limits[speeds[0]], open_lo=True)
-        out["gamma_deg"] = self.number(t.get("gamma_deg", 0.0), f"{where}.gamma_deg",
-                                       -30.0, 30.0)
+        out[speeds[0]] = self.number(
+            t[speeds[0]], f"{where}.{speeds[0]}", 0.0, limits[speeds[0]], open_lo=True
+        )
+        out["gamma_deg"] = self.number(t.get("gamma_deg", 0.0), f"{where}.gamma_deg", -30.0, 30.0)
         out["gear"] = self.string(t.get("gear", "up"), f"{where}.gear", ("up", "down"))
         out["flaps"] = self.number(t.get("flaps", 0.0), f"{where}.flaps", 0.0, 1.0)
         ff = t.get("fuel_freeze", True)
@@ -348,10 +429,16 @@ class _Parser:
             raise self.fail(f"{where}.band", 'only a kind = "frequency" manoeuvre has a band')
         for key in ("input", "shape"):
             if key not in t:
-                raise self.fail(f"{where}.{key}", "missing" + (
-                    ": 'elevator' (eta), 'throttle' (epsilon), 'aileron' (xi) or 'rudder' (zeta)"
-                    if key == "input" else
-                    f": one of {', '.join(SHAPES)}"))
+                raise self.fail(
+                    f"{where}.{key}",
+                    "missing"
+                    + (
+                        ": 'elevator' (eta), 'throttle' (epsilon), 'aileron' (xi)"
+                        " or 'rudder' (zeta)"
+                        if key == "input"
+                        else f": one of {', '.join(SHAPES)}"
+                    ),
+                )
         try:
             inp = canonical_input(self.string(t["input"], f"{where}.input"))
         except ConfigError as exc:
@@ -359,8 +446,10 @@ class _Parser:
         shape = self.string(t["shape"], f"{where}.shape").lower()
         shape = SHAPE_ALIASES.get(shape, shape)
         if shape not in SHAPES:
-            raise self.fail(f"{where}.shape", unknown("manoeuvre shape", shape,
-                                                      list(SHAPES) + list(SHAPE_ALIASES)))
+            raise self.fail(
+                f"{where}.shape",
+                unknown("manoeuvre shape", shape, list(SHAPES) + list(SHAPE_ALIASES)),
+            )
         start = self.number(t.get("start", 1.0), f"{where}.start", 0.0)
         wname, wdefault = SHAPES[shape][1], SHAPES[shape][2]
         if not wname:
@@ -369,11 +458,23 @@ class _Parser:
             width = None
         else:
             width = self.number(t.get("width", wdefault), f"{where}.width", 0.0, open_lo=True)
-        dur = self.number(t.get("duration", duration), f"{where}.duration", 0.0, 3600.0,
-                          open_lo=True)
-        timing(shape, inp, start=start, width=width, duration=dur, file=self.file,  # linval.inputs
-               keys={"start": f"{where}.start", "width": f"{where}.width", "end": where,
-                     "duration": f"{where}.duration"})
+        dur = self.number(
+            t.get("duration", duration), f"{where}.duration", 0.0, 3600.0, open_lo=True
+        )
+        timing(
+            shape,
+            inp,
+            start=start,
+            width=width,
+            duration=dur,
+            file=self.file,  # linval.inputs
+            keys={
+                "start": f"{where}.start",
+                "width": f"{where}.width",
+                "end": where,
+                "duration": f"{where}.duration",
+            },
+        )
         return {"input": inp, "shape": shape, "start": start, "width": width, "duration": dur}
 
     def frequency_manoeuvre(self, t: Any, where: str) -> dict[str, Any]:
@@ -390,16 +491,32 @@ class _Parser:
         if "width" in t:
             raise self.fail(f"{where}.width", "a frequency manoeuvre has no width; remove it")
         band = t.get("band", list(DEFAULT_BAND[inp]))
-        if (not isinstance(band, list) or len(band) != 2
-                or not all(isinstance(b, int | float) and not isinstance(b, bool)
-                           for b in band) or not 0 < band[0] < band[1]):
-            raise self.fail(f"{where}.band", f"must be [low, high] in rad/s with "
-                            f"0 < low < high, got {band!r}")
+        if (
+            not isinstance(band, list)
+            or len(band) != 2
+            or not all(isinstance(b, int | float) and not isinstance(b, bool) for b in band)
+            or not 0 < band[0] < band[1]
+        ):
+            raise self.fail(
+                f"{where}.band", f"must be [low, high] in rad/s with 0 < low < high, got {band!r}"
+            )
         start = self.number(t.get("start", 1.0), f"{where}.start", 0.0)
-        dur = self.number(t.get("duration", default_duration(band)), f"{where}.duration",
-                          0.0, 20000.0, open_lo=True)
-        return {"kind": "frequency", "input": inp, "shape": shape, "start": start,
-                "width": None, "duration": dur, "band": [float(b) for b in band]}
+        dur = self.number(
+            t.get("duration", default_duration(band)),
+            f"{where}.duration",
+            0.0,
+            20000.0,
+            open_lo=True,
+        )
+        return {
+            "kind": "frequency",
+            "input": inp,
+            "shape": shape,
+            "start": start,
+            "width": None,
+            "duration": dur,
+            "band": [float(b) for b in band],
+        }
 
     def amplitude(self, value: Any, inp: str, key: str) -> float:
         return amplitude(value, inp, key=key, file=self.file)  # linval.inputs: units required
@@ -428,8 +545,11 @@ class _Parser:
         if name.endswith(".toml"):
             path = Path(name)
             if path.is_absolute() or name.startswith("~") or "\\" in name:
-                raise self.fail(key, f"tolerance file {name!r} must be a path relative to the "
-                                "campaign file (it is resolved from the campaign's directory)")
+                raise self.fail(
+                    key,
+                    f"tolerance file {name!r} must be a path relative to the "
+                    "campaign file (it is resolved from the campaign's directory)",
+                )
             path = self.base_dir / path
             if not path.is_file():
                 raise self.fail(key, f"tolerance file {str(path)!r} not found")
@@ -440,26 +560,39 @@ class _Parser:
             table.setdefault("name", path.stem)
             # Inlined so the case id follows the content, not where the file lives.
             return self.tolerance_table(table, key), path.stem
-        raise self.fail(key, unknown("tolerance", name, [*shipped, *tolerances])
-                        + "; or define [tolerances.NAME], or give a .toml file")
+        raise self.fail(
+            key,
+            unknown("tolerance", name, [*shipped, *tolerances])
+            + "; or define [tolerances.NAME], or give a .toml file",
+        )
 
     def sweep(self, t: Any, kind: str, manoeuvres: Mapping[str, Any]) -> dict[str, Any] | None:
         if kind != "sweep":
             if t is not None:
-                raise self.fail("sweep", "a [sweep] table needs campaign.kind = \"sweep\"")
+                raise self.fail("sweep", 'a [sweep] table needs campaign.kind = "sweep"')
             return None
         if t is None:
-            raise self.fail("sweep", "campaign.kind = \"sweep\" needs a [sweep] table with "
-                            "amplitudes = {elevator = {min = ..., max = ..., n = ...}, ...}")
+            raise self.fail(
+                "sweep",
+                'campaign.kind = "sweep" needs a [sweep] table with '
+                "amplitudes = {elevator = {min = ..., max = ..., n = ...}, ...}",
+            )
         self.keys(t, _SWEEP_KEYS, "sweep", "sweep key")
         both = t.get("both_signs", True)
         if not isinstance(both, bool):
             raise self.fail("sweep.both_signs", f"must be true or false, got {both!r}")
         if "amplitudes" not in t:
-            raise self.fail("sweep.amplitudes", "missing: a list, a {min, max, n} table, or a "
-                            "table of those by input (elevator = ..., throttle = ...)")
-        per_input = self.per_input(t["amplitudes"], "sweep.amplitudes",
-                                   {m["input"] for m in manoeuvres.values()}, self.sweep_amps)
+            raise self.fail(
+                "sweep.amplitudes",
+                "missing: a list, a {min, max, n} table, or a "
+                "table of those by input (elevator = ..., throttle = ...)",
+            )
+        per_input = self.per_input(
+            t["amplitudes"],
+            "sweep.amplitudes",
+            {m["input"] for m in manoeuvres.values()},
+            self.sweep_amps,
+        )
         return {"by_input": per_input, "both_signs": both}
 
     def sweep_amps(self, v: Any, inp: str, key: str) -> Any:
@@ -474,8 +607,9 @@ class _Parser:
                 raise self.fail(key, "need 0 < min < max")
             n = v["n"]
             if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_SWEEP_POINTS:
-                raise self.fail(f"{key}.n", f"must be an integer from 2 to {MAX_SWEEP_POINTS}, "
-                                f"got {n!r}")
+                raise self.fail(
+                    f"{key}.n", f"must be an integer from 2 to {MAX_SWEEP_POINTS}, got {n!r}"
+                )
             return {"min": lo, "max": hi, "n": n}
         vals = [self.amplitude(a, inp, f"{key}[{i}]") for i, a in enumerate(self.names(v, key))]
         if len(set(vals)) != len(vals):
@@ -495,8 +629,21 @@ class _Parser:
             return out
         return {inp: parse(v, inp, key) for inp in sorted(inputs)}
 
-    def matrix(self, block: Any, where: str, *, kind, combine, conditions, manoeuvres,
-               tolerances, default_tol, sweep, dt, known_aircraft) -> Iterator[Case]:
+    def matrix(
+        self,
+        block: Any,
+        where: str,
+        *,
+        kind,
+        combine,
+        conditions,
+        manoeuvres,
+        tolerances,
+        default_tol,
+        sweep,
+        dt,
+        known_aircraft,
+    ) -> Iterator[Case]:
         self.keys(block, _MATRIX_KEYS, where, "matrix key")
         for key in ("aircraft", "conditions", "manoeuvres"):
             if key not in block:
@@ -507,43 +654,67 @@ class _Parser:
         for i, a in enumerate(self.names(block["aircraft"], f"{where}.aircraft")):
             a = self.string(a, f"{where}.aircraft[{i}]")
             if not _AIRCRAFT_NAME.match(a):
-                raise self.fail(f"{where}.aircraft[{i}]", f"{a!r} is not an aircraft name: "
-                                "names are letters, digits, '_', '-', '.' (no '/', '\\' or "
-                                "'..'); an aircraft in another directory goes in "
-                                "jsbsim_models/ or $LINVAL_MODELS")
+                raise self.fail(
+                    f"{where}.aircraft[{i}]",
+                    f"{a!r} is not an aircraft name: "
+                    "names are letters, digits, '_', '-', '.' (no '/', '\\' or "
+                    "'..'); an aircraft in another directory goes in "
+                    "jsbsim_models/ or $LINVAL_MODELS",
+                )
             if a not in known_aircraft:
                 try:
                     known_aircraft[a] = resolve_aircraft(a, self.base_dir)[0]
                 except ConfigError as exc:
                     raise self.fail(f"{where}.aircraft[{i}]", exc.reason) from None
             aircraft.append(known_aircraft[a])
-        conds = [self.ref(n, conditions, f"{where}.conditions[{i}]", "condition")
-                 for i, n in enumerate(self.names(block["conditions"], f"{where}.conditions"))]
-        mans = [self.ref(n, manoeuvres, f"{where}.manoeuvres[{i}]", "manoeuvre")
-                for i, n in enumerate(self.names(block["manoeuvres"], f"{where}.manoeuvres"))]
-        tols = [self.tolerance(n, f"{where}.tolerances[{i}]", tolerances) for i, n in
-                enumerate(self.names(block.get("tolerances", default_tol), f"{where}.tolerances"))]
+        conds = [
+            self.ref(n, conditions, f"{where}.conditions[{i}]", "condition")
+            for i, n in enumerate(self.names(block["conditions"], f"{where}.conditions"))
+        ]
+        mans = [
+            self.ref(n, manoeuvres, f"{where}.manoeuvres[{i}]", "manoeuvre")
+            for i, n in enumerate(self.names(block["manoeuvres"], f"{where}.manoeuvres"))
+        ]
+        tols = [
+            self.tolerance(n, f"{where}.tolerances[{i}]", tolerances)
+            for i, n in enumerate(
+                self.names(block.get("tolerances", default_tol), f"{where}.tolerances")
+            )
+        ]
         if kind == "sweep":
             if "amplitudes" in block:
-                raise self.fail(f"{where}.amplitudes", "a sweep campaign takes its amplitudes "
-                                "from [sweep]; remove this")
+                raise self.fail(
+                    f"{where}.amplitudes",
+                    "a sweep campaign takes its amplitudes from [sweep]; remove this",
+                )
             amps: dict[str, list[Any]] | None = None
             for m in mans:
                 if m[1]["input"] not in sweep["by_input"]:
-                    raise self.fail("sweep.amplitudes", f"no amplitudes for input "
-                                    f"{m[1]['input']!r} used by manoeuvre {m[0]!r}")
+                    raise self.fail(
+                        "sweep.amplitudes",
+                        f"no amplitudes for input {m[1]['input']!r} used by manoeuvre {m[0]!r}",
+                    )
         else:
             if "amplitudes" not in block:
-                raise self.fail(f"{where}.amplitudes", "missing: a list such as "
-                                "['0.5deg', '1deg'] or {elevator = [...], throttle = [...]}")
-            amps = self.per_input(block["amplitudes"], f"{where}.amplitudes",
-                                  {m[1]["input"] for m in mans},
-                                  lambda v, inp, k: [self.amplitude(a, inp, f"{k}[{i}]")
-                                                     for i, a in enumerate(self.names(v, k))])
+                raise self.fail(
+                    f"{where}.amplitudes",
+                    "missing: a list such as "
+                    "['0.5deg', '1deg'] or {elevator = [...], throttle = [...]}",
+                )
+            amps = self.per_input(
+                block["amplitudes"],
+                f"{where}.amplitudes",
+                {m[1]["input"] for m in mans},
+                lambda v, inp, k: [
+                    self.amplitude(a, inp, f"{k}[{i}]") for i, a in enumerate(self.names(v, k))
+                ],
+            )
             for m in mans:
                 if m[1]["input"] not in amps:
-                    raise self.fail(f"{where}.amplitudes", f"no amplitudes for input "
-                                    f"{m[1]['input']!r} used by manoeuvre {m[0]!r}")
+                    raise self.fail(
+                        f"{where}.amplitudes",
+                        f"no amplitudes for input {m[1]['input']!r} used by manoeuvre {m[0]!r}",
+                    )
 
         def case(ac, cond, man, amp, tol) -> Case:
             mname, m = man
@@ -552,10 +723,14 @@ class _Parser:
             user_model = model or user_model
             if m.get("kind") == "frequency":
                 if user_model is not None:
-                    raise self.fail(f"manoeuvres.{mname}", 'a kind = "frequency" manoeuvre '
-                                    "is judged against linval's own model; remove model")
-                return self.frequency_case(ac, (cond[0], cond_content), man, amp, tol, kind, dt,
-                                           sweep)
+                    raise self.fail(
+                        f"manoeuvres.{mname}",
+                        'a kind = "frequency" manoeuvre '
+                        "is judged against linval's own model; remove model",
+                    )
+                return self.frequency_case(
+                    ac, (cond[0], cond_content), man, amp, tol, kind, dt, sweep
+                )
             if kind == "sweep":
                 sw = sweep["by_input"][m["input"]]
                 amp = sw["max"] if isinstance(sw, Mapping) else max(abs(a) for a in sw)
@@ -563,32 +738,42 @@ class _Parser:
             else:
                 sweep_content = None
             content = {
-                "kind": kind, "aircraft": ac, "condition": cond_content,
-                "manoeuvre": {"input": m["input"], "shape": m["shape"], "amplitude": amp,
-                              "start": m["start"], "width": m["width"]},
-                "duration": m["duration"], "dt": dt, "tolerance": tol[0],
+                "kind": kind,
+                "aircraft": ac,
+                "condition": cond_content,
+                "manoeuvre": {
+                    "input": m["input"],
+                    "shape": m["shape"],
+                    "amplitude": amp,
+                    "start": m["start"],
+                    "width": m["width"],
+                },
+                "duration": m["duration"],
+                "dt": dt,
+                "tolerance": tol[0],
                 "sweep": sweep_content,
             }
             if user_model is not None:  # only then: the ids of other cases stay as they were
                 content["model"] = user_model
-            labels = {"condition_name": cond[0], "manoeuvre_name": mname,
-                      "tolerance_name": tol[1]}
+            labels = {"condition_name": cond[0], "manoeuvre_name": mname, "tolerance_name": tol[1]}
             return Case(case_id(content), content, labels)
 
         if comb == "product":
             for ac, cond, man, tol in itertools.product(aircraft, conds, mans, tols):
-                for amp in (amps[man[1]["input"]] if amps is not None else [None]):
+                for amp in amps[man[1]["input"]] if amps is not None else [None]:
                     yield case(ac, cond, man, amp, tol)
             return
         # zip: axes of length 1 broadcast; the others must have one common length.
-        axes = {"aircraft": aircraft, "conditions": conds, "manoeuvres": mans,
-                "tolerances": tols}
+        axes = {"aircraft": aircraft, "conditions": conds, "manoeuvres": mans, "tolerances": tols}
         if amps is not None:
             axes.update({f"amplitudes.{k}": v for k, v in amps.items()})
         lengths = {k: len(v) for k, v in axes.items() if len(v) != 1}
         if len(set(lengths.values())) > 1:
-            raise self.fail(where, "combine = \"zip\" needs axes of equal length (or length 1): "
-                            + ", ".join(f"{k} has {n}" for k, n in lengths.items()))
+            raise self.fail(
+                where,
+                'combine = "zip" needs axes of equal length (or length 1): '
+                + ", ".join(f"{k} has {n}" for k, n in lengths.items()),
+            )
         n = max(lengths.values(), default=1)
         pick = lambda seq, i: seq[0] if len(seq) == 1 else seq[i]  # noqa: E731
         for i in range(n):
@@ -606,13 +791,22 @@ class _Parser:
             amp = sw["max"] if isinstance(sw, Mapping) else max(abs(a) for a in sw)
             sweep_content = {"amplitudes": sw, "both_signs": False}
         content = {
-            "kind": "frequency", "aircraft": ac, "condition": dict(cond[1]),
-            "manoeuvre": {"input": m["input"], "shape": m["shape"], "amplitude": amp,
-                          "start": m["start"], "band": m["band"]},
-            "duration": m["duration"], "dt": dt, "tolerance": tol[0], "sweep": sweep_content,
+            "kind": "frequency",
+            "aircraft": ac,
+            "condition": dict(cond[1]),
+            "manoeuvre": {
+                "input": m["input"],
+                "shape": m["shape"],
+                "amplitude": amp,
+                "start": m["start"],
+                "band": m["band"],
+            },
+            "duration": m["duration"],
+            "dt": dt,
+            "tolerance": tol[0],
+            "sweep": sweep_content,
         }
-        labels = {"condition_name": cond[0], "manoeuvre_name": mname,
-                  "tolerance_name": tol[1]}
+        labels = {"condition_name": cond[0], "manoeuvre_name": mname, "tolerance_name": tol[1]}
         return Case(case_id(content), content, labels)
 
     def model_file(self, value: Any, key: str) -> dict[str, str]:
@@ -710,8 +904,12 @@ def resolve_aircraft(name: str, base_dir: Path | None = None) -> tuple[str, list
         except AircraftError as exc:
             raise ConfigError(None, "aircraft", str(exc)) from None
         return info.name, _with_base(Path(info.path).parent, session)
-    raise ConfigError(None, "aircraft", unknown("aircraft", name, available_aircraft(base_dir))
-                      + " (bundled with JSBSim or in jsbsim_models/)")
+    raise ConfigError(
+        None,
+        "aircraft",
+        unknown("aircraft", name, available_aircraft(base_dir))
+        + " (bundled with JSBSim or in jsbsim_models/)",
+    )
 
 
 def _with_base(model_dir: Path, session) -> list[Path]:

@@ -51,8 +51,7 @@ RETRY_STATUSES = ("interrupted",)
 #: Keys every stored case record has.
 RECORD_KEYS = ("case_id", "status", "case")
 #: Columns every summary starts with, in this order.
-BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name",
-                "tolerance_name")
+BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name", "tolerance_name")
 #: Columns after the axes and before the metrics.
 RESULT_COLUMNS = ("status", "error", "histories")
 _TMP_SUFFIX = ".tmp"
@@ -242,11 +241,14 @@ def _canonical(obj: Any) -> str:
 # -- histories -------------------------------------------------------------------------------
 def histories_payload(response: Any) -> dict[str, Any]:
     """A picklable, plain form of a :class:`linval.response.Response` (for Dask transfer)."""
-    return {"time": np.asarray(response.time, dtype=float),
-            "values": np.asarray(response.values, dtype=float),
-            "names": list(response.names), "units": list(response.units),
-            "source": str(getattr(response, "source", "")),
-            "meta": _jsonable(dict(getattr(response, "meta", {}) or {}))}
+    return {
+        "time": np.asarray(response.time, dtype=float),
+        "values": np.asarray(response.values, dtype=float),
+        "names": list(response.names),
+        "units": list(response.units),
+        "source": str(getattr(response, "source", "")),
+        "meta": _jsonable(dict(getattr(response, "meta", {}) or {})),
+    }
 
 
 def _float64_array(values: Any) -> pa.Array:
@@ -275,19 +277,23 @@ def write_histories(path: Path, payload: Mapping[str, Any]) -> str:
 def _histories_table(payload: Mapping[str, Any]) -> pa.Table:
     names, units = payload["names"], payload["units"]
     if len(names) != len(units) or len(names) != len(payload["values"]):
-        raise ValueError(f"histories: {len(names)} names, {len(units)} units and "
-                         f"{len(payload['values'])} rows")
-    schema = _histories_schema(tuple(map(str, names)), tuple(map(str, units)),
-                               str(payload.get("source", "")),
-                               json.dumps(payload.get("meta", {}), sort_keys=True, default=str))
-    arrays = [_float64_array(payload["time"])] + [_float64_array(row)
-                                                  for row in payload["values"]]
+        raise ValueError(
+            f"histories: {len(names)} names, {len(units)} units and {len(payload['values'])} rows"
+        )
+    schema = _histories_schema(
+        tuple(map(str, names)),
+        tuple(map(str, units)),
+        str(payload.get("source", "")),
+        json.dumps(payload.get("meta", {}), sort_keys=True, default=str),
+    )
+    arrays = [_float64_array(payload["time"])] + [_float64_array(row) for row in payload["values"]]
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
 @functools.lru_cache(maxsize=64)
-def _histories_schema(names: tuple[str, ...], units: tuple[str, ...], source: str,
-                      meta: str) -> pa.Schema:
+def _histories_schema(
+    names: tuple[str, ...], units: tuple[str, ...], source: str, meta: str
+) -> pa.Schema:
     """The schema of a histories file (cached: a campaign's cases share a few; building it
     was a sixth of a case's histories file).
 
@@ -298,8 +304,10 @@ def _histories_schema(names: tuple[str, ...], units: tuple[str, ...], source: st
     A4 case).
     """
     fields = [pa.field("time", pa.float64(), nullable=False, metadata={"unit": "s"})]
-    fields += [pa.field(n, pa.float64(), nullable=False, metadata={"unit": u})
-               for n, u in zip(names, units, strict=True)]
+    fields += [
+        pa.field(n, pa.float64(), nullable=False, metadata={"unit": u})
+        for n, u in zip(names, units, strict=True)
+    ]
     return pa.schema(fields, metadata={"linval.source": source, "linval.meta": meta})
 
 
@@ -327,9 +335,14 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
 def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
     """The bytes of a histories file (see :func:`stage_histories` for its encoding)."""
     sink = pa.BufferOutputStream()
-    pq.write_table(_histories_table(payload), sink, compression=HISTORIES_COMPRESSION,
-                   use_dictionary=False, column_encoding="BYTE_STREAM_SPLIT",
-                   write_statistics=False)
+    pq.write_table(
+        _histories_table(payload),
+        sink,
+        compression=HISTORIES_COMPRESSION,
+        use_dictionary=False,
+        column_encoding="BYTE_STREAM_SPLIT",
+        write_statistics=False,
+    )
     return sink.getvalue()
 
 
@@ -342,15 +355,18 @@ def read_histories(path: str | Path):
     except FileNotFoundError:
         raise DamagedStoreError(Path(path), "missing") from None
     except (OSError, pa.ArrowException) as exc:  # ArrowInvalid: truncated, not Parquet
-        raise DamagedStoreError(Path(path), f"not a readable Parquet file ({_short(exc)})"
-                                ) from None
+        raise DamagedStoreError(
+            Path(path), f"not a readable Parquet file ({_short(exc)})"
+        ) from None
     names = [f.name for f in table.schema if f.name != "time"]
     units = [(table.schema.field(n).metadata or {}).get(b"unit", b"").decode() for n in names]
     meta = table.schema.metadata or {}
     return Response(
         table.column("time").to_numpy(),
         np.array([table.column(n).to_numpy() for n in names]).reshape(len(names), -1),
-        tuple(names), tuple(units), meta.get(b"linval.source", b"").decode(),
+        tuple(names),
+        tuple(units),
+        meta.get(b"linval.source", b"").decode(),
         json.loads(meta.get(b"linval.meta", b"{}").decode() or "{}"),
     )
 
@@ -447,8 +463,7 @@ class Committer:
     :meth:`close`.
     """
 
-    def __init__(self, store: ResultStore, interval_s: float | None = None,
-                 keep: bool = False):
+    def __init__(self, store: ResultStore, interval_s: float | None = None, keep: bool = False):
         import queue
         import threading
 
@@ -461,8 +476,7 @@ class Committer:
         self._error: BaseException | None = None
         self._closing = threading.Event()
         self._last = -math.inf
-        self._thread = threading.Thread(target=self._loop, name="linval-committer",
-                                        daemon=True)
+        self._thread = threading.Thread(target=self._loop, name="linval-committer", daemon=True)
         self._thread.start()
 
     def put(self, record: Mapping[str, Any]) -> None:
@@ -580,8 +594,11 @@ class ResultStore:
     def iter_record_paths(self) -> Iterator[Path]:
         if not self.cases_dir.is_dir():
             return iter(())
-        return (p for p in self.cases_dir.iterdir()
-                if p.suffix == ".json" and not p.name.startswith("."))
+        return (
+            p
+            for p in self.cases_dir.iterdir()
+            if p.suffix == ".json" and not p.name.startswith(".")
+        )
 
     def done_ids(self) -> set[str]:
         """Ids of the cases whose record is on disk (whatever its state)."""
@@ -606,9 +623,12 @@ class ResultStore:
             raise DamagedStoreError(path, problem)
         return rec
 
-    def iter_records(self, ids: Iterable[str] | None = None,
-                     damaged: list[DamagedFile] | None = None,
-                     verify: bool = True) -> Iterator[dict[str, Any]]:
+    def iter_records(
+        self,
+        ids: Iterable[str] | None = None,
+        damaged: list[DamagedFile] | None = None,
+        verify: bool = True,
+    ) -> Iterator[dict[str, Any]]:
         """Stored records (all, or those of ``ids`` that exist), one at a time.
 
         A damaged record is skipped and appended to ``damaged`` when a list is given; without
@@ -654,8 +674,7 @@ class ResultStore:
         for rec in self.iter_records(ids, damaged):
             why = self.check_histories(rec)
             if why:
-                damaged.append(DamagedFile(self.root / str(rec["histories"]), why,
-                                           rec["case_id"]))
+                damaged.append(DamagedFile(self.root / str(rec["histories"]), why, rec["case_id"]))
         damaged.extend(self.check_files())
         return damaged
 
@@ -713,8 +732,10 @@ class ResultStore:
                 fh.seek(0)
                 who = fh.read().strip() or "another process"
                 fh.close()
-                raise LinvalError(f"{self.root} is in use by another linval run ({who}); wait "
-                                  "for it to finish, or choose another --out") from None
+                raise LinvalError(
+                    f"{self.root} is in use by another linval run ({who}); wait "
+                    "for it to finish, or choose another --out"
+                ) from None
             # another run may have removed the file between our open and our flock: then we
             # hold a lock on a file nobody else sees; take the lock again on the current one
             try:
@@ -730,8 +751,10 @@ class ResultStore:
             if before and note is not None:
                 pid = _lock_pid(before)
                 if pid is not None and pid != os.getpid():
-                    note(f"took over the lock of a run that no longer holds it ({before}; "
-                         f"{'not running' if not _pid_alive(pid) else 'lock released'})")
+                    note(
+                        f"took over the lock of a run that no longer holds it ({before}; "
+                        f"{'not running' if not _pid_alive(pid) else 'lock released'})"
+                    )
             fh.seek(0)
             fh.truncate()
             fh.write(f"pid {os.getpid()} on {platform.node()}\n")
@@ -763,8 +786,10 @@ class ResultStore:
     def clear(self) -> None:
         """Delete the results (records, histories, summary, manifest): for ``--force``."""
         if self.root.exists() and not self.is_store() and any(self.root.iterdir()):
-            raise LinvalError(f"{self.root} is not a linval results directory (no manifest.json"
-                              " or cases/); refusing to delete anything in it")
+            raise LinvalError(
+                f"{self.root} is not a linval results directory (no manifest.json"
+                " or cases/); refusing to delete anything in it"
+            )
         for d in (self.cases_dir, self.histories_dir):
             if d.is_dir():
                 shutil.rmtree(d)
@@ -776,8 +801,9 @@ class ResultStore:
         carries the SHA-256 of its histories file and a checksum of itself."""
         commit(self.stage_record(record))
 
-    def stage_record(self, record: Mapping[str, Any], stored: dict[str, Any] | None = None
-                     ) -> list[tuple[str, Path]]:
+    def stage_record(
+        self, record: Mapping[str, Any], stored: dict[str, Any] | None = None
+    ) -> list[tuple[str, Path]]:
         """Write one finished case's files to temporaries: the (temporary, final) pairs to
         :func:`commit`, histories before the record, so that a record never points at a
         missing histories file.
@@ -794,11 +820,14 @@ class ResultStore:
         payload = record.pop("histories_payload", None)
         try:
             if tmp is not None:
-                staged.append((os.path.join(self._histories_dir, os.path.basename(tmp)),
-                               self.histories_path(cid)))
+                staged.append(
+                    (
+                        os.path.join(self._histories_dir, os.path.basename(tmp)),
+                        self.histories_path(cid),
+                    )
+                )
             elif payload is not None:
-                tmp, record["histories_sha256"] = stage_histories(self.histories_path(cid),
-                                                                  payload)
+                tmp, record["histories_sha256"] = stage_histories(self.histories_path(cid), payload)
                 staged.append((tmp, self.histories_path(cid)))
                 record["histories"] = f"histories/{cid}.parquet"
             # one line of canonical JSON: the text the checksum is taken over, with the
@@ -853,16 +882,21 @@ class ResultStore:
         try:
             data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError) as exc:
-            raise DamagedStoreError(self.manifest_path,
-                                    f"not readable JSON ({_short(exc)})") from None
+            raise DamagedStoreError(
+                self.manifest_path, f"not readable JSON ({_short(exc)})"
+            ) from None
         if not isinstance(data, dict):
             raise DamagedStoreError(self.manifest_path, "not a JSON object")
         return data
 
     # compaction
-    def compact(self, ids: Iterable[str], records: list | None = None,
-                verify: bool = True, known: Mapping[str, Mapping[str, Any]] | None = None
-                ) -> Path:
+    def compact(
+        self,
+        ids: Iterable[str],
+        records: list | None = None,
+        verify: bool = True,
+        known: Mapping[str, Mapping[str, Any]] | None = None,
+    ) -> Path:
         """Write ``summary.parquet`` (and ``timing.parquet``) from the records of ``ids``.
 
         Rows are sorted by case id and columns ordered deterministically, so the same results
@@ -882,15 +916,20 @@ class ResultStore:
                 fsync_dir(d)
 
         def timing(rec):
-            return {"case_id": rec["case_id"], "elapsed_s": rec.get("elapsed_s"),
-                    "cpu_s": rec.get("cpu_s"), "worker": rec.get("worker")}
+            return {
+                "case_id": rec["case_id"],
+                "elapsed_s": rec.get("elapsed_s"),
+                "cpu_s": rec.get("cpu_s"),
+                "worker": rec.get("worker"),
+            }
 
         makers = {"summary": summary_row, "timing": timing}
         ids = sorted(set(ids))
         damaged: list[DamagedFile] = []
         whole: list[str] = []
-        kept: dict[str, list] | None = ({k: [] for k in makers}
-                                        if len(ids) <= ROWS_PER_GROUP else None)
+        kept: dict[str, list] | None = (
+            {k: [] for k in makers} if len(ids) <= ROWS_PER_GROUP else None
+        )
         shapes: dict[str, RowShapes] = {k: RowShapes() for k in makers}
         for rec in self._records(ids, damaged, verify, known or {}):
             whole.append(rec["case_id"])
@@ -901,20 +940,28 @@ class ResultStore:
                 shapes[which].add(row)
                 if kept is not None:
                     kept[which].append(row)
-        for path, which in ((self.summary_path, "summary"),
-                            (self.root / "timing.parquet", "timing")):
+        for path, which in (
+            (self.summary_path, "summary"),
+            (self.root / "timing.parquet", "timing"),
+        ):
             schema = shapes[which].schema()
             if kept is not None:
                 batches = iter([rows_to_table(kept[which], schema)] if kept[which] else [])
             else:  # the records found above, parsed again (they were checked)
-                batches = (rows_to_table([makers[which](r) for r in chunk], schema)
-                           for chunk in _batched(self.iter_records(whole, verify=False),
-                                                 ROWS_PER_GROUP))
+                batches = (
+                    rows_to_table([makers[which](r) for r in chunk], schema)
+                    for chunk in _batched(self.iter_records(whole, verify=False), ROWS_PER_GROUP)
+                )
             atomic_write_batches(path, schema, batches)
         return self.summary_path
 
-    def _records(self, ids: list[str], damaged: list[DamagedFile], verify: bool,
-                 known: Mapping[str, Mapping[str, Any]]) -> Iterator[Mapping[str, Any]]:
+    def _records(
+        self,
+        ids: list[str],
+        damaged: list[DamagedFile],
+        verify: bool,
+        known: Mapping[str, Mapping[str, Any]],
+    ) -> Iterator[Mapping[str, Any]]:
         """The records of the sorted ``ids`` that are stored, in order: from ``known`` where
         it has them, else read (see :meth:`iter_records`)."""
         if not known:
@@ -946,7 +993,9 @@ def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
     case = record["case"]
     labels = record.get("labels", {})
     row: dict[str, Any] = {
-        "case_id": record["case_id"], "kind": case["kind"], "aircraft": case["aircraft"],
+        "case_id": record["case_id"],
+        "kind": case["kind"],
+        "aircraft": case["aircraft"],
         "condition_name": labels.get("condition_name"),
         "manoeuvre_name": labels.get("manoeuvre_name"),
         "tolerance_name": labels.get("tolerance_name"),
@@ -958,8 +1007,7 @@ def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
     row["dt"] = case["dt"]
     tol = case["tolerance"]
     row["tolerance"] = tol if isinstance(tol, str) else json.dumps(tol, sort_keys=True)
-    row["sweep"] = None if case.get("sweep") is None else json.dumps(case["sweep"],
-                                                                     sort_keys=True)
+    row["sweep"] = None if case.get("sweep") is None else json.dumps(case["sweep"], sort_keys=True)
     row["status"] = record["status"]
     row["error"] = record.get("error")
     row["histories"] = record.get("histories")
@@ -1088,8 +1136,10 @@ def _jsonable(v: Any) -> Any:
     if type(v) in _PLAIN:  # the leaves of almost every record: no isinstance chain
         return v
     if type(v) is dict:  # plain values taken as they are, without a call each
-        return {k if type(k) is str else str(k): x if type(x) in _PLAIN else _jsonable(x)
-                for k, x in v.items()}
+        return {
+            k if type(k) is str else str(k): x if type(x) in _PLAIN else _jsonable(x)
+            for k, x in v.items()
+        }
     if isinstance(v, Mapping):
         return {str(k): _jsonable(x) for k, x in v.items()}
     if isinstance(v, list | tuple):
@@ -1171,8 +1221,10 @@ def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
 
         resolution = "linval.nonlinear.session.resolve"
     except ImportError:
-        resolution = "linval.campaign.spec fallback (session not importable): jsbsim_models/ " \
+        resolution = (
+            "linval.campaign.spec fallback (session not importable): jsbsim_models/ "
             "beside the campaign, in the working directory and the project, then bundled"
+        )
     return {
         "linval": __version__,
         "jsbsim": _version("jsbsim"),
@@ -1184,7 +1236,8 @@ def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
             "name": campaign.name,
             "cases": len(campaign.cases),
             "case_ids_sha256": hashlib.sha256(
-                canonical_json(sorted(campaign.ids)).encode()).hexdigest(),
+                canonical_json(sorted(campaign.ids)).encode()
+            ).hexdigest(),
             "runner": campaign.runner,
         },
         "source_dir": None if base_dir is None else str(Path(base_dir).resolve()),
@@ -1202,13 +1255,14 @@ def manifest_conflicts(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[s
         if old.get(key) != new.get(key):
             out.append(f"{key} {old.get(key)} → {new.get(key)}")
     if old.get("campaign", {}).get("runner") != new.get("campaign", {}).get("runner"):
-        out.append(f"runner {old.get('campaign', {}).get('runner')} → "
-                   f"{new['campaign']['runner']}")
+        out.append(f"runner {old.get('campaign', {}).get('runner')} → {new['campaign']['runner']}")
     for name, info in new.get("aircraft", {}).items():
         before = old.get("aircraft", {}).get(name)
         if before is not None and before.get("sha256") != info.get("sha256"):
-            out.append(f"aircraft {name} files changed (sha256 {str(before.get('sha256'))[:12]}"
-                       f" → {str(info.get('sha256'))[:12]})")
+            out.append(
+                f"aircraft {name} files changed (sha256 {str(before.get('sha256'))[:12]}"
+                f" → {str(info.get('sha256'))[:12]})"
+            )
     for name, info in new.get("shared_files", {}).items():
         before = old.get("shared_files", {}).get(name)
         if before is not None and before.get("sha256") != info.get("sha256"):

@@ -88,8 +88,9 @@ def _channel_words(get, ch: str) -> str | None:
     """``q (part60 2.c.10: pitch rate ±2 deg/s): <reason>`` (or ``measured …, allowed …``
     without a reason) from a summary's ``<ch>.rule``, ``.measured``, ``.allowed``,
     ``.reason``, when present."""
-    rule, measured, allowed, why = (get(f"{ch}.{k}") for k in
-                                    ("rule", "measured", "allowed", "reason"))
+    rule, measured, allowed, why = (
+        get(f"{ch}.{k}") for k in ("rule", "measured", "allowed", "reason")
+    )
     if not any(isinstance(v, str) and v for v in (rule, measured, why)):
         return None
     text = f"{ch} ({rule})" if rule else ch
@@ -104,24 +105,26 @@ def _reason(get, verdict: str, case: Mapping[str, Any]) -> str:
     worst = get("worst_channel")
     margin = _num(get("worst_margin"))
     failing = _failing_channels(case)
-    tol = (case.get("labels") or {}).get("tolerance_name") or case.get("tolerance_name") \
-        or "its"
+    tol = (case.get("labels") or {}).get("tolerance_name") or case.get("tolerance_name") or "its"
     tol_txt = "its tolerance" if tol == "its" else f"the {tol} tolerance"
     if verdict == "pass":
         if worst and margin is not None:
-            return (f"every judged channel is within {tol_txt}; the closest, {worst}, "
-                    f"used {margin:.2f} of its allowance")
+            return (
+                f"every judged channel is within {tol_txt}; the closest, {worst}, "
+                f"used {margin:.2f} of its allowance"
+            )
         return f"every judged channel is within {tol_txt}"
     if verdict == "fail":
         worded = [w for w in (_channel_words(get, c) for c in failing[:2]) if w]
         if worded:  # the runner's own words per channel (the rule, measured, allowed, why)
             return "; ".join(worded)
         if worst and margin is not None and margin > 1:
-            return (f"{worst} is outside {tol_txt}: its error is {margin:.3g} times what "
-                    "is allowed")
+            return f"{worst} is outside {tol_txt}: its error is {margin:.3g} times what is allowed"
         if worst and margin is not None:
-            return (f"every channel is within {tol_txt} (worst {worst} at {margin:.2f} of "
-                    "its allowance), but a mode estimated from JSBSim is outside it")
+            return (
+                f"every channel is within {tol_txt} (worst {worst} at {margin:.2f} of "
+                "its allowance), but a mode estimated from JSBSim is outside it"
+            )
         if failing:
             return f"{', '.join(failing)} outside {tol_txt}"
         return f"outside {tol_txt}"
@@ -140,8 +143,7 @@ def worst_channel(case: Mapping[str, Any]) -> str | None:
     return str(w)
 
 
-def count_verdicts(cases: Iterable[Mapping[str, Any]], total: int | None = None
-                   ) -> dict[str, int]:
+def count_verdicts(cases: Iterable[Mapping[str, Any]], total: int | None = None) -> dict[str, int]:
     """Cases by verdict (every key of :data:`VERDICTS`); with ``total``, the cases without a
     record count as not completed."""
     out = dict.fromkeys(VERDICTS, 0)

@@ -52,15 +52,17 @@ def resolve_runner(path: str) -> Callable[..., Any]:
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise ConfigError(None, "campaign.runner",
-                          f"cannot import {module_name!r} for runner {path!r}: {exc}") from None
+        raise ConfigError(
+            None, "campaign.runner", f"cannot import {module_name!r} for runner {path!r}: {exc}"
+        ) from None
     func = getattr(module, func_name, None)
     if not callable(func):
         names = [n for n in dir(module) if not n.startswith("_") and callable(getattr(module, n))]
         from linval.errors import unknown
 
-        raise ConfigError(None, "campaign.runner", unknown(f"function in {module_name}",
-                                                           func_name, names))
+        raise ConfigError(
+            None, "campaign.runner", unknown(f"function in {module_name}", func_name, names)
+        )
     _runners[path] = func
     return func
 
@@ -97,15 +99,19 @@ def check_runner(path: str, allow: bool = False) -> None:
     if path in declared.values():
         return
     names = ", ".join(f"{k} = {v}" for k, v in sorted(declared.items())) or "none installed"
-    raise ConfigError(None, "campaign.runner",
-                      f"{path!r} is not linval's runner nor one an installed package declares "
-                      f"(entry points {RUNNER_GROUP!r}: {names}); a runner is code that runs: "
-                      "declare it as an entry point of your package, or pass --allow-runner "
-                      "if you trust that module")
+    raise ConfigError(
+        None,
+        "campaign.runner",
+        f"{path!r} is not linval's runner nor one an installed package declares "
+        f"(entry points {RUNNER_GROUP!r}: {names}); a runner is code that runs: "
+        "declare it as an entry point of your package, or pass --allow-runner "
+        "if you trust that module",
+    )
 
 
-def execute_case(case_id: str, case: Mapping[str, Any], runner: str,
-                 histories_dir: str | None = None) -> dict[str, Any]:
+def execute_case(
+    case_id: str, case: Mapping[str, Any], runner: str, histories_dir: str | None = None
+) -> dict[str, Any]:
     """Run one case and return its record (never raises for a failure of the case itself).
 
     Parameters
@@ -144,7 +150,8 @@ def execute_case(case_id: str, case: Mapping[str, Any], runner: str,
             else:
                 # staged: the parent commits it before the record (store.Committer)
                 tmp, rec["histories_sha256"] = store.stage_histories(
-                    Path(histories_dir) / f"{case_id}.parquet", payload)
+                    Path(histories_dir) / f"{case_id}.parquet", payload
+                )
                 rec["histories_tmp"] = Path(tmp).name
                 rec["histories"] = f"histories/{case_id}.parquet"
     except EnvelopeError as exc:
@@ -163,14 +170,14 @@ def execute_case(case_id: str, case: Mapping[str, Any], runner: str,
 
 def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     """Accept a ``CaseOutcome`` (or any object / mapping with the same four fields)."""
-    get = outcome.get if isinstance(outcome, Mapping) else (
-        lambda k, d=None: getattr(outcome, k, d))
+    get = (
+        outcome.get if isinstance(outcome, Mapping) else (lambda k, d=None: getattr(outcome, k, d))
+    )
     status = get("status")
     from linval.campaign.store import _PLAIN, RUNNER_STATUSES
 
     if status not in RUNNER_STATUSES:
-        raise LinvalError(f"runner returned status {status!r}; valid: "
-                          f"{', '.join(RUNNER_STATUSES)}")
+        raise LinvalError(f"runner returned status {status!r}; valid: {', '.join(RUNNER_STATUSES)}")
     summary = {}
     for key, value in dict(get("summary", {}) or {}).items():
         # the plain types as they are (all of linval's own summary): hasattr(float, "item")
@@ -186,5 +193,7 @@ def _scalar(key: str, v: Any) -> Any:
         v = v.item()
     if v is None or isinstance(v, bool | int | float | str):
         return v
-    raise LinvalError(f"runner summary {key!r} is not a scalar ({type(v).__name__}); summaries "
-                      "must be flat (bool, int, float, str)")
+    raise LinvalError(
+        f"runner summary {key!r} is not a scalar ({type(v).__name__}); summaries "
+        "must be flat (bool, int, float, str)"
+    )

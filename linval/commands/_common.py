@@ -13,11 +13,16 @@ from linval.errors import ConditionError
 
 def add_aircraft_path_arg(p: argparse.ArgumentParser) -> None:
     """``--aircraft-path DIR`` (repeatable): the user's aircraft, searched first."""
-    p.add_argument("--aircraft-path", action="append", metavar="DIR", default=None,
-                   help="a directory of your own aircraft, searched before linval's and "
-                   "JSBSim's: a JSBSim root (aircraft/NAME/NAME.xml, engine/, systems/) or a "
-                   "folder of aircraft folders; repeatable, first wins (also "
-                   "$LINVAL_AIRCRAFT_PATH, searched after these)")
+    p.add_argument(
+        "--aircraft-path",
+        action="append",
+        metavar="DIR",
+        default=None,
+        help="a directory of your own aircraft, searched before linval's and "
+        "JSBSim's: a JSBSim root (aircraft/NAME/NAME.xml, engine/, systems/) or a "
+        "folder of aircraft folders; repeatable, first wins (also "
+        "$LINVAL_AIRCRAFT_PATH, searched after these)",
+    )
 
 
 def add_condition_args(p: argparse.ArgumentParser) -> None:
@@ -25,19 +30,27 @@ def add_condition_args(p: argparse.ArgumentParser) -> None:
     and ``--aircraft-path DIR``."""
     p.add_argument("aircraft", help="aircraft name (see 'linval aircraft')")
     add_aircraft_path_arg(p)
-    p.add_argument("--altitude", type=float, required=True, metavar="FT",
-                   help="altitude above sea level [ft]")
+    p.add_argument(
+        "--altitude", type=float, required=True, metavar="FT", help="altitude above sea level [ft]"
+    )
     speed = p.add_mutually_exclusive_group(required=True)
     speed.add_argument("--mach", type=float, help="Mach number")
     speed.add_argument("--kcas", type=float, metavar="KT", help="calibrated airspeed [kt]")
     speed.add_argument("--ktas", type=float, metavar="KT", help="true airspeed [kt]")
-    p.add_argument("--gamma", type=float, default=0.0, metavar="DEG",
-                   help="flight-path angle [deg] (default 0: level)")
+    p.add_argument(
+        "--gamma",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="flight-path angle [deg] (default 0: level)",
+    )
     p.add_argument("--gear", choices=("up", "down"), default="up", help="gear (default up)")
-    p.add_argument("--flaps", type=float, default=0.0, metavar="NORM",
-                   help="flap command, 0..1 (default 0)")
-    p.add_argument("--dt", type=float, default=None, metavar="S",
-                   help="JSBSim time step [s] (default 1/240)")
+    p.add_argument(
+        "--flaps", type=float, default=0.0, metavar="NORM", help="flap command, 0..1 (default 0)"
+    )
+    p.add_argument(
+        "--dt", type=float, default=None, metavar="S", help="JSBSim time step [s] (default 1/240)"
+    )
 
 
 def condition_from_args(args: argparse.Namespace):
@@ -50,9 +63,16 @@ def condition_from_args(args: argparse.Namespace):
         if v is not None and not math.isfinite(v):
             raise ConditionError(f"--{name} must be a finite number, got {v}")
     time_step(getattr(args, "dt", None), key="--dt")  # 0 must not silently become the default
-    return FlightCondition(aircraft=args.aircraft, altitude_ft=args.altitude, mach=args.mach,
-                           kcas=args.kcas, ktas=args.ktas, gamma_deg=args.gamma, gear=args.gear,
-                           flaps=args.flaps)
+    return FlightCondition(
+        aircraft=args.aircraft,
+        altitude_ft=args.altitude,
+        mach=args.mach,
+        kcas=args.kcas,
+        ktas=args.ktas,
+        gamma_deg=args.gamma,
+        gear=args.gear,
+        flaps=args.flaps,
+    )
 
 
 def print_json(obj: Any) -> None:

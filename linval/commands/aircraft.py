@@ -8,7 +8,8 @@ import argparse
 def register(subparsers) -> None:
     """Add the ``aircraft`` parser to the ``linval`` command."""
     p = subparsers.add_parser(
-        "aircraft", help="list the aircraft that can be flown",
+        "aircraft",
+        help="list the aircraft that can be flown",
         description="List the JSBSim aircraft linval can load and where each comes from. "
         "Names are looked up in your aircraft directories first (--aircraft-path, "
         "$LINVAL_AIRCRAFT_PATH), then linval's own models (jsbsim_models, or $LINVAL_MODELS), "
@@ -16,12 +17,17 @@ def register(subparsers) -> None:
         "channel is read from each model's flight-control XML: 'direct' means the elevator "
         "command reaches the surface through gains and sums only, which is what an open-loop "
         "comparison with a linear airframe model needs; otherwise the reasons are listed "
-        "(fly-by-wire, rate-limited, scheduled gain, autopilot, actuator lag).")
-    p.add_argument("--direct", action="store_true",
-                   help="only the aircraft with a direct pitch channel")
-    p.add_argument("--check", action="store_true",
-                   help="also load each model to see whether JSBSim accepts it (the first time "
-                   "each model is probed in a child process: about a second a model)")
+        "(fly-by-wire, rate-limited, scheduled gain, autopilot, actuator lag).",
+    )
+    p.add_argument(
+        "--direct", action="store_true", help="only the aircraft with a direct pitch channel"
+    )
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="also load each model to see whether JSBSim accepts it (the first time "
+        "each model is probed in a child process: about a second a model)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON for scripts instead")
     from linval.commands._common import add_aircraft_path_arg
 
@@ -40,9 +46,15 @@ def run(args: argparse.Namespace) -> int:
     for a in list_aircraft():
         if args.direct and not a.direct:
             continue
-        row = {"name": a.name, "source": a.source, "pitch_channel": a.pitch_channel,
-               "based_on": a.based_on, "path": a.path, "root": a.root,
-               "shadows": list(a.shadows)}
+        row = {
+            "name": a.name,
+            "source": a.source,
+            "pitch_channel": a.pitch_channel,
+            "based_on": a.based_on,
+            "path": a.path,
+            "root": a.root,
+            "shadows": list(a.shadows),
+        }
         if args.check:
             try:
                 Session(a.name)
@@ -73,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
             line += f"  (hides {', '.join(r['shadows'])})"
         print(line)
     n_direct = sum(r["pitch_channel"] == "direct" for r in rows)
-    print(f"\n{len(rows)} aircraft, {n_direct} with a direct pitch channel; * = not a direct "
-          "linkage (the open-loop linear airframe model will not match its response)")
+    print(
+        f"\n{len(rows)} aircraft, {n_direct} with a direct pitch channel; * = not a direct "
+        "linkage (the open-loop linear airframe model will not match its response)"
+    )
     return 0

@@ -22,43 +22,94 @@ SHAPES = ("chirp", "multisine", "sinestream")
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "freq", help="frequency responses of JSBSim against the linear model (Bode, cost J)",
+        "freq",
+        help="frequency responses of JSBSim against the linear model (Bode, cost J)",
         description="Fly a frequency-rich input (log sweep, Schroeder multisine or "
         "sinestream), estimate JSBSim's frequency response and coherence per input-output "
         "pair (H1, Welch), and compare with the linear model's: gain error [dB], phase error "
         "[deg], the coherence-weighted cost J (Tischler & Remple) and the band where the "
-        "model holds. Exit 0 pass, 1 fail, 2 bad input.")
+        "model holds. Exit 0 pass, 1 fail, 2 bad input.",
+    )
     add_condition_args(p)
-    p.add_argument("--input", required=True,
-                   choices=("elevator", "throttle", "aileron", "rudder"),
-                   help="which input to excite")
-    p.add_argument("--amplitude", default=None,
-                   help="peak amplitude: 0.2deg or 0.004rad (elevator), 0.002 or 0.2%% "
-                   "(throttle); defaults 0.2deg and 0.002")
-    p.add_argument("--amplitudes", default=None, metavar="A1,A2,...",
-                   help="several amplitudes: cost J and validity band against amplitude")
-    p.add_argument("--band", default=None, metavar="LO,HI",
-                   help="analysis band [rad/s] (default 0.1,20 elevator; 0.01,1 throttle)")
-    p.add_argument("--shape", default="chirp", choices=SHAPES,
-                   help="excitation (default chirp: log sweep with fade-in and fade-out)")
-    p.add_argument("--duration", type=float, default=None, metavar="S",
-                   help="excitation length [s] (default 20 periods of the band's low end, "
-                   "60-2000 s)")
-    p.add_argument("--outputs", default=None,
-                   help="comma-separated outputs (default q,theta,alpha,az for the elevator; "
-                   "u,h,theta for the throttle; p,phi,beta,r for the aileron and r,beta,p,phi "
-                   "for the rudder, psi and ay on request)")
-    p.add_argument("--max-cost", type=float, default=None, metavar="J",
-                   help="largest cost J that passes (default 50)")
-    p.add_argument("--gain-tol", type=float, default=None, metavar="DB",
-                   help="validity band: largest gain error [dB] (default 1)")
-    p.add_argument("--phase-tol", type=float, default=None, metavar="DEG",
-                   help="validity band: largest phase error [deg] (default 5)")
-    p.add_argument("--coherence", type=float, default=None, metavar="G2",
-                   help="validity band: smallest coherence (default 0.6)")
+    p.add_argument(
+        "--input",
+        required=True,
+        choices=("elevator", "throttle", "aileron", "rudder"),
+        help="which input to excite",
+    )
+    p.add_argument(
+        "--amplitude",
+        default=None,
+        help="peak amplitude: 0.2deg or 0.004rad (elevator), 0.002 or 0.2%% "
+        "(throttle); defaults 0.2deg and 0.002",
+    )
+    p.add_argument(
+        "--amplitudes",
+        default=None,
+        metavar="A1,A2,...",
+        help="several amplitudes: cost J and validity band against amplitude",
+    )
+    p.add_argument(
+        "--band",
+        default=None,
+        metavar="LO,HI",
+        help="analysis band [rad/s] (default 0.1,20 elevator; 0.01,1 throttle)",
+    )
+    p.add_argument(
+        "--shape",
+        default="chirp",
+        choices=SHAPES,
+        help="excitation (default chirp: log sweep with fade-in and fade-out)",
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="excitation length [s] (default 20 periods of the band's low end, 60-2000 s)",
+    )
+    p.add_argument(
+        "--outputs",
+        default=None,
+        help="comma-separated outputs (default q,theta,alpha,az for the elevator; "
+        "u,h,theta for the throttle; p,phi,beta,r for the aileron and r,beta,p,phi "
+        "for the rudder, psi and ay on request)",
+    )
+    p.add_argument(
+        "--max-cost",
+        type=float,
+        default=None,
+        metavar="J",
+        help="largest cost J that passes (default 50)",
+    )
+    p.add_argument(
+        "--gain-tol",
+        type=float,
+        default=None,
+        metavar="DB",
+        help="validity band: largest gain error [dB] (default 1)",
+    )
+    p.add_argument(
+        "--phase-tol",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="validity band: largest phase error [deg] (default 5)",
+    )
+    p.add_argument(
+        "--coherence",
+        type=float,
+        default=None,
+        metavar="G2",
+        help="validity band: smallest coherence (default 0.6)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON for scripts")
-    p.add_argument("--png", metavar="FILE", help="also write the Bode figure here (with "
-                   "--amplitudes also J and band against amplitude, to FILE-cost.png)")
+    p.add_argument(
+        "--png",
+        metavar="FILE",
+        help="also write the Bode figure here (with "
+        "--amplitudes also J and band against amplitude, to FILE-cost.png)",
+    )
     p.set_defaults(func=run_freq)
 
 
@@ -72,8 +123,9 @@ def parse_band(text: str | None, inp: str) -> tuple[float, float]:
     try:
         lo, hi = (float(p) for p in parts)
     except ValueError:
-        raise ConfigError(None, "--band", f"cannot read {text!r} as LO,HI in rad/s "
-                          "(example: 0.1,20)") from None
+        raise ConfigError(
+            None, "--band", f"cannot read {text!r} as LO,HI in rad/s (example: 0.1,20)"
+        ) from None
     if not (0 < lo < hi and math.isfinite(hi)):
         raise ConfigError(None, "--band", f"need 0 < LO < HI [rad/s], got {text!r}")
     return lo, hi
@@ -110,17 +162,36 @@ def _outputs(text: str | None) -> list[str] | None:
 def _criteria(args):
     from linval.frequency import FrequencyCriteria
 
-    kw = {k: v for k, v in (("max_cost", args.max_cost), ("gain_db", args.gain_tol),
-                            ("phase_deg", args.phase_tol), ("coherence", args.coherence))
-          if v is not None}
+    kw = {
+        k: v
+        for k, v in (
+            ("max_cost", args.max_cost),
+            ("gain_db", args.gain_tol),
+            ("phase_deg", args.phase_tol),
+            ("coherence", args.coherence),
+        )
+        if v is not None
+    }
     return FrequencyCriteria(**kw)
 
 
 def _case(args, inp, amplitude, band):
-    return {"aircraft": args.aircraft, "altitude_ft": args.altitude, "mach": args.mach,
-            "kcas": args.kcas, "ktas": args.ktas, "gamma_deg": args.gamma, "gear": args.gear,
-            "flaps": args.flaps, "input": inp, "shape": args.shape, "amplitude": amplitude,
-            "unit": _unit(inp), "band": list(band), "duration": args.duration}
+    return {
+        "aircraft": args.aircraft,
+        "altitude_ft": args.altitude,
+        "mach": args.mach,
+        "kcas": args.kcas,
+        "ktas": args.ktas,
+        "gamma_deg": args.gamma,
+        "gear": args.gear,
+        "flaps": args.flaps,
+        "input": inp,
+        "shape": args.shape,
+        "amplitude": amplitude,
+        "unit": _unit(inp),
+        "band": list(band),
+        "duration": args.duration,
+    }
 
 
 def run_freq(args) -> int:
@@ -137,17 +208,33 @@ def run_freq(args) -> int:
     if args.amplitudes is not None:
         amps = parse_amplitudes(args.amplitudes, inp)
     else:
-        amps = [DEFAULT_AMPLITUDE[inp] if args.amplitude is None
-                else parse_amplitudes(args.amplitude, inp, "--amplitude")[0]]
+        amps = [
+            DEFAULT_AMPLITUDE[inp]
+            if args.amplitude is None
+            else parse_amplitudes(args.amplitude, inp, "--amplitude")[0]
+        ]
     outputs = _outputs(args.outputs)
     crit = _criteria(args)
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
-        raise ConfigError(None, "--duration", f"must be a positive number of seconds, "
-                          f"got {args.duration}")
+        raise ConfigError(
+            None, "--duration", f"must be a positive number of seconds, got {args.duration}"
+        )
     v = Validator(dt=args.dt)
-    results = [run_frequency(v, cond, inp, a, band=band, shape=args.shape,
-                             duration=args.duration, outputs=outputs, criteria=crit,
-                             case=_case(args, inp, a, band)) for a in amps]
+    results = [
+        run_frequency(
+            v,
+            cond,
+            inp,
+            a,
+            band=band,
+            shape=args.shape,
+            duration=args.duration,
+            outputs=outputs,
+            criteria=crit,
+            case=_case(args, inp, a, band),
+        )
+        for a in amps
+    ]
     if args.png:
         from linval.report.figures import (
             amplitude_bode_figure,
@@ -165,13 +252,13 @@ def run_freq(args) -> int:
         if len(results) == 1:
             print_json(results[0].to_dict())
         else:
-            print_json({"amplitudes": amps, "results": [r.to_dict() for r in results],
-                        "pass": passed})
+            print_json(
+                {"amplitudes": amps, "results": [r.to_dict() for r in results], "pass": passed}
+            )
     else:
         print("\n\n".join(format_result(r, cond) for r in results))
         if args.png:
-            print(f"figure: {args.png}" + (f", {cost_png(args.png)}" if len(results) > 1
-                                           else ""))
+            print(f"figure: {args.png}" + (f", {cost_png(args.png)}" if len(results) > 1 else ""))
     return 0 if passed else 1
 
 
@@ -185,8 +272,9 @@ def cost_png(path: str) -> str:
 
 
 def format_amplitude(amplitude: float, inp: str) -> str:
-    return (f"{math.degrees(amplitude):.4g} deg" if inp in ("eta", "xi", "zeta")
-            else f"{amplitude:.4g}")
+    return (
+        f"{math.degrees(amplitude):.4g} deg" if inp in ("eta", "xi", "zeta") else f"{amplitude:.4g}"
+    )
 
 
 def format_result(result, condition) -> str:
@@ -197,33 +285,51 @@ def format_result(result, condition) -> str:
     inp = canonical_input(str(c.get("input", "eta"))) if c else "eta"
     word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}[inp]
     crit = result.criteria
-    lines = [f"linval freq: {condition.label}, {word} {c.get('shape', 'chirp')} "
-             f"{format_amplitude(result.amplitude, inp)}, band "
-             f"{c.get('band', ['?', '?'])[0]:g}-{c.get('band', ['?', '?'])[1]:g} rad/s"]
+    lines = [
+        f"linval freq: {condition.label}, {word} {c.get('shape', 'chirp')} "
+        f"{format_amplitude(result.amplitude, inp)}, band "
+        f"{c.get('band', ['?', '?'])[0]:g}-{c.get('band', ['?', '?'])[1]:g} rad/s"
+    ]
     if result.event:
         ev = result.event
-        lines.append(f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s "
-                     f"({ev.get('message', '')}); no frequency response estimated")
+        lines.append(
+            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s "
+            f"({ev.get('message', '')}); no frequency response estimated"
+        )
         return "\n".join(lines)
-    lines.append(f"validity band: |gain error| <= {crit.gain_db:g} dB, |phase error| <= "
-                 f"{crit.phase_deg:g} deg, coherence >= {crit.coherence:g}; "
-                 f"pass: J <= {crit.max_cost:g}")
-    lines.append("output   cost J  (estimator)  validity band [rad/s]   max|dG| dB  "
-                 "max|dP| deg  min coh  pass")
+    lines.append(
+        f"validity band: |gain error| <= {crit.gain_db:g} dB, |phase error| <= "
+        f"{crit.phase_deg:g} deg, coherence >= {crit.coherence:g}; "
+        f"pass: J <= {crit.max_cost:g}"
+    )
+    lines.append(
+        "output   cost J  (estimator)  validity band [rad/s]   max|dG| dB  "
+        "max|dP| deg  min coh  pass"
+    )
     for r in result.responses:
         band = "none" if r.band is None else f"{r.band[0]:.3g} - {r.band[1]:.3g}"
-        lines.append(f"{r.output:<8} {r.cost:7.2f}  ({r.estimator_cost:8.2f})  {band:<22} "
-                     f"{abs(r.gain_error_db).max():10.2f}  {abs(r.phase_error_deg).max():11.2f}"
-                     f"  {r.coherence.min():7.3f}  {'yes' if r.passed else 'NO'}")
-    lines.append("(estimator): J of the same estimate on the linear model's own simulation, "
-                 "the estimator's share of J")
-    inside = [r for r in result.responses
-              if result.short_period_wn and math.isfinite(r.gain_error_at(result.short_period_wn))]
+        lines.append(
+            f"{r.output:<8} {r.cost:7.2f}  ({r.estimator_cost:8.2f})  {band:<22} "
+            f"{abs(r.gain_error_db).max():10.2f}  {abs(r.phase_error_deg).max():11.2f}"
+            f"  {r.coherence.min():7.3f}  {'yes' if r.passed else 'NO'}"
+        )
+    lines.append(
+        "(estimator): J of the same estimate on the linear model's own simulation, "
+        "the estimator's share of J"
+    )
+    inside = [
+        r
+        for r in result.responses
+        if result.short_period_wn and math.isfinite(r.gain_error_at(result.short_period_wn))
+    ]
     if inside:
-        g = ", ".join(f"{r.output} {r.gain_error_at(result.short_period_wn):+.2f} dB"
-                      for r in inside)
-        lines.append(f"gain error at the {result.mode_name} frequency "
-                     f"{result.short_period_wn:.3g} rad/s: {g}")
+        g = ", ".join(
+            f"{r.output} {r.gain_error_at(result.short_period_wn):+.2f} dB" for r in inside
+        )
+        lines.append(
+            f"gain error at the {result.mode_name} frequency "
+            f"{result.short_period_wn:.3g} rad/s: {g}"
+        )
     lines.append("PASS" if result.passed else "FAIL")
     return "\n".join(lines)
 

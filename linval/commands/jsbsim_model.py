@@ -18,11 +18,19 @@ def register(subparsers) -> None:
         "elevator and an engine whose thrust follows k_tau/(1 + s T_tau). The aircraft name is "
         "the --out directory's name; load it with linval (jsbsim_models/ is searched first).",
     )
-    p.add_argument("table", metavar="DERIVATIVES.toml",
-                   help="derivative table: [derivatives] (American notation) + [jsbsim]; or "
-                   "the name of a shipped one (cook_f104, nelson_navion)")
-    p.add_argument("--out", type=Path, default=None, metavar="DIR",
-                   help="aircraft directory (default jsbsim_models/<[jsbsim] name>)")
+    p.add_argument(
+        "table",
+        metavar="DERIVATIVES.toml",
+        help="derivative table: [derivatives] (American notation) + [jsbsim]; or "
+        "the name of a shipped one (cook_f104, nelson_navion)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="aircraft directory (default jsbsim_models/<[jsbsim] name>)",
+    )
     p.add_argument("--json", action="store_true", help="print what was written as JSON")
     p.set_defaults(func=run)
 
@@ -40,36 +48,68 @@ def run(args: argparse.Namespace) -> int:
     ga = write_aircraft(spec, out)
     s, loads = ga.spec, ga.spec.trim_loads()
     if args.json:
-        print(json.dumps({"name": ga.name, "directory": ga.directory, "xml": ga.xml,
-                          "design": {"V0": s.V0, "Ue": s.Ue, "We": s.We, "theta_e": s.theta_e,
-                                     "gamma_e": s.gamma_e, "altitude_ft": s.altitude_ft,
-                                     "ktas": s.ktas, "g": s.g},
-                          "trim": {"throttle": loads.throttle, "thrust_lbf": loads.thrust_lbf,
-                                   "X_lbf": loads.X_lbf, "Z_lbf": loads.Z_lbf,
-                                   "M_lbfft": loads.M_lbfft},
-                          "engine": {"k_tau": s.engine.k_tau, "T_tau": s.engine.T_tau},
-                          "thrust_derivatives": s.thrust_derivatives(),
-                          "lateral": None if not s.has_lateral else {
-                              "source": s.lateral_source, "xi_sign": s.xi_sign,
-                              "zeta_sign": s.zeta_sign,
-                              "derivatives": s.lateral_jsbsim()}}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "name": ga.name,
+                    "directory": ga.directory,
+                    "xml": ga.xml,
+                    "design": {
+                        "V0": s.V0,
+                        "Ue": s.Ue,
+                        "We": s.We,
+                        "theta_e": s.theta_e,
+                        "gamma_e": s.gamma_e,
+                        "altitude_ft": s.altitude_ft,
+                        "ktas": s.ktas,
+                        "g": s.g,
+                    },
+                    "trim": {
+                        "throttle": loads.throttle,
+                        "thrust_lbf": loads.thrust_lbf,
+                        "X_lbf": loads.X_lbf,
+                        "Z_lbf": loads.Z_lbf,
+                        "M_lbfft": loads.M_lbfft,
+                    },
+                    "engine": {"k_tau": s.engine.k_tau, "T_tau": s.engine.T_tau},
+                    "thrust_derivatives": s.thrust_derivatives(),
+                    "lateral": None
+                    if not s.has_lateral
+                    else {
+                        "source": s.lateral_source,
+                        "xi_sign": s.xi_sign,
+                        "zeta_sign": s.zeta_sign,
+                        "derivatives": s.lateral_jsbsim(),
+                    },
+                },
+                indent=2,
+            )
+        )
         return 0
     print(f"wrote {ga.xml}")
     print(f"  aircraft {ga.name!r}: mass {s.mass_slug:.2f} slug, Iyy {s.Iyy:.1f} slug·ft²")
-    print(f"  design trim: V0 {s.V0:.2f} ft/s ({s.ktas:.2f} kt TAS), "
-          f"θe {math.degrees(s.theta_e):.3f}°, γe {math.degrees(s.gamma_e):.3f}°, "
-          f"altitude {s.altitude_ft:.0f} ft, g {s.g} ft/s²")
-    print(f"  engine: k_tau {s.engine.k_tau:.1f} lbf, T_tau {s.engine.T_tau:.3f} s, "
-          f"trim throttle {loads.throttle:.4f} ({loads.thrust_lbf:.1f} lbf)")
+    print(
+        f"  design trim: V0 {s.V0:.2f} ft/s ({s.ktas:.2f} kt TAS), "
+        f"θe {math.degrees(s.theta_e):.3f}°, γe {math.degrees(s.gamma_e):.3f}°, "
+        f"altitude {s.altitude_ft:.0f} ft, g {s.g} ft/s²"
+    )
+    print(
+        f"  engine: k_tau {s.engine.k_tau:.1f} lbf, T_tau {s.engine.T_tau:.3f} s, "
+        f"trim throttle {loads.throttle:.4f} ({loads.thrust_lbf:.1f} lbf)"
+    )
     if s.has_lateral:
-        print(f"  lateral: from {s.lateral_source} (table's aileron = {s.xi_sign:+g} x JSBSim's, "
-              f"rudder = {s.zeta_sign:+g} x JSBSim's; Ixx {s.Ixx:.1f}, Izz {s.Izz:.1f}, "
-              f"Ixz {s.Ixz:.1f} slug·ft²)")
+        print(
+            f"  lateral: from {s.lateral_source} (table's aileron = {s.xi_sign:+g} x JSBSim's, "
+            f"rudder = {s.zeta_sign:+g} x JSBSim's; Ixx {s.Ixx:.1f}, Izz {s.Izz:.1f}, "
+            f"Ixz {s.Ixz:.1f} slug·ft²)"
+        )
     else:
         print("  lateral: none (no lateral table: no lateral aerodynamics)")
     flag = _path_flag(Path(ga.directory))
-    print(f"  trim it with: linval trim {ga.name}{flag} --altitude {s.altitude_ft:g} "
-          f"--ktas {s.ktas:.4f} --gamma {math.degrees(s.gamma_e):g}")
+    print(
+        f"  trim it with: linval trim {ga.name}{flag} --altitude {s.altitude_ft:g} "
+        f"--ktas {s.ktas:.4f} --gamma {math.degrees(s.gamma_e):g}"
+    )
     return 0
 
 

@@ -21,37 +21,63 @@ from linval.errors import ConfigError
 def register(subparsers) -> None:
     """Add the ``linearize`` parser to the ``linval`` command."""
     p = subparsers.add_parser(
-        "linearize", help="trim a JSBSim aircraft and linearise it in the book's states",
+        "linearize",
+        help="trim a JSBSim aircraft and linearise it in the book's states",
         description="Trim a JSBSim aircraft at a flight condition, linearise it by central "
         "differences of JSBSim's own accelerations in Cook's body-axis states (u, w, q, theta), "
         "identify the engine lag k_tau/(1 + s T_tau) from a throttle step with the airframe "
         "frozen, and print the augmented model (eq. 5.133 plus height) and its modes.",
     )
     add_condition_args(p)
-    p.add_argument("--engine-step", type=float, default=None, metavar="EPS",
-                   help="throttle step for the engine-lag fit [normalised] (default 0.001, "
-                   "the tangent model linval validates with)")
-    p.add_argument("--book", action="store_true",
-                   help="Cook's model as printed: thrust derivatives from the thrust line, "
-                   "height a pure integrator (default: the model linval validates with — "
-                   "measured thrust derivatives, JSBSim's height coupling, a_z output)")
-    p.add_argument("--engine-delay", action="store_true",
-                   help="fit a dead time in the engine model too (reported, not used in A)")
-    p.add_argument("--sweep", action="store_true",
-                   help="also fit the engine at steps ±0.005..±0.2 and print how k_tau, "
-                   "T_tau change")
-    p.add_argument("--fgl", action="store_true",
-                   help="cross-check against jsbsim.FGLinearization (eigenvalues, time)")
-    p.add_argument("--axis", choices=("longitudinal", "lateral", "both"),
-                   default="longitudinal",
-                   help="which model: longitudinal (augmented, as validated), lateral "
-                   "(v, p, r, phi; inputs xi, zeta) or both (the 6-DoF airframe model)")
-    p.add_argument("--heading", action="store_true",
-                   help="add the heading state psi to a lateral or 6-DoF model")
+    p.add_argument(
+        "--engine-step",
+        type=float,
+        default=None,
+        metavar="EPS",
+        help="throttle step for the engine-lag fit [normalised] (default 0.001, "
+        "the tangent model linval validates with)",
+    )
+    p.add_argument(
+        "--book",
+        action="store_true",
+        help="Cook's model as printed: thrust derivatives from the thrust line, "
+        "height a pure integrator (default: the model linval validates with — "
+        "measured thrust derivatives, JSBSim's height coupling, a_z output)",
+    )
+    p.add_argument(
+        "--engine-delay",
+        action="store_true",
+        help="fit a dead time in the engine model too (reported, not used in A)",
+    )
+    p.add_argument(
+        "--sweep",
+        action="store_true",
+        help="also fit the engine at steps ±0.005..±0.2 and print how k_tau, T_tau change",
+    )
+    p.add_argument(
+        "--fgl",
+        action="store_true",
+        help="cross-check against jsbsim.FGLinearization (eigenvalues, time)",
+    )
+    p.add_argument(
+        "--axis",
+        choices=("longitudinal", "lateral", "both"),
+        default="longitudinal",
+        help="which model: longitudinal (augmented, as validated), lateral "
+        "(v, p, r, phi; inputs xi, zeta) or both (the 6-DoF airframe model)",
+    )
+    p.add_argument(
+        "--heading",
+        action="store_true",
+        help="add the heading state psi to a lateral or 6-DoF model",
+    )
     p.add_argument("--json", action="store_true", help="print JSON for scripts instead")
-    p.add_argument("--save", metavar="FILE.toml",
-                   help="also write the model as a model file (edit it, then validate it "
-                   "with 'linval validate ... --model FILE.toml')")
+    p.add_argument(
+        "--save",
+        metavar="FILE.toml",
+        help="also write the model as a model file (edit it, then validate it "
+        "with 'linval validate ... --model FILE.toml')",
+    )
     p.add_argument("--digits", type=int, default=5, help="significant digits printed")
     p.set_defaults(func=run)
 
@@ -96,11 +122,14 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     if args.engine_delay:  # the dead-time fit is a first-order-lag view: reported only
         from dataclasses import replace
 
-        fit = replace(fit, lag=identify_engine(session, op, step=step, delay=True,
-                                               in_place=True))
+        fit = replace(fit, lag=identify_engine(session, op, step=step, delay=True, in_place=True))
     t3 = time.perf_counter()
-    clock = {"trim": 1e3 * (t1 - t0), "linearize": 1e3 * (t2 - t1),
-             "engine": 1e3 * (t3 - t2), "total": 1e3 * (t3 - t0)}
+    clock = {
+        "trim": 1e3 * (t1 - t0),
+        "linearize": 1e3 * (t2 - t1),
+        "engine": 1e3 * (t3 - t2),
+        "total": 1e3 * (t3 - t0),
+    }
     if args.book and fit.propeller is None:
         aug = augmented_model(session, op, fit, model=base)
     elif args.book:
@@ -115,20 +144,31 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
         try:
             save_model(aug, args.save)
         except OSError as exc:
-            raise ConfigError(args.save, None, f"cannot write the model file ({exc.strerror})"
-                              ) from None
+            raise ConfigError(
+                args.save, None, f"cannot write the model file ({exc.strerror})"
+            ) from None
     out: dict[str, Any] = {
         "axis": "longitudinal",
         "aircraft": session.name,
         "condition": cond.to_dict(),
         "label": op.label,
         "trim": op.to_dict(),
-        "states": list(aug.states), "inputs": list(aug.inputs), "outputs": list(aug.outputs),
+        "states": list(aug.states),
+        "inputs": list(aug.inputs),
+        "outputs": list(aug.outputs),
         "units": {k: aug.units.get(k, "") for k in (*aug.states, *aug.inputs, *aug.outputs)},
-        "A": aug.A.tolist(), "B": aug.B.tolist(), "C": aug.C.tolist(), "D": aug.D.tolist(),
-        "airframe": {"states": list(base.states), "inputs": list(base.inputs),
-                     "A": base.A.tolist(), "B": base.B.tolist()},
-        "concise": concise_derivatives(base), "concise_units": CONCISE_UNITS,
+        "A": aug.A.tolist(),
+        "B": aug.B.tolist(),
+        "C": aug.C.tolist(),
+        "D": aug.D.tolist(),
+        "airframe": {
+            "states": list(base.states),
+            "inputs": list(base.inputs),
+            "A": base.A.tolist(),
+            "B": base.B.tolist(),
+        },
+        "concise": concise_derivatives(base),
+        "concise_units": CONCISE_UNITS,
         "thrust_derivatives": thrust_derivatives(session, op),
         "modes": [_mode_dict(m) for m in modes(aug)],
         "engine": fit.to_dict(),
@@ -137,14 +177,18 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
         "timing_ms": clock,
     }
     if args.sweep:
-        out["engine_sweep"] = [f.to_dict() for f in engine_sweep(session, op,
-                                                                  delay=args.engine_delay)]
+        out["engine_sweep"] = [
+            f.to_dict() for f in engine_sweep(session, op, delay=args.engine_delay)
+        ]
     if args.fgl:
         t_fgl, eig_fgl = fgl_eigenvalues(cond, session.dt, [FGL_LONGITUDINAL])
         eig = np.linalg.eigvals(base.A)
-        out["fgl"] = {"time_ms": t_fgl, "eigenvalues": _complex_list(eig_fgl),
-                      "linval_eigenvalues": _complex_list(eig),
-                      "speedup": t_fgl / clock["total"]}
+        out["fgl"] = {
+            "time_ms": t_fgl,
+            "eigenvalues": _complex_list(eig_fgl),
+            "linval_eigenvalues": _complex_list(eig),
+            "speedup": t_fgl / clock["total"],
+        }
     return out
 
 
@@ -183,9 +227,15 @@ def _complex_list(z) -> list[list[float]]:
 
 
 def _mode_dict(m) -> dict[str, Any]:
-    return {"name": m.name, "wn": m.wn, "zeta": m.zeta, "period": m.period,
-            "t_half": m.t_half, "t_double": m.t_double,
-            "eigenvalues": [[float(c.real), float(c.imag)] for c in m.eigenvalues]}
+    return {
+        "name": m.name,
+        "wn": m.wn,
+        "zeta": m.zeta,
+        "period": m.period,
+        "t_half": m.t_half,
+        "t_double": m.t_double,
+        "eigenvalues": [[float(c.real), float(c.imag)] for c in m.eigenvalues],
+    }
 
 
 def run(args: argparse.Namespace) -> int:
@@ -193,8 +243,9 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "heading", False) and args.axis == "longitudinal":
         from linval.errors import LinvalError
 
-        raise LinvalError("--heading adds psi to a lateral model: use it with --axis lateral "
-                          "or --axis both")
+        raise LinvalError(
+            "--heading adds psi to a lateral model: use it with --axis lateral or --axis both"
+        )
     out = compute(args)
     if args.json:
         print_json(out)
@@ -232,18 +283,22 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
     tr = out["trim"]
     c = tr["controls"]
     deg = math.degrees
-    lines = [f"{out['label']}  (JSBSim aircraft {out['aircraft']}, dt {tr['dt']:.6g} s)", "",
-             "Trim",
-             f"  V0 {_g(tr['V0'], d)} ft/s   Ue {_g(tr['Ue'], d)} ft/s   We {_g(tr['We'], d)} "
-             f"ft/s   Mach {_g(tr['states']['mach'], d)}",
-             f"  alpha_e {deg(tr['alpha_e']):.4f} deg   theta_e {deg(tr['theta_e']):.4f} deg   "
-             f"gamma_e {deg(tr['gamma_e']):.4f} deg",
-             f"  elevator {_g(c['elevator_rad'], d)} rad ({deg(c['elevator_rad']):.3f} deg)   "
-             f"throttle {', '.join(f'{t:.4f}' for t in c['throttle'])}   thrust "
-             f"{_g(sum(c['thrust_lbf']), d)} lbf",
-             f"  mass {_g(tr['mass_slug'], d)} slug   Iyy {_g(tr['iyy_slugft2'], d)} slug ft^2",
-             "  residuals " + ", ".join(f"{k} {v:+.1e}" for k, v in tr["residuals"].items()),
-             "", "Concise derivatives (body axes, Cook's notation)"]
+    lines = [
+        f"{out['label']}  (JSBSim aircraft {out['aircraft']}, dt {tr['dt']:.6g} s)",
+        "",
+        "Trim",
+        f"  V0 {_g(tr['V0'], d)} ft/s   Ue {_g(tr['Ue'], d)} ft/s   We {_g(tr['We'], d)} "
+        f"ft/s   Mach {_g(tr['states']['mach'], d)}",
+        f"  alpha_e {deg(tr['alpha_e']):.4f} deg   theta_e {deg(tr['theta_e']):.4f} deg   "
+        f"gamma_e {deg(tr['gamma_e']):.4f} deg",
+        f"  elevator {_g(c['elevator_rad'], d)} rad ({deg(c['elevator_rad']):.3f} deg)   "
+        f"throttle {', '.join(f'{t:.4f}' for t in c['throttle'])}   thrust "
+        f"{_g(sum(c['thrust_lbf']), d)} lbf",
+        f"  mass {_g(tr['mass_slug'], d)} slug   Iyy {_g(tr['iyy_slugft2'], d)} slug ft^2",
+        "  residuals " + ", ".join(f"{k} {v:+.1e}" for k, v in tr["residuals"].items()),
+        "",
+        "Concise derivatives (body axes, Cook's notation)",
+    ]
     con, units = out["concise"], out["concise_units"]
     w = max(len(k) for k in con)
     for k, v in con.items():
@@ -251,57 +306,86 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
     e = out["engine"]
     from linval.commands.engine import format_engine_lines
 
-    lines += ["", f"Engine ({e['kind']}, throttle step {e['step']:+g}, airframe frozen)",
-              *format_engine_lines(e),
-              f"  rms {_g(e['rms_residual'], 3)} lbf   max rate {_g(e['max_rate'], 4)} lbf/s",
-              "  thrust derivatives: geometry " + ", ".join(
-                  f"{k} {v:.4g}" for k, v in out["thrust_derivatives"].items())
-              + "; measured " + ", ".join(f"{k} {v:.4g}"
-                                          for k, v in e["accel_per_lbf"].items())]
+    lines += [
+        "",
+        f"Engine ({e['kind']}, throttle step {e['step']:+g}, airframe frozen)",
+        *format_engine_lines(e),
+        f"  rms {_g(e['rms_residual'], 3)} lbf   max rate {_g(e['max_rate'], 4)} lbf/s",
+        "  thrust derivatives: geometry "
+        + ", ".join(f"{k} {v:.4g}" for k, v in out["thrust_derivatives"].items())
+        + "; measured "
+        + ", ".join(f"{k} {v:.4g}" for k, v in e["accel_per_lbf"].items()),
+    ]
     if out.get("validation_axes_coupled"):
-        lines.append("  the propeller's torque couples the axes: validate uses this engine in the "
-                     "6-DoF model (this longitudinal model, with --save too, leaves the coupling "
-                     "out)")
+        lines.append(
+            "  the propeller's torque couples the axes: validate uses this engine in the "
+            "6-DoF model (this longitudinal model, with --save too, leaves the coupling "
+            "out)"
+        )
     if not e["adequate"] and e.get("model") != "propeller speed":
-        lines.append("  warning: the first-order lag does not describe this engine's response "
-                     "(fit below 50 % or gain of the wrong sign); the tau state is unreliable")
+        lines.append(
+            "  warning: the first-order lag does not describe this engine's response "
+            "(fit below 50 % or gain of the wrong sign); the tau state is unreliable"
+        )
 
     if "engine_sweep" in out:
-        lines += ["", "Engine lag against throttle step size and sign (turbine spools are "
-                  "rate-limited ramps: T_tau grows with the step)",
-                  "    step     k_tau [lbf]   T_tau [s]   fit [%]   max rate [lbf/s]"]
+        lines += [
+            "",
+            "Engine lag against throttle step size and sign (turbine spools are "
+            "rate-limited ramps: T_tau grows with the step)",
+            "    step     k_tau [lbf]   T_tau [s]   fit [%]   max rate [lbf/s]",
+        ]
         for f in out["engine_sweep"]:
-            lines.append(f"  {f['step']:+7.3f}  {f['k_tau']:12.5g}  {f['T_tau']:10.4g}  "
-                         f"{f['fit_percent']:8.1f}  {f['max_rate']:12.5g}")
+            lines.append(
+                f"  {f['step']:+7.3f}  {f['k_tau']:12.5g}  {f['T_tau']:10.4g}  "
+                f"{f['fit_percent']:8.1f}  {f['max_rate']:12.5g}"
+            )
     lines += model_lines(out, d, "Augmented model")
     t = out["timing_ms"]
-    lines += ["", f"Time: trim {t['trim']:.1f} ms, linearise {t['linearize']:.1f} ms, engine "
-              f"fit {t['engine']:.1f} ms, total {t['total']:.1f} ms"]
+    lines += [
+        "",
+        f"Time: trim {t['trim']:.1f} ms, linearise {t['linearize']:.1f} ms, engine "
+        f"fit {t['engine']:.1f} ms, total {t['total']:.1f} ms",
+    ]
     if "fgl" in out:
         f = out["fgl"]
-        lines.append(f"FGLinearization: {f['time_ms']:.1f} ms alone ({f['speedup']:.1f}x the "
-                     "total above); longitudinal eigenvalues")
+        lines.append(
+            f"FGLinearization: {f['time_ms']:.1f} ms alone ({f['speedup']:.1f}x the "
+            "total above); longitudinal eigenvalues"
+        )
         for a, b in zip(f["linval_eigenvalues"], f["eigenvalues"], strict=True):
-            lines.append(f"  linval {a[0]: .6g} {a[1]:+.6g}j   FGLinearization {b[0]: .6g} "
-                         f"{b[1]:+.6g}j")
+            lines.append(
+                f"  linval {a[0]: .6g} {a[1]:+.6g}j   FGLinearization {b[0]: .6g} {b[1]:+.6g}j"
+            )
     return "\n".join(lines)
 
 
 def model_lines(out: dict[str, Any], d: int, title: str) -> list[str]:
     """``title  x' = A x + B u`` with A and B named, then the mode table (text output)."""
-    lines = ["", f"{title}  x' = A x + B u   (x: " + ", ".join(
-        f"{s} [{out['units'][s]}]" for s in out["states"]) + "; u: " + ", ".join(
-        f"{i} [{out['units'][i]}]" for i in out["inputs"]) + ")", "A ="]
+    lines = [
+        "",
+        f"{title}  x' = A x + B u   (x: "
+        + ", ".join(f"{s} [{out['units'][s]}]" for s in out["states"])
+        + "; u: "
+        + ", ".join(f"{i} [{out['units'][i]}]" for i in out["inputs"])
+        + ")",
+        "A =",
+    ]
     lines += _matrix(out["A"], out["states"], out["states"], d)
     lines += ["B ="]
     lines += _matrix(out["B"], out["states"], out["inputs"], d)
-    lines += ["", "Modes",
-              "  mode            roots [1/s]                  wn [rad/s]   zeta      period [s]"]
+    lines += [
+        "",
+        "Modes",
+        "  mode            roots [1/s]                  wn [rad/s]   zeta      period [s]",
+    ]
     for m in out["modes"]:
         r = m["eigenvalues"][0]
         root = f"{r[0]:.5g}" + (f" ± {abs(r[1]):.5g}j" if r[1] else "")
         if len(m["eigenvalues"]) == 2 and not r[1]:
             root += f", {m['eigenvalues'][1][0]:.5g}"
-        lines.append(f"  {m['name']:<15} {root:<28} {_g(m['wn'], 5):<12} "
-                     f"{_g(m['zeta'], 4):<9} {_g(m['period'], 5)}")
+        lines.append(
+            f"  {m['name']:<15} {root:<28} {_g(m['wn'], 5):<12} "
+            f"{_g(m['zeta'], 4):<9} {_g(m['period'], 5)}"
+        )
     return lines

@@ -7,24 +7,39 @@ import argparse
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "report", help="write the PDF validation report (and PNG figures) of a results store",
+        "report",
+        help="write the PDF validation report (and PNG figures) of a results store",
         description="Read a results directory written by 'linval run' and write report.pdf: "
         "title page (campaign, date, versions, aircraft hashes), a pass/fail summary of every "
         "case, failed cases with their reasons, the validity limits, and per flight condition "
         "the trim, the augmented A and B, k_tau, T_tau, the modes, the pole map, error against "
-        "amplitude and the worst time histories.")
+        "amplitude and the worst time histories.",
+    )
     p.add_argument("dir", metavar="DIR", help="a results directory written by linval run")
-    p.add_argument("--pdf", metavar="FILE", default=None,
-                   help="the PDF to write (default DIR/report.pdf)")
-    p.add_argument("--png-dir", metavar="DIR", default=None,
-                   help="where to write every figure as PNG (default DIR/figures)")
+    p.add_argument(
+        "--pdf", metavar="FILE", default=None, help="the PDF to write (default DIR/report.pdf)"
+    )
+    p.add_argument(
+        "--png-dir",
+        metavar="DIR",
+        default=None,
+        help="where to write every figure as PNG (default DIR/figures)",
+    )
     p.add_argument("--no-png", action="store_true", help="write the PDF only")
     p.add_argument("--no-pdf", action="store_true", help="write the PNGs only")
-    p.add_argument("--no-models", action="store_true",
-                   help="do not re-trim and re-linearise the conditions for A and B (no JSBSim "
-                   "needed; the condition pages then show the stored trim, k_tau, T_tau, modes)")
-    p.add_argument("--worst", type=int, default=2, metavar="N",
-                   help="time-history figures per condition: its N worst cases (default 2)")
+    p.add_argument(
+        "--no-models",
+        action="store_true",
+        help="do not re-trim and re-linearise the conditions for A and B (no JSBSim "
+        "needed; the condition pages then show the stored trim, k_tau, T_tau, modes)",
+    )
+    p.add_argument(
+        "--worst",
+        type=int,
+        default=2,
+        metavar="N",
+        help="time-history figures per condition: its N worst cases (default 2)",
+    )
     from linval.commands._common import add_aircraft_path_arg
 
     add_aircraft_path_arg(p)
@@ -46,30 +61,41 @@ def run_report(args: argparse.Namespace) -> int:
     if args.pdf and not args.no_pdf:  # say so now, not after every page has been drawn
         parent = Path(args.pdf).parent
         if not parent.is_dir():
-            raise LinvalError(f"--pdf {args.pdf}: directory {parent} does not exist; create "
-                              "it or give another path")
+            raise LinvalError(
+                f"--pdf {args.pdf}: directory {parent} does not exist; create "
+                "it or give another path"
+            )
         if Path(args.pdf).is_dir():
             raise LinvalError(f"--pdf {args.pdf} is a directory; give a file name (r.pdf)")
     if png_dir is not None and Path(png_dir).exists() and not Path(png_dir).is_dir():
         raise LinvalError(f"--png-dir {png_dir} is a file, not a directory")
     try:
-        rep = write_report(args.dir, False if args.no_pdf else args.pdf, png_dir,
-                           models=not args.no_models, worst=args.worst)
+        rep = write_report(
+            args.dir,
+            False if args.no_pdf else args.pdf,
+            png_dir,
+            models=not args.no_models,
+            worst=args.worst,
+        )
     except PermissionError as exc:
-        raise LinvalError(f"cannot write {exc.filename or 'the report'}: "
-                          f"{exc.strerror or exc}; give --pdf / --png-dir somewhere writable"
-                          ) from None
+        raise LinvalError(
+            f"cannot write {exc.filename or 'the report'}: "
+            f"{exc.strerror or exc}; give --pdf / --png-dir somewhere writable"
+        ) from None
     except (NotADirectoryError, FileExistsError, IsADirectoryError) as exc:
         raise LinvalError(f"cannot write {exc.filename}: {exc.strerror or exc}") from None
     except OSError as exc:
         import errno
 
         if exc.errno in (errno.EROFS, errno.ENOSPC):
-            raise LinvalError(f"cannot write {exc.filename or 'the report'}: "
-                              f"{exc.strerror}") from None
+            raise LinvalError(
+                f"cannot write {exc.filename or 'the report'}: {exc.strerror}"
+            ) from None
         raise
-    print(f"{rep.cases} cases, {rep.conditions} conditions: {rep.pages} pages "
-          f"in {rep.elapsed_s:.1f} s")
+    print(
+        f"{rep.cases} cases, {rep.conditions} conditions: {rep.pages} pages "
+        f"in {rep.elapsed_s:.1f} s"
+    )
     if rep.pdf:
         print(f"  pdf: {rep.pdf}")
     if rep.pngs:

@@ -15,67 +15,118 @@ from linval.errors import LinvalError
 
 def register(sub) -> None:
     run = sub.add_parser(
-        "run", help="run a campaign of cases in parallel (resumable)",
+        "run",
+        help="run a campaign of cases in parallel (resumable)",
         description="Run every case of a campaign file on a local process pool or a Dask "
         "cluster, streaming results to DIR (summary.parquet, histories/, manifest.json). "
         "Exit status 0 when every case has a result and none failed (with --check: and every "
         "case completed and passed or was not judged), 1 when some failed, 2 on a bad "
-        "campaign or directory, 3 when the Dask scheduler or every worker was lost.")
-    run.add_argument("campaign", metavar="CAMPAIGN.toml", nargs="?", default=None,
-                     help="the campaign file")
-    run.add_argument("--example", metavar="NAME", default=None,
-                     help="run a campaign shipped with linval instead (quick, wide); "
-                     "`linval run --list-examples` shows them and where they are")
-    run.add_argument("--list-examples", action="store_true",
-                     help="list the shipped example campaigns and their directory, and exit")
+        "campaign or directory, 3 when the Dask scheduler or every worker was lost.",
+    )
+    run.add_argument(
+        "campaign", metavar="CAMPAIGN.toml", nargs="?", default=None, help="the campaign file"
+    )
+    run.add_argument(
+        "--example",
+        metavar="NAME",
+        default=None,
+        help="run a campaign shipped with linval instead (quick, wide); "
+        "`linval run --list-examples` shows them and where they are",
+    )
+    run.add_argument(
+        "--list-examples",
+        action="store_true",
+        help="list the shipped example campaigns and their directory, and exit",
+    )
     add_aircraft_path_arg(run)
-    run.add_argument("--out", metavar="DIR", default=None,
-                     help="results directory (default: reports/<campaign name>/)")
-    run.add_argument("--workers", metavar="N", type=int, default=None,
-                     help="worker processes (default: the cores available)")
-    run.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="run on Dask: a scheduler address (tcp://host:8786) or 'local' for a "
-                     "LocalCluster (needs linval[dask])")
+    run.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="results directory (default: reports/<campaign name>/)",
+    )
+    run.add_argument(
+        "--workers",
+        metavar="N",
+        type=int,
+        default=None,
+        help="worker processes (default: the cores available)",
+    )
+    run.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on Dask: a scheduler address (tcp://host:8786) or 'local' for a "
+        "LocalCluster (needs linval[dask])",
+    )
     again = run.add_mutually_exclusive_group()
-    again.add_argument("--resume", action="store_true",
-                       help="keep the results already in DIR and run only the missing, "
-                       "interrupted or damaged cases")
-    again.add_argument("--force", action="store_true",
-                       help="delete the results already in DIR and start over")
-    run.add_argument("--retry-failed", action="store_true",
-                     help="with --resume: also run again the cases recorded as failed or "
-                     "timeout")
-    run.add_argument("--case-timeout", metavar="SECONDS", type=float, default=None,
-                     help="time limit of each case (default: campaign.timeout_s, else 20 s per "
-                     "simulated second of flight, at least 60 s); a case over it is stopped "
-                     "and recorded as timeout")
-    run.add_argument("--allow-runner", action="store_true",
-                     help="accept a campaign.runner that no installed package declares "
-                     "(entry points 'linval.runners'): it is code that runs")
-    run.add_argument("--yes", action="store_true",
-                     help="run even more than 10 000 cases, or more than the free disk")
-    run.add_argument("--check", action="store_true",
-                     help="for CI: exit 1 when any case fails its tolerance or did not "
-                     "complete")
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the results already in DIR and run only the missing, "
+        "interrupted or damaged cases",
+    )
+    again.add_argument(
+        "--force", action="store_true", help="delete the results already in DIR and start over"
+    )
+    run.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="with --resume: also run again the cases recorded as failed or timeout",
+    )
+    run.add_argument(
+        "--case-timeout",
+        metavar="SECONDS",
+        type=float,
+        default=None,
+        help="time limit of each case (default: campaign.timeout_s, else 20 s per "
+        "simulated second of flight, at least 60 s); a case over it is stopped "
+        "and recorded as timeout",
+    )
+    run.add_argument(
+        "--allow-runner",
+        action="store_true",
+        help="accept a campaign.runner that no installed package declares "
+        "(entry points 'linval.runners'): it is code that runs",
+    )
+    run.add_argument(
+        "--yes",
+        action="store_true",
+        help="run even more than 10 000 cases, or more than the free disk",
+    )
+    run.add_argument(
+        "--check",
+        action="store_true",
+        help="for CI: exit 1 when any case fails its tolerance or did not complete",
+    )
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.set_defaults(func=cmd_run)
 
     status = sub.add_parser(
-        "status", help="counts, verdicts and the failing cases of a results directory",
+        "status",
+        help="counts, verdicts and the failing cases of a results directory",
         description="Read DIR (also while its campaign is running) and print how many cases "
         "are ok, failed, out of envelope and not yet run, their verdicts (pass, fail, not "
-        "judged, not completed), and every failing case with its worst channel and reason.")
+        "judged, not completed), and every failing case with its worst channel and reason.",
+    )
     status.add_argument("dir", metavar="DIR", help="a results directory written by linval run")
-    status.add_argument("--all", action="store_true",
-                        help="list every failing case (default: the first 20)")
-    status.add_argument("--json", action="store_true",
-                        help="print {counts, verdicts, failures} as JSON")
-    status.add_argument("--check", action="store_true",
-                        help="for CI: exit 1 when any case fails its tolerance or did not "
-                        "complete")
-    status.add_argument("--verify", action="store_true",
-                        help="check every record and histories file against its checksum; "
-                        "exit 1 naming the damaged files")
+    status.add_argument(
+        "--all", action="store_true", help="list every failing case (default: the first 20)"
+    )
+    status.add_argument(
+        "--json", action="store_true", help="print {counts, verdicts, failures} as JSON"
+    )
+    status.add_argument(
+        "--check",
+        action="store_true",
+        help="for CI: exit 1 when any case fails its tolerance or did not complete",
+    )
+    status.add_argument(
+        "--verify",
+        action="store_true",
+        help="check every record and histories file against its checksum; "
+        "exit 1 naming the damaged files",
+    )
     status.set_defaults(func=cmd_status)
 
 
@@ -87,8 +138,10 @@ def _campaign_file(args: argparse.Namespace) -> str:
     if args.example:
         return str(example_campaign(args.example))
     if not args.campaign:
-        raise LinvalError("give a CAMPAIGN.toml, or --example NAME for a shipped one "
-                          "(`linval run --list-examples`)")
+        raise LinvalError(
+            "give a CAMPAIGN.toml, or --example NAME for a shipped one "
+            "(`linval run --list-examples`)"
+        )
     return args.campaign
 
 
@@ -119,31 +172,47 @@ def cmd_run(args: argparse.Namespace) -> int:
     args.campaign = _campaign_file(args)
 
     if args.retry_failed and not args.resume:
-        raise LinvalError("--retry-failed goes with --resume (it re-runs the failed cases of "
-                          "the results already in DIR)")
+        raise LinvalError(
+            "--retry-failed goes with --resume (it re-runs the failed cases of "
+            "the results already in DIR)"
+        )
     if args.workers is not None and args.workers < 1:
         raise LinvalError(f"--workers must be at least 1, got {args.workers}")
-    if args.case_timeout is not None and not (args.case_timeout > 0
-                                              and math.isfinite(args.case_timeout)):
-        raise LinvalError(f"--case-timeout must be a positive number of seconds, got "
-                          f"{args.case_timeout:g}")
+    if args.case_timeout is not None and not (
+        args.case_timeout > 0 and math.isfinite(args.case_timeout)
+    ):
+        raise LinvalError(
+            f"--case-timeout must be a positive number of seconds, got {args.case_timeout:g}"
+        )
     campaign = load_campaign(args.campaign)
     out = Path(args.out) if args.out else Path("reports") / campaign.name
     if campaign.duplicates:
-        print(f"linval run: {campaign.duplicates} duplicate case(s) in {args.campaign} will run "
-              "once", file=sys.stderr)
+        print(
+            f"linval run: {campaign.duplicates} duplicate case(s) in {args.campaign} will run once",
+            file=sys.stderr,
+        )
     try:
-        result = run_campaign(campaign, out, workers=args.workers, scheduler=args.scheduler,
-                              resume=args.resume, force=args.force,
-                              retry_failed=args.retry_failed, progress=not args.quiet,
-                              allow_runner=args.allow_runner, case_timeout=args.case_timeout,
-                              yes=args.yes)
+        result = run_campaign(
+            campaign,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            force=args.force,
+            retry_failed=args.retry_failed,
+            progress=not args.quiet,
+            allow_runner=args.allow_runner,
+            case_timeout=args.case_timeout,
+            yes=args.yes,
+        )
     except InfrastructureError as exc:
         print(f"linval run: error: {exc}", file=sys.stderr)
         return exc.exit_status
     counts = ", ".join(f"{n} {s}" for s, n in sorted(result.counts.items()))
-    print(f"{campaign.name}: {result.total} cases ({counts}); ran {result.ran}, "
-          f"skipped {result.skipped} already done, in {result.elapsed_s:.1f} s")
+    print(
+        f"{campaign.name}: {result.total} cases ({counts}); ran {result.ran}, "
+        f"skipped {result.skipped} already done, in {result.elapsed_s:.1f} s"
+    )
     print(f"  verdicts: {verdict_line(result.verdicts)}")
     if result.damaged:
         print(f"  {result.damaged} damaged case(s) were run again")
@@ -163,9 +232,11 @@ def _status_ids(store, manifest) -> set[str] | None:
     spec = store.root / "campaign.toml"
     if spec.exists():
         try:
-            campaign = campaign_from_mapping(tomllib.loads(spec.read_text(encoding="utf-8")),
-                                             file=str(spec),
-                                             base_dir=Path(manifest.get("source_dir") or "."))
+            campaign = campaign_from_mapping(
+                tomllib.loads(spec.read_text(encoding="utf-8")),
+                file=str(spec),
+                base_dir=Path(manifest.get("source_dir") or "."),
+            )
             return set(campaign.ids)
         except (LinvalError, tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
             pass  # its referenced files moved, or the copy is damaged
@@ -180,8 +251,10 @@ def cmd_status(args: argparse.Namespace) -> int:
 
     store = ResultStore(args.dir)
     if not store.root.is_dir() or not store.is_store():
-        raise LinvalError(f"{args.dir} is not a linval results directory (no manifest.json or "
-                          "cases/); give the --out directory of a linval run")
+        raise LinvalError(
+            f"{args.dir} is not a linval results directory (no manifest.json or "
+            "cases/); give the --out directory of a linval run"
+        )
     damaged = []
     try:
         manifest = store.read_manifest() or {}
@@ -200,8 +273,9 @@ def cmd_status(args: argparse.Namespace) -> int:
             if args.verify:
                 why = store.check_histories(rec)
                 if why:
-                    damaged.append(DamagedStoreError(store.root / str(rec["histories"]),
-                                                     why).damage)
+                    damaged.append(
+                        DamagedStoreError(store.root / str(rec["histories"]), why).damage
+                    )
     except OSError as exc:
         raise LinvalError(f"cannot read {store.root}: {exc.strerror or exc}") from None
     if args.verify:
@@ -211,21 +285,37 @@ def cmd_status(args: argparse.Namespace) -> int:
     for rec in records:
         verdict, reason = case_verdict(rec)
         if verdict in ("fail", "not completed"):
-            failures.append({"case_id": rec["case_id"], "reason": reason,
-                             "worst_channel": worst_channel(rec), "verdict": verdict,
-                             "status": rec["status"], "_rec": rec})
+            failures.append(
+                {
+                    "case_id": rec["case_id"],
+                    "reason": reason,
+                    "worst_channel": worst_channel(rec),
+                    "verdict": verdict,
+                    "status": rec["status"],
+                    "_rec": rec,
+                }
+            )
     done = len(records)
     not_run = None if total is None else max(0, total - done)
     if args.json:
-        out = {"counts": {s: counts.get(s, 0) for s in
-                          ("ok", "failed", "out-of-envelope", "timeout", "interrupted")},
-               "verdicts": {v: verdicts[v] for v in ("pass", "fail", "not judged")},
-               "failures": [{k: f[k] for k in ("case_id", "reason", "worst_channel", "verdict",
-                                               "status")} for f in failures],
-               "campaign": name, "total": total, "not_run": not_run,
-               "not_completed": verdicts["not completed"],
-               "damaged": [{"path": str(d.path), "reason": d.reason, "case_id": d.case_id}
-                           for d in damaged]}
+        out = {
+            "counts": {
+                s: counts.get(s, 0)
+                for s in ("ok", "failed", "out-of-envelope", "timeout", "interrupted")
+            },
+            "verdicts": {v: verdicts[v] for v in ("pass", "fail", "not judged")},
+            "failures": [
+                {k: f[k] for k in ("case_id", "reason", "worst_channel", "verdict", "status")}
+                for f in failures
+            ],
+            "campaign": name,
+            "total": total,
+            "not_run": not_run,
+            "not_completed": verdicts["not completed"],
+            "damaged": [
+                {"path": str(d.path), "reason": d.reason, "case_id": d.case_id} for d in damaged
+            ],
+        }
         print(json.dumps(out, indent=2, sort_keys=False))
     else:
         print(f"{store.root}: campaign {name!r}, {total if total is not None else '?'} cases")
@@ -245,8 +335,9 @@ def cmd_status(args: argparse.Namespace) -> int:
         if len(failures) > len(shown):
             print(f"  ... and {len(failures) - len(shown)} more (--all lists them)")
         if damaged:
-            print(f"damaged files ({len(damaged)}; 'linval run ... --resume' runs their cases "
-                  "again):")
+            print(
+                f"damaged files ({len(damaged)}; 'linval run ... --resume' runs their cases again):"
+            )
             for d in damaged:
                 print(f"  {d}")
         elif args.verify:
@@ -262,8 +353,20 @@ def _describe(rec: dict) -> str:
     case, labels = rec.get("case", {}) or {}, rec.get("labels", {}) or {}
     m = case.get("manoeuvre", {}) or {}
     amp = m.get("amplitude")
-    amp_txt = "" if not isinstance(amp, int | float) else (
-        f"{amp:.4g} rad" if m.get("input") in ("eta", "xi", "zeta") else f"{amp:.4g}")
+    amp_txt = (
+        ""
+        if not isinstance(amp, int | float)
+        else (f"{amp:.4g} rad" if m.get("input") in ("eta", "xi", "zeta") else f"{amp:.4g}")
+    )
     tol = labels.get("tolerance_name") or json.dumps(case.get("tolerance"))
-    return " ".join(str(x) for x in (case.get("aircraft"), labels.get("condition_name"),
-                                     labels.get("manoeuvre_name"), amp_txt, tol) if x)
+    return " ".join(
+        str(x)
+        for x in (
+            case.get("aircraft"),
+            labels.get("condition_name"),
+            labels.get("manoeuvre_name"),
+            amp_txt,
+            tol,
+        )
+        if x
+    )

@@ -9,23 +9,37 @@ import json
 def register(subparsers) -> None:
     """Add the ``tf`` parser to the ``linval`` command."""
     p = subparsers.add_parser(
-        "tf", help="transfer functions and modes of a linear model file",
+        "tf",
+        help="transfer functions and modes of a linear model file",
         description="Solve a linear model file (TOML: [model] matrices, [derivatives] of "
         "either axis, or [laplace], a matrix of polynomials in s) for "
         "its characteristic polynomial, every output/input transfer function numerator in "
         "factorised form (Cook's Program CC view) and the mode table.",
     )
-    p.add_argument("model", help="model file, or the name of a shipped example "
-                   "(f104_example58, cook_f104, nelson_navion; `linval run --list-examples`)")
+    p.add_argument(
+        "model",
+        help="model file, or the name of a shipped example "
+        "(f104_example58, cook_f104, nelson_navion; `linval run --list-examples`)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON for scripts instead")
-    p.add_argument("--alpha", action="store_true",
-                   help="replace the state w by the incidence alpha first (eq. 5.121)")
-    p.add_argument("--height", action="store_true",
-                   help="add the height state h first, if the model has none (eq. 5.135)")
-    p.add_argument("--gamma", action="store_true",
-                   help="add the output gamma = theta - alpha, if the model has none")
-    p.add_argument("--digits", type=int, default=5,
-                   help="significant digits of printed coefficients")
+    p.add_argument(
+        "--alpha",
+        action="store_true",
+        help="replace the state w by the incidence alpha first (eq. 5.121)",
+    )
+    p.add_argument(
+        "--height",
+        action="store_true",
+        help="add the height state h first, if the model has none (eq. 5.135)",
+    )
+    p.add_argument(
+        "--gamma",
+        action="store_true",
+        help="add the output gamma = theta - alpha, if the model has none",
+    )
+    p.add_argument(
+        "--digits", type=int, default=5, help="significant digits of printed coefficients"
+    )
     p.set_defaults(func=run)
 
 
@@ -34,8 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if not 1 <= args.digits <= 17:
         from linval.errors import LinvalError
 
-        raise LinvalError(f"--digits must be from 1 to 17 (significant digits), got "
-                          f"{args.digits}")
+        raise LinvalError(f"--digits must be from 1 to 17 (significant digits), got {args.digits}")
     from linval.linear import augment
     from linval.linear.modelfile import load_model
     from linval.linear.solve import format_solution, solution_to_json, solve

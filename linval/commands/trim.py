@@ -11,12 +11,14 @@ def register(subparsers) -> None:
     from linval.commands._common import add_condition_args
 
     p = subparsers.add_parser(
-        "trim", help="trim an aircraft at a flight condition",
+        "trim",
+        help="trim an aircraft at a flight condition",
         description="Trim a JSBSim aircraft in steady straight flight (propeller aircraft in "
         "full trim, others longitudinal) and print the trimmed states, the controls in "
         "physical units (elevator in deg and rad, throttle per engine, thrust) and the "
         "residual accelerations.",
-        epilog="example: linval trim B747 --altitude 35000 --kcas 280")
+        epilog="example: linval trim B747 --altitude 35000 --kcas 280",
+    )
     add_condition_args(p)
     p.add_argument("--json", action="store_true", help="print JSON for scripts instead")
     p.set_defaults(func=run)
@@ -32,8 +34,14 @@ def run(args: argparse.Namespace) -> int:
     session = Session(cond.aircraft, dt=args.dt or DEFAULT_DT)
     op = trim(session, cond)
     if args.json:
-        print_json({"aircraft": session.name, "source": session.info.source,
-                    "pitch_channel": session.info.pitch_channel, **op.to_dict()})
+        print_json(
+            {
+                "aircraft": session.name,
+                "source": session.info.source,
+                "pitch_channel": session.info.pitch_channel,
+                **op.to_dict(),
+            }
+        )
         return 0
     print(format_trim(op, session))
     return 0
@@ -72,7 +80,6 @@ def format_trim(op, session) -> str:
         f"Iyy {op.iyy_slugft2:.1f} slug ft^2",
         "",
         "residual accelerations",
-        "  " + "  ".join(f"{k} {v:+.2e}" for k, v in r.items())
-        + "   [ft/s^2, rad/s^2]",
+        "  " + "  ".join(f"{k} {v:+.2e}" for k, v in r.items()) + "   [ft/s^2, rad/s^2]",
     ]
     return "\n".join(lines)

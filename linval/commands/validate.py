@@ -13,62 +13,105 @@ _MAX_SWEEP_POINTS = 200
 
 
 def register(sub) -> None:
-    p = sub.add_parser("validate", help="fly one case in JSBSim and the linear model; compare",
-                       description="Trim, linearise, identify the engine lag, fly JSBSim and "
-                       "the augmented linear model through the same input, and judge the "
-                       "difference channel by channel against a tolerance set.")
+    p = sub.add_parser(
+        "validate",
+        help="fly one case in JSBSim and the linear model; compare",
+        description="Trim, linearise, identify the engine lag, fly JSBSim and "
+        "the augmented linear model through the same input, and judge the "
+        "difference channel by channel against a tolerance set.",
+    )
     add_condition_args(p)
     _input_args(p)
-    p.add_argument("--amplitude", required=True,
-                   help="input amplitude: 0.5deg or 0.01rad (elevator: the unit is required), "
-                   "0.02 or 2%% (throttle: a fraction of the lever travel)")
+    p.add_argument(
+        "--amplitude",
+        required=True,
+        help="input amplitude: 0.5deg or 0.01rad (elevator: the unit is required), "
+        "0.02 or 2%% (throttle: a fraction of the lever travel)",
+    )
     p.add_argument("--png", metavar="FILE", help="also write the time-history figure here")
-    p.add_argument("--decompose", action="store_true",
-                   help="split each channel's error into nonlinear, model and integration "
-                   "parts, with a diagnosis (flies ±a, ±a/2 and +a at dt/2)")
+    p.add_argument(
+        "--decompose",
+        action="store_true",
+        help="split each channel's error into nonlinear, model and integration "
+        "parts, with a diagnosis (flies ±a, ±a/2 and +a at dt/2)",
+    )
     p.set_defaults(func=run_validate)
 
-    s = sub.add_parser("sweep", help="sweep the amplitude; find where the linear model stops "
-                       "holding", description="Fly a geometric grid of amplitudes (both signs), "
-                       "bisect each channel's validity limit and fit the small-amplitude error "
-                       "slope (about 2 means the linearisation is consistent).")
+    s = sub.add_parser(
+        "sweep",
+        help="sweep the amplitude; find where the linear model stops holding",
+        description="Fly a geometric grid of amplitudes (both signs), "
+        "bisect each channel's validity limit and fit the small-amplitude error "
+        "slope (about 2 means the linearisation is consistent).",
+    )
     add_condition_args(s)
     _input_args(s)
     s.add_argument("--min", dest="a_min", help="smallest amplitude (default 0.02deg / 0.002)")
     s.add_argument("--max", dest="a_max", help="largest amplitude (default 5deg / 0.3)")
-    s.add_argument("--points", type=int, default=8,
-                   help=f"grid points per sign, 2 to {_MAX_SWEEP_POINTS} (default 8)")
+    s.add_argument(
+        "--points",
+        type=int,
+        default=8,
+        help=f"grid points per sign, 2 to {_MAX_SWEEP_POINTS} (default 8)",
+    )
     s.add_argument("--positive-only", action="store_true", help="sweep positive amplitudes only")
-    s.add_argument("--dense", action="store_true",
-                   help="fly every grid amplitude and bisect (for a full error-against-"
-                   "amplitude figure) instead of predicting each limit and confirming it")
+    s.add_argument(
+        "--dense",
+        action="store_true",
+        help="fly every grid amplitude and bisect (for a full error-against-"
+        "amplitude figure) instead of predicting each limit and confirming it",
+    )
     s.set_defaults(func=run_sweep)
 
 
 def _input_args(p) -> None:
-    p.add_argument("--input", default="elevator",
-                   choices=("elevator", "throttle", "aileron", "rudder"),
-                   help="which input to perturb (default elevator); aileron and rudder "
-                   "compare the lateral channels beta, p, r, phi, psi, ay")
-    p.add_argument("--shape", default="doublet",
-                   help="step, pulse, doublet, 3211, ramp (default doublet)")
+    p.add_argument(
+        "--input",
+        default="elevator",
+        choices=("elevator", "throttle", "aileron", "rudder"),
+        help="which input to perturb (default elevator); aileron and rudder "
+        "compare the lateral channels beta, p, r, phi, psi, ay",
+    )
+    p.add_argument(
+        "--shape", default="doublet", help="step, pulse, doublet, 3211, ramp (default doublet)"
+    )
     p.add_argument("--start", type=float, default=1.0, help="input start time [s] (default 1)")
-    p.add_argument("--width", type=float, default=None,
-                   help="pulse width / doublet half-period / 3211 unit / ramp time [s]")
-    p.add_argument("--duration", type=float, default=None,
-                   help="flight length [s] (default 20 elevator, 60 throttle)")
-    p.add_argument("--tolerance", default="part60",
-                   help="tolerance set: part60 (default; Part 60 as written), linval (plus "
-                   "linval's own rules: thrust, α, γ, ...), fit90, fit95, fit99, or a .toml file")
-    p.add_argument("--outputs", default=None,
-                   help="comma-separated channels to judge (default all)")
+    p.add_argument(
+        "--width",
+        type=float,
+        default=None,
+        help="pulse width / doublet half-period / 3211 unit / ramp time [s]",
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="flight length [s] (default 20 elevator, 60 throttle)",
+    )
+    p.add_argument(
+        "--tolerance",
+        default="part60",
+        help="tolerance set: part60 (default; Part 60 as written), linval (plus "
+        "linval's own rules: thrust, α, γ, ...), fit90, fit95, fit99, or a .toml file",
+    )
+    p.add_argument(
+        "--outputs", default=None, help="comma-separated channels to judge (default all)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON for scripts")
-    p.add_argument("--model", metavar="FILE.toml",
-                   help="validate this linear model file (matrices or derivatives, linval's "
-                   "state and input names) instead of linval's own linearisation")
-    p.add_argument("--model-threshold", type=float, default=None, metavar="FRACTION",
-                   help="model part, as a fraction of a channel's linear peak, above which "
-                   "the channel is diagnosed 'model' (linval's choice: 0.03)")
+    p.add_argument(
+        "--model",
+        metavar="FILE.toml",
+        help="validate this linear model file (matrices or derivatives, linval's "
+        "state and input names) instead of linval's own linearisation",
+    )
+    p.add_argument(
+        "--model-threshold",
+        type=float,
+        default=None,
+        metavar="FRACTION",
+        help="model part, as a fraction of a channel's linear peak, above which "
+        "the channel is diagnosed 'model' (linval's choice: 0.03)",
+    )
 
 
 def _channels(args):
@@ -91,11 +134,24 @@ def _case(args, amplitude):
     from linval.validate import DEFAULT_DURATION
 
     inp = canonical_input(args.input)
-    return {"aircraft": args.aircraft, "altitude_ft": args.altitude, "mach": args.mach,
-            "kcas": args.kcas, "ktas": args.ktas, "gamma_deg": args.gamma, "gear": args.gear,
-            "flaps": args.flaps, "input": inp, "shape": args.shape, "amplitude": amplitude,
-            "unit": INPUTS[inp], "start": args.start, "width": args.width,
-            "duration": args.duration or DEFAULT_DURATION[inp], "tolerance": args.tolerance}
+    return {
+        "aircraft": args.aircraft,
+        "altitude_ft": args.altitude,
+        "mach": args.mach,
+        "kcas": args.kcas,
+        "ktas": args.ktas,
+        "gamma_deg": args.gamma,
+        "gear": args.gear,
+        "flaps": args.flaps,
+        "input": inp,
+        "shape": args.shape,
+        "amplitude": amplitude,
+        "unit": INPUTS[inp],
+        "start": args.start,
+        "width": args.width,
+        "duration": args.duration or DEFAULT_DURATION[inp],
+        "tolerance": args.tolerance,
+    }
 
 
 def run_validate(args) -> int:
@@ -111,12 +167,26 @@ def run_validate(args) -> int:
         raise LinvalError(f"--png {args.png}: directory {Path(args.png).parent} does not exist")
     cond = condition_from_args(args)
     inp = canonical_input(args.input)
-    man = manoeuvre(inp, args.shape, args.amplitude, start=args.start, width=args.width,
-                    duration=args.duration, keys=CLI_KEYS)
+    man = manoeuvre(
+        inp,
+        args.shape,
+        args.amplitude,
+        start=args.start,
+        width=args.width,
+        duration=args.duration,
+        keys=CLI_KEYS,
+    )
     v = Validator(dt=args.dt)
-    result = v.validate(cond, man, tolerance=args.tolerance, channels=_channels(args),
-                        case=_case(args, man.meta["amplitude"]), model=args.model,
-                        decompose=args.decompose, model_threshold=args.model_threshold)
+    result = v.validate(
+        cond,
+        man,
+        tolerance=args.tolerance,
+        channels=_channels(args),
+        case=_case(args, man.meta["amplitude"]),
+        model=args.model,
+        decompose=args.decompose,
+        model_threshold=args.model_threshold,
+    )
     figures = []
     if args.png:
         from linval.report.figures import case_figure, decomposition_figure
@@ -153,21 +223,45 @@ def run_sweep(args) -> int:
         lo = amplitude(args.a_min, inp, key="--min") if args.a_min else defaults[0]
         hi = amplitude(args.a_max, inp, key="--max") if args.a_max else defaults[-1]
         if not 0 < lo < hi:
-            raise ConfigError(None, "--min/--max", f"need 0 < min < max, got {args.a_min or lo}"
-                              f" and {args.a_max or hi} (the sweep flies both signs itself)")
+            raise ConfigError(
+                None,
+                "--min/--max",
+                f"need 0 < min < max, got {args.a_min or lo}"
+                f" and {args.a_max or hi} (the sweep flies both signs itself)",
+            )
         amps = geometric_grid(lo, hi, points, not args.positive_only)
     else:
         amps = default_amplitudes(inp, not args.positive_only)
         if points != 8:
-            amps = geometric_grid(abs(amps[0]), max(abs(a) for a in amps), points,
-                                  not args.positive_only)
+            amps = geometric_grid(
+                abs(amps[0]), max(abs(a) for a in amps), points, not args.positive_only
+            )
     # start, width and duration, named as on the command line, before anything is trimmed
-    manoeuvre(inp, args.shape, amps[0], start=args.start, width=args.width,
-              duration=args.duration, unit_required=False, keys=CLI_KEYS)
+    manoeuvre(
+        inp,
+        args.shape,
+        amps[0],
+        start=args.start,
+        width=args.width,
+        duration=args.duration,
+        unit_required=False,
+        keys=CLI_KEYS,
+    )
     v = Validator(dt=args.dt)
-    res = v.sweep(cond, inp, args.shape, amps, start=args.start, width=args.width,
-                  duration=args.duration, tolerance=args.tolerance, channels=_channels(args),
-                  model=args.model, model_threshold=args.model_threshold, dense=args.dense)
+    res = v.sweep(
+        cond,
+        inp,
+        args.shape,
+        amps,
+        start=args.start,
+        width=args.width,
+        duration=args.duration,
+        tolerance=args.tolerance,
+        channels=_channels(args),
+        model=args.model,
+        model_threshold=args.model_threshold,
+        dense=args.dense,
+    )
     cm = v.prepare(cond, args.model)
     if args.json:
         d = res.to_dict()
@@ -187,46 +281,63 @@ def format_sweep(res, label: str) -> str:
     """The sweep as a table: validity limit per channel and the small-amplitude slope."""
     deg = res.input in ("eta", "xi", "zeta")
     fmt = (lambda a: f"{math.degrees(a):.4g} deg") if deg else (lambda a: f"{a:.4g}")
-    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron",
-            "zeta": "rudder"}.get(res.input, res.input)
+    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}.get(
+        res.input, res.input
+    )
     flights = res.meta.get("flights")
-    lines = [f"linval sweep: {label}, {word} — tolerance {res.tolerance}",
-             f"amplitudes flown: {len(res.points)}"
-             + (f" ({flights} JSBSim flights, baselines included)" if flights else ""),
-             "channel  validity limit (+ / −)              total slope  even slope  odd mismatch"
-             "  model error"]
+    lines = [
+        f"linval sweep: {label}, {word} — tolerance {res.tolerance}",
+        f"amplitudes flown: {len(res.points)}"
+        + (f" ({flights} JSBSim flights, baselines included)" if flights else ""),
+        "channel  validity limit (+ / −)              total slope  even slope  odd mismatch"
+        "  model error",
+    ]
     for ch in res.channels:
         lim = res.limits[ch]
+
         def side(v, b):
             if v is None:
                 return "not judged" if b == "none" else "< smallest"
             return (">= " if b == "above" else "") + fmt(v)
+
         odd = res.odd_mismatch.get(ch, math.nan)
         model = res.model_error_percent.get(ch, math.nan)
         flag = res.model_error.get(ch)
-        lines.append(f"{ch:<8} {side(lim.positive, lim.bound_positive):>16} / "
-                     f"{side(lim.negative, lim.bound_negative):<16} "
-                     f"{res.slope[ch]:>11.2f}  {res.slope_even.get(ch, math.nan):>10.2f}  "
-                     + ("           -" if math.isnan(odd) else f"{100 * odd:>10.2f} %")
-                     + ("            -" if math.isnan(model) else
-                        f"  {model:>8.2f} %" + (" MODEL ERROR" if flag else "")))
+        lines.append(
+            f"{ch:<8} {side(lim.positive, lim.bound_positive):>16} / "
+            f"{side(lim.negative, lim.bound_negative):<16} "
+            f"{res.slope[ch]:>11.2f}  {res.slope_even.get(ch, math.nan):>10.2f}  "
+            + ("           -" if math.isnan(odd) else f"{100 * odd:>10.2f} %")
+            + (
+                "            -"
+                if math.isnan(model)
+                else f"  {model:>8.2f} %" + (" MODEL ERROR" if flag else "")
+            )
+        )
     flagged = [ch for ch in res.channels if res.model_error.get(ch)]
     for ch in flagged:
-        lines.append(f"{ch}: model error — the linear model is off by "
-                     f"{res.model_error_percent[ch]:.3g} % of {ch}'s linear response at the "
-                     f"smallest amplitude, JSBSim's integration error removed (threshold "
-                     f"{100 * res.model_threshold:g} %, linval's); an absolute tolerance "
-                     "does not show it")
+        lines.append(
+            f"{ch}: model error — the linear model is off by "
+            f"{res.model_error_percent[ch]:.3g} % of {ch}'s linear response at the "
+            f"smallest amplitude, JSBSim's integration error removed (threshold "
+            f"{100 * res.model_threshold:g} %, linval's); an absolute tolerance "
+            "does not show it"
+        )
     if res.model_threshold is not None:
-        lines.append("Validity limits: where the nonlinear part of the error alone (the total "
-                     "less the model and integration parts, which are linear in the amplitude) "
-                     "breaks the tolerance.")
+        lines.append(
+            "Validity limits: where the nonlinear part of the error alone (the total "
+            "less the model and integration parts, which are linear in the amplitude) "
+            "breaks the tolerance."
+        )
     rng = res.meta.get("slope_range")
     lines += [
         "Slopes of log(peak error) against log(amplitude) "
         + (f"between {fmt(rng[0])} and {fmt(rng[1])}" if rng else "over the smallest amplitudes")
-        + (" (adaptive: the smallest and largest amplitudes; --dense flies the whole grid)."
-           if res.meta.get("mode") == "adaptive" else "."),
+        + (
+            " (adaptive: the smallest and largest amplitudes; --dense flies the whole grid)."
+            if res.meta.get("mode") == "adaptive"
+            else "."
+        ),
         "even slope ≈ 2: the aircraft is smooth at the trim; the odd mismatch holds JSBSim's",
         "integration error (first order in dt) and the model error, which the model-error",
         "column gives alone (Richardson extrapolation from a flight at dt/2).",

@@ -22,8 +22,9 @@ from linval.errors import ModelError, unknown
 from linval.linear.model import LinearModel
 
 
-def alpha_for_w(model: LinearModel, V0: float | None = None, *,
-                alpha_e: float | None = None) -> LinearModel:
+def alpha_for_w(
+    model: LinearModel, V0: float | None = None, *, alpha_e: float | None = None
+) -> LinearModel:
     """Replace the state ``w`` [ft/s] by the incidence ``alpha`` [rad] (eq. 5.121).
 
     Parameters
@@ -63,12 +64,25 @@ def alpha_for_w(model: LinearModel, V0: float | None = None, *,
         io = outputs.index("w")
         outputs[io] = "alpha"
         C[io] = np.eye(n)[iw]
-    return _new(model, A, B, C, model.D, states=states, outputs=outputs,
-                condition={**model.condition, "V0": V0, "alpha_e": alpha_e})
+    return _new(
+        model,
+        A,
+        B,
+        C,
+        model.D,
+        states=states,
+        outputs=outputs,
+        condition={**model.condition, "V0": V0, "alpha_e": alpha_e},
+    )
 
 
-def add_height(model: LinearModel, *, V0: float | None = None, theta_e: float | None = None,
-               alpha_e: float | None = None) -> LinearModel:
+def add_height(
+    model: LinearModel,
+    *,
+    V0: float | None = None,
+    theta_e: float | None = None,
+    alpha_e: float | None = None,
+) -> LinearModel:
     """Add the height state ``h`` [ft, up positive] and output (eqs. 5.116, 5.135).
 
     Body axes, docs/theory.md §1: ``ḣ = u sin θe − w cos θe + (Ue cos θe + We sin θe) θ`` with
@@ -105,14 +119,16 @@ def add_height(model: LinearModel, *, V0: float | None = None, theta_e: float | 
     Ue, We = V0 * math.cos(alpha_e), V0 * math.sin(alpha_e)
     st, ct = math.sin(theta_e), math.cos(theta_e)
     row = st * _u_row(model) - ct * _w_row(model, V0, alpha_e)
-    row = row + (Ue * ct + We * st) * np.eye(len(model.states))[_state(model, "theta",
-                                                                       "add_height")]
+    row = (
+        row + (Ue * ct + We * st) * np.eye(len(model.states))[_state(model, "theta", "add_height")]
+    )
     cond = {**model.condition, "V0": V0, "theta_e": theta_e, "alpha_e": alpha_e}
     return _append_state(model, "h", row, condition=cond)
 
 
-def add_gamma(model: LinearModel, *, V0: float | None = None,
-              alpha_e: float | None = None) -> LinearModel:
+def add_gamma(
+    model: LinearModel, *, V0: float | None = None, alpha_e: float | None = None
+) -> LinearModel:
     """Add the output ``gamma = theta − alpha`` [rad] (eq. 5.127); no new state.
 
     Works with the state ``alpha`` or ``w`` (then ``α = (cos αe w − sin αe u)/V0``, with ``V0``
@@ -129,10 +145,17 @@ def add_gamma(model: LinearModel, *, V0: float | None = None,
     return add_output(model, "gamma", theta - alpha, unit="rad")
 
 
-def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
-                   x_tau: float | None = None, z_tau: float | None = None,
-                   m_tau: float | None = None, thrust_input: str = "tau",
-                   throttle_input: str = "epsilon") -> LinearModel:
+def add_engine_lag(
+    model: LinearModel,
+    k_tau: float,
+    T_tau: float,
+    *,
+    x_tau: float | None = None,
+    z_tau: float | None = None,
+    m_tau: float | None = None,
+    thrust_input: str = "tau",
+    throttle_input: str = "epsilon",
+) -> LinearModel:
     """Add the first-order thrust state ``tau`` driven by throttle (eqs. 2.34, 5.130–5.133).
 
     ``τ̇ = (kτ/Tτ) ε − τ/Tτ``, i.e. ``τ/ε = kτ / (1 + s Tτ)``.
@@ -169,12 +192,17 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
     if taken is not None:
         col_a, col_c = taken
     else:
-        missing = [k for k, v in (("x_tau", x_tau), ("z_tau", z_tau), ("m_tau", m_tau))
-                   if v is None]
+        missing = [
+            k for k, v in (("x_tau", x_tau), ("z_tau", z_tau), ("m_tau", m_tau)) if v is None
+        ]
         if missing:
-            raise ModelError(None, ", ".join(missing), f"the model has no input "
-                             f"{thrust_input!r} to take thrust derivatives from; give x_tau, "
-                             f"z_tau and m_tau (inputs: {', '.join(model.inputs)})")
+            raise ModelError(
+                None,
+                ", ".join(missing),
+                f"the model has no input "
+                f"{thrust_input!r} to take thrust derivatives from; give x_tau, "
+                f"z_tau and m_tau (inputs: {', '.join(model.inputs)})",
+            )
         col_a = np.zeros(n)
         col_a[_state(model, "u", "add_engine_lag")] = x_tau
         col_a[_state(model, "q", "add_engine_lag")] = m_tau
@@ -184,7 +212,8 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
             V0 = _cond(model, "V0", None)
             ae = float(model.condition.get("alpha_e", 0.0))
             col_a[_state(model, "alpha", "add_engine_lag")] = (
-                math.cos(ae) * z_tau - math.sin(ae) * x_tau) / V0
+                math.cos(ae) * z_tau - math.sin(ae) * x_tau
+            ) / V0
         col_c = np.zeros(len(model.outputs))
         if "az" in model.outputs:  # a_z = ẇ − Ue q + g sin θe θ picks up z_tau τ through ẇ
             col_c[model.output_index("az")] = z_tau
@@ -195,9 +224,18 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
     C = np.vstack([np.column_stack([C0, col_c]), np.eye(n + 1)[n]])
     D = np.insert(np.vstack([D0, np.zeros((1, D0.shape[1]))]), j, 0.0, axis=1)
     inputs.insert(j, throttle_input)
-    return _new(model, A, B, C, D, states=[*model.states, "tau"], inputs=inputs,
-                outputs=[*model.outputs, "tau"], units={"tau": "lbf", throttle_input: "1"},
-                condition={**model.condition, "k_tau": float(k_tau), "T_tau": float(T_tau)})
+    return _new(
+        model,
+        A,
+        B,
+        C,
+        D,
+        states=[*model.states, "tau"],
+        inputs=inputs,
+        outputs=[*model.outputs, "tau"],
+        units={"tau": "lbf", throttle_input: "1"},
+        condition={**model.condition, "k_tau": float(k_tau), "T_tau": float(T_tau)},
+    )
 
 
 #: Airframe quantities an engine component may depend on, in the order of the columns of
@@ -206,11 +244,22 @@ def add_engine_lag(model: LinearModel, k_tau: float, T_tau: float, *,
 ENGINE_DRIVERS: tuple[str, ...] = ("u", "w", "q", "h")
 
 
-def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K, c_tau, *,
-                      units: Mapping[str, str] | None = None, thrust_input: str = "tau",
-                      throttle_input: str = "epsilon", kind: str = "engine",
-                      K_rows: Sequence[str] = ("u", "w", "q"),
-                      direct=None) -> LinearModel:
+def add_engine_states(
+    model: LinearModel,
+    states: Sequence[str],
+    A_e,
+    B_e,
+    E,
+    K,
+    c_tau,
+    *,
+    units: Mapping[str, str] | None = None,
+    thrust_input: str = "tau",
+    throttle_input: str = "epsilon",
+    kind: str = "engine",
+    K_rows: Sequence[str] = ("u", "w", "q"),
+    direct=None,
+) -> LinearModel:
     """Append a realised LTI engine (Cook §5.7.4) with its own states and the output ``tau``.
 
     The engine states ``x_e`` (propeller speed, manifold pressure, ...) obey
@@ -289,16 +338,30 @@ def add_engine_states(model: LinearModel, states: Sequence[str], A_e, B_e, E, K,
     if direct is not None:
         for r, s in enumerate(K_rows):
             B[_state(model, s, "add_engine_states"), j] = float(np.ravel(direct)[r])
-    C = np.vstack([np.column_stack([C0, np.zeros((C0.shape[0], ne))]),
-                   np.eye(n + ne)[n:], np.concatenate([np.zeros(n), c_tau])])
+    C = np.vstack(
+        [
+            np.column_stack([C0, np.zeros((C0.shape[0], ne))]),
+            np.eye(n + ne)[n:],
+            np.concatenate([np.zeros(n), c_tau]),
+        ]
+    )
     D = np.insert(np.vstack([D0, np.zeros((ne + 1, D0.shape[1]))]), j, 0.0, axis=1)
     if "az" in model.outputs:  # a_z = ẇ − Ue q + g sin θe θ picks up K's ẇ row
         C[model.output_index("az"), n:] = K[K_rows.index("w")]
     inputs.insert(j, throttle_input)
     u = {**(units or {}), "tau": "lbf", throttle_input: "1"}
-    return _new(model, A, B, C, D, states=[*model.states, *names], inputs=inputs,
-                outputs=[*model.outputs, *names, "tau"], units=u,
-                condition={**model.condition, "engine_model": kind})
+    return _new(
+        model,
+        A,
+        B,
+        C,
+        D,
+        states=[*model.states, *names],
+        inputs=inputs,
+        outputs=[*model.outputs, *names, "tau"],
+        units=u,
+        condition={**model.condition, "engine_model": kind},
+    )
 
 
 def _swap_input(model: LinearModel, thrust_input: str, throttle_input: str):
@@ -312,8 +375,9 @@ def _swap_input(model: LinearModel, thrust_input: str, throttle_input: str):
         The model already has the throttle input.
     """
     if throttle_input in model.inputs:
-        raise ModelError(None, throttle_input, f"the model already has the input "
-                         f"{throttle_input!r}")
+        raise ModelError(
+            None, throttle_input, f"the model already has the input {throttle_input!r}"
+        )
     B, D, inputs = model.B, model.D, list(model.inputs)
     if thrust_input not in inputs:
         return B, D, inputs, len(inputs), None
@@ -323,8 +387,14 @@ def _swap_input(model: LinearModel, thrust_input: str, throttle_input: str):
     return np.delete(B, j, axis=1), np.delete(D, j, axis=1), inputs, j, taken
 
 
-def series_input(model: LinearModel, input: str, component, *,
-                 new_input: str | None = None, unit: str | None = None) -> LinearModel:
+def series_input(
+    model: LinearModel,
+    input: str,
+    component,
+    *,
+    new_input: str | None = None,
+    unit: str | None = None,
+) -> LinearModel:
     """Put a SISO LTI ``component`` in front of ``input``: ``input = component · new_input``.
 
     Parameters
@@ -366,8 +436,14 @@ def series_input(model: LinearModel, input: str, component, *,
     return _new(model, A, B, C, D, states=states, inputs=inputs, units=units)
 
 
-def series_output(model: LinearModel, output: str, component, *,
-                  new_output: str | None = None, unit: str | None = None) -> LinearModel:
+def series_output(
+    model: LinearModel,
+    output: str,
+    component,
+    *,
+    new_output: str | None = None,
+    unit: str | None = None,
+) -> LinearModel:
     """Pass ``output`` through a SISO LTI ``component`` (a sensor, a filter).
 
     Parameters
@@ -428,28 +504,54 @@ def add_output(model: LinearModel, name: str, c_row, d_row=None, unit: str = "")
     if name in model.outputs:
         raise ModelError(None, name, f"the model already has the output {name!r}")
     c = _row(c_row, model.states, "state", "c_row")
-    d = _row(np.zeros(len(model.inputs)) if d_row is None else d_row, model.inputs, "input",
-             "d_row")
+    d = _row(
+        np.zeros(len(model.inputs)) if d_row is None else d_row, model.inputs, "input", "d_row"
+    )
     units = {name: unit} if unit else {}
-    return _new(model, model.A, model.B, np.vstack([model.C, c]), np.vstack([model.D, d]),
-                outputs=[*model.outputs, name], units=units)
+    return _new(
+        model,
+        model.A,
+        model.B,
+        np.vstack([model.C, c]),
+        np.vstack([model.D, d]),
+        outputs=[*model.outputs, name],
+        units=units,
+    )
 
 
 # -- helpers ----------------------------------------------------------------------------------
-def _new(model: LinearModel, A, B, C, D, *, states: Sequence[str] | None = None,
-         inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
-         units: Mapping[str, str] | None = None, condition=None) -> LinearModel:
+def _new(
+    model: LinearModel,
+    A,
+    B,
+    C,
+    D,
+    *,
+    states: Sequence[str] | None = None,
+    inputs: Sequence[str] | None = None,
+    outputs: Sequence[str] | None = None,
+    units: Mapping[str, str] | None = None,
+    condition=None,
+) -> LinearModel:
     """A new model with the old one's name, units and condition carried over."""
     new = LinearModel.from_matrices(
-        A, B, C, D,
+        A,
+        B,
+        C,
+        D,
         states=model.states if states is None else states,
         inputs=model.inputs if inputs is None else inputs,
         outputs=model.outputs if outputs is None else outputs,
-        units=units, name=model.name,
-        condition=model.condition if condition is None else condition)
+        units=units,
+        name=model.name,
+        condition=model.condition if condition is None else condition,
+    )
     # keep the user's units for existing names, then the new names' units
-    merged = {**new.units, **{k: v for k, v in model.units.items() if k in new.units},
-              **(units or {})}
+    merged = {
+        **new.units,
+        **{k: v for k, v in model.units.items() if k in new.units},
+        **(units or {}),
+    }
     return new.replace(units=merged)
 
 
@@ -464,8 +566,9 @@ def _append_state(model: LinearModel, name: str, row, *, condition=None) -> Line
     outputs = [*model.outputs, name]
     if name in model.outputs:
         raise ModelError(None, name, f"the model already has an output {name!r}")
-    return _new(model, A, B, C, D, states=[*model.states, name], outputs=outputs,
-                condition=condition)
+    return _new(
+        model, A, B, C, D, states=[*model.states, name], outputs=outputs, condition=condition
+    )
 
 
 def _cond(model: LinearModel, key: str, value, default=None) -> float:
@@ -473,16 +576,21 @@ def _cond(model: LinearModel, key: str, value, default=None) -> float:
     if value is None:
         value = model.condition.get(key, default)
     if value is None:
-        raise ModelError(None, key, f"{key} is neither given nor in the model's condition "
-                         f"(condition has: {', '.join(model.condition) or 'nothing'}); "
-                         f"pass {key}=...")
+        raise ModelError(
+            None,
+            key,
+            f"{key} is neither given nor in the model's condition "
+            f"(condition has: {', '.join(model.condition) or 'nothing'}); "
+            f"pass {key}=...",
+        )
     return float(value)
 
 
 def _state(model: LinearModel, name: str, what: str) -> int:
     if name not in model.states:
-        raise ModelError(None, name, f"{what} needs the state {name!r}; "
-                         f"the model has {', '.join(model.states)}")
+        raise ModelError(
+            None, name, f"{what} needs the state {name!r}; the model has {', '.join(model.states)}"
+        )
     return model.state_index(name)
 
 
@@ -517,8 +625,7 @@ def _alpha_row(model: LinearModel, V0: float, alpha_e: float) -> np.ndarray:
 
 def _is_state_row(model: LinearModel, output: str, state: str) -> bool:
     i, k = model.output_index(output), model.state_index(state)
-    return bool(np.array_equal(model.C[i], np.eye(len(model.states))[k])
-                and not np.any(model.D[i]))
+    return bool(np.array_equal(model.C[i], np.eye(len(model.states))[k]) and not np.any(model.D[i]))
 
 
 def _siso(component, what: str):
@@ -527,24 +634,37 @@ def _siso(component, what: str):
     if isinstance(component, control.TransferFunction):
         component = control.tf2ss(component)
     if not isinstance(component, control.StateSpace):
-        raise ModelError(None, what, f"expected a python-control StateSpace or "
-                         f"TransferFunction, got {type(component).__name__}")
+        raise ModelError(
+            None,
+            what,
+            f"expected a python-control StateSpace or "
+            f"TransferFunction, got {type(component).__name__}",
+        )
     if component.ninputs != 1 or component.noutputs != 1:
-        raise ModelError(None, what, f"the component must be SISO, got "
-                         f"{component.noutputs} outputs x {component.ninputs} inputs")
+        raise ModelError(
+            None,
+            what,
+            f"the component must be SISO, got "
+            f"{component.noutputs} outputs x {component.ninputs} inputs",
+        )
     if not component.isctime():
         raise ModelError(None, what, "the component must be continuous-time")
-    return (np.array(component.A, dtype=float).reshape(component.nstates, component.nstates),
-            np.array(component.B, dtype=float).reshape(component.nstates, 1),
-            np.array(component.C, dtype=float).reshape(1, component.nstates),
-            np.array(component.D, dtype=float).reshape(1, 1))
+    return (
+        np.array(component.A, dtype=float).reshape(component.nstates, component.nstates),
+        np.array(component.B, dtype=float).reshape(component.nstates, 1),
+        np.array(component.C, dtype=float).reshape(1, component.nstates),
+        np.array(component.D, dtype=float).reshape(1, 1),
+    )
 
 
 def _check_new(model: LinearModel, names: Sequence[str], kind: str) -> None:
     clash = [n for n in names if n in model.states]
     if clash:
-        raise ModelError(None, kind, f"{kind} names {clash} already exist; the same component "
-                         f"is already in series there")
+        raise ModelError(
+            None,
+            kind,
+            f"{kind} names {clash} already exist; the same component is already in series there",
+        )
 
 
 def _row(value, names: Sequence[str], kind: str, key: str) -> np.ndarray:
@@ -557,6 +677,7 @@ def _row(value, names: Sequence[str], kind: str, key: str) -> np.ndarray:
         return row
     row = np.asarray(value, dtype=float).reshape(-1)
     if row.size != len(names):
-        raise ModelError(None, key, f"expected {len(names)} coefficients "
-                         f"({', '.join(names)}), got {row.size}")
+        raise ModelError(
+            None, key, f"expected {len(names)} coefficients ({', '.join(names)}), got {row.size}"
+        )
     return row

@@ -30,10 +30,24 @@ CONCISE_STATE_KEYS: tuple[str, ...] = tuple(
 
 #: American-notation derivative keys accepted by :func:`from_american`.
 AMERICAN_KEYS: tuple[str, ...] = (
-    "Xu", "Xw", "Xq", "Xudot", "Xwdot",
-    "Zu", "Zw", "Zq", "Zudot", "Zwdot",
-    "Mu", "Mw", "Mq", "Mudot", "Mwdot",
-    "Xeta", "Zeta", "Meta",
+    "Xu",
+    "Xw",
+    "Xq",
+    "Xudot",
+    "Xwdot",
+    "Zu",
+    "Zw",
+    "Zq",
+    "Zudot",
+    "Zwdot",
+    "Mu",
+    "Mw",
+    "Mq",
+    "Mudot",
+    "Mwdot",
+    "Xeta",
+    "Zeta",
+    "Meta",
 )
 
 #: Outputs :func:`from_american` can produce.
@@ -44,9 +58,15 @@ AMERICAN_OUTPUTS: tuple[str, ...] = ("u", "w", "q", "theta", "h", "az", "alpha",
 SINGULAR_M_RCOND = 1e-10
 
 
-def from_concise(derivs: Mapping[str, float], *, V0: float, theta_e: float = 0.0,
-                 inputs: Sequence[str] = ("eta",), name: str = "",
-                 condition: Mapping[str, Any] | None = None) -> LinearModel:
+def from_concise(
+    derivs: Mapping[str, float],
+    *,
+    V0: float,
+    theta_e: float = 0.0,
+    inputs: Sequence[str] = ("eta",),
+    name: str = "",
+    condition: Mapping[str, Any] | None = None,
+) -> LinearModel:
     """Model ``ẋ = A x + B u`` from concise derivatives (Cook eq. 4.67), states u, w, q, θ.
 
     Parameters
@@ -76,18 +96,27 @@ def from_concise(derivs: Mapping[str, float], *, V0: float, theta_e: float = 0.0
         For an unknown key (with the closest valid keys) or a non-finite value.
     """
     inputs = list(inputs)
-    A, B = concise_matrices(derivs, CONCISE_STATE_KEYS, "xzm", ("u", "w", "q", "theta"),
-                            inputs, "concise derivative")
+    A, B = concise_matrices(
+        derivs, CONCISE_STATE_KEYS, "xzm", ("u", "w", "q", "theta"), inputs, "concise derivative"
+    )
     A[3, 2] = 1.0  # θ̇ = q
     cond = {**(condition or {}), "V0": float(V0), "theta_e": float(theta_e)}
-    return LinearModel.from_matrices(A, B, states=["u", "w", "q", "theta"], inputs=inputs,
-                                     name=name, condition=cond)
+    return LinearModel.from_matrices(
+        A, B, states=["u", "w", "q", "theta"], inputs=inputs, name=name, condition=cond
+    )
 
 
-def from_american(derivs: Mapping[str, float], *, V0: float, theta_e: float,
-                  gamma_e: float = 0.0, g: float = G_FT_S2,
-                  outputs: Sequence[str] = ("u", "w", "q", "theta", "h"), name: str = "",
-                  condition: Mapping[str, Any] | None = None) -> LinearModel:
+def from_american(
+    derivs: Mapping[str, float],
+    *,
+    V0: float,
+    theta_e: float,
+    gamma_e: float = 0.0,
+    g: float = G_FT_S2,
+    outputs: Sequence[str] = ("u", "w", "q", "theta", "h"),
+    name: str = "",
+    condition: Mapping[str, Any] | None = None,
+) -> LinearModel:
     """Model from American-notation dimensional derivatives, descriptor form (docs/theory.md §1).
 
     Solves ``M ẋ = A′x + B′η`` for ``ẋ = M⁻¹A′x + M⁻¹B′η`` with states ``u, w, q, theta, h``
@@ -155,9 +184,13 @@ def from_american(derivs: Mapping[str, float], *, V0: float, theta_e: float,
 
     if 1.0 / np.linalg.cond(M) < SINGULAR_M_RCOND:
         dots = ", ".join(k for k in AMERICAN_KEYS if k.endswith("dot") and x[k]) or None
-        raise ModelError(None, dots, "the mass matrix M of M ẋ = A′x + B′u is singular "
-                         "(check Xudot, Xwdot, Zudot, Zwdot, Mudot, Mwdot: e.g. Zwdot = 1 "
-                         "makes the w equation lose its ẇ term)")
+        raise ModelError(
+            None,
+            dots,
+            "the mass matrix M of M ẋ = A′x + B′u is singular "
+            "(check Xudot, Xwdot, Zudot, Zwdot, Mudot, Mwdot: e.g. Zwdot = 1 "
+            "makes the w equation lose its ẇ term)",
+        )
     A = np.linalg.solve(M, Ap)
     B = np.linalg.solve(M, Bp)
 
@@ -178,17 +211,35 @@ def from_american(derivs: Mapping[str, float], *, V0: float, theta_e: float,
             c[:4] = [math.sin(alpha_e) / V0, -math.cos(alpha_e) / V0, 0.0, 1.0]
         rows_c.append(c)
         rows_d.append(dd)
-    cond = {**(condition or {}), "V0": V0, "theta_e": theta_e, "gamma_e": gamma_e,
-            "alpha_e": alpha_e, "g": g}
-    return LinearModel.from_matrices(A, B, np.array(rows_c).reshape(len(outputs), 5),
-                                     np.array(rows_d).reshape(len(outputs), 1),
-                                     states=states, inputs=["eta"], outputs=list(outputs),
-                                     name=name, condition=cond)
+    cond = {
+        **(condition or {}),
+        "V0": V0,
+        "theta_e": theta_e,
+        "gamma_e": gamma_e,
+        "alpha_e": alpha_e,
+        "g": g,
+    }
+    return LinearModel.from_matrices(
+        A,
+        B,
+        np.array(rows_c).reshape(len(outputs), 5),
+        np.array(rows_d).reshape(len(outputs), 1),
+        states=states,
+        inputs=["eta"],
+        outputs=list(outputs),
+        name=name,
+        condition=cond,
+    )
 
 
-def concise_matrices(derivs: Mapping[str, Any], state_keys: Sequence[str], rows: str,
-                     columns: Sequence[str], inputs: Sequence[str], kind: str
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def concise_matrices(
+    derivs: Mapping[str, Any],
+    state_keys: Sequence[str],
+    rows: str,
+    columns: Sequence[str],
+    inputs: Sequence[str],
+    kind: str,
+) -> tuple[np.ndarray, np.ndarray]:
     """A (4 × 4) and B (4 × inputs) from concise derivatives named ``{row}_{column}`` and
     ``{row}_{input}`` (rows ``"xzm"`` or ``"yln"``); the fourth row, the kinematic one, is left
     zero for the caller. Unknown or non-finite entries raise :class:`ModelError`."""

@@ -67,7 +67,7 @@ def _trim(c: Sequence[float]) -> np.ndarray:
     """Coefficients without leading zeros (``[0.0]`` for the zero polynomial)."""
     a = np.atleast_1d(np.asarray(c, dtype=float))
     nz = np.flatnonzero(a)
-    return a[nz[0]:] if nz.size else np.zeros(1)
+    return a[nz[0] :] if nz.size else np.zeros(1)
 
 
 def _coef(c: Sequence[float], k: int) -> float:
@@ -76,8 +76,9 @@ def _coef(c: Sequence[float], k: int) -> float:
     return float(a[-1 - k]) if k < len(a) else 0.0
 
 
-def check(P, Q, variables: Sequence[str], inputs: Sequence[str], *,
-          rates: Mapping[str, str] | None = None) -> LaplaceSystem:
+def check(
+    P, Q, variables: Sequence[str], inputs: Sequence[str], *, rates: Mapping[str, str] | None = None
+) -> LaplaceSystem:
     """Validate shapes and entries; errors name the entry ``P[i][j]`` and the reason.
 
     Raises
@@ -91,26 +92,39 @@ def check(P, Q, variables: Sequence[str], inputs: Sequence[str], *,
     if len(set(variables)) != n or len(set(inputs)) != m:
         raise ModelError(None, "variables", "variable and input names must be unique")
     if not isinstance(P, list | tuple) or len(P) != n:
-        raise ModelError(None, "P", f"P must be square, {n}x{n} (one equation and one column "
-                         f"per variable {list(variables)}), got "
-                         f"{len(P) if isinstance(P, list | tuple) else type(P).__name__} rows")
+        raise ModelError(
+            None,
+            "P",
+            f"P must be square, {n}x{n} (one equation and one column "
+            f"per variable {list(variables)}), got "
+            f"{len(P) if isinstance(P, list | tuple) else type(P).__name__} rows",
+        )
     if not isinstance(Q, list | tuple) or len(Q) != n:
-        raise ModelError(None, "Q", f"Q must have {n} rows (one per equation), got "
-                         f"{len(Q) if isinstance(Q, list | tuple) else type(Q).__name__}")
+        raise ModelError(
+            None,
+            "Q",
+            f"Q must have {n} rows (one per equation), got "
+            f"{len(Q) if isinstance(Q, list | tuple) else type(Q).__name__}",
+        )
     Pc = tuple(tuple(_poly(P, i, j, n, "P") for j in range(n)) for i in range(n))
     Qc = tuple(tuple(_poly(Q, i, k, m, "Q") for k in range(m)) for i in range(n))
     for i, k in itertools.product(range(n), range(m)):
         if len(_trim(Qc[i][k])) > 1:
-            raise ModelError(None, f"Q[{i}][{k}]", "Q entries must be constants (one "
-                             "coefficient): a polynomial in s would differentiate the input "
-                             f"{inputs[k]!r}, which this realisation does not support")
+            raise ModelError(
+                None,
+                f"Q[{i}][{k}]",
+                "Q entries must be constants (one "
+                "coefficient): a polynomial in s would differentiate the input "
+                f"{inputs[k]!r}, which this realisation does not support",
+            )
     rates = dict(rates or {})
     for name, var in rates.items():
         if var not in variables:
             raise ModelError(None, f"rates.{name}", unknown("variable", str(var), variables))
         if name in variables or name in inputs:
-            raise ModelError(None, f"rates.{name}", f"the rate name {name!r} is already a "
-                             "variable or an input")
+            raise ModelError(
+                None, f"rates.{name}", f"the rate name {name!r} is already a variable or an input"
+            )
     return LaplaceSystem(Pc, Qc, variables, inputs, rates)
 
 
@@ -118,23 +132,40 @@ def _poly(M, i: int, j: int, cols: int, key: str) -> tuple[float, ...]:
     row = M[i]
     if not isinstance(row, list | tuple) or len(row) != cols:
         what = "square" if key == "P" else f"{cols} columns (one per input)"
-        raise ModelError(None, f"{key}[{i}]", f"{key} must be {what}: row {i} has "
-                         f"{len(row) if isinstance(row, list | tuple) else 'no'} entries, "
-                         f"expected {cols}")
+        raise ModelError(
+            None,
+            f"{key}[{i}]",
+            f"{key} must be {what}: row {i} has "
+            f"{len(row) if isinstance(row, list | tuple) else 'no'} entries, "
+            f"expected {cols}",
+        )
     e = row[j]
     if isinstance(e, int | float) and not isinstance(e, bool):
         e = [e]
-    if (not isinstance(e, list | tuple) or not e
-            or not all(isinstance(c, int | float) and not isinstance(c, bool)
-                       and np.isfinite(c) for c in e)):
-        raise ModelError(None, f"{key}[{i}][{j}]", "each entry is a list of finite "
-                         f"coefficients of a polynomial in s, highest power first; got {e!r}")
+    if (
+        not isinstance(e, list | tuple)
+        or not e
+        or not all(
+            isinstance(c, int | float) and not isinstance(c, bool) and np.isfinite(c) for c in e
+        )
+    ):
+        raise ModelError(
+            None,
+            f"{key}[{i}][{j}]",
+            "each entry is a list of finite "
+            f"coefficients of a polynomial in s, highest power first; got {e!r}",
+        )
     return tuple(float(c) for c in e)
 
 
-def realise(system: LaplaceSystem, *, outputs: Sequence[str] | None = None,
-            name: str = "", units: Mapping[str, str] | None = None,
-            condition: Mapping | None = None) -> LinearModel:
+def realise(
+    system: LaplaceSystem,
+    *,
+    outputs: Sequence[str] | None = None,
+    name: str = "",
+    units: Mapping[str, str] | None = None,
+    condition: Mapping | None = None,
+) -> LinearModel:
     """State-space realisation of ``P(s) x = Q u`` (see the module docstring).
 
     States are named ``x_j`` for the unknowns and, for their derivatives, the name given in
@@ -153,24 +184,31 @@ def realise(system: LaplaceSystem, *, outputs: Sequence[str] | None = None,
     Ph = np.array([[_coef(P[i][j], deg[j]) for j in range(n)] for i in range(n)])
     if n and 1.0 / np.linalg.cond(Ph) < SINGULAR_RCOND:
         if _det_identically_zero(system):
-            raise ModelError(None, "P", "the system is singular: det P(s) is identically "
-                             "zero, so the equations do not determine the variables "
-                             f"{list(system.variables)} (an equation repeats another, or a "
-                             "variable appears in none)")
+            raise ModelError(
+                None,
+                "P",
+                "the system is singular: det P(s) is identically "
+                "zero, so the equations do not determine the variables "
+                f"{list(system.variables)} (an equation repeats another, or a "
+                "variable appears in none)",
+            )
         bad = _weakest_column(Ph)
-        raise ModelError(None, f"P[*][{bad}]", "P is not column-reduced: the matrix of the "
-                         "highest-power coefficients of each column is singular (det P has "
-                         "lower degree than the columns suggest); rewrite the equations "
-                         f"(e.g. combine rows) so that column {bad} "
-                         f"({system.variables[bad]!r}) has an independent leading term")
+        raise ModelError(
+            None,
+            f"P[*][{bad}]",
+            "P is not column-reduced: the matrix of the "
+            "highest-power coefficients of each column is singular (det P has "
+            "lower degree than the columns suggest); rewrite the equations "
+            f"(e.g. combine rows) so that column {bad} "
+            f"({system.variables[bad]!r}) has an independent leading term",
+        )
     rate_of = {v: r for r, v in system.rates.items()}
     states: list[str] = []
     index: dict[tuple[int, int], int] = {}
     for j, x in enumerate(system.variables):
         for k in range(deg[j]):
             index[(j, k)] = len(states)
-            states.append(x if k == 0 else rate_of.get(x, f"{x}_dot") if k == 1
-                          else f"{x}_d{k}")
+            states.append(x if k == 0 else rate_of.get(x, f"{x}_dot") if k == 1 else f"{x}_d{k}")
     N = len(states)
     # highest derivatives: x^(d) = Ph⁻¹ (Q u − L z), L the lower-power coefficients
     L = np.zeros((n, N))
@@ -195,15 +233,18 @@ def realise(system: LaplaceSystem, *, outputs: Sequence[str] | None = None,
         if name_ in states:
             return np.eye(N)[states.index(name_)], np.zeros(m)
         for j, x in enumerate(system.variables):
-            k = (0 if name_ == x else 1 if rate_of.get(x) == name_ or name_ == f"{x}_dot"
-                 else None)
+            k = 0 if name_ == x else 1 if rate_of.get(x) == name_ or name_ == f"{x}_dot" else None
             if k is not None:
                 if k < deg[j]:  # pragma: no cover - states were matched above
                     return np.eye(N)[index[(j, k)]], np.zeros(m)
                 if k == deg[j]:  # the highest derivative: solved, with feed-through
                     return Hx[j].copy(), Hu[j].copy()
-                raise ModelError(None, "outputs", f"{name_!r} is derivative {k} of {x!r}, "
-                                 f"above the highest power of s in its column ({deg[j]})")
+                raise ModelError(
+                    None,
+                    "outputs",
+                    f"{name_!r} is derivative {k} of {x!r}, "
+                    f"above the highest power of s in its column ({deg[j]})",
+                )
         valid = [*system.variables, *system.rates, *states]
         raise ModelError(None, "outputs", unknown("output", name_, valid))
 
@@ -213,9 +254,18 @@ def realise(system: LaplaceSystem, *, outputs: Sequence[str] | None = None,
     D = np.array([r[1] for r in rows]).reshape(len(outs), m)
     un = {s: "rad/s" for s in system.rates}
     un.update(units or {})
-    return LinearModel.from_matrices(A, B, C, D, states=states, inputs=system.inputs,
-                                     outputs=outs, units=un, name=name,
-                                     condition=dict(condition or {}))
+    return LinearModel.from_matrices(
+        A,
+        B,
+        C,
+        D,
+        states=states,
+        inputs=system.inputs,
+        outputs=outs,
+        units=un,
+        name=name,
+        condition=dict(condition or {}),
+    )
 
 
 def _weakest_column(Ph: np.ndarray) -> int:
@@ -261,8 +311,9 @@ def cramer(system: LaplaceSystem) -> tuple[np.ndarray, dict[tuple[str, str], np.
     nums = {}
     for j, x in enumerate(system.variables):
         for k, u in enumerate(system.inputs):
-            Pj = [[_trim(system.Q[i][k]) if c == j else P[i][c] for c in range(n)]
-                  for i in range(n)]
+            Pj = [
+                [_trim(system.Q[i][k]) if c == j else P[i][c] for c in range(n)] for i in range(n)
+            ]
             nums[(x, u)] = _trim(poly_det(Pj))
     return den, nums
 

@@ -45,21 +45,25 @@ LATERAL_STATES: tuple[str, ...] = ("v", "p", "r", "phi")
 
 #: Concise lateral state-derivative keys, rows v, p, r.
 CONCISE_LATERAL_KEYS: tuple[str, ...] = tuple(
-    f"{row}_{col}" for row in "yln" for col in ("v", "p", "r", "phi"))
+    f"{row}_{col}" for row in "yln" for col in ("v", "p", "r", "phi")
+)
 
 #: American lateral derivative keys (without the primes and inputs).
-_AMERICAN_ROWS = {"Y": ("v", "p", "r", "beta"), "L": ("v", "p", "r", "beta"),
-                  "N": ("v", "p", "r", "beta")}
+_AMERICAN_ROWS = {
+    "Y": ("v", "p", "r", "beta"),
+    "L": ("v", "p", "r", "beta"),
+    "N": ("v", "p", "r", "beta"),
+}
 
 
 def american_lateral_keys(inputs: Sequence[str] = LATERAL_INPUTS) -> tuple[str, ...]:
     """Every derivative key :func:`from_american_lateral` accepts for ``inputs``."""
-    return tuple(f"{r}{c}" for r, cols in _AMERICAN_ROWS.items()
-                 for c in (*cols, *inputs))
+    return tuple(f"{r}{c}" for r, cols in _AMERICAN_ROWS.items() for c in (*cols, *inputs))
 
 
-def per_side_velocity(derivs: Mapping[str, float], V0: float, *, file: str | None = None,
-                      prefix: str = "") -> dict[str, float]:
+def per_side_velocity(
+    derivs: Mapping[str, float], V0: float, *, file: str | None = None, prefix: str = ""
+) -> dict[str, float]:
     """``derivs`` with the per-radian-of-sideslip derivatives ``Ybeta, Lbeta, Nbeta`` turned
     into the per-ft/s-of-v ones (``Yv = Ybeta / V0``, ...).
 
@@ -72,8 +76,9 @@ def per_side_velocity(derivs: Mapping[str, float], V0: float, *, file: str | Non
     for r in "YLN":
         if f"{r}beta" in x:
             if f"{r}v" in x:
-                raise ModelError(file, f"{prefix}{r}beta", f"give {r}v or {r}beta, not both "
-                                 f"({r}beta = V0·{r}v)")
+                raise ModelError(
+                    file, f"{prefix}{r}beta", f"give {r}v or {r}beta, not both ({r}beta = V0·{r}v)"
+                )
             x[f"{r}v"] = x.pop(f"{r}beta") / V0
     return x
 
@@ -93,10 +98,17 @@ def primed(L: float, N: float, Ix: float, Iz: float, Ixz: float) -> tuple[float,
     return (L + Ixz / Ix * N) / d, (N + Ixz / Iz * L) / d
 
 
-def from_concise_lateral(derivs: Mapping[str, float], *, V0: float, theta_e: float = 0.0,
-                         inputs: Sequence[str] = LATERAL_INPUTS, sideslip: str = "v",
-                         heading: bool = False, name: str = "",
-                         condition: Mapping[str, Any] | None = None) -> LinearModel:
+def from_concise_lateral(
+    derivs: Mapping[str, float],
+    *,
+    V0: float,
+    theta_e: float = 0.0,
+    inputs: Sequence[str] = LATERAL_INPUTS,
+    sideslip: str = "v",
+    heading: bool = False,
+    name: str = "",
+    condition: Mapping[str, Any] | None = None,
+) -> LinearModel:
     """Lateral model from concise derivatives, states ``[v|beta, p, r, phi(, psi)]``.
 
     Parameters
@@ -127,19 +139,44 @@ def from_concise_lateral(derivs: Mapping[str, float], *, V0: float, theta_e: flo
         Outputs = states.
     """
     inputs = list(inputs)
-    A, B = concise_matrices(derivs, CONCISE_LATERAL_KEYS, "yln", ("v", "p", "r", "phi"), inputs,
-                            "concise lateral derivative")
-    return _finish(A, B, V0=V0, theta_e=theta_e, inputs=inputs, sideslip=sideslip,
-                   heading=heading, name=name, condition=condition)
+    A, B = concise_matrices(
+        derivs,
+        CONCISE_LATERAL_KEYS,
+        "yln",
+        ("v", "p", "r", "phi"),
+        inputs,
+        "concise lateral derivative",
+    )
+    return _finish(
+        A,
+        B,
+        V0=V0,
+        theta_e=theta_e,
+        inputs=inputs,
+        sideslip=sideslip,
+        heading=heading,
+        name=name,
+        condition=condition,
+    )
 
 
-def from_american_lateral(derivs: Mapping[str, float], *, V0: float, theta_e: float = 0.0,
-                          gamma_e: float = 0.0, g: float = G_FT_S2,
-                          Ix: float | None = None, Iz: float | None = None,
-                          Ixz: float = 0.0, primed: bool = False,
-                          inputs: Sequence[str] = LATERAL_INPUTS, sideslip: str = "v",
-                          heading: bool = False, name: str = "",
-                          condition: Mapping[str, Any] | None = None) -> LinearModel:
+def from_american_lateral(
+    derivs: Mapping[str, float],
+    *,
+    V0: float,
+    theta_e: float = 0.0,
+    gamma_e: float = 0.0,
+    g: float = G_FT_S2,
+    Ix: float | None = None,
+    Iz: float | None = None,
+    Ixz: float = 0.0,
+    primed: bool = False,
+    inputs: Sequence[str] = LATERAL_INPUTS,
+    sideslip: str = "v",
+    heading: bool = False,
+    name: str = "",
+    condition: Mapping[str, Any] | None = None,
+) -> LinearModel:
     """Lateral model from American dimensional derivatives (descriptor form with I_xz).
 
     Parameters
@@ -195,27 +232,49 @@ def from_american_lateral(derivs: Mapping[str, float], *, V0: float, theta_e: fl
     M = np.eye(3)
     if Ixz and not primed:
         if Ix is None or Iz is None:
-            raise ModelError(None, "Ix" if Ix is None else "Iz",
-                             "with Ixz ≠ 0 and unprimed derivatives both Ix and Iz are needed "
-                             "(or give primed derivatives with primed = true)")
+            raise ModelError(
+                None,
+                "Ix" if Ix is None else "Iz",
+                "with Ixz ≠ 0 and unprimed derivatives both Ix and Iz are needed "
+                "(or give primed derivatives with primed = true)",
+            )
         if not (Ix > 0 and Iz > 0):
-            raise ModelError(None, "Ix", f"moments of inertia must be positive, got Ix {Ix}, "
-                             f"Iz {Iz}")
+            raise ModelError(
+                None, "Ix", f"moments of inertia must be positive, got Ix {Ix}, Iz {Iz}"
+            )
         M[1, 2] = -Ixz / Ix
         M[2, 1] = -Ixz / Iz
     if 1.0 / np.linalg.cond(M) < SINGULAR_M_RCOND:
-        raise ModelError(None, "Ixz", f"the mass matrix is singular: Ixz² = {Ixz * Ixz:g} "
-                         f"must be below Ix·Iz = {Ix * Iz:g}")
+        raise ModelError(
+            None,
+            "Ixz",
+            f"the mass matrix is singular: Ixz² = {Ixz * Ixz:g} must be below Ix·Iz = {Ix * Iz:g}",
+        )
     A4 = np.zeros((4, 4))
     B4 = np.zeros((4, len(inputs)))
     A4[:3] = np.linalg.solve(M, Ap)
     B4[:3] = np.linalg.solve(M, Bp)
-    cond = {**(condition or {}), "gamma_e": gamma_e, "alpha_e": alpha_e, "g": float(g),
-            "Ue": Ue, "We": We}
+    cond = {
+        **(condition or {}),
+        "gamma_e": gamma_e,
+        "alpha_e": alpha_e,
+        "g": float(g),
+        "Ue": Ue,
+        "We": We,
+    }
     if Ix is not None:
         cond.update(Ix=float(Ix), Iz=float(Iz), Ixz=float(Ixz))
-    return _finish(A4, B4, V0=V0, theta_e=theta_e, inputs=inputs, sideslip=sideslip,
-                   heading=heading, name=name, condition=cond)
+    return _finish(
+        A4,
+        B4,
+        V0=V0,
+        theta_e=theta_e,
+        inputs=inputs,
+        sideslip=sideslip,
+        heading=heading,
+        name=name,
+        condition=cond,
+    )
 
 
 def concise_lateral_derivatives(model: LinearModel) -> dict[str, float]:
@@ -243,13 +302,23 @@ def concise_lateral_derivatives(model: LinearModel) -> dict[str, float]:
     return out
 
 
-def _finish(A: np.ndarray, B: np.ndarray, *, V0: float, theta_e: float, inputs: list[str],
-            sideslip: str, heading: bool, name: str,
-            condition: Mapping[str, Any] | None) -> LinearModel:
+def _finish(
+    A: np.ndarray,
+    B: np.ndarray,
+    *,
+    V0: float,
+    theta_e: float,
+    inputs: list[str],
+    sideslip: str,
+    heading: bool,
+    name: str,
+    condition: Mapping[str, Any] | None,
+) -> LinearModel:
     """Kinematic rows, β scaling and ψ on a 4-state [v, p, r, phi] model."""
     if sideslip not in ("v", "beta"):
-        raise ModelError(None, "sideslip", f"sideslip state must be 'v' or 'beta', got "
-                         f"{sideslip!r}")
+        raise ModelError(
+            None, "sideslip", f"sideslip state must be 'v' or 'beta', got {sideslip!r}"
+        )
     V0 = float(V0)
     if not V0 > 0:
         raise ModelError(None, "V0", f"trim airspeed must be positive, got {V0}")
@@ -268,5 +337,4 @@ def _finish(A: np.ndarray, B: np.ndarray, *, V0: float, theta_e: float, inputs: 
         A[4, 2] = 1.0 / math.cos(theta_e)  # ψ̇ = r / cos θe
         states.append("psi")
     cond = {**(condition or {}), "V0": V0, "theta_e": float(theta_e)}
-    return LinearModel.from_matrices(A, B, states=states, inputs=inputs, name=name,
-                                     condition=cond)
+    return LinearModel.from_matrices(A, B, states=states, inputs=inputs, name=name, condition=cond)

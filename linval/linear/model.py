@@ -48,10 +48,20 @@ class LinearModel:
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
-    def from_matrices(cls, A, B, C=None, D=None, *, states: Sequence[str],
-                      inputs: Sequence[str], outputs: Sequence[str] | None = None,
-                      units: Mapping[str, str] | None = None, name: str = "",
-                      condition: Mapping[str, Any] | None = None) -> LinearModel:
+    def from_matrices(
+        cls,
+        A,
+        B,
+        C=None,
+        D=None,
+        *,
+        states: Sequence[str],
+        inputs: Sequence[str],
+        outputs: Sequence[str] | None = None,
+        units: Mapping[str, str] | None = None,
+        name: str = "",
+        condition: Mapping[str, Any] | None = None,
+    ) -> LinearModel:
         """Build a model from its matrices and signal names.
 
         ``C`` defaults to the identity (outputs = states), ``D`` to zeros. Shapes are checked
@@ -75,16 +85,36 @@ class LinearModel:
             m.flags.writeable = False  # the views below hand out copies
         all_units = {n: CHANNEL_UNITS.get(n, "") for n in (*states, *inputs, *outputs)}
         all_units.update(units or {})
-        return cls((A, B, C, D), (tuple(states), tuple(inputs), tuple(outputs)), all_units,
-                   name, dict(condition or {}))
+        return cls(
+            (A, B, C, D),
+            (tuple(states), tuple(inputs), tuple(outputs)),
+            all_units,
+            name,
+            dict(condition or {}),
+        )
 
     @classmethod
-    def from_ss(cls, ss: control.StateSpace, *, units: Mapping[str, str] | None = None,
-                name: str = "", condition: Mapping[str, Any] | None = None) -> LinearModel:
+    def from_ss(
+        cls,
+        ss: control.StateSpace,
+        *,
+        units: Mapping[str, str] | None = None,
+        name: str = "",
+        condition: Mapping[str, Any] | None = None,
+    ) -> LinearModel:
         """A model from a python-control ``StateSpace`` (its signal labels become the names)."""
-        return cls.from_matrices(ss.A, ss.B, ss.C, ss.D, states=list(ss.state_labels),
-                                 inputs=list(ss.input_labels), outputs=list(ss.output_labels),
-                                 units=units, name=name, condition=condition)
+        return cls.from_matrices(
+            ss.A,
+            ss.B,
+            ss.C,
+            ss.D,
+            states=list(ss.state_labels),
+            inputs=list(ss.input_labels),
+            outputs=list(ss.output_labels),
+            units=units,
+            name=name,
+            condition=condition,
+        )
 
     # -- views --------------------------------------------------------------------------------
     @functools.cached_property
@@ -93,8 +123,13 @@ class LinearModel:
         import control
 
         # python-control reserves '.' in system names (it separates system.signal)
-        return control.ss(*self.matrices, states=list(self.states), inputs=list(self.inputs),
-                          outputs=list(self.outputs), name=self.name.replace(".", "_") or None)
+        return control.ss(
+            *self.matrices,
+            states=list(self.states),
+            inputs=list(self.inputs),
+            outputs=list(self.outputs),
+            name=self.name.replace(".", "_") or None,
+        )
 
     @property
     def A(self) -> np.ndarray:
@@ -144,21 +179,34 @@ class LinearModel:
         """Eigenvalues of A [1/s]."""
         return np.linalg.eigvals(self.A)
 
-    def with_matrices(self, *, A=None, B=None, C=None, D=None,
-                      condition: Mapping[str, Any] | None = None) -> LinearModel:
+    def with_matrices(
+        self, *, A=None, B=None, C=None, D=None, condition: Mapping[str, Any] | None = None
+    ) -> LinearModel:
         """A new model with some matrices replaced; names, units and name kept.
 
         ``condition`` entries are merged into the model's condition.
         """
         return LinearModel.from_matrices(
-            self.A if A is None else A, self.B if B is None else B,
-            self.C if C is None else C, self.D if D is None else D,
-            states=self.states, inputs=self.inputs, outputs=self.outputs, units=self.units,
-            name=self.name, condition={**self.condition, **(condition or {})})
+            self.A if A is None else A,
+            self.B if B is None else B,
+            self.C if C is None else C,
+            self.D if D is None else D,
+            states=self.states,
+            inputs=self.inputs,
+            outputs=self.outputs,
+            units=self.units,
+            name=self.name,
+            condition={**self.condition, **(condition or {})},
+        )
 
-    def replace(self, *, ss: control.StateSpace | None = None,
-                units: Mapping[str, str] | None = None, name: str | None = None,
-                condition: Mapping[str, Any] | None = None) -> LinearModel:
+    def replace(
+        self,
+        *,
+        ss: control.StateSpace | None = None,
+        units: Mapping[str, str] | None = None,
+        name: str | None = None,
+        condition: Mapping[str, Any] | None = None,
+    ) -> LinearModel:
         """A new model with some fields replaced (units are merged); ``ss`` replaces the
         matrices and names with those of a python-control ``StateSpace``."""
         matrices, signals = self.matrices, self.signals
@@ -166,15 +214,18 @@ class LinearModel:
             new = LinearModel.from_ss(ss)
             matrices, signals = new.matrices, new.signals
         return LinearModel(
-            matrices, signals,
+            matrices,
+            signals,
             {**self.units, **(units or {})},
             self.name if name is None else name,
             self.condition if condition is None else dict(condition),
         )
 
     def __repr__(self) -> str:
-        return (f"LinearModel({self.name!r}, states={list(self.states)}, "
-                f"inputs={list(self.inputs)}, outputs={list(self.outputs)})")
+        return (
+            f"LinearModel({self.name!r}, states={list(self.states)}, "
+            f"inputs={list(self.inputs)}, outputs={list(self.outputs)})"
+        )
 
 
 def _index(names: Sequence[str], name: str, kind: str) -> int:
@@ -194,8 +245,9 @@ def _matrix(value, key: str, shape: tuple[int, int]) -> np.ndarray:
     if m.ndim == 1 and shape[0] == 1:
         m = m[np.newaxis, :]
     if m.shape != shape:
-        raise ModelError(None, key, f"expected shape {shape[0]}x{shape[1]}, got "
-                         f"{'x'.join(map(str, m.shape))}")
+        raise ModelError(
+            None, key, f"expected shape {shape[0]}x{shape[1]}, got {'x'.join(map(str, m.shape))}"
+        )
     if not np.all(np.isfinite(m)):
         raise ModelError(None, key, "matrix entries must be finite numbers")
     return m

@@ -53,16 +53,34 @@ NOTATIONS = ("american", "concise")
 
 _MATRIX_KEYS = ("A", "B", "C", "D")
 _CONDITION_DEG = ("theta_e", "alpha_e", "gamma_e")  # given in degrees, stored in radians
-_MODEL_KEYS = ("name", "states", "inputs", "outputs", *_MATRIX_KEYS, "V0", *_CONDITION_DEG,
-               "units")
+_MODEL_KEYS = ("name", "states", "inputs", "outputs", *_MATRIX_KEYS, "V0", *_CONDITION_DEG, "units")
 _COMMON_DERIV_KEYS = ("notation", "axis", "name", "V0", "theta_e", "units")
-_LATERAL_AMERICAN_EXTRA = ("gamma_e", "g", "Ix", "Iz", "Ixz", "primed", "inputs", "sideslip",
-                           "heading")
+_LATERAL_AMERICAN_EXTRA = (
+    "gamma_e",
+    "g",
+    "Ix",
+    "Iz",
+    "Ixz",
+    "primed",
+    "inputs",
+    "sideslip",
+    "heading",
+)
 _LATERAL_CONCISE_EXTRA = ("inputs", "sideslip", "heading")
 #: Axes a [derivatives] table may describe.
 AXES = ("longitudinal", "lateral")
-_LAPLACE_KEYS = ("name", "variables", "inputs", "P", "Q", "rates", "outputs", "units", "V0",
-                 *_CONDITION_DEG)
+_LAPLACE_KEYS = (
+    "name",
+    "variables",
+    "inputs",
+    "P",
+    "Q",
+    "rates",
+    "outputs",
+    "units",
+    "V0",
+    *_CONDITION_DEG,
+)
 _AMERICAN_EXTRA = ("gamma_e", "g", "outputs")
 _CONCISE_EXTRA = ("inputs",)
 
@@ -109,9 +127,13 @@ def load_model(path: str | Path) -> LinearModel:
     if extra:
         raise ConfigError(file, extra[0], unknown("table", extra[0], FORMS))
     if len(forms) != 1:
-        raise ConfigError(file, None, "a model file needs exactly one of the tables [model] "
-                          "(matrices), [derivatives] (stability derivatives) or [laplace] "
-                          f"(a polynomial matrix in s), found {len(forms)}")
+        raise ConfigError(
+            file,
+            None,
+            "a model file needs exactly one of the tables [model] "
+            "(matrices), [derivatives] (stability derivatives) or [laplace] "
+            f"(a polynomial matrix in s), found {len(forms)}",
+        )
     table = doc[forms[0]]
     if not isinstance(table, dict):
         raise ConfigError(file, forms[0], "must be a table")
@@ -135,6 +157,7 @@ def save_model(model: LinearModel, path: str | Path) -> Path:
     airspeed and angles of the model's condition, where known, as ``V0`` [ft/s] and degrees.
     Edit the file to try a change of derivative, then validate it (``--model FILE``).
     """
+
     def row(v) -> str:
         return "[" + ", ".join(repr(float(x)) for x in v) + "]"
 
@@ -145,9 +168,14 @@ def save_model(model: LinearModel, path: str | Path) -> Path:
         return [f"{key} = [", *rows, "]"]
 
     names = lambda v: "[" + ", ".join(f'"{n}"' for n in v) + "]"  # noqa: E731
-    lines = ["# written by linval: a linear model file (`linval tf`, `--model`)", "[model]",
-             f'name = "{model.name}"', f"states = {names(model.states)}",
-             f"inputs = {names(model.inputs)}", f"outputs = {names(model.outputs)}"]
+    lines = [
+        "# written by linval: a linear model file (`linval tf`, `--model`)",
+        "[model]",
+        f'name = "{model.name}"',
+        f"states = {names(model.states)}",
+        f"inputs = {names(model.inputs)}",
+        f"outputs = {names(model.outputs)}",
+    ]
     cond = model.condition or {}
     if isinstance(cond.get("V0"), int | float):
         lines.append(f"V0 = {float(cond['V0'])!r}")
@@ -176,28 +204,43 @@ def _from_model_table(t: Mapping[str, Any], file: str) -> LinearModel:
     if "B" not in t:
         raise ModelError(file, "model.B", "missing: the input matrix B is required")
     if outputs is not None and outputs != states and "C" not in t:
-        raise ModelError(file, "model.C", "missing: C is required when the outputs are not "
-                         "the states")
+        raise ModelError(
+            file, "model.C", "missing: C is required when the outputs are not the states"
+        )
     ny = len(states if outputs is None else outputs)
-    shapes = {"A": (len(states), len(states)), "B": (len(states), len(inputs)),
-              "C": (ny, len(states)), "D": (ny, len(inputs))}
+    shapes = {
+        "A": (len(states), len(states)),
+        "B": (len(states), len(inputs)),
+        "C": (ny, len(states)),
+        "D": (ny, len(inputs)),
+    }
     mats = {k: _matrix(t[k], f"model.{k}", shapes[k], file) for k in _MATRIX_KEYS if k in t}
     cond = _condition(t, file, "model")
     return LinearModel.from_matrices(
-        mats["A"], mats["B"], mats.get("C"), mats.get("D"), states=states, inputs=inputs,
-        outputs=outputs, units=_units(t, file, "model"), name=_name(t, file, "model", path=file),
-        condition={**cond, "file": file})
+        mats["A"],
+        mats["B"],
+        mats.get("C"),
+        mats.get("D"),
+        states=states,
+        inputs=inputs,
+        outputs=outputs,
+        units=_units(t, file, "model"),
+        name=_name(t, file, "model", path=file),
+        condition={**cond, "file": file},
+    )
 
 
 # -- [derivatives] ----------------------------------------------------------------------------
 def _from_derivatives_table(t: Mapping[str, Any], file: str) -> LinearModel:
     if "notation" not in t:
-        raise ConfigError(file, "derivatives.notation",
-                          f"missing: say which notation ({', '.join(NOTATIONS)})")
+        raise ConfigError(
+            file, "derivatives.notation", f"missing: say which notation ({', '.join(NOTATIONS)})"
+        )
     notation = t["notation"]
     if not isinstance(notation, str) or notation.lower() not in NOTATIONS:
-        raise ConfigError(file, "derivatives.notation",
-                          unknown("notation", str(notation), NOTATIONS))
+        raise ConfigError(
+            file, "derivatives.notation", unknown("notation", str(notation), NOTATIONS)
+        )
     notation = notation.lower()
     axis = t.get("axis", "longitudinal")
     if not isinstance(axis, str) or axis.lower() not in AXES:
@@ -211,27 +254,38 @@ def _from_derivatives_table(t: Mapping[str, Any], file: str) -> LinearModel:
     elif notation == "american":
         allowed = (*_COMMON_DERIV_KEYS, *_AMERICAN_EXTRA)
         derivs = {k: v for k, v in t.items() if k not in allowed}
-        _known_keys(derivs, dv.AMERICAN_KEYS, "derivatives", file, kind="American derivative",
-                    also=allowed)
+        _known_keys(
+            derivs, dv.AMERICAN_KEYS, "derivatives", file, kind="American derivative", also=allowed
+        )
         theta_e = _number(t, "theta_e", file, "derivatives", required=True)
         gamma_e = _number(t, "gamma_e", file, "derivatives", required=False) or 0.0
         g = _number(t, "g", file, "derivatives", required=False)
         outputs = _names(t, "outputs", file, "derivatives", required=False)
         model = dv.from_american(
-            _numbers(derivs, file), V0=V0, theta_e=math.radians(theta_e),
-            gamma_e=math.radians(gamma_e), g=dv.G_FT_S2 if g is None else g,
+            _numbers(derivs, file),
+            V0=V0,
+            theta_e=math.radians(theta_e),
+            gamma_e=math.radians(gamma_e),
+            g=dv.G_FT_S2 if g is None else g,
             outputs=("u", "w", "q", "theta", "h") if outputs is None else outputs,
-            name=name, condition={"file": file})
+            name=name,
+            condition={"file": file},
+        )
     else:
         allowed = (*_COMMON_DERIV_KEYS, *_CONCISE_EXTRA)
         inputs = _names(t, "inputs", file, "derivatives", required=False) or ["eta"]
         derivs = {k: v for k, v in t.items() if k not in allowed}
         valid = (*dv.CONCISE_STATE_KEYS, *(f"{r}_{i}" for i in inputs for r in "xzm"))
-        _known_keys(derivs, valid, "derivatives", file, kind="concise derivative",
-                    also=allowed)
+        _known_keys(derivs, valid, "derivatives", file, kind="concise derivative", also=allowed)
         theta_e = _number(t, "theta_e", file, "derivatives", required=False) or 0.0
-        model = dv.from_concise(_numbers(derivs, file), V0=V0, theta_e=math.radians(theta_e),
-                                inputs=inputs, name=name, condition={"file": file})
+        model = dv.from_concise(
+            _numbers(derivs, file),
+            V0=V0,
+            theta_e=math.radians(theta_e),
+            inputs=inputs,
+            name=name,
+            condition={"file": file},
+        )
     units = _units(t, file, "derivatives")
     return model.replace(units=units) if units else model
 
@@ -248,8 +302,15 @@ def _lateral_derivatives(t, file: str, notation: str, V0: float, name: str) -> L
     if not isinstance(heading, bool):
         raise ModelError(file, f"{tab}.heading", f"must be true or false, got {heading!r}")
     theta_e = math.radians(_number(t, "theta_e", file, tab, required=False) or 0.0)
-    common = {"V0": V0, "theta_e": theta_e, "inputs": inputs, "sideslip": sideslip,
-              "heading": heading, "name": name, "condition": {"file": file}}
+    common = {
+        "V0": V0,
+        "theta_e": theta_e,
+        "inputs": inputs,
+        "sideslip": sideslip,
+        "heading": heading,
+        "name": name,
+        "condition": {"file": file},
+    }
     if notation == "american":
         allowed = (*_COMMON_DERIV_KEYS, *_LATERAL_AMERICAN_EXTRA)
         valid = lateral.american_lateral_keys(inputs)
@@ -262,9 +323,15 @@ def _lateral_derivatives(t, file: str, notation: str, V0: float, name: str) -> L
         inertia = {k: _number(t, k, file, tab, required=False) for k in ("Ix", "Iz", "Ixz")}
         gamma_e = _number(t, "gamma_e", file, tab, required=False) or 0.0
         return lateral.from_american_lateral(
-            _numbers(derivs, file), gamma_e=math.radians(gamma_e),
-            g=dv.G_FT_S2 if g is None else g, Ix=inertia["Ix"], Iz=inertia["Iz"],
-            Ixz=inertia["Ixz"] or 0.0, primed=primed, **common)
+            _numbers(derivs, file),
+            gamma_e=math.radians(gamma_e),
+            g=dv.G_FT_S2 if g is None else g,
+            Ix=inertia["Ix"],
+            Iz=inertia["Iz"],
+            Ixz=inertia["Ixz"] or 0.0,
+            primed=primed,
+            **common,
+        )
     allowed = (*_COMMON_DERIV_KEYS, *_LATERAL_CONCISE_EXTRA)
     valid = (*lateral.CONCISE_LATERAL_KEYS, *(f"{r}_{i}" for i in inputs for r in "yln"))
     derivs = {k: v for k, v in t.items() if k not in allowed}
@@ -282,22 +349,33 @@ def _from_laplace_table(t: Mapping[str, Any], file: str) -> LinearModel:
     outputs = _names(t, "outputs", file, "laplace", required=False)
     for key in ("P", "Q"):
         if key not in t:
-            raise ModelError(file, f"laplace.{key}", f"missing: the matrix {key} is required "
-                             "(each entry a list of coefficients, highest power of s first)")
+            raise ModelError(
+                file,
+                f"laplace.{key}",
+                f"missing: the matrix {key} is required "
+                "(each entry a list of coefficients, highest power of s first)",
+            )
     rates = t.get("rates", {})
     if not isinstance(rates, dict) or not all(isinstance(v, str) for v in rates.values()):
-        raise ModelError(file, "laplace.rates", 'must be a table of variable names, e.g. '
-                         '{ p = "phi", r = "psi" }')
+        raise ModelError(
+            file,
+            "laplace.rates",
+            'must be a table of variable names, e.g. { p = "phi", r = "psi" }',
+        )
     system = laplace.check(t["P"], t["Q"], variables, inputs, rates=rates)
-    return laplace.realise(system, outputs=outputs, name=_name(t, file, "laplace", path=file),
-                           units=_units(t, file, "laplace"),
-                           condition={**_condition(t, file, "laplace"), "file": file,
-                                      "laplace": system})
+    return laplace.realise(
+        system,
+        outputs=outputs,
+        name=_name(t, file, "laplace", path=file),
+        units=_units(t, file, "laplace"),
+        condition={**_condition(t, file, "laplace"), "file": file, "laplace": system},
+    )
 
 
 # -- checking helpers -------------------------------------------------------------------------
-def _known_keys(t: Mapping[str, Any], valid, table: str, file: str, kind: str = "key",
-                also=()) -> None:
+def _known_keys(
+    t: Mapping[str, Any], valid, table: str, file: str, kind: str = "key", also=()
+) -> None:
     for key in t:
         if key not in valid:
             raise ConfigError(file, f"{table}.{key}", unknown(kind, key, (*valid, *also)))
@@ -306,9 +384,13 @@ def _known_keys(t: Mapping[str, Any], valid, table: str, file: str, kind: str = 
 def _names(t, key: str, file: str, table: str, required: bool) -> list[str] | None:
     if key not in t:
         if required:
-            raise ModelError(file, f"{table}.{key}", f"missing: give the list of {key}, "
-                             f'e.g. {key} = ["u", "w", "q", "theta"]' if key == "states"
-                             else f"missing: give the list of {key}")
+            raise ModelError(
+                file,
+                f"{table}.{key}",
+                f'missing: give the list of {key}, e.g. {key} = ["u", "w", "q", "theta"]'
+                if key == "states"
+                else f"missing: give the list of {key}",
+            )
         return None
     v = t[key]
     if not isinstance(v, list) or not all(isinstance(x, str) and x for x in v):
@@ -359,8 +441,9 @@ def _matrix(value, key: str, shape: tuple[int, int], file: str) -> list[list[flo
             raise ModelError(file, f"{key}[{i}]", f"{what}; row {i} has {len(row)} entries")
         for j, x in enumerate(row):
             if not _is_number(x) or not math.isfinite(x):
-                raise ModelError(file, f"{key}[{i}][{j}]",
-                                 f"matrix entries must be finite numbers, got {x!r}")
+                raise ModelError(
+                    file, f"{key}[{i}][{j}]", f"matrix entries must be finite numbers, got {x!r}"
+                )
     return [[float(x) for x in row] for row in value]
 
 
@@ -383,8 +466,9 @@ def _condition(t, file: str, table: str) -> dict[str, float]:
 def _units(t, file: str, table: str) -> dict[str, str]:
     u = t.get("units", {})
     if not isinstance(u, dict) or not all(isinstance(v, str) for v in u.values()):
-        raise ModelError(file, f"{table}.units", 'must be a table of unit strings, e.g. '
-                         '[model.units] u = "ft/s"')
+        raise ModelError(
+            file, f"{table}.units", 'must be a table of unit strings, e.g. [model.units] u = "ft/s"'
+        )
     return dict(u)
 
 

@@ -91,8 +91,13 @@ class DiscreteSimulator:
                 return self._superpose(changes, where, u.shape[1])
         return self._recursion(u, x0)
 
-    def outputs(self, u: np.ndarray, every: int = 1, lead: tuple[int, ...] = (),
-                x0: np.ndarray | None = None) -> np.ndarray:
+    def outputs(
+        self,
+        u: np.ndarray,
+        every: int = 1,
+        lead: tuple[int, ...] = (),
+        x0: np.ndarray | None = None,
+    ) -> np.ndarray:
         """The outputs of :meth:`run` at samples ``0, every, 2·every, …`` only; rows ``lead``
         one sample later (the last sample held).
 
@@ -119,7 +124,7 @@ class DiscreteSimulator:
             ys, _ = self.step_response(j, n)
             du = changes[j, k]
             r0 = -(-k // every)  # the first kept sample at or after the change
-            y[:, r0:] += du * ys[:, r0 * every - k:n - k:every]
+            y[:, r0:] += du * ys[:, r0 * every - k : n - k : every]
             if lead:
                 r1 = int(np.searchsorted(shifted, k))
                 led[:, r1:] += du * ys[lead][:, shifted[r1:] - k]
@@ -142,8 +147,8 @@ class DiscreteSimulator:
         for j, k in zip(*where, strict=True):
             ys, xs = self.step_response(int(j), n)
             du = changes[j, k]
-            y[:, k:] += du * ys[:, :n - k]
-            x[:, k:] += du * xs[:, :n - k]
+            y[:, k:] += du * ys[:, : n - k]
+            x[:, k:] += du * xs[:, : n - k]
         return y, x
 
     def _recursion(self, u: np.ndarray, x0: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -249,8 +254,10 @@ def input_matrix(model: LinearModel, inputs: Mapping[str, np.ndarray], n: int) -
     """Stack named input histories into the model's (nu, n) input array (missing = zero)."""
     unknown = set(inputs) - set(model.inputs)
     if unknown:
-        raise LinvalError(f"model {model.name!r} has no input(s) {sorted(unknown)}; "
-                          f"its inputs are {list(model.inputs)}")
+        raise LinvalError(
+            f"model {model.name!r} has no input(s) {sorted(unknown)}; "
+            f"its inputs are {list(model.inputs)}"
+        )
     u = np.zeros((len(model.inputs), n))
     for i, name in enumerate(model.inputs):
         if name in inputs:
@@ -258,9 +265,17 @@ def input_matrix(model: LinearModel, inputs: Mapping[str, np.ndarray], n: int) -
     return u
 
 
-def simulate(model: LinearModel, time: np.ndarray, inputs: Mapping[str, np.ndarray], *,
-             x0: np.ndarray | None = None, simulator: DiscreteSimulator | None = None,
-             source: str = "linear", every: int = 1, lead: tuple[str, ...] = ()) -> Response:
+def simulate(
+    model: LinearModel,
+    time: np.ndarray,
+    inputs: Mapping[str, np.ndarray],
+    *,
+    x0: np.ndarray | None = None,
+    simulator: DiscreteSimulator | None = None,
+    source: str = "linear",
+    every: int = 1,
+    lead: tuple[str, ...] = (),
+) -> Response:
     """Simulate ``model`` on a uniform time grid with zero-order-hold inputs.
 
     Parameters
@@ -300,10 +315,11 @@ def simulate(model: LinearModel, time: np.ndarray, inputs: Mapping[str, np.ndarr
     y = simulator.outputs(u, every, rows, x0)
     extra = [i for i, name in enumerate(model.inputs) if name not in names]
     values = np.empty((y.shape[0] + len(extra), y.shape[1]))
-    values[:y.shape[0]] = y
+    values[: y.shape[0]] = y
     if extra:
-        values[y.shape[0]:] = u[extra, ::every]
+        values[y.shape[0] :] = u[extra, ::every]
         names += [model.inputs[i] for i in extra]
     units = tuple(model.units.get(nm, "") for nm in names)
-    return Response(time[::every], values, tuple(names), units, source,
-                    {"model": model.name, "dt": dt})
+    return Response(
+        time[::every], values, tuple(names), units, source, {"model": model.name, "dt": dt}
+    )

@@ -113,8 +113,11 @@ class Polynomial:
     @property
     def coefficients(self) -> np.ndarray:
         """Expanded coefficients, highest power first."""
-        return self.gain * np.real(np.poly(np.array(self.roots, dtype=complex))) \
-            if self.roots else np.array([self.gain])
+        return (
+            self.gain * np.real(np.poly(np.array(self.roots, dtype=complex)))
+            if self.roots
+            else np.array([self.gain])
+        )
 
     def format(self, digits: int = 5, monic_gain: bool = False) -> str:
         """The printed form, e.g. ``-4.658 s (s + 0.1334) (s + 0.2689)``."""
@@ -373,8 +376,7 @@ def modes(model: LinearModel) -> tuple[Mode, ...]:
         return _base_state(states[int(np.argmax(p))], states)
 
     def share(p: np.ndarray, names: Sequence[str]) -> float:
-        return float(sum(p[i] for i, s in enumerate(states) if s in names) / max(p.sum(),
-                                                                                 1e-300))
+        return float(sum(p[i] for i, s in enumerate(states) if s in names) / max(p.sum(), 1e-300))
 
     named: list[tuple[str, list[complex]]] = []
     osc, real_fast, real_slow = [], [], []
@@ -419,8 +421,10 @@ def modes(model: LinearModel) -> tuple[Mode, ...]:
             airframe += [(f"real ({owner(p)})", r) for r, p in reals]
     order = {"short period": 0, "phugoid": 1}
     airframe.sort(key=lambda nr: order.get(nr[0], 2))
-    return tuple(_mode(name, roots) for name, roots in
-                 [*airframe, *_lateral_modes(lat_osc, lat_real), *named])
+    return tuple(
+        _mode(name, roots)
+        for name, roots in [*airframe, *_lateral_modes(lat_osc, lat_real), *named]
+    )
 
 
 def _lateral_modes(osc: list, real: list) -> list[tuple[str, list[complex]]]:
@@ -484,8 +488,15 @@ def _mode(name: str, roots: list[complex]) -> Mode:
     t_double = math.log(2) / slowest if slowest > 0 else None
     if len(roots) == 2 and roots[0].imag == 0 and min(roots[0].real, roots[1].real) > 0:
         t_double = math.log(2) / max(roots[0].real, roots[1].real)
-    return Mode(name, tuple(complex(r) for r in roots), float(wn),
-                None if zeta is None else float(zeta), period, t_half, t_double)
+    return Mode(
+        name,
+        tuple(complex(r) for r in roots),
+        float(wn),
+        None if zeta is None else float(zeta),
+        period,
+        t_half,
+        t_double,
+    )
 
 
 # -- output -----------------------------------------------------------------------------------
@@ -499,10 +510,14 @@ def format_solution(sol: Solution, digits: int = 5) -> str:
         Significant digits of printed coefficients.
     """
     m = sol.model
-    lines = [f"{m.name or 'model'}: states {', '.join(m.states)}; inputs {', '.join(m.inputs)}",
-             "", "Characteristic polynomial",
-             f"  Δ(s) = {sol.denominator.format(digits, monic_gain=True)}", "",
-             "Numerators (each transfer function is N(s)/Δ(s))"]
+    lines = [
+        f"{m.name or 'model'}: states {', '.join(m.states)}; inputs {', '.join(m.inputs)}",
+        "",
+        "Characteristic polynomial",
+        f"  Δ(s) = {sol.denominator.format(digits, monic_gain=True)}",
+        "",
+        "Numerators (each transfer function is N(s)/Δ(s))",
+    ]
     width = max((len(f"N_{t.input}^{t.output}(s)") for t in sol.transfer_functions), default=0)
     for t in sol.transfer_functions:
         label = f"N_{t.input}^{t.output}(s)".ljust(width)
@@ -516,14 +531,24 @@ def _mode_table(ms: Sequence[Mode], digits: int) -> str:
     head = ("mode", "roots [1/s]", "ω_n [rad/s]", "ζ", "period [s]", "t½ [s]", "t2 [s]")
     rows = [head]
     for mo in ms:
-        roots = ", ".join(_root(r, digits) for r in mo.eigenvalues
-                          if r.imag >= 0 or mo.eigenvalues[0].imag == 0)
-        rows.append((mo.name, roots, _num(mo.wn, digits), _opt(mo.zeta, digits),
-                     _opt(mo.period, digits), _opt(mo.t_half, digits),
-                     _opt(mo.t_double, digits)))
+        roots = ", ".join(
+            _root(r, digits) for r in mo.eigenvalues if r.imag >= 0 or mo.eigenvalues[0].imag == 0
+        )
+        rows.append(
+            (
+                mo.name,
+                roots,
+                _num(mo.wn, digits),
+                _opt(mo.zeta, digits),
+                _opt(mo.period, digits),
+                _opt(mo.t_half, digits),
+                _opt(mo.t_double, digits),
+            )
+        )
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-    return "\n".join("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
-                     .rstrip() for r in rows)
+    return "\n".join(
+        "  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
+    )
 
 
 def solution_to_json(sol: Solution) -> dict[str, Any]:
@@ -546,14 +571,27 @@ def solution_to_json(sol: Solution) -> dict[str, Any]:
         "units": {k: m.units.get(k, "") for k in (*m.states, *m.inputs, *m.outputs)},
         "denominator": {"gain": sol.denominator.gain, "roots": roots(sol.denominator)},
         "transfer_functions": [
-            {"output": t.output, "input": t.input, "gain": t.numerator.gain,
-             "roots": roots(t.numerator), "unit": t.unit}
-            for t in sol.transfer_functions],
+            {
+                "output": t.output,
+                "input": t.input,
+                "gain": t.numerator.gain,
+                "roots": roots(t.numerator),
+                "unit": t.unit,
+            }
+            for t in sol.transfer_functions
+        ],
         "modes": [
-            {"name": mo.name, "wn": mo.wn, "zeta": mo.zeta,
-             "eigenvalues": [[float(r.real), float(r.imag)] for r in mo.eigenvalues],
-             "period": mo.period, "t_half": mo.t_half, "t_double": mo.t_double}
-            for mo in sol.modes],
+            {
+                "name": mo.name,
+                "wn": mo.wn,
+                "zeta": mo.zeta,
+                "eigenvalues": [[float(r.real), float(r.imag)] for r in mo.eigenvalues],
+                "period": mo.period,
+                "t_half": mo.t_half,
+                "t_double": mo.t_double,
+            }
+            for mo in sol.modes
+        ],
     }
 
 
@@ -582,4 +620,3 @@ def _unit_ratio(out: str, inp: str) -> str:
     if not out:
         return f"1/{inp}"
     return f"{out}/{inp}"
-

@@ -40,8 +40,7 @@ _BLOCK_ELEMENTS = 1 << 13
 _CANDIDATE_MARGIN = 1e-9
 
 
-def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray
-              ) -> tuple[int, float]:
+def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray) -> tuple[int, float]:
     """``(i, sse)``: the first grid point of least :func:`_sse` and that SSE, exactly as
     ``np.argmin([_sse(t, y, step, exp(v))[0] for v in logs])`` finds it.
 
@@ -55,7 +54,7 @@ def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray
     approx = np.empty(logs.size)
     for r0 in range(0, logs.size, rows):
         # in place in one block-sized array (rounded otherwise than _sse: only to choose)
-        phi = np.multiply.outer(-np.exp(-logs[r0:r0 + rows]), t)
+        phi = np.multiply.outer(-np.exp(-logs[r0 : r0 + rows]), t)
         np.expm1(phi, out=phi)
         phi *= -step
         pp = np.einsum("ij,ij->i", phi, phi)
@@ -63,8 +62,7 @@ def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray
             k = np.where(pp == 0.0, 0.0, (phi @ y) / pp)
         phi *= k[:, None]
         phi -= y  # the residuals
-        approx[r0:r0 + rows] = np.where(pp == 0.0, float(y @ y),
-                                        np.einsum("ij,ij->i", phi, phi))
+        approx[r0 : r0 + rows] = np.where(pp == 0.0, float(y @ y), np.einsum("ij,ij->i", phi, phi))
     least = float(np.min(approx))
     if math.isfinite(least):
         candidates = np.flatnonzero(approx <= least + _CANDIDATE_MARGIN * float(y @ y))
@@ -75,8 +73,7 @@ def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray
     return int(candidates[j]), exact[j]
 
 
-def fit_lag(t, y, step: float, *, T_min: float, T_max: float | None = None
-            ) -> tuple[float, float]:
+def fit_lag(t, y, step: float, *, T_min: float, T_max: float | None = None) -> tuple[float, float]:
     """``(k [lbf], T [s])`` minimising ``Σ (k ε (1 − e^{−t/T}) − y)²`` over ``T ≥ T_min``.
 
     A logarithmic grid from ``T_min`` to ``T_max`` (default 100 × the record length) finds the

@@ -32,8 +32,20 @@ from linval.response import Response
 #: piston engine and large enough to move the thrust by hundreds of lbf on every model.
 DEFAULT_STEP: float = 0.01
 #: Steps of :func:`engine_sweep` [normalised], both signs.
-SWEEP_STEPS: tuple[float, ...] = (0.005, -0.005, 0.01, -0.01, 0.02, -0.02, 0.05, -0.05,
-                                  0.1, -0.1, 0.2, -0.2)
+SWEEP_STEPS: tuple[float, ...] = (
+    0.005,
+    -0.005,
+    0.01,
+    -0.01,
+    0.02,
+    -0.02,
+    0.05,
+    -0.05,
+    0.1,
+    -0.1,
+    0.2,
+    -0.2,
+)
 #: Without a given duration, record until the thrust has changed by less than
 #: SETTLE_RTOL·|Δτ| over the last SETTLE_WINDOW seconds (at least MIN_DURATION, at most
 #: MAX_DURATION). 1e-4 of the change is far below any fit residual seen (≥ 0.1 %); the window
@@ -132,28 +144,42 @@ class EngineFit:
         """True when the first-order model describes the response at all: fit at least
         :data:`ADEQUATE_FIT_PERCENT` and a gain with the sign of the settled change."""
         settled = float(self.thrust[-1]) if self.thrust.size else 0.0
-        return (self.fit_percent >= ADEQUATE_FIT_PERCENT
-                and self.k_tau * self.step * settled > 0)
+        return self.fit_percent >= ADEQUATE_FIT_PERCENT and self.k_tau * self.step * settled > 0
 
     def predict(self, t) -> np.ndarray:
         """The fitted model's thrust perturbation at times ``t`` [s] for this step [lbf]."""
-        return _first_order(np.asarray(t, dtype=float), self.k_tau * self.step, self.T_tau,
-                            self.delay)
+        return _first_order(
+            np.asarray(t, dtype=float), self.k_tau * self.step, self.T_tau, self.delay
+        )
 
     def response(self) -> Response:
         """Recorded and fitted thrust as a :class:`Response` (``tau``, ``tau_fit`` [lbf])."""
-        return Response(self.time, np.vstack([self.thrust, self.predict(self.time)]),
-                        ("tau", "tau_fit"), ("lbf", "lbf"), source="jsbsim",
-                        meta={"step": self.step, "kind": self.kind})
+        return Response(
+            self.time,
+            np.vstack([self.thrust, self.predict(self.time)]),
+            ("tau", "tau_fit"),
+            ("lbf", "lbf"),
+            source="jsbsim",
+            meta={"step": self.step, "kind": self.kind},
+        )
 
     def to_dict(self) -> dict:
         """Scalars only (JSON-ready)."""
-        return {"k_tau": self.k_tau, "T_tau": self.T_tau, "delay": self.delay,
-                "rms_residual": self.rms_residual, "fit_percent": self.fit_percent,
-                "step": self.step, "kind": self.kind, "thrust_e": self.thrust_e,
-                "dt": self.dt, "max_rate": self.max_rate, "resolved": self.resolved,
-                "adequate": self.adequate,
-                "accel_per_lbf": dict(self.accel_per_lbf)}
+        return {
+            "k_tau": self.k_tau,
+            "T_tau": self.T_tau,
+            "delay": self.delay,
+            "rms_residual": self.rms_residual,
+            "fit_percent": self.fit_percent,
+            "step": self.step,
+            "kind": self.kind,
+            "thrust_e": self.thrust_e,
+            "dt": self.dt,
+            "max_rate": self.max_rate,
+            "resolved": self.resolved,
+            "adequate": self.adequate,
+            "accel_per_lbf": dict(self.accel_per_lbf),
+        }
 
 
 def _first_order(t: np.ndarray, gain: float, T: float, delay: float) -> np.ndarray:
@@ -161,8 +187,9 @@ def _first_order(t: np.ndarray, gain: float, T: float, delay: float) -> np.ndarr
     return gain * -np.expm1(-tt / T)
 
 
-def fit_first_order(time, thrust, step: float, *, delay: bool = False
-                    ) -> tuple[float, float, float, float, float]:
+def fit_first_order(
+    time, thrust, step: float, *, delay: bool = False
+) -> tuple[float, float, float, float, float]:
     """Least-squares fit of ``τ(t) = kτ ε (1 − exp(−(t − d)/Tτ))`` to a recorded step.
 
     Parameters
@@ -183,8 +210,10 @@ def fit_first_order(time, thrust, step: float, *, delay: bool = False
     y = np.asarray(thrust, dtype=float)
     final = y[-1]
     if step == 0 or final == 0:
-        raise LinvalError("cannot fit an engine lag to a step that did not change the thrust "
-                          f"(step {step:g}, final change {final:g} lbf)")
+        raise LinvalError(
+            "cannot fit an engine lag to a step that did not change the thrust "
+            f"(step {step:g}, final change {final:g} lbf)"
+        )
     k0 = final / step
     i63 = int(np.argmax(np.abs(y) >= (1 - math.exp(-1)) * abs(final)))
     dt = float(t[1] - t[0]) if t.size > 1 else 1.0
@@ -198,8 +227,12 @@ def fit_first_order(time, thrust, step: float, *, delay: bool = False
         from scipy.optimize import least_squares  # here: scipy.optimize costs ~0.4 s to import
 
         p0 = [k0, T0, 0.0]
-        sol = least_squares(residual, p0, bounds=([-np.inf, dt * 1e-3, 0.0],
-                                                  [np.inf, np.inf, float(t[-1])]), x_scale="jac")
+        sol = least_squares(
+            residual,
+            p0,
+            bounds=([-np.inf, dt * 1e-3, 0.0], [np.inf, np.inf, float(t[-1])]),
+            x_scale="jac",
+        )
         x = sol.x
     else:
         from linval.nonlinear._lagfit import fit_lag
@@ -263,9 +296,15 @@ def _fly_frames(session: Session, n: int) -> np.ndarray:
     return _thrust_sum(_fly_reads(session, _thrust_props(session), n))
 
 
-def _run_until_settled(session: Session, thrust, base: float, duration: float | None,
-                       scale: float = 0.0, rtol: float = SETTLE_RTOL,
-                       min_duration: float = MIN_DURATION) -> np.ndarray:
+def _run_until_settled(
+    session: Session,
+    thrust,
+    base: float,
+    duration: float | None,
+    scale: float = 0.0,
+    rtol: float = SETTLE_RTOL,
+    min_duration: float = MIN_DURATION,
+) -> np.ndarray:
     """Run frames recording ``thrust() − base`` until settled (or for ``duration`` [s]).
 
     Settled: the last :data:`SETTLE_WINDOW` changed it by at most
@@ -285,15 +324,15 @@ def _run_until_settled(session: Session, thrust, base: float, duration: float | 
         # the frames up to the next settling check (a whole number of windows) or the end
         end = min(n_max, (k // window + 1) * window)
         part = _fly_frames(session, end - k) - base
-        y[k + 1:end + 1] = part
+        y[k + 1 : end + 1] = part
         # the running maximum, NaN skipped as max(peak, nan) skips it
         peak = max(peak, float(np.fmax.reduce(np.abs(part))))
         k = end
         if duration is None and k >= n_min and k % window == 0:
             change = abs(y[k] - y[k - window])
-            if change <= rtol * max(scale, peak, 1e-9) and k >= TAIL_FACTOR * _k63(y[:k + 1]):
+            if change <= rtol * max(scale, peak, 1e-9) and k >= TAIL_FACTOR * _k63(y[: k + 1]):
                 break
-    return y[:k + 1].copy()
+    return y[: k + 1].copy()
 
 
 def _k63(y: list[float]) -> int:
@@ -304,9 +343,15 @@ def _k63(y: list[float]) -> int:
     return int(np.argmax(arr >= (1 - math.exp(-1)) * arr[-1]))
 
 
-def identify_engine(session: Session, op: OperatingPoint, *, step: float = DEFAULT_STEP,
-                    duration: float | None = None, delay: bool = False,
-                    in_place: bool = False) -> EngineFit:
+def identify_engine(
+    session: Session,
+    op: OperatingPoint,
+    *,
+    step: float = DEFAULT_STEP,
+    duration: float | None = None,
+    delay: bool = False,
+    in_place: bool = False,
+) -> EngineFit:
     """Fit ``kτ, Tτ`` of all engines together from a throttle step with the airframe frozen.
 
     Parameters
@@ -345,12 +390,19 @@ def identify_engine(session: Session, op: OperatingPoint, *, step: float = DEFAU
     th0 = [float(v) for v in op.controls["throttle"]]
     lo, hi = -min(th0), 1.0 - max(th0)
     if step == 0 or not lo <= step <= hi or not math.isfinite(step):
-        raise ConfigError(None, "step", f"throttle step {step:g} does not fit the trim throttle "
-                          f"{min(th0):.4f}..{max(th0):.4f} of {op.label}; use a non-zero step "
-                          f"in {lo:+.4f}..{hi:+.4f}")
+        raise ConfigError(
+            None,
+            "step",
+            f"throttle step {step:g} does not fit the trim throttle "
+            f"{min(th0):.4f}..{max(th0):.4f} of {op.label}; use a non-zero step "
+            f"in {lo:+.4f}..{hi:+.4f}",
+        )
     if duration is not None and not (math.isfinite(duration) and duration > 2 * session.dt):
-        raise ConfigError(None, "duration", f"duration must be a positive time [s] longer "
-                          f"than two frames, got {duration!r}")
+        raise ConfigError(
+            None,
+            "duration",
+            f"duration must be a positive time [s] longer than two frames, got {duration!r}",
+        )
     if in_place:
         ensure_at_trim(session, op)
     else:
@@ -378,8 +430,15 @@ def identify_engine(session: Session, op: OperatingPoint, *, step: float = DEFAU
             n.set_double_value(v)
         try:
             if in_place:
-                _run_until_settled(session, thrust, T_e, None, scale=abs(y[-1]),
-                                   rtol=RESTORE_RTOL, min_duration=SETTLE_WINDOW)
+                _run_until_settled(
+                    session,
+                    thrust,
+                    T_e,
+                    None,
+                    scale=abs(y[-1]),
+                    rtol=RESTORE_RTOL,
+                    min_duration=SETTLE_WINDOW,
+                )
         finally:
             session.set(_FREEZE, 1.0)
             if fuel is not None:
@@ -388,16 +447,36 @@ def identify_engine(session: Session, op: OperatingPoint, *, step: float = DEFAU
     k, T, d, rms, fit = fit_first_order(t, y, step, delay=delay)
     dT = y[-1]
     per_lbf = (a1 - a0) / dT
-    return EngineFit(k_tau=k, T_tau=T, delay=d, rms_residual=rms, fit_percent=fit, step=step,
-                     kind=_engine_kind(session), time=t, thrust=y, thrust_e=T_e, dt=session.dt,
-                     max_rate=float(np.max(np.abs(np.diff(y))) / session.dt),
-                     accel_per_lbf={"x_tau": float(per_lbf[0]), "z_tau": float(per_lbf[1]),
-                                    "m_tau": float(per_lbf[2])})
+    return EngineFit(
+        k_tau=k,
+        T_tau=T,
+        delay=d,
+        rms_residual=rms,
+        fit_percent=fit,
+        step=step,
+        kind=_engine_kind(session),
+        time=t,
+        thrust=y,
+        thrust_e=T_e,
+        dt=session.dt,
+        max_rate=float(np.max(np.abs(np.diff(y))) / session.dt),
+        accel_per_lbf={
+            "x_tau": float(per_lbf[0]),
+            "z_tau": float(per_lbf[1]),
+            "m_tau": float(per_lbf[2]),
+        },
+    )
 
 
-def engine_sweep(session: Session, op: OperatingPoint, steps=SWEEP_STEPS, *,
-                 duration: float | None = None, delay: bool = False,
-                 in_place: bool = False) -> list[EngineFit]:
+def engine_sweep(
+    session: Session,
+    op: OperatingPoint,
+    steps=SWEEP_STEPS,
+    *,
+    duration: float | None = None,
+    delay: bool = False,
+    in_place: bool = False,
+) -> list[EngineFit]:
     """:func:`identify_engine` at each throttle step, to show how ``kτ, Tτ`` depend on it.
 
     Steps that would push the throttle outside 0..1 at this trim are skipped (compare the
@@ -424,8 +503,11 @@ def engine_sweep(session: Session, op: OperatingPoint, steps=SWEEP_STEPS, *,
     lo, hi = -min(th0), 1.0 - max(th0)
     work = session if in_place else scratch_session(session, op)
     # one scratch session for all steps: each step returns the engine to the trim in place
-    return [identify_engine(work, op, step=s, duration=duration, delay=delay, in_place=True)
-            for s in steps if s != 0 and lo <= s <= hi]
+    return [
+        identify_engine(work, op, step=s, duration=duration, delay=delay, in_place=True)
+        for s in steps
+        if s != 0 and lo <= s <= hi
+    ]
 
 
 # =============================================================================================
@@ -511,8 +593,9 @@ def propeller_info(session: Session, index: int) -> PropellerInfo | None:
     if not eng.propeller:
         return None
     info = session.info
-    path = _find_file(eng.thruster, _search_dirs(Path(info.path), info.based_on, "Engines",
-                                                 "engine"))
+    path = _find_file(
+        eng.thruster, _search_dirs(Path(info.path), info.based_on, "Engines", "engine")
+    )
     if path is None:
         return None
     root = ET.parse(path).getroot()
@@ -521,8 +604,9 @@ def propeller_info(session: Session, index: int) -> PropellerInfo | None:
         text = root.findtext(tag)
         return float(text) if text is not None and text.strip() else 0.0
 
-    return PropellerInfo(eng.thruster, num("minpitch"), num("maxpitch"), num("minrpm"),
-                         num("maxrpm"))
+    return PropellerInfo(
+        eng.thruster, num("minpitch"), num("maxpitch"), num("minrpm"), num("maxrpm")
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -649,26 +733,39 @@ class PropellerSpeedFit:
 
     def to_dict(self) -> dict:
         """JSON-ready."""
-        return {"states": list(self.states), "units": dict(self.units),
-                "A": self.A.tolist(), "b": self.b.tolist(), "E": self.E.tolist(),
-                "K": self.K.tolist(), "c_tau": self.c_tau.tolist(),
-                "thrust_uwqh": self.thrust_uwqh.tolist(),
-                "accel_uwqh": self.accel_uwqh.tolist(),
-                "residual": self.residual, "x_e": dict(self.x_e),
-                "amplitudes": dict(self.amplitudes), "dt": self.dt,
-                "n_engines": self.n_engines, "k_tau": self.k_tau,
-                "K_lat": None if self.K_lat is None else self.K_lat.tolist(),
-                "b_lat": None if self.b_lat is None else self.b_lat.tolist(),
-                "rpm_per_throttle": self.rpm_per_throttle,
-                "rpm_per_speed": self.rpm_per_speed,
-                "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues]}
+        return {
+            "states": list(self.states),
+            "units": dict(self.units),
+            "A": self.A.tolist(),
+            "b": self.b.tolist(),
+            "E": self.E.tolist(),
+            "K": self.K.tolist(),
+            "c_tau": self.c_tau.tolist(),
+            "thrust_uwqh": self.thrust_uwqh.tolist(),
+            "accel_uwqh": self.accel_uwqh.tolist(),
+            "residual": self.residual,
+            "x_e": dict(self.x_e),
+            "amplitudes": dict(self.amplitudes),
+            "dt": self.dt,
+            "n_engines": self.n_engines,
+            "k_tau": self.k_tau,
+            "K_lat": None if self.K_lat is None else self.K_lat.tolist(),
+            "b_lat": None if self.b_lat is None else self.b_lat.tolist(),
+            "rpm_per_throttle": self.rpm_per_throttle,
+            "rpm_per_speed": self.rpm_per_speed,
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+        }
 
 
-def identify_propeller_speed(session: Session, op: OperatingPoint, *,
-                             throttle: float = PROP_ID_THROTTLE,
-                             speed_rel: float = PROP_ID_SPEED_REL,
-                             height_ft: float = PROP_ID_HEIGHT_FT,
-                             duration: float = PROP_ID_DURATION) -> PropellerSpeedFit:
+def identify_propeller_speed(
+    session: Session,
+    op: OperatingPoint,
+    *,
+    throttle: float = PROP_ID_THROTTLE,
+    speed_rel: float = PROP_ID_SPEED_REL,
+    height_ft: float = PROP_ID_HEIGHT_FT,
+    duration: float = PROP_ID_DURATION,
+) -> PropellerSpeedFit:
     """Linearise the engine and propeller of a fixed-pitch propeller aircraft.
 
     The airframe is frozen at the trim (``FGPropagate`` off) and, one at a time, the throttle
@@ -726,8 +823,7 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         # a fresh trimmed instance (a clone and a trim): the engine starts exactly at the trim
         w = scratch_session(session, op)
         xnodes = [w.node(_RPM.format(i=0))] + ([w.node(_MAP.format(i=0))] if piston else [])
-        x_e.update({s: float(x.get_double_value()) for s, x in zip(states, xnodes,
-                                                                    strict=True)})
+        x_e.update({s: float(x.get_double_value()) for s, x in zip(states, xnodes, strict=True)})
         thrust = _thrust_reader(w)
         acc_nodes = [w.node(p) for p in _ACC6]  # u̇ v̇ ẇ ṗ q̇ ṙ: the torque rolls and yaws
         w.set_if_present(_FUEL_FREEZE, 1.0)
@@ -735,16 +831,20 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
         total = frames * len(amps)
         rows = np.empty((total + 1, len(states) + 1 + len(_ACC6)))
         v = np.zeros((total + 1, len(amps)))
-        props = ([_RPM.format(i=0)] + ([_MAP.format(i=0)] if piston else [])
-                 + _thrust_props(w) + list(_ACC6))
+        props = (
+            [_RPM.format(i=0)]
+            + ([_MAP.format(i=0)] if piston else [])
+            + _thrust_props(w)
+            + list(_ACC6)
+        )
         n_thrust = w.n_engines
         offsets: dict[str, float] = {}
         snap.evaluate()
 
         def read(k):
-            rows[k, :len(states)] = [x.get_double_value() for x in xnodes]
+            rows[k, : len(states)] = [x.get_double_value() for x in xnodes]
             rows[k, len(states)] = thrust()
-            rows[k, len(states) + 1:] = [m.get_double_value() for m in acc_nodes]
+            rows[k, len(states) + 1 :] = [m.get_double_value() for m in acc_nodes]
 
         read(0)
         try:
@@ -761,12 +861,13 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
                 # the frames flown by the flights' recording loop, each read after its run()
                 # as read() reads (the thrust summed from 0 in engine order, as thrust() sums)
                 got = _fly_reads(w, props, frames)
-                rows[k + 1:k + frames + 1, :len(states)] = got[:, :len(states)]
-                rows[k + 1:k + frames + 1, len(states)] = _thrust_sum(
-                    got[:, len(states):len(states) + n_thrust])
-                rows[k + 1:k + frames + 1, len(states) + 1:] = got[:, len(states) + n_thrust:]
-                v[k + 1:k + frames + 1] = v[k]
-                v[k + 1:k + frames + 1, j] = sign * a
+                rows[k + 1 : k + frames + 1, : len(states)] = got[:, : len(states)]
+                rows[k + 1 : k + frames + 1, len(states)] = _thrust_sum(
+                    got[:, len(states) : len(states) + n_thrust]
+                )
+                rows[k + 1 : k + frames + 1, len(states) + 1 :] = got[:, len(states) + n_thrust :]
+                v[k + 1 : k + frames + 1] = v[k]
+                v[k + 1 : k + frames + 1, j] = sign * a
                 k += frames
         finally:
             for node, th in zip(_throttle_nodes(w), th0, strict=True):
@@ -793,7 +894,7 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
     # thrust, u̇, ẇ, q̇ (from the previous rpm), and v̇, ṗ, ṙ: the propeller's torque reaction
     # −sense·P/Ω reads this frame's engine power, so the lateral rows regress on this frame's
     # manifold pressure too (the rpm row's regressors); their ε column is a direct term
-    acc = r[1:, ne + 1:]
+    acc = r[1:, ne + 1 :]
     out = [np.column_stack([r[1:, ne], acc[:, [_ROW6["u"], _ROW6["w"], _ROW6["q"]]]])]
     out_lat = [acc[:, [_ROW6["v"], _ROW6["p"], _ROW6["r"]]]]
     reg_lat = reg_rpm
@@ -837,7 +938,8 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
             f"{session.name}: the engine and propeller do not behave as a linear system in "
             f"{', '.join(states)} (regression residual {100 * residual:.2g} % of the signal, "
             f"limit {100 * PROP_ID_MAX_RESIDUAL:.2g} %); linval has no propeller-speed model "
-            "for it")
+            "for it"
+        )
     K = np.zeros((3, ne))
     K[:, 0] = c_out[0, 1:]
     K_lat = c_lat[:ne].T.copy()  # (3, ne): v̇, ṗ, ṙ per rpm[, map]
@@ -845,11 +947,24 @@ def identify_propeller_speed(session: Session, op: OperatingPoint, *,
     c_tau[0] = c_out[0, 0]
     units = {"rpm": "rpm", "map": "inHg"}
     return PropellerSpeedFit(
-        states=states, units={s: units[s] for s in states}, A=A, b=Bv[:, 0].copy(),
-        E=Bv[:, 1:].copy(), K=K, c_tau=c_tau, thrust_uwqh=c_out[2:, 0].copy(),
-        accel_uwqh=c_out[2:, 1:].T.copy(), residual=residual, x_e=x_e, amplitudes=amps,
-        dt=dt, n_engines=n, K_lat=K_lat, b_lat=c_lat[ne].copy(),
-        accel_lat_uwqh=c_lat[ne + 1:].T.copy())
+        states=states,
+        units={s: units[s] for s in states},
+        A=A,
+        b=Bv[:, 0].copy(),
+        E=Bv[:, 1:].copy(),
+        K=K,
+        c_tau=c_tau,
+        thrust_uwqh=c_out[2:, 0].copy(),
+        accel_uwqh=c_out[2:, 1:].T.copy(),
+        residual=residual,
+        x_e=x_e,
+        amplitudes=amps,
+        dt=dt,
+        n_engines=n,
+        K_lat=K_lat,
+        b_lat=c_lat[ne].copy(),
+        accel_lat_uwqh=c_lat[ne + 1 :].T.copy(),
+    )
 
 
 def torque_couples_axes(session: Session, engine: EngineModel) -> bool:
@@ -860,9 +975,11 @@ def torque_couples_axes(session: Session, engine: EngineModel) -> bool:
     validates such an aircraft with the 6-DoF model (docs/linearize.md)."""
     if getattr(engine, "propeller", None) is None:
         return False
-    return any(session.get(f"propulsion/engine[{i}]/propeller-sense") != 0
-               for i in range(session.n_engines)
-               if session.has(f"propulsion/engine[{i}]/propeller-sense"))
+    return any(
+        session.get(f"propulsion/engine[{i}]/propeller-sense") != 0
+        for i in range(session.n_engines)
+        if session.has(f"propulsion/engine[{i}]/propeller-sense")
+    )
 
 
 def check_propeller_model(session: Session) -> None:
@@ -877,8 +994,10 @@ def check_propeller_model(session: Session) -> None:
     """
     for e in session.engines:
         if not e.propeller:
-            raise EngineModelError(f"{session.name}: engine {e.index} ({e.kind}, thruster "
-                                   f"{e.thruster!r}) has no propeller")
+            raise EngineModelError(
+                f"{session.name}: engine {e.index} ({e.kind}, thruster "
+                f"{e.thruster!r}) has no propeller"
+            )
         p = propeller_info(session, e.index)
         if p is not None and p.governed:
             raise EngineModelError(
@@ -888,12 +1007,14 @@ def check_propeller_model(session: Session) -> None:
                 "by (rpm error)/10 deg every frame, an integral loop whose gain scales with "
                 "1/dt, and the first-order thrust lag of such an engine has a gain of the wrong "
                 "sign; linval has no linear model of it and refuses rather than validate a "
-                "wrong one")
+                "wrong one"
+            )
         if e.kind not in ("piston", "electric"):
             raise EngineModelError(
                 f"{session.name}: engine {e.index} is a {e.kind} engine driving a propeller; "
                 "linval's propeller-speed model covers piston and electric engines with "
-                "fixed-pitch propellers")
+                "fixed-pitch propellers"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -939,14 +1060,26 @@ class SpoolFacts:
         return abs(self.k_tau * a) / (2.0 * R) if R > 0 else float("nan")
 
     def to_dict(self) -> dict:
-        return {"rate_up": self.rate_up, "rate_down": self.rate_down, "k_tau": self.k_tau,
-                "T_tau_small": self.T_tau_small, "dt": self.dt,
-                "within_frame_step": self.within_frame_step,
-                "lag_resolved": self.lag_resolved, "curve": [dict(c) for c in self.curve]}
+        return {
+            "rate_up": self.rate_up,
+            "rate_down": self.rate_down,
+            "k_tau": self.k_tau,
+            "T_tau_small": self.T_tau_small,
+            "dt": self.dt,
+            "within_frame_step": self.within_frame_step,
+            "lag_resolved": self.lag_resolved,
+            "curve": [dict(c) for c in self.curve],
+        }
 
 
-def identify_spool(session: Session, op: OperatingPoint, small: EngineFit, *,
-                   steps=SPOOL_STEPS, in_place: bool = False) -> SpoolFacts:
+def identify_spool(
+    session: Session,
+    op: OperatingPoint,
+    small: EngineFit,
+    *,
+    steps=SPOOL_STEPS,
+    in_place: bool = False,
+) -> SpoolFacts:
     """Rate limits and the amplitude-dependent lag T_τ(a) of a turbine (airframe frozen).
 
     ``steps=()`` measures the rate limits only (two steps of :data:`SPOOL_RATE_DURATION`,
@@ -965,19 +1098,36 @@ def identify_spool(session: Session, op: OperatingPoint, small: EngineFit, *,
             continue
         rates[sign] = _max_thrust_rate(work, op, a)
     k = small.k_tau
-    R = min(r for r in rates.values() if math.isfinite(r)) if any(
-        math.isfinite(r) for r in rates.values()) else float("nan")
-    facts = SpoolFacts(rates[1.0], rates[-1.0], k, small.T_tau, small.dt,
-                       R * small.dt / abs(k) if k else float("nan"), ())
+    R = (
+        min(r for r in rates.values() if math.isfinite(r))
+        if any(math.isfinite(r) for r in rates.values())
+        else float("nan")
+    )
+    facts = SpoolFacts(
+        rates[1.0],
+        rates[-1.0],
+        k,
+        small.T_tau,
+        small.dt,
+        R * small.dt / abs(k) if k else float("nan"),
+        (),
+    )
     curve = []
     for s in steps:
         for a in (s, -s):
             if not lo <= a <= hi:
                 continue
             f = identify_engine(work, op, step=a, in_place=True)
-            curve.append({"step": a, "T_tau": f.T_tau, "k_tau": f.k_tau,
-                          "fit_percent": f.fit_percent, "T_eq": facts.T_eq(a),
-                          "resolved": f.resolved})
+            curve.append(
+                {
+                    "step": a,
+                    "T_tau": f.T_tau,
+                    "k_tau": f.k_tau,
+                    "fit_percent": f.fit_percent,
+                    "T_eq": facts.T_eq(a),
+                    "resolved": f.resolved,
+                }
+            )
     return replace(facts, curve=tuple(curve))
 
 
@@ -1008,8 +1158,15 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v)
         try:  # back: a turbine returns exactly (a ramp); anything else to RESTORE_RTOL
-            _run_until_settled(session, thrust, T_e, None, scale=abs(last - T_e),
-                               rtol=RESTORE_RTOL, min_duration=SETTLE_WINDOW)
+            _run_until_settled(
+                session,
+                thrust,
+                T_e,
+                None,
+                scale=abs(last - T_e),
+                rtol=RESTORE_RTOL,
+                min_duration=SETTLE_WINDOW,
+            )
         finally:
             session.set(_FREEZE, 1.0)
             if fuel is not None:
@@ -1067,19 +1224,27 @@ class EngineModel:
         if self.model == MODEL_PROPELLER:
             p = self.propeller
             eig = ", ".join(_fmt_root(z) for z in _upper(p.eigenvalues))
-            return (f"propeller speed: states {', '.join(p.states)}; roots {eig} 1/s; "
-                    f"k_tau {p.k_tau:.5g} lbf; {p.rpm_per_speed:.3g} rpm per ft/s; fit "
-                    f"{self.model_fit_percent:.1f} % at a {lag.step:g} throttle step")
+            return (
+                f"propeller speed: states {', '.join(p.states)}; roots {eig} 1/s; "
+                f"k_tau {p.k_tau:.5g} lbf; {p.rpm_per_speed:.3g} rpm per ft/s; fit "
+                f"{self.model_fit_percent:.1f} % at a {lag.step:g} throttle step"
+            )
         if self.static_gain:
-            text = (f"k_tau {lag.k_tau:.5g} lbf, static gain — lag not resolved at dt "
-                    f"({lag.dt:.4g} s; fit {lag.fit_percent:.1f} % at a {lag.step:g} step)")
+            text = (
+                f"k_tau {lag.k_tau:.5g} lbf, static gain — lag not resolved at dt "
+                f"({lag.dt:.4g} s; fit {lag.fit_percent:.1f} % at a {lag.step:g} step)"
+            )
         else:
-            text = (f"k_tau {lag.k_tau:.5g} lbf, T_tau {lag.T_tau:.4g} s (first-order fit "
-                    f"{lag.fit_percent:.1f} % at a {lag.step:g} throttle step)")
+            text = (
+                f"k_tau {lag.k_tau:.5g} lbf, T_tau {lag.T_tau:.4g} s (first-order fit "
+                f"{lag.fit_percent:.1f} % at a {lag.step:g} throttle step)"
+            )
         if self.spool is not None:
             s = self.spool
-            text += (f"; spool rate limits +{s.rate_up:.4g} / −{s.rate_down:.4g} lbf/s, "
-                     f"ramp within one frame below a {s.within_frame_step:.3g} step")
+            text += (
+                f"; spool rate limits +{s.rate_up:.4g} / −{s.rate_down:.4g} lbf/s, "
+                f"ramp within one frame below a {s.within_frame_step:.3g} step"
+            )
         return text
 
     def rise_time(self, step: float) -> float:
@@ -1120,10 +1285,17 @@ class EngineModel:
         d = self.lag.to_dict()
         d["model_fit_percent"] = self.model_fit_percent
         d["rise_time_10_90"] = self.rise_time(self.lag.step)
-        d.update({"model": self.model, "reason": self.reason, "states": list(self.states),
-                  "static_gain": self.static_gain, "description": self.describe(),
-                  "propeller": None if self.propeller is None else self.propeller.to_dict(),
-                  "spool": None if self.spool is None else self.spool.to_dict()})
+        d.update(
+            {
+                "model": self.model,
+                "reason": self.reason,
+                "states": list(self.states),
+                "static_gain": self.static_gain,
+                "description": self.describe(),
+                "propeller": None if self.propeller is None else self.propeller.to_dict(),
+                "spool": None if self.spool is None else self.spool.to_dict(),
+            }
+        )
         if self.static_gain:
             d["T_tau_display"] = "static gain — lag not resolved at dt"
         return d
@@ -1147,9 +1319,15 @@ def _fmt_root(z: complex) -> str:
     return f"{z.real:.4g} ± {abs(z.imag):.4g}j" if z.imag else f"{z.real:.4g}"
 
 
-def identify_engine_model(session: Session, op: OperatingPoint, *, step: float,
-                          spool: bool = True, curve: bool = True,
-                          in_place: bool = False) -> EngineModel:
+def identify_engine_model(
+    session: Session,
+    op: OperatingPoint,
+    *,
+    step: float,
+    spool: bool = True,
+    curve: bool = True,
+    in_place: bool = False,
+) -> EngineModel:
     """Choose and identify the engine model of ``op`` (see :class:`EngineModel`).
 
     * piston or electric engines with fixed-pitch propellers: the propeller-speed model;
@@ -1171,21 +1349,33 @@ def identify_engine_model(session: Session, op: OperatingPoint, *, step: float,
         check_propeller_model(session)
         lag = identify_engine(session, op, step=step, in_place=in_place)
         prop = identify_propeller_speed(session, op)
-        return EngineModel(MODEL_PROPELLER, lag, propeller=prop,
-                           reason="fixed-pitch propeller: thrust follows propeller speed, "
-                           "which has its own torque-balance dynamics")
+        return EngineModel(
+            MODEL_PROPELLER,
+            lag,
+            propeller=prop,
+            reason="fixed-pitch propeller: thrust follows propeller speed, "
+            "which has its own torque-balance dynamics",
+        )
     lag = identify_engine(session, op, step=step, in_place=in_place)
     if kinds == {"turbine"}:
-        facts = (identify_spool(session, op, lag, steps=SPOOL_STEPS if curve else (),
-                                in_place=in_place) if spool else None)
-        return EngineModel(MODEL_SPOOL, lag, spool=facts,
-                           reason="turbine: N2 seeks its target at a fixed rate; the small-"
-                           "signal tangent is the fastest lag")
+        facts = (
+            identify_spool(session, op, lag, steps=SPOOL_STEPS if curve else (), in_place=in_place)
+            if spool
+            else None
+        )
+        return EngineModel(
+            MODEL_SPOOL,
+            lag,
+            spool=facts,
+            reason="turbine: N2 seeks its target at a fixed rate; the small-"
+            "signal tangent is the fastest lag",
+        )
     return EngineModel(MODEL_LAG, lag, reason=f"{'+'.join(sorted(kinds))}: first-order lag")
 
 
-def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedFit, *,
-                              height: bool = True):
+def augmented_propeller_model(
+    op: OperatingPoint, airframe, fit: PropellerSpeedFit, *, height: bool = True
+):
     """The augmented model with the propeller-speed engine (states ``u, w, q, theta, h,
     rpm[, map]``; inputs ``eta, epsilon``; outputs ``u, w, alpha, q, theta, h, gamma, tau``
     and the engine states).
@@ -1212,12 +1402,23 @@ def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedF
         rows = tuple(sorted(_ROW6, key=_ROW6.get))
         direct = np.zeros(6)
         direct[[_ROW6["v"], _ROW6["p"], _ROW6["r"]]] = fit.b_lat
-        m = add_engine_states(m, fit.states, fit.A, fit.b, E, fit.K6, fit.c_tau,
-                              units=fit.units, kind=MODEL_PROPELLER, K_rows=rows,
-                              direct=direct)
+        m = add_engine_states(
+            m,
+            fit.states,
+            fit.A,
+            fit.b,
+            E,
+            fit.K6,
+            fit.c_tau,
+            units=fit.units,
+            kind=MODEL_PROPELLER,
+            K_rows=rows,
+            direct=direct,
+        )
     else:
-        m = add_engine_states(m, fit.states, fit.A, fit.b, E, fit.K, fit.c_tau,
-                              units=fit.units, kind=MODEL_PROPELLER)
+        m = add_engine_states(
+            m, fit.states, fit.A, fit.b, E, fit.K, fit.c_tau, units=fit.units, kind=MODEL_PROPELLER
+        )
     # the propeller's thrust at fixed rpm changes with q too (it sees u + q z_p); u, w and h
     # terms are added with the rest of JSBSim's coupling (linval.validate)
     C = m.C
@@ -1231,8 +1432,17 @@ def augmented_propeller_model(op: OperatingPoint, airframe, fit: PropellerSpeedF
     order = ["u", "w", "alpha", "q", "theta", "h", "gamma", "tau", *fit.states]
     rows = [m.output_index(o) for o in order]
     return LinearModel.from_matrices(
-        m.A, m.B, m.C[rows], m.D[rows], states=m.states, inputs=m.inputs, outputs=order,
-        units=m.units, name=f"{op.label} (JSBSim, augmented, propeller speed)" if "p" not in
-        m.states else f"{op.label} (JSBSim, 6-DoF augmented, propeller speed; the propeller's "
+        m.A,
+        m.B,
+        m.C[rows],
+        m.D[rows],
+        states=m.states,
+        inputs=m.inputs,
+        outputs=order,
+        units=m.units,
+        name=f"{op.label} (JSBSim, augmented, propeller speed)"
+        if "p" not in m.states
+        else f"{op.label} (JSBSim, 6-DoF augmented, propeller speed; the propeller's "
         "torque couples the axes)",
-        condition={**m.condition, "engine": fit, "axes_coupled": "p" in m.states})
+        condition={**m.condition, "engine": fit, "axes_coupled": "p" in m.states},
+    )

@@ -74,13 +74,24 @@ _LATERAL_CONTROLS = {
 #: JSBSim properties read for each channel (``tau`` sums the engines, ``az`` divides the body
 #: z force without gravity by the mass: the specific force at the c.g., down positive).
 _READ = {
-    "u": "velocities/u-fps", "w": "velocities/w-fps", "alpha": "aero/alpha-rad",
-    "q": "velocities/q-rad_sec", "theta": "attitude/theta-rad", "h": "position/h-sl-ft",
-    "gamma": "flight-path/gamma-rad", "az": "forces/fbz-total-lbs", "V": "velocities/vt-fps",
+    "u": "velocities/u-fps",
+    "w": "velocities/w-fps",
+    "alpha": "aero/alpha-rad",
+    "q": "velocities/q-rad_sec",
+    "theta": "attitude/theta-rad",
+    "h": "position/h-sl-ft",
+    "gamma": "flight-path/gamma-rad",
+    "az": "forces/fbz-total-lbs",
+    "V": "velocities/vt-fps",
     "eta": "fcs/elevator-pos-rad",
-    "beta": "aero/beta-rad", "p": "velocities/p-rad_sec", "r": "velocities/r-rad_sec",
-    "phi": "attitude/phi-rad", "psi": "attitude/psi-rad", "ay": "forces/fby-total-lbs",
-    "xi": "fcs/left-aileron-pos-rad", "zeta": "fcs/rudder-pos-rad",
+    "beta": "aero/beta-rad",
+    "p": "velocities/p-rad_sec",
+    "r": "velocities/r-rad_sec",
+    "phi": "attitude/phi-rad",
+    "psi": "attitude/psi-rad",
+    "ay": "forces/fby-total-lbs",
+    "xi": "fcs/left-aileron-pos-rad",
+    "zeta": "fcs/rudder-pos-rad",
 }
 
 #: Rows of the recorded array: CHANNELS in order (tau's row holds the first thrust read; the
@@ -143,10 +154,17 @@ def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
     asymmetric scale's corner) and those that reach ±1 (the clip).
     """
     if not session.has("fcs/elevator-pos-rad"):
-        raise PropertyError(f"{session.name} has no fcs/elevator-pos-rad; linval can only fly "
-                            "aircraft whose elevator is in radians (see `linval aircraft`)")
-    return _surface_map(session, op, "fcs/elevator-cmd-norm", "fcs/elevator-pos-rad",
-                        op.controls["pitch_trim_cmd_norm"])
+        raise PropertyError(
+            f"{session.name} has no fcs/elevator-pos-rad; linval can only fly "
+            "aircraft whose elevator is in radians (see `linval aircraft`)"
+        )
+    return _surface_map(
+        session,
+        op,
+        "fcs/elevator-cmd-norm",
+        "fcs/elevator-pos-rad",
+        op.controls["pitch_trim_cmd_norm"],
+    )
 
 
 def lateral_map(session: Session, op: OperatingPoint, which: str) -> ElevatorMap:
@@ -155,9 +173,11 @@ def lateral_map(session: Session, op: OperatingPoint, which: str) -> ElevatorMap
     cmd, pos, trim_prop = _LATERAL_CONTROLS[which]
     for prop in (cmd, pos):
         if not session.has(prop):
-            raise PropertyError(f"{session.name} has no {prop}; linval cannot fly "
-                                f"{'an aileron' if which == 'xi' else 'a rudder'} input in "
-                                "radians on it")
+            raise PropertyError(
+                f"{session.name} has no {prop}; linval cannot fly "
+                f"{'an aileron' if which == 'xi' else 'a rudder'} input in "
+                "radians on it"
+            )
     cached = session.cache.get(("surface_map", cmd, op.condition, op.dt))
     if cached is not None:
         return cached
@@ -166,8 +186,9 @@ def lateral_map(session: Session, op: OperatingPoint, which: str) -> ElevatorMap
     return _surface_map(session, op, cmd, pos, trim_cmd)
 
 
-def lateral_surface_travel(session: Session, op: OperatingPoint,
-                           which: str) -> tuple[float, float, float]:
+def lateral_surface_travel(
+    session: Session, op: OperatingPoint, which: str
+) -> tuple[float, float, float]:
     """``(trim position, lowest, highest)`` of the aileron (``"xi"``) or rudder (``"zeta"``)
     surface at ``op`` [rad] (the map's reachable range; cached with it)."""
     smap = lateral_map(session, op, which)
@@ -179,15 +200,17 @@ def lateral_surface_travel(session: Session, op: OperatingPoint,
     return session.cache[key], lo, hi
 
 
-def _surface_map(session: Session, op: OperatingPoint, cmd_prop: str, pos_prop: str,
-                 trim_cmd: float) -> ElevatorMap:
+def _surface_map(
+    session: Session, op: OperatingPoint, cmd_prop: str, pos_prop: str, trim_cmd: float
+) -> ElevatorMap:
     """Probe ``cmd_prop`` → ``pos_prop`` with the airframe frozen (cached per condition)."""
     key = ("surface_map", cmd_prop, op.condition, op.dt)
     cached = session.cache.get(key)
     if cached is not None:
         return cached
-    grid = np.concatenate([np.linspace(-1.0, 1.0, 41), [0.0, -trim_cmd, 1 - trim_cmd,
-                                                        -1 - trim_cmd]])
+    grid = np.concatenate(
+        [np.linspace(-1.0, 1.0, 41), [0.0, -trim_cmd, 1 - trim_cmd, -1 - trim_cmd]]
+    )
     grid = np.unique(np.clip(grid, -1.0, 1.0))
     restore_trim(session, op)
     cmd = session.node(cmd_prop)
@@ -217,7 +240,8 @@ def _surface_map(session: Session, op: OperatingPoint, cmd_prop: str, pos_prop: 
             f"{cmd_prop} does not move {pos_prop} on {session.name} "
             f"(it stays at {rad[0]:.4g} rad over the whole command range): its FCS drives "
             "another property, so linval cannot command the elevator in radians; pick an "
-            "aircraft with a direct pitch channel (`linval aircraft --direct`)")
+            "aircraft with a direct pitch channel (`linval aircraft --direct`)"
+        )
     emap = ElevatorMap(grid[keep], rad[keep])
     session.cache[key] = emap
     return emap
@@ -292,14 +316,20 @@ def envelope(session: Session, op: OperatingPoint) -> Envelope:
         d_lo, d_hi = ranges["aero/alpha-deg"]
         a_lo, a_hi = max(a_lo, math.radians(d_lo)), min(a_hi, math.radians(d_hi))
     m_hi = ranges.get("velocities/mach", (0.0, 0.0))[1]
-    terrain = session.get("position/terrain-elevation-asl-ft") if session.has(
-        "position/terrain-elevation-asl-ft") else 0.0
+    terrain = (
+        session.get("position/terrain-elevation-asl-ft")
+        if session.has("position/terrain-elevation-asl-ft")
+        else 0.0
+    )
     mach_max = max(m_hi, op.states["mach"] + OVERSPEED_MARGIN_MACH)
     env = Envelope(
-        alpha_min=max(a_lo, STALL_ALPHA_MIN), alpha_max=min(a_hi, STALL_ALPHA_MAX),
-        h_min_ft=terrain + GROUND_MARGIN_FT, mach_max=mach_max,
+        alpha_min=max(a_lo, STALL_ALPHA_MIN),
+        alpha_max=min(a_hi, STALL_ALPHA_MAX),
+        h_min_ft=terrain + GROUND_MARGIN_FT,
+        mach_max=mach_max,
         v_dev_max=DIVERGED_SPEED_FRACTION * op.V0,
-        v_max=mach_max * op.V0 / op.states["mach"])
+        v_max=mach_max * op.V0 / op.states["mach"],
+    )
     session.cache[key] = env
     return env
 
@@ -312,28 +342,38 @@ def _outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: floa
     """
     lo, hi = block.min(axis=0), block.max(axis=0)
     a, v, q = col["alpha"], col["V"], col["q"]
-    return bool(not (np.isfinite(lo).all() and np.isfinite(hi).all())
-                or hi[a] > env.alpha_max or lo[a] < env.alpha_min
-                or lo[col["h"]] < env.h_min_ft or hi[v] > env.v_max
-                or max(hi[v] - trim_v, trim_v - lo[v]) > env.v_dev_max
-                or max(hi[q], -lo[q]) > env.q_max)
+    return bool(
+        not (np.isfinite(lo).all() and np.isfinite(hi).all())
+        or hi[a] > env.alpha_max
+        or lo[a] < env.alpha_min
+        or lo[col["h"]] < env.h_min_ft
+        or hi[v] > env.v_max
+        or max(hi[v] - trim_v, trim_v - lo[v]) > env.v_dev_max
+        or max(hi[q], -lo[q]) > env.q_max
+    )
 
 
-def _first_violation(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float,
-                     t: np.ndarray):
+def _first_violation(
+    block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float, t: np.ndarray
+):
     """(index, kind, message) of the first sample in ``block`` outside ``env``, or None."""
     a, h = block[:, col["alpha"]], block[:, col["h"]]
     checks = (
         ("diverged", ~np.all(np.isfinite(block), axis=1), "non-finite state"),
-        ("stall", (a > env.alpha_max) | (a < env.alpha_min),
-         f"incidence left {math.degrees(env.alpha_min):.1f}..{math.degrees(env.alpha_max):.1f}"
-         " deg (stall or beyond the aerodynamic tables)"),
+        (
+            "stall",
+            (a > env.alpha_max) | (a < env.alpha_min),
+            f"incidence left {math.degrees(env.alpha_min):.1f}..{math.degrees(env.alpha_max):.1f}"
+            " deg (stall or beyond the aerodynamic tables)",
+        ),
         ("ground", h < env.h_min_ft, f"height fell below {env.h_min_ft:.0f} ft (ground)"),
-        ("overspeed", block[:, col["V"]] > env.v_max,
-         f"Mach exceeded {env.mach_max:.2f}"),
-        ("diverged", (np.abs(block[:, col["V"]] - trim_v) > env.v_dev_max)
-         | (np.abs(block[:, col["q"]]) > env.q_max),
-         f"speed moved by more than {env.v_dev_max:.0f} ft/s or |q| > {env.q_max:g} rad/s"),
+        ("overspeed", block[:, col["V"]] > env.v_max, f"Mach exceeded {env.mach_max:.2f}"),
+        (
+            "diverged",
+            (np.abs(block[:, col["V"]] - trim_v) > env.v_dev_max)
+            | (np.abs(block[:, col["q"]]) > env.q_max),
+            f"speed moved by more than {env.v_dev_max:.0f} ft/s or |q| > {env.q_max:g} rad/s",
+        ),
     )
     best = None
     for kind, bad, msg in checks:
@@ -383,21 +423,27 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     args = "".join(f", c{i}" for i in range(len(setters)))
     w = "; ".join(f"s{i}(c{i}[k])" for i in range(len(setters)))
     if sparse:
-        src = (f"def step(r0, r1, buf):\n"
-               f"    for r in range(r0, r1):\n"
-               f"        {'; '.join(['run()'] * every)}\n"
-               f"        pack(buf, r * {size}, {reads})\n")
+        src = (
+            f"def step(r0, r1, buf):\n"
+            f"    for r in range(r0, r1):\n"
+            f"        {'; '.join(['run()'] * every)}\n"
+            f"        pack(buf, r * {size}, {reads})\n"
+        )
     elif every == 1:
-        src = (f"def step(r0, r1, buf{args}):\n"
-               f"    for k in range(r0 - 1, r1 - 1):\n"
-               f"        {w}; run()\n"
-               f"        pack(buf, (k + 1) * {size}, {reads})\n")
+        src = (
+            f"def step(r0, r1, buf{args}):\n"
+            f"    for k in range(r0 - 1, r1 - 1):\n"
+            f"        {w}; run()\n"
+            f"        pack(buf, (k + 1) * {size}, {reads})\n"
+        )
     else:
-        src = (f"def step(r0, r1, buf{args}):\n"
-               f"    for r in range(r0, r1):\n"
-               f"        for k in range((r - 1) * {every}, r * {every}):\n"
-               f"            {w}; run()\n"
-               f"        pack(buf, r * {size}, {reads})\n")
+        src = (
+            f"def step(r0, r1, buf{args}):\n"
+            f"    for r in range(r0, r1):\n"
+            f"        for k in range((r - 1) * {every}, r * {every}):\n"
+            f"            {w}; run()\n"
+            f"        pack(buf, r * {size}, {reads})\n"
+        )
     exec(src, ns)
     return ns["step"]
 
@@ -416,11 +462,14 @@ def _c_stepper(setters, getters, run, every: int, sparse: bool):
     (``benchmarks/fly.py`` times validate's flight with both loops and prints the difference)."""
     c_step, setters, getters = _C_STEP, tuple(setters), tuple(getters)
     if sparse:
+
         def step(r0: int, r1: int, buf) -> None:
             c_step(run, (), getters, every, r0, r1, buf, ())
     else:
+
         def step(r0: int, r1: int, buf, *columns) -> None:
             c_step(run, setters, getters, every, r0, r1, buf, columns)
+
     return step
 
 
@@ -430,9 +479,13 @@ def _stepper(session: Session, setter_names, getter_names, every: int, sparse: b
     hit = session.cache.get(key)
     if hit is not None and hit[0] is session.fdm:
         return hit[1]
-    step = _make_stepper([session.node(c).set_double_value for c in setter_names],
-                         [session.node(c).get_double_value for c in getter_names],
-                         session.fdm.run, every, sparse=sparse)
+    step = _make_stepper(
+        [session.node(c).set_double_value for c in setter_names],
+        [session.node(c).get_double_value for c in getter_names],
+        session.fdm.run,
+        every,
+        sparse=sparse,
+    )
     session.cache[key] = (session.fdm, step)
     return step
 
@@ -456,9 +509,15 @@ class _CommandOverwritten(Exception):
     """The model itself wrote a command property during a sparse-write flight."""
 
 
-def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
-        record_dt: float | None = None, baseline: bool = False,
-        lateral: bool | None = None) -> Response:
+def fly(
+    session: Session,
+    op: OperatingPoint,
+    manoeuvre: Manoeuvre,
+    *,
+    record_dt: float | None = None,
+    baseline: bool = False,
+    lateral: bool | None = None,
+) -> Response:
     """Fly ``manoeuvre`` from the trim ``op`` and record the perturbations from trim.
 
     Parameters
@@ -500,8 +559,9 @@ def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
     dt = session.dt
     step = 1 if record_dt is None else record_dt / dt
     if record_dt is not None and (record_dt <= 0 or abs(step - round(step)) > 1e-9):
-        raise ConfigError(None, "record_dt", f"must be a positive multiple of dt = {dt:g} s, "
-                          f"got {record_dt!r}")
+        raise ConfigError(
+            None, "record_dt", f"must be a positive multiple of dt = {dt:g} s, got {record_dt!r}"
+        )
     every = max(1, round(step))
     if lateral is None:
         lateral = any(k in _LATERAL_CONTROLS for k in manoeuvre.inputs)
@@ -511,20 +571,41 @@ def fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, *,
     n_steps = max(n_steps, every)
     if baseline:
         # an unforced flight from a bit-identical trim is itself bit-identical: fly it once
-        key = ("baseline", op.condition, op.trim_mode, dt, n_steps, every,
-               tuple(sorted(session.integrators.items())), channels)
+        key = (
+            "baseline",
+            op.condition,
+            op.trim_mode,
+            dt,
+            n_steps,
+            every,
+            tuple(sorted(session.integrators.items())),
+            channels,
+        )
         cached = session.cache.get(key)
         if cached is None or session.ic_overwritten:
-            cached = _fly(session, op, manoeuvre, n_steps, every, baseline=True,
-                          channels=channels)
+            cached = _fly(session, op, manoeuvre, n_steps, every, baseline=True, channels=channels)
             session.cache[key] = cached
-        return Response(cached.time.copy(), cached.values.copy(), cached.names, cached.units,
-                        cached.source, {**cached.meta, "manoeuvre": manoeuvre.name})
+        return Response(
+            cached.time.copy(),
+            cached.values.copy(),
+            cached.names,
+            cached.units,
+            cached.source,
+            {**cached.meta, "manoeuvre": manoeuvre.name},
+        )
     return _fly(session, op, manoeuvre, n_steps, every, baseline=False, channels=channels)
 
 
-def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: int, every: int,
-         *, baseline: bool, channels: tuple[str, ...] = CHANNELS) -> Response:
+def _fly(
+    session: Session,
+    op: OperatingPoint,
+    manoeuvre: Manoeuvre,
+    n_steps: int,
+    every: int,
+    *,
+    baseline: bool,
+    channels: tuple[str, ...] = CHANNELS,
+) -> Response:
     dt = session.dt
     start = restore_trim(session, op)
     n_eng = session.n_engines
@@ -572,15 +653,15 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
             lateral_cmds[cmd_prop] = session.get(cmd_prop)
             lo, hi = smap.range_rad
             target = session.get(pos_prop) + sampled[which]
-            saturated = saturated or bool(np.any(target < lo - 1e-12)
-                                          or np.any(target > hi + 1e-12))
+            saturated = saturated or bool(
+                np.any(target < lo - 1e-12) or np.any(target > hi + 1e-12)
+            )
             cmd_names.append(cmd_prop)
             columns.append(smap.command_for(target))
     n_rec = n_steps // every + 1
     changes = _change_runs(columns)
     try:
-        data, event = _record(session, env, cmd_names, columns, every, n_rec, changes,
-                              channels)
+        data, event = _record(session, env, cmd_names, columns, every, n_rec, changes, channels)
     except _CommandOverwritten:  # something in the model writes a command: write every step
         restore_trim(session, op)
         data, event = _record(session, env, cmd_names, columns, every, n_rec, None, channels)
@@ -607,20 +688,34 @@ def _fly(session: Session, op: OperatingPoint, manoeuvre: Manoeuvre, n_steps: in
     if nch > len(CHANNELS):  # heading perturbation about the trim heading, in (-π, π]
         i_psi = channels.index("psi")
         values[i_psi] = -np.remainder(math.pi - values[i_psi], 2 * math.pi) + math.pi
-    values[_I_EPS, 1:] = eps_applied[every - 1::every].mean(axis=1)[:stop_at - 1]
+    values[_I_EPS, 1:] = eps_applied[every - 1 :: every].mean(axis=1)[: stop_at - 1]
     if not values.flags.c_contiguous:
         values = np.ascontiguousarray(values)
     meta = {
-        "aircraft": session.name, "condition": dict(_as_dict(session, op.condition)),
+        "aircraft": session.name,
+        "condition": dict(_as_dict(session, op.condition)),
         "label": op.label,
-        "trim": trim_values, "event": event, "dt": dt, "record_dt": every * dt,
-        "manoeuvre": manoeuvre.name, "baseline": baseline, "absolute": False,
-        "elevator_saturated": saturated, "envelope": dict(_as_dict(session, env)), "start": start,
+        "trim": trim_values,
+        "event": event,
+        "dt": dt,
+        "record_dt": every * dt,
+        "manoeuvre": manoeuvre.name,
+        "baseline": baseline,
+        "absolute": False,
+        "elevator_saturated": saturated,
+        "envelope": dict(_as_dict(session, env)),
+        "start": start,
         "time_convention": "sample n at t=n*record_dt; inputs recorded at t_n act over "
-                           "[t_n, t_n+dt) (zero-order hold, no shift needed)",
+        "[t_n, t_n+dt) (zero-order hold, no shift needed)",
     }
-    return Response(rec_t, values, channels, tuple(CHANNEL_UNITS[c] for c in channels),
-                    "baseline" if baseline else "jsbsim", meta)
+    return Response(
+        rec_t,
+        values,
+        channels,
+        tuple(CHANNEL_UNITS[c] for c in channels),
+        "baseline" if baseline else "jsbsim",
+        meta,
+    )
 
 
 def _as_dict(session: Session, obj) -> dict:
@@ -648,8 +743,11 @@ def _thrust_reads(session: Session) -> list[str]:
     key = ("thrust_reads",)
     if key not in session.cache:
         total = "forces/fbx-prop-lbs"
-        use = (n > 1 and session.has(total)
-               and all(e.pitch_rad == 0.0 and e.yaw_rad == 0.0 for e in session.engines))
+        use = (
+            n > 1
+            and session.has(total)
+            and all(e.pitch_rad == 0.0 and e.yaw_rad == 0.0 for e in session.engines)
+        )
         if use:
             acc = 0.0
             for p in each:
@@ -691,8 +789,16 @@ def _layout(session: Session, channels: tuple[str, ...] = CHANNELS):
     return layout
 
 
-def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_rec: int,
-            changes: list[int] | None, channels: tuple[str, ...] = CHANNELS):
+def _record(
+    session: Session,
+    env: Envelope,
+    cmd_names,
+    columns,
+    every: int,
+    n_rec: int,
+    changes: list[int] | None,
+    channels: tuple[str, ...] = CHANNELS,
+):
     """Fly ``n_rec - 1`` recorded samples; (data ``(rows, n)``, event or None).
 
     Rows as :func:`_layout` (CHANNELS first). With ``changes`` (the runs before which the
@@ -735,6 +841,7 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
             for setter, value in zip(setters, values, strict=True):
                 setter(value)
             return values
+
     last = None
     r = 1
     while r < n_rec:
@@ -766,11 +873,11 @@ def _record(session: Session, env: Envelope, cmd_names, columns, every: int, n_r
         data[_I_TAU] = 0.0
     for row0, row1, col0, col1 in runs:
         data[row0:row1] = reads[:r, col0:col1].T
-    samples = data[:len(CHANNELS)].T  # (n, channels) view
+    samples = data[: len(CHANNELS)].T  # (n, channels) view
     if _outside(samples, _COL, env, v_trim):
         rec_t = np.arange(r) * (every * session.dt)
         i, kind, msg = _first_violation(samples, _COL, env, v_trim, rec_t)
-        return data[:, :i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
+        return data[:, : i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
     return data, None
 
 
@@ -782,7 +889,13 @@ def _last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: 
     isfinite, fsum = math.isfinite, math.fsum
 
     def check(row) -> bool:
-        return not (a_lo <= row[a] <= a_hi and row[h] >= h_min and row[v] <= v_max
-                    and v_lo <= row[v] <= v_hi and -q_max <= row[q] <= q_max
-                    and isfinite(fsum(row)))
+        return not (
+            a_lo <= row[a] <= a_hi
+            and row[h] >= h_min
+            and row[v] <= v_max
+            and v_lo <= row[v] <= v_hi
+            and -q_max <= row[q] <= q_max
+            and isfinite(fsum(row))
+        )
+
     return check

@@ -60,30 +60,63 @@ LATERAL_INPUTS: tuple[str, ...] = ("xi", "zeta")
 LONGITUDINAL_STATES: tuple[str, ...] = ("u", "w", "q", "theta")
 
 #: Every acceleration a 6-DoF column reads, in row order u̇ v̇ ẇ ṗ q̇ ṙ.
-_ACC6 = ("accelerations/udot-ft_sec2", "accelerations/vdot-ft_sec2",
-         "accelerations/wdot-ft_sec2", "accelerations/pdot-rad_sec2",
-         "accelerations/qdot-rad_sec2", "accelerations/rdot-rad_sec2")
+_ACC6 = (
+    "accelerations/udot-ft_sec2",
+    "accelerations/vdot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+)
 _ROW = {"u": 0, "v": 1, "w": 2, "p": 3, "q": 4, "r": 5}
-_STATE_IC = {"u": "ic/u-fps", "w": "ic/w-fps", "q": "ic/q-rad_sec", "theta": "ic/theta-rad",
-             "v": "ic/v-fps", "p": "ic/p-rad_sec", "r": "ic/r-rad_sec", "phi": "ic/phi-rad"}
+_STATE_IC = {
+    "u": "ic/u-fps",
+    "w": "ic/w-fps",
+    "q": "ic/q-rad_sec",
+    "theta": "ic/theta-rad",
+    "v": "ic/v-fps",
+    "p": "ic/p-rad_sec",
+    "r": "ic/r-rad_sec",
+    "phi": "ic/phi-rad",
+}
 #: Command step of the aileron and rudder [normalised], as the elevator's (~3e-4 rad).
 LATERAL_CMD_STEP: float = ELEVATOR_CMD_STEP
 _LEFT, _RUDDER = "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad"
 
 #: Units of the concise lateral derivatives (per ft/s of v).
 LATERAL_UNITS: dict[str, str] = {
-    "y_v": "1/s", "y_p": "ft/(s·rad)", "y_r": "ft/(s·rad)", "y_phi": "ft/(s²·rad)",
-    "l_v": "rad/(ft·s)", "l_p": "1/s", "l_r": "1/s", "l_phi": "1/s²",
-    "n_v": "rad/(ft·s)", "n_p": "1/s", "n_r": "1/s", "n_phi": "1/s²",
-    "y_xi": "ft/(s²·rad)", "l_xi": "1/s²", "n_xi": "1/s²",
-    "y_zeta": "ft/(s²·rad)", "l_zeta": "1/s²", "n_zeta": "1/s²",
+    "y_v": "1/s",
+    "y_p": "ft/(s·rad)",
+    "y_r": "ft/(s·rad)",
+    "y_phi": "ft/(s²·rad)",
+    "l_v": "rad/(ft·s)",
+    "l_p": "1/s",
+    "l_r": "1/s",
+    "l_phi": "1/s²",
+    "n_v": "rad/(ft·s)",
+    "n_p": "1/s",
+    "n_r": "1/s",
+    "n_phi": "1/s²",
+    "y_xi": "ft/(s²·rad)",
+    "l_xi": "1/s²",
+    "n_xi": "1/s²",
+    "y_zeta": "ft/(s²·rad)",
+    "l_zeta": "1/s²",
+    "n_zeta": "1/s²",
 }
 
 
 def _step(name: str, V0: float, scale: float) -> float:
-    base = {"u": VELOCITY_STEP_REL * V0, "w": VELOCITY_STEP_REL * V0,
-            "v": VELOCITY_STEP_REL * V0, "q": Q_STEP, "p": Q_STEP, "r": Q_STEP,
-            "theta": THETA_STEP, "phi": THETA_STEP}[name]
+    base = {
+        "u": VELOCITY_STEP_REL * V0,
+        "w": VELOCITY_STEP_REL * V0,
+        "v": VELOCITY_STEP_REL * V0,
+        "q": Q_STEP,
+        "p": Q_STEP,
+        "r": Q_STEP,
+        "theta": THETA_STEP,
+        "phi": THETA_STEP,
+    }[name]
     return base * scale
 
 
@@ -92,14 +125,15 @@ def _surface(session: Session, which: str) -> float:
     written them (the properties the aerodynamics of every shipped model read)."""
     prop = _LEFT if which == "xi" else _RUDDER
     if not session.has(prop):
-        raise LinvalError(f"{session.name}: its flight controls never write {prop}, so "
-                          f"{'an aileron' if which == 'xi' else 'a rudder'} input in radians "
-                          "is not defined for this model")
+        raise LinvalError(
+            f"{session.name}: its flight controls never write {prop}, so "
+            f"{'an aileron' if which == 'xi' else 'a rudder'} input in radians "
+            "is not defined for this model"
+        )
     return session.get(prop)
 
 
-def _control_column(session: Session, snap: TrimSnapshot, which: str,
-                    dcmd: float) -> np.ndarray:
+def _control_column(session: Session, snap: TrimSnapshot, which: str, dcmd: float) -> np.ndarray:
     """∂(accelerations)/∂(surface) [per rad], commanding ±dcmd about the trim command."""
     prop = {"xi": "fcs/aileron-cmd-norm", "zeta": "fcs/rudder-cmd-norm"}[which]
     cmd = session.node(prop)
@@ -115,9 +149,11 @@ def _control_column(session: Session, snap: TrimSnapshot, which: str,
     (a_p, d_p), (a_m, d_m) = out
     dd = d_p - d_m
     if not abs(dd) > 1e-12:
-        raise LinvalError(f"{session.name}: the {'aileron' if which == 'xi' else 'rudder'} did "
-                          f"not move when {prop} was stepped by ±{dcmd:g}; the channel may be "
-                          "saturated at this trim or not driven by that command")
+        raise LinvalError(
+            f"{session.name}: the {'aileron' if which == 'xi' else 'rudder'} did "
+            f"not move when {prop} was stepped by ±{dcmd:g}; the channel may be "
+            "saturated at this trim or not driven by that command"
+        )
     return (a_p - a_m) / dd
 
 
@@ -139,8 +175,9 @@ def product_of_inertia(session: Session) -> float:
     return -session.get("inertia/ixz-slugs_ft2")
 
 
-def thrust_lateral_derivatives(session: Session, op: OperatingPoint, *,
-                               weights: tuple[float, ...] | None = None) -> dict[str, float]:
+def thrust_lateral_derivatives(
+    session: Session, op: OperatingPoint, *, weights: tuple[float, ...] | None = None
+) -> dict[str, float]:
     """Side force, rolling and yawing accelerations per pound of total thrust perturbation.
 
     For thruster i at ``(x, y, z)`` from the c.g. [ft] (x fwd, y right, z down) along the unit
@@ -174,9 +211,15 @@ def thrust_lateral_derivatives(session: Session, op: OperatingPoint, *,
     return {"y_tau": fy_sum / op.mass_slug, "l_tau": float(lp), "n_tau": float(np_)}
 
 
-def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", *,
-                   heading: bool = False, step_scale: float = 1.0,
-                   in_place: bool = False) -> LinearModel:
+def linearize_axis(
+    session: Session,
+    op: OperatingPoint,
+    axis: str = "lateral",
+    *,
+    heading: bool = False,
+    step_scale: float = 1.0,
+    in_place: bool = False,
+) -> LinearModel:
     """The lateral (or 6-DoF) small-perturbation model of ``op`` in body axes.
 
     Parameters
@@ -208,8 +251,10 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
         An unknown axis, or a surface that does not move when commanded.
     """
     if axis not in ("lateral", "both"):
-        raise LinvalError(unknown("axis for linearize_axis", axis, ("lateral", "both"))
-                          + "; the longitudinal model is linval.nonlinear.linearize()")
+        raise LinvalError(
+            unknown("axis for linearize_axis", axis, ("lateral", "both"))
+            + "; the longitudinal model is linval.nonlinear.linearize()"
+        )
     if in_place:
         ensure_at_trim(session, op)
         work = session
@@ -232,8 +277,9 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
         psi_col = None
         if heading and axis == "both":  # the rotating Earth's Coriolis terms (see the docstring)
             h = _step("phi", op.V0, step_scale)
-            psi_col = (snap.evaluate({"ic/psi-true-rad": h})
-                       - snap.evaluate({"ic/psi-true-rad": -h})) / (2 * h)
+            psi_col = (
+                snap.evaluate({"ic/psi-true-rad": h}) - snap.evaluate({"ic/psi-true-rad": -h})
+            ) / (2 * h)
         for k, inp in enumerate(inputs):
             if inp == "eta":
                 # six accelerations per radian of elevator (the longitudinal checks apply)
@@ -271,11 +317,20 @@ def linearize_axis(session: Session, op: OperatingPoint, axis: str = "lateral", 
             A[dyn, n - 1] = psi_col[rows]
         states.append("psi")
     cond = model_condition(work, op)
-    cond.update(axis=axis, step_scale=float(step_scale),
-                fixed_point_converged=snap.passes_converged,
-                Ixx=work.get("inertia/ixx-slugs_ft2"), Izz=work.get("inertia/izz-slugs_ft2"),
-                Ixz=product_of_inertia(work))
+    cond.update(
+        axis=axis,
+        step_scale=float(step_scale),
+        fixed_point_converged=snap.passes_converged,
+        Ixx=work.get("inertia/ixx-slugs_ft2"),
+        Izz=work.get("inertia/izz-slugs_ft2"),
+        Ixz=product_of_inertia(work),
+    )
     label = "lateral" if axis == "lateral" else "6-DoF"
-    return LinearModel.from_matrices(A, B, states=states, inputs=inputs,
-                                     name=f"{op.label} (JSBSim, {label}, body axes)",
-                                     condition=cond)
+    return LinearModel.from_matrices(
+        A,
+        B,
+        states=states,
+        inputs=inputs,
+        name=f"{op.label} (JSBSim, {label}, body axes)",
+        condition=cond,
+    )

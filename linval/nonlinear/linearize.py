@@ -71,8 +71,7 @@ FIXED_POINT_RTOL: float = 1e-13
 #: Standard gravity [ft/s²], only for the documentation of the θ column check.
 G_FT_S2 = 32.174
 
-_ACC = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2",
-        "accelerations/qdot-rad_sec2")
+_ACC = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2", "accelerations/qdot-rad_sec2")
 #: Initial-condition property written for each trimmed-state property (set in this order:
 #: attitude before body velocities, since ic setters rotate velocities with the attitude).
 _IC = (
@@ -95,11 +94,24 @@ _AT_TRIM_TOL = 1e-9
 
 #: Units of the concise derivatives (docs/theory.md §1; Cook's concise notation).
 CONCISE_UNITS: dict[str, str] = {
-    "x_u": "1/s", "x_w": "1/s", "x_q": "ft/(s·rad)", "x_theta": "ft/(s²·rad)",
-    "z_u": "1/s", "z_w": "1/s", "z_q": "ft/(s·rad)", "z_theta": "ft/(s²·rad)",
-    "m_u": "rad/(ft·s)", "m_w": "rad/(ft·s)", "m_q": "1/s", "m_theta": "1/s²",
-    "x_eta": "ft/(s²·rad)", "z_eta": "ft/(s²·rad)", "m_eta": "1/s²",
-    "x_tau": "ft/(s²·lbf)", "z_tau": "ft/(s²·lbf)", "m_tau": "rad/(s²·lbf)",
+    "x_u": "1/s",
+    "x_w": "1/s",
+    "x_q": "ft/(s·rad)",
+    "x_theta": "ft/(s²·rad)",
+    "z_u": "1/s",
+    "z_w": "1/s",
+    "z_q": "ft/(s·rad)",
+    "z_theta": "ft/(s²·rad)",
+    "m_u": "rad/(ft·s)",
+    "m_w": "rad/(ft·s)",
+    "m_q": "1/s",
+    "m_theta": "1/s²",
+    "x_eta": "ft/(s²·rad)",
+    "z_eta": "ft/(s²·rad)",
+    "m_eta": "1/s²",
+    "x_tau": "ft/(s²·lbf)",
+    "z_tau": "ft/(s²·lbf)",
+    "m_tau": "rad/(s²·lbf)",
 }
 
 
@@ -204,9 +216,11 @@ class TrimSnapshot:
 
 def _same_aircraft(session: Session, op: OperatingPoint) -> None:
     if op.condition.aircraft.lower() != session.name.lower():
-        raise ConditionError(f"operating point {op.label} is for {op.condition.aircraft!r} but "
-                             f"the session holds {session.name!r}; trim it in a session of "
-                             f"{op.condition.aircraft!r}")
+        raise ConditionError(
+            f"operating point {op.label} is for {op.condition.aircraft!r} but "
+            f"the session holds {session.name!r}; trim it in a session of "
+            f"{op.condition.aircraft!r}"
+        )
 
 
 def ensure_at_trim(session: Session, op: OperatingPoint) -> None:
@@ -221,8 +235,12 @@ def ensure_at_trim(session: Session, op: OperatingPoint) -> None:
         If the re-trim fails or refuses.
     """
     _same_aircraft(session, op)
-    here = {"u": "velocities/u-fps", "w": "velocities/w-fps", "q": "velocities/q-rad_sec",
-            "theta": "attitude/theta-rad"}
+    here = {
+        "u": "velocities/u-fps",
+        "w": "velocities/w-fps",
+        "q": "velocities/q-rad_sec",
+        "theta": "attitude/theta-rad",
+    }
     if any(abs(session.get(p) - op.states[k]) > _AT_TRIM_TOL for k, p in here.items()):
         from linval.nonlinear.trim import reset_to_trim
 
@@ -252,9 +270,12 @@ def scratch_session(session: Session, op: OperatingPoint) -> Session:
         scratch.apply_integrators()
     fresh = trim(scratch, op.condition)
     if any(fresh.states[k] != op.states[k] for k in ("u", "w", "q", "theta", "h")):
-        raise TrimError(f"a fresh trim of {op.label} does not reproduce the operating point "
-                        "given (was it trimmed with another dt or a modified session?); pass "
-                        "in_place=True to work on the session as it is", op.residuals)
+        raise TrimError(
+            f"a fresh trim of {op.label} does not reproduce the operating point "
+            "given (was it trimmed with another dt or a modified session?); pass "
+            "in_place=True to work on the session as it is",
+            op.residuals,
+        )
     return scratch
 
 
@@ -276,9 +297,13 @@ def _resolve_steps(op: OperatingPoint, steps: Steps | Mapping[str, float] | floa
     return replace(base, **{k: float(v) for k, v in steps.items()})
 
 
-def linearize(session: Session, op: OperatingPoint, *,
-              steps: Steps | Mapping[str, float] | float | None = None,
-              in_place: bool = False) -> LinearModel:
+def linearize(
+    session: Session,
+    op: OperatingPoint,
+    *,
+    steps: Steps | Mapping[str, float] | float | None = None,
+    in_place: bool = False,
+) -> LinearModel:
     """The longitudinal small-perturbation model of ``op`` in body axes (Cook eq. 4.67).
 
     Parameters
@@ -334,8 +359,9 @@ def linearize(session: Session, op: OperatingPoint, *,
     cond = model_condition(work, op)
     cond["steps"] = st
     cond["fixed_point_converged"] = snap.passes_converged
-    return LinearModel.from_matrices(A, B, states=STATES, inputs=INPUTS,
-                                     name=f"{op.label} (JSBSim, body axes)", condition=cond)
+    return LinearModel.from_matrices(
+        A, B, states=STATES, inputs=INPUTS, name=f"{op.label} (JSBSim, body axes)", condition=cond
+    )
 
 
 def _elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.ndarray:
@@ -358,13 +384,15 @@ def _elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.nd
             f"{session.name}: its flight controls never write fcs/elevator-pos-rad (pitch "
             f"channel: {session.info.pitch_channel}), so an elevator input in radians is not "
             "defined for this model; linearise an aircraft whose elevator is a surface in "
-            "radians (`linval aircraft` marks them 'direct')")
+            "radians (`linval aircraft` marks them 'direct')"
+        )
     if not abs(de) > 1e-12:
         raise LinvalError(
             f"{session.name}: the elevator did not move when fcs/elevator-cmd-norm was "
             f"stepped by ±{dcmd:g} (fcs/elevator-pos-rad stayed at {e_p:.6g} rad); the pitch "
             "channel may be saturated at this trim or not driven by that command; try another "
-            "speed or steps={'elevator_cmd': ...}")
+            "speed or steps={'elevator_cmd': ...}"
+        )
     return (a_p - a_m) / de
 
 
@@ -372,17 +400,26 @@ def model_condition(session: Session, op: OperatingPoint) -> dict[str, Any]:
     """The ``condition`` mapping every JSBSim-side LinearModel carries (units in brackets in
     :func:`linearize`)."""
     return {
-        "aircraft": session.name, "label": op.label, "V0": op.V0, "Ue": op.Ue, "We": op.We,
-        "theta_e": op.theta_e, "alpha_e": op.alpha_e, "gamma_e": op.gamma_e,
+        "aircraft": session.name,
+        "label": op.label,
+        "V0": op.V0,
+        "Ue": op.Ue,
+        "We": op.We,
+        "theta_e": op.theta_e,
+        "alpha_e": op.alpha_e,
+        "gamma_e": op.gamma_e,
         "altitude_ft": op.states.get("h", op.condition.altitude_ft),
-        "mach": op.states.get("mach", float("nan")), "mass": op.mass_slug,
-        "Iyy": op.iyy_slugft2, "trim": op,
+        "mach": op.states.get("mach", float("nan")),
+        "mass": op.mass_slug,
+        "Iyy": op.iyy_slugft2,
+        "trim": op,
     }
 
 
 # -- thrust derivatives ----------------------------------------------------------------------------
-def thrust_derivatives(session: Session, op: OperatingPoint, *,
-                       weights: tuple[float, ...] | None = None) -> dict[str, float]:
+def thrust_derivatives(
+    session: Session, op: OperatingPoint, *, weights: tuple[float, ...] | None = None
+) -> dict[str, float]:
     """Accelerations per pound of total thrust perturbation, from the engines' geometry.
 
     For each thruster at body position ``(x, z)`` relative to the c.g. [ft] (x forward,
@@ -429,8 +466,11 @@ def thrust_derivatives(session: Session, op: OperatingPoint, *,
         x_tau += w[i] * fx
         z_tau += w[i] * fz
         m_num += w[i] * (z * fx - x * fz)
-    return {"x_tau": x_tau / op.mass_slug, "z_tau": z_tau / op.mass_slug,
-            "m_tau": m_num / op.iyy_slugft2}
+    return {
+        "x_tau": x_tau / op.mass_slug,
+        "z_tau": z_tau / op.mass_slug,
+        "m_tau": m_num / op.iyy_slugft2,
+    }
 
 
 # -- concise derivatives -------------------------------------------------------------------------
@@ -448,8 +488,7 @@ def concise_derivatives(model: LinearModel) -> dict[str, float]:
         ``x_u … m_theta``, ``x_eta, z_eta, m_eta``, ``x_tau, z_tau, m_tau``.
     """
     A, B = model.A, model.B
-    rows = {"x": model.state_index("u"), "z": model.state_index("w"),
-            "m": model.state_index("q")}
+    rows = {"x": model.state_index("u"), "z": model.state_index("w"), "m": model.state_index("q")}
     out: dict[str, float] = {}
     for r, i in rows.items():
         for s in STATES:
@@ -467,8 +506,14 @@ def concise_derivatives(model: LinearModel) -> dict[str, float]:
 
 
 # -- augmented model -------------------------------------------------------------------------------
-def augmented_model(session: Session, op: OperatingPoint, engine_fit, *,
-                    model: LinearModel | None = None, in_place: bool = False) -> LinearModel:
+def augmented_model(
+    session: Session,
+    op: OperatingPoint,
+    engine_fit,
+    *,
+    model: LinearModel | None = None,
+    in_place: bool = False,
+) -> LinearModel:
     """Cook's augmented model (eq. 5.133 plus height) of ``op``.
 
     Parameters
@@ -493,8 +538,9 @@ def augmented_model(session: Session, op: OperatingPoint, engine_fit, *,
     """
     base = linearize(session, op, in_place=in_place) if model is None else model
     m = add_height(base)
-    m = add_engine_lag(m, engine_fit.k_tau, engine_fit.T_tau, thrust_input="tau",
-                       throttle_input="epsilon")
+    m = add_engine_lag(
+        m, engine_fit.k_tau, engine_fit.T_tau, thrust_input="tau", throttle_input="epsilon"
+    )
     n = len(m.states)
     alpha = np.zeros(n)
     alpha[m.state_index("u")] = -op.We / op.V0**2
@@ -506,5 +552,14 @@ def augmented_model(session: Session, op: OperatingPoint, engine_fit, *,
     C, D = m.C[rows], m.D[rows]
     cond = {**m.condition, "engine": engine_fit}
     return LinearModel.from_matrices(
-        m.A, m.B, C, D, states=m.states, inputs=m.inputs, outputs=order, units=m.units,
-        name=f"{op.label} (JSBSim, augmented)", condition=cond)
+        m.A,
+        m.B,
+        C,
+        D,
+        states=m.states,
+        inputs=m.inputs,
+        outputs=order,
+        units=m.units,
+        name=f"{op.label} (JSBSim, augmented)",
+        condition=cond,
+    )

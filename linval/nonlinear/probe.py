@@ -151,8 +151,7 @@ def probe(info) -> Verdict:
     path = cache_dir() / "probe" / f"{key}.json"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        verdict = Verdict(bool(data["ok"]), str(data.get("reason", "")),
-                          str(data.get("stage", "")))
+        verdict = Verdict(bool(data["ok"]), str(data.get("reason", "")), str(data.get("stage", "")))
     except (OSError, ValueError, KeyError, TypeError):
         verdict = _run_child(info)
         _store(path, verdict, info)
@@ -165,8 +164,16 @@ def _store(path: Path, verdict: Verdict, info) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
         with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump({"ok": verdict.ok, "reason": verdict.reason, "stage": verdict.stage,
-                       "aircraft": info.name, "path": info.path}, f)
+            json.dump(
+                {
+                    "ok": verdict.ok,
+                    "reason": verdict.reason,
+                    "stage": verdict.stage,
+                    "aircraft": info.name,
+                    "path": info.path,
+                },
+                f,
+            )
         os.replace(tmp, path)  # atomic: concurrent workers probing the same model agree
     except OSError:
         pass  # no writable cache: the verdict is kept in memory only
@@ -176,13 +183,25 @@ def _run_child(info) -> Verdict:
     from linval.nonlinear.session import BUNDLED_ROOT, load_paths
 
     aircraft, engine, systems = load_paths(info)
-    args = {"root": str(BUNDLED_ROOT), "name": info.name, "bundled": info.source == "bundled",
-            "aircraft": aircraft, "engine": engine, "systems": systems, "frames": PROBE_FRAMES}
+    args = {
+        "root": str(BUNDLED_ROOT),
+        "name": info.name,
+        "bundled": info.source == "bundled",
+        "aircraft": aircraft,
+        "engine": engine,
+        "systems": systems,
+        "frames": PROBE_FRAMES,
+    }
     env = {**os.environ, "JSBSIM_DEBUG": "0"}
     try:
-        proc = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(args)],
-                              capture_output=True, text=True, timeout=PROBE_TIMEOUT_S, env=env,
-                              stdin=subprocess.DEVNULL)
+        proc = subprocess.run(
+            [sys.executable, "-c", _CHILD, json.dumps(args)],
+            capture_output=True,
+            text=True,
+            timeout=PROBE_TIMEOUT_S,
+            env=env,
+            stdin=subprocess.DEVNULL,
+        )
     except subprocess.TimeoutExpired:
         return Verdict(True)  # slow is not an abort; the session will say what goes wrong
     out = proc.stdout.strip().splitlines()
@@ -201,9 +220,14 @@ def _run_child(info) -> Verdict:
         if f"linval-probe: {word}" in err:
             stage = word
     what = [ln.split("what():", 1)[1].strip() for ln in err.splitlines() if "what():" in ln]
-    reason = what[-1] if what else (
-        f"the process ended with status {proc.returncode}: "
-        + (err.strip().splitlines()[-1] if err.strip() else "no message"))
+    reason = (
+        what[-1]
+        if what
+        else (
+            f"the process ended with status {proc.returncode}: "
+            + (err.strip().splitlines()[-1] if err.strip() else "no message")
+        )
+    )
     return Verdict(False, reason, stage)
 
 
@@ -221,14 +245,23 @@ def check_loads(info) -> None:
 def message(info, verdict: Verdict) -> str:
     """The one-line error for a model JSBSim aborts on."""
     prop = verdict.missing_property
-    what = (f"it reads the property {prop}, which does not exist" if prop
-            else f"JSBSim fails with: {verdict.reason}")
-    where = {"init": "while initialising", "trim": "inside the trim",
-             "reset": "when resetting to its initial conditions",
-             "run": "while flying", "load": "while loading"}.get(verdict.stage, "")
+    what = (
+        f"it reads the property {prop}, which does not exist"
+        if prop
+        else f"JSBSim fails with: {verdict.reason}"
+    )
+    where = {
+        "init": "while initialising",
+        "trim": "inside the trim",
+        "reset": "when resetting to its initial conditions",
+        "run": "while flying",
+        "load": "while loading",
+    }.get(verdict.stage, "")
     todo = _what_to_do(info, prop)
-    return (f"aircraft {info.name!r} ({info.path}) would abort the process in JSBSim "
-            f"{where}: {what}. {todo}")
+    return (
+        f"aircraft {info.name!r} ({info.path}) would abort the process in JSBSim "
+        f"{where}: {what}. {todo}"
+    )
 
 
 def _what_to_do(info, prop: str) -> str:
@@ -236,10 +269,14 @@ def _what_to_do(info, prop: str) -> str:
 
     shipped = data_dir("jsbsim_models") / info.name / f"{info.name}.xml"
     if shipped.is_file() and str(shipped.resolve()) != str(Path(info.path).resolve()):
-        return (f"Use linval's fixed copy ({shipped}): the name finds it unless "
-                f"$LINVAL_MODELS or your aircraft path hides it (this one came from "
-                f"{info.root})")
-    decl = f" (e.g. <property value=\"0\">{prop}</property> in a <system>)" if prop else ""
-    return ("Fix the model: declare the property" + decl + " or remove the <system> that "
-            "reads it, and put the fixed copy on your aircraft path (--aircraft-path DIR; "
-            "see docs/aircraft.md)")
+        return (
+            f"Use linval's fixed copy ({shipped}): the name finds it unless "
+            f"$LINVAL_MODELS or your aircraft path hides it (this one came from "
+            f"{info.root})"
+        )
+    decl = f' (e.g. <property value="0">{prop}</property> in a <system>)' if prop else ""
+    return (
+        "Fix the model: declare the property" + decl + " or remove the <system> that "
+        "reads it, and put the fixed copy on your aircraft path (--aircraft-path DIR; "
+        "see docs/aircraft.md)"
+    )

@@ -65,21 +65,48 @@ MODELS_ENV = "LINVAL_MODELS"
 BUNDLED_ROOT = Path(jsbsim.get_default_root_dir())
 
 #: States the FCS pitch chain may feed back; their presence means the pitch channel is closed.
-_FEEDBACK_PREFIXES = ("velocities/", "accelerations/", "aero/alpha", "attitude/", "aero/beta",
-                      "aero/qbar", "imu/", "sensors/")
+_FEEDBACK_PREFIXES = (
+    "velocities/",
+    "accelerations/",
+    "aero/alpha",
+    "attitude/",
+    "aero/beta",
+    "aero/qbar",
+    "imu/",
+    "sensors/",
+)
 _SCHEDULE_PREFIXES = ("velocities/mach", "aero/qbar", "velocities/vc", "position/h")
 
 #: Engine XML root tags and the kind linval reports.
-_ENGINE_KINDS = {"turbine_engine": "turbine", "piston_engine": "piston",
-                 "turboprop_engine": "turboprop", "rocket_engine": "rocket",
-                 "electric_engine": "electric"}
+_ENGINE_KINDS = {
+    "turbine_engine": "turbine",
+    "piston_engine": "piston",
+    "turboprop_engine": "turboprop",
+    "rocket_engine": "rocket",
+    "electric_engine": "electric",
+}
 _PROPELLER_KINDS = ("piston", "turboprop", "electric")
 
 
-__all__ = ["AIRCRAFT_PATH_ENV", "BUNDLED_ROOT", "DEFAULT_DT", "MODELS_ENV", "AircraftInfo",
-           "EngineInfo", "SearchRoot", "Session", "add_aircraft_path", "aircraft_path",
-           "aircraft_path_added", "list_aircraft", "load_paths", "models_dir", "pitch_channel",
-           "resolve", "search_roots"]
+__all__ = [
+    "AIRCRAFT_PATH_ENV",
+    "BUNDLED_ROOT",
+    "DEFAULT_DT",
+    "MODELS_ENV",
+    "AircraftInfo",
+    "EngineInfo",
+    "SearchRoot",
+    "Session",
+    "add_aircraft_path",
+    "aircraft_path",
+    "aircraft_path_added",
+    "list_aircraft",
+    "load_paths",
+    "models_dir",
+    "pitch_channel",
+    "resolve",
+    "search_roots",
+]
 
 
 def models_dir() -> Path:
@@ -125,8 +152,13 @@ def _user_root(d: Path) -> SearchRoot:
     engine, systems = BUNDLED_ROOT / "engine", BUNDLED_ROOT / "systems"
     if (d / "aircraft").is_dir():  # a JSBSim root
         eng, sysd = d / "engine", d / "systems"
-        return SearchRoot("user", d, d / "aircraft", eng if eng.is_dir() else engine,
-                          sysd if sysd.is_dir() else systems)
+        return SearchRoot(
+            "user",
+            d,
+            d / "aircraft",
+            eng if eng.is_dir() else engine,
+            sysd if sysd.is_dir() else systems,
+        )
     if (d / f"{d.name}.xml").is_file():  # one aircraft folder
         return SearchRoot("user", d, d.parent, engine, systems, only=d.name)
     return SearchRoot("user", d, d, engine, systems)  # a folder of aircraft folders
@@ -138,10 +170,20 @@ def search_roots() -> list[SearchRoot]:
     roots = [_user_root(d) for d in aircraft_path() if d.is_dir()]
     mine = models_dir()
     if mine.is_dir():
-        roots.append(SearchRoot("jsbsim_models", mine, mine, BUNDLED_ROOT / "engine",
-                                BUNDLED_ROOT / "systems"))
-    roots.append(SearchRoot("bundled", BUNDLED_ROOT / "aircraft", BUNDLED_ROOT / "aircraft",
-                            BUNDLED_ROOT / "engine", BUNDLED_ROOT / "systems"))
+        roots.append(
+            SearchRoot(
+                "jsbsim_models", mine, mine, BUNDLED_ROOT / "engine", BUNDLED_ROOT / "systems"
+            )
+        )
+    roots.append(
+        SearchRoot(
+            "bundled",
+            BUNDLED_ROOT / "aircraft",
+            BUNDLED_ROOT / "aircraft",
+            BUNDLED_ROOT / "engine",
+            BUNDLED_ROOT / "systems",
+        )
+    )
     return roots
 
 
@@ -259,9 +301,16 @@ def _info(name: str, root: SearchRoot, xml: Path, shadows: list[Path]) -> Aircra
     if based and not (BUNDLED_ROOT / "aircraft" / based).is_dir():
         based = ""
     bundled = root.source == "bundled"
-    return AircraftInfo(name, root.source, str(xml), based, str(root.path),
-                        "" if bundled else str(root.engine), "" if bundled else str(root.systems),
-                        tuple(str(p) for p in shadows))
+    return AircraftInfo(
+        name,
+        root.source,
+        str(xml),
+        based,
+        str(root.path),
+        "" if bundled else str(root.engine),
+        "" if bundled else str(root.systems),
+        tuple(str(p) for p in shadows),
+    )
 
 
 def list_aircraft() -> list[AircraftInfo]:
@@ -284,16 +333,16 @@ def resolve(aircraft: str) -> AircraftInfo:
         else:
             hint = "; run `linval aircraft` for the list"
             if not aircraft_path():
-                hint += (", or add your own aircraft with --aircraft-path DIR (or "
-                         f"${AIRCRAFT_PATH_ENV})")
+                hint += (
+                    f", or add your own aircraft with --aircraft-path DIR (or ${AIRCRAFT_PATH_ENV})"
+                )
             raise AircraftError(unknown("aircraft", aircraft, models) + hint)
     root, xml, shadows = models[aircraft]
     return _info(aircraft, root, xml, shadows)
 
 
 # -- reading the XML: engines and the pitch channel ------------------------------------------------
-def _search_dirs(xml: Path, based_on: str, sub: str, generic: str,
-                 shared: str = "") -> list[Path]:
+def _search_dirs(xml: Path, based_on: str, sub: str, generic: str, shared: str = "") -> list[Path]:
     """Where JSBSim finds a file the model names: its folder's ``sub`` (Systems, Engines), the
     folder itself, the bundled original's for a fixed copy, then the root's shared directory
     (``shared``, or JSBSim's bundled ``generic``)."""
@@ -392,16 +441,29 @@ def _pitch_channel_cached(xml: str, based_on: str, systems_dir: str = "") -> str
         kind = comp.tag
         if kind == "kinematic" or comp.find("rate_limit") is not None:
             reasons.add("rate-limited")
-        elif kind in ("lag_filter", "lead_lag_filter", "second_order_filter", "actuator",
-                      "integrator", "washout_filter", "pid"):
+        elif kind in (
+            "lag_filter",
+            "lead_lag_filter",
+            "second_order_filter",
+            "actuator",
+            "integrator",
+            "washout_filter",
+            "pid",
+        ):
             reasons.add("actuator lag")
         elif kind == "scheduled_gain":
             reasons.add("scheduled gain")
         todo.extend(_component_inputs(comp))
     if "autopilot" in reasons:  # an autopilot loop's own feedback is not the airframe's FCS
         reasons.discard("fly-by-wire")
-    order = ("autopilot", "fly-by-wire", "rate-limited", "scheduled gain", "actuator lag",
-             "no fcs/elevator-pos-rad")
+    order = (
+        "autopilot",
+        "fly-by-wire",
+        "rate-limited",
+        "scheduled gain",
+        "actuator lag",
+        "no fcs/elevator-pos-rad",
+    )
     found = [r for r in order if r in reasons]
     return ", ".join(found) if found else "direct"
 
@@ -422,8 +484,10 @@ def pitch_channel(xml: str | Path, based_on: str = "", systems_dir: str = "") ->
         return "unreadable FCS"
 
 
-_ABS_PROPERTY = re.compile(r"(?<![\w.\]\-])/(?:[A-Za-z_][\w\-]*(?:\[\d+\])?/)*"
-                           r"[A-Za-z_][\w\-]*(?:\[\d+\])?")
+_ABS_PROPERTY = re.compile(
+    r"(?<![\w.\]\-])/(?:[A-Za-z_][\w\-]*(?:\[\d+\])?/)*"
+    r"[A-Za-z_][\w\-]*(?:\[\d+\])?"
+)
 
 
 @functools.lru_cache(maxsize=256)
@@ -471,8 +535,11 @@ def _retractable_gear(xml: str) -> bool:
     """Any retractable BOGEY contact in the model file (parsed once per file and process:
     4 ms on the A4, which every fresh session of a condition used to pay twice)."""
     root = ET.parse(xml).getroot()
-    flags = [(c.findtext("retractable") or "0").strip()
-             for c in root.iter("contact") if c.get("type", "BOGEY") == "BOGEY"]
+    flags = [
+        (c.findtext("retractable") or "0").strip()
+        for c in root.iter("contact")
+        if c.get("type", "BOGEY") == "BOGEY"
+    ]
     return any(f not in ("0", "") for f in flags)
 
 
@@ -509,8 +576,9 @@ class EngineInfo:
     yaw_rad: float
 
 
-def _xml_engines(xml: Path, based_on: str,
-                 engine_dir: str = "") -> tuple[tuple[str, str, str, bool], ...]:
+def _xml_engines(
+    xml: Path, based_on: str, engine_dir: str = ""
+) -> tuple[tuple[str, str, str, bool], ...]:
     # parsed once per file and modification time: every clone() asks again (the engine
     # identification clones a session per record), and the parse is 30 ms on the c172p
     p = Path(xml)
@@ -518,8 +586,9 @@ def _xml_engines(xml: Path, based_on: str,
 
 
 @functools.lru_cache(maxsize=256)
-def _xml_engines_cached(xml_path: str, based_on: str, mtime_ns: int,
-                        engine_dir: str = "") -> tuple[tuple[str, str, str, bool], ...]:
+def _xml_engines_cached(
+    xml_path: str, based_on: str, mtime_ns: int, engine_dir: str = ""
+) -> tuple[tuple[str, str, str, bool], ...]:
     xml = Path(xml_path)
     root = ET.parse(xml).getroot()
     prop = root.find("propulsion")
@@ -658,21 +727,28 @@ class Session:
                 ok = fdm.load_model_with_paths(self.name, *load_paths(self.info), True)
         except Exception as exc:  # JSBSim's LogExceptionError on a malformed XML file
             why = " ".join(str(exc).split())
-            raise AircraftError(f"JSBSim could not load aircraft {self.name!r} from {xml}: "
-                                f"{why}") from None
+            raise AircraftError(
+                f"JSBSim could not load aircraft {self.name!r} from {xml}: {why}"
+            ) from None
         if not ok:
-            raise AircraftError(f"JSBSim could not load aircraft {self.name!r} from {xml}; "
-                                "check the XML (run `linval aircraft` for working models)")
+            raise AircraftError(
+                f"JSBSim could not load aircraft {self.name!r} from {xml}; "
+                "check the XML (run `linval aircraft` for working models)"
+            )
         fdm.disable_input()  # the 737 opens a TCP listener on port 5137 otherwise
         pm = fdm.get_property_manager()
-        missing = [q for q in _missing_external(str(xml), self.info.based_on,
-                                                self.info.systems_dir) if not pm.hasNode(q)]
+        missing = [
+            q
+            for q in _missing_external(str(xml), self.info.based_on, self.info.systems_dir)
+            if not pm.hasNode(q)
+        ]
         if missing:
             raise AircraftError(
                 f"aircraft {self.name!r} reads properties that only FlightGear provides "
                 f"({', '.join(missing)}); JSBSim would abort the whole process when flying "
                 "it. Pick another aircraft (`linval aircraft`) or put a fixed copy on your "
-                "aircraft path (--aircraft-path DIR; see docs/aircraft.md)")
+                "aircraft path (--aircraft-path DIR; see docs/aircraft.md)"
+            )
         fdm.set_dt(self.dt)
         self.fdm = fdm
         self._pm = fdm.get_property_manager()
@@ -771,13 +847,19 @@ class Session:
         """Every engine: kind, files, thruster location [in] and orientation [rad]."""
         out = []
         for i in range(self.n_engines):
-            efile, kind, tfile, is_prop = (self._xml_engines[i] if i < len(self._xml_engines)
-                                           else ("", "unknown", "", False))
+            efile, kind, tfile, is_prop = (
+                self._xml_engines[i] if i < len(self._xml_engines) else ("", "unknown", "", False)
+            )
             base = f"propulsion/engine[{i}]"
-            loc = tuple(self.get(f"{base}/{a}-position") if self.has(f"{base}/{a}-position")
-                        else float("nan") for a in "xyz")
-            pitch = self.get(f"{base}/pitch-angle-rad") if self.has(
-                f"{base}/pitch-angle-rad") else 0.0
+            loc = tuple(
+                self.get(f"{base}/{a}-position")
+                if self.has(f"{base}/{a}-position")
+                else float("nan")
+                for a in "xyz"
+            )
+            pitch = (
+                self.get(f"{base}/pitch-angle-rad") if self.has(f"{base}/pitch-angle-rad") else 0.0
+            )
             yaw = self.get(f"{base}/yaw-angle-rad") if self.has(f"{base}/yaw-angle-rad") else 0.0
             out.append(EngineInfo(i, kind, efile, tfile, is_prop, loc, pitch, yaw))
         return tuple(out)
@@ -803,8 +885,7 @@ class Session:
         ``z = -(z_s - z_cg)``. Valid after ``run_ic`` (the c.g. is computed there).
         """
         e = self.engines[index]
-        cg = (self.get("inertia/cg-x-in"), self.get("inertia/cg-y-in"),
-              self.get("inertia/cg-z-in"))
+        cg = (self.get("inertia/cg-x-in"), self.get("inertia/cg-y-in"), self.get("inertia/cg-z-in"))
         dx, dy, dz = (e.location_in[k] - cg[k] for k in range(3))
         return (-dx / 12.0, dy / 12.0, -dz / 12.0)
 
@@ -905,9 +986,18 @@ class Session:
             lin = jsbsim.FGLinearization(self.fdm)
             A, B, C, D = (np.array(m, dtype=float) for m in lin.state_space)
             res = FGLinearizationResult(
-                A, B, C, D, tuple(lin.x_names), tuple(lin.x_units), tuple(lin.u_names),
-                tuple(lin.u_units), tuple(lin.y_names), np.array(lin.x0, dtype=float),
-                np.array(lin.u0, dtype=float))
+                A,
+                B,
+                C,
+                D,
+                tuple(lin.x_names),
+                tuple(lin.x_units),
+                tuple(lin.u_names),
+                tuple(lin.u_units),
+                tuple(lin.y_names),
+                np.array(lin.x0, dtype=float),
+                np.array(lin.u0, dtype=float),
+            )
         finally:
             if self.fdm.integration_suspended():
                 self.fdm.resume_integration()

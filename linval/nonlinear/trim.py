@@ -39,32 +39,73 @@ THROTTLE_GUESS = 0.5
 TRIM_MODES = {"longitudinal": 0, "full": 1}
 #: Commands a trim may move (FGTrim's pitch-trim, aileron and rudder axes) or that
 #: :func:`_configure` sets; :func:`restore_trim` writes them all back.
-_TRIM_COMMANDS = ("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm", "fcs/aileron-cmd-norm",
-                  "fcs/rudder-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm")
+_TRIM_COMMANDS = (
+    "fcs/elevator-cmd-norm",
+    "fcs/pitch-trim-cmd-norm",
+    "fcs/aileron-cmd-norm",
+    "fcs/rudder-cmd-norm",
+    "fcs/roll-trim-cmd-norm",
+    "fcs/yaw-trim-cmd-norm",
+)
 #: Frames :func:`restore_trim` runs at dt = 0 at most while the FCS and engines settle.
 RESTORE_SETTLE_FRAMES = 1000
 GEAR = ("up", "down")
 
 _RESIDUALS = {
-    "udot": "accelerations/udot-ft_sec2", "vdot": "accelerations/vdot-ft_sec2",
-    "wdot": "accelerations/wdot-ft_sec2", "pdot": "accelerations/pdot-rad_sec2",
-    "qdot": "accelerations/qdot-rad_sec2", "rdot": "accelerations/rdot-rad_sec2",
+    "udot": "accelerations/udot-ft_sec2",
+    "vdot": "accelerations/vdot-ft_sec2",
+    "wdot": "accelerations/wdot-ft_sec2",
+    "pdot": "accelerations/pdot-rad_sec2",
+    "qdot": "accelerations/qdot-rad_sec2",
+    "rdot": "accelerations/rdot-rad_sec2",
 }
 _STATES = {
-    "u": "velocities/u-fps", "v": "velocities/v-fps", "w": "velocities/w-fps",
-    "u_aero": "velocities/u-aero-fps", "w_aero": "velocities/w-aero-fps",
-    "alpha": "aero/alpha-rad", "beta": "aero/beta-rad", "q": "velocities/q-rad_sec",
-    "p": "velocities/p-rad_sec", "r": "velocities/r-rad_sec", "theta": "attitude/theta-rad",
-    "phi": "attitude/phi-rad", "psi": "attitude/psi-rad", "h": "position/h-sl-ft",
-    "gamma": "flight-path/gamma-rad", "vt": "velocities/vt-fps", "mach": "velocities/mach",
-    "vc_kts": "velocities/vc-kts", "qbar": "aero/qbar-psf", "hdot": "velocities/h-dot-fps",
-    "lat": "position/lat-gc-rad", "lon": "position/long-gc-rad",
+    "u": "velocities/u-fps",
+    "v": "velocities/v-fps",
+    "w": "velocities/w-fps",
+    "u_aero": "velocities/u-aero-fps",
+    "w_aero": "velocities/w-aero-fps",
+    "alpha": "aero/alpha-rad",
+    "beta": "aero/beta-rad",
+    "q": "velocities/q-rad_sec",
+    "p": "velocities/p-rad_sec",
+    "r": "velocities/r-rad_sec",
+    "theta": "attitude/theta-rad",
+    "phi": "attitude/phi-rad",
+    "psi": "attitude/psi-rad",
+    "h": "position/h-sl-ft",
+    "gamma": "flight-path/gamma-rad",
+    "vt": "velocities/vt-fps",
+    "mach": "velocities/mach",
+    "vc_kts": "velocities/vc-kts",
+    "qbar": "aero/qbar-psf",
+    "hdot": "velocities/h-dot-fps",
+    "lat": "position/lat-gc-rad",
+    "lon": "position/long-gc-rad",
 }
 _STATE_UNITS = {
-    "u": "ft/s", "v": "ft/s", "w": "ft/s", "u_aero": "ft/s", "w_aero": "ft/s", "alpha": "rad",
-    "beta": "rad", "q": "rad/s", "p": "rad/s", "r": "rad/s", "theta": "rad", "phi": "rad",
-    "psi": "rad", "h": "ft", "gamma": "rad", "vt": "ft/s", "mach": "1", "vc_kts": "kt",
-    "qbar": "lbf/ft^2", "hdot": "ft/s", "lat": "rad", "lon": "rad",
+    "u": "ft/s",
+    "v": "ft/s",
+    "w": "ft/s",
+    "u_aero": "ft/s",
+    "w_aero": "ft/s",
+    "alpha": "rad",
+    "beta": "rad",
+    "q": "rad/s",
+    "p": "rad/s",
+    "r": "rad/s",
+    "theta": "rad",
+    "phi": "rad",
+    "psi": "rad",
+    "h": "ft",
+    "gamma": "rad",
+    "vt": "ft/s",
+    "mach": "1",
+    "vc_kts": "kt",
+    "qbar": "lbf/ft^2",
+    "hdot": "ft/s",
+    "lat": "rad",
+    "lon": "rad",
 }
 
 
@@ -118,20 +159,24 @@ class FlightCondition:
         if not MIN_ALTITUDE_FT <= alt <= MAX_ALTITUDE_FT:
             raise ConditionError(
                 f"altitude {alt:g} ft is outside {MIN_ALTITUDE_FT:g}..{MAX_ALTITUDE_FT:g} ft "
-                "(altitude is above sea level, in feet: e.g. --altitude 15000)")
+                "(altitude is above sea level, in feet: e.g. --altitude 15000)"
+            )
         object.__setattr__(self, "altitude_ft", alt)
         speeds = {"mach": self.mach, "kcas": self.kcas, "ktas": self.ktas}
         given = {k: v for k, v in speeds.items() if v is not None}
         if len(given) != 1:
             raise ConditionError(
-                f"give exactly one speed (mach, kcas or ktas), got {sorted(given) or 'none'}")
-        (kind, value), = given.items()
+                f"give exactly one speed (mach, kcas or ktas), got {sorted(given) or 'none'}"
+            )
+        ((kind, value),) = given.items()
         v = _finite(kind, value)
         limit = {"mach": MAX_MACH, "kcas": MAX_KCAS, "ktas": MAX_KTAS}[kind]
         if not 0.0 < v <= limit:
             unit = "" if kind == "mach" else " kt"
-            raise ConditionError(f"{kind} {v:g}{unit} is outside (0, {limit:g}{unit}]; "
-                                 "speeds are positive (Mach number or knots)")
+            raise ConditionError(
+                f"{kind} {v:g}{unit} is outside (0, {limit:g}{unit}]; "
+                "speeds are positive (Mach number or knots)"
+            )
         object.__setattr__(self, kind, v)
         g = _finite("gamma_deg", self.gamma_deg)
         if abs(g) > MAX_GAMMA_DEG:
@@ -234,8 +279,9 @@ class OperatingPoint:
     trim_mode: int = 0
     dt: float = 0.0
     units: dict[str, str] = field(default_factory=lambda: dict(_STATE_UNITS))
-    restore_point: dict[str, dict[str, float]] = field(default_factory=dict, compare=False,
-                                                       repr=False)
+    restore_point: dict[str, dict[str, float]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
     @property
     def label(self) -> str:
@@ -247,13 +293,23 @@ class OperatingPoint:
         c["throttle"] = list(c.get("throttle", ()))
         c["thrust_lbf"] = list(c.get("thrust_lbf", ()))
         return {
-            "condition": self.condition.to_dict(), "label": self.label,
-            "states": dict(self.states), "units": dict(self.units),
-            "V0": self.V0, "Ue": self.Ue, "We": self.We, "theta_e": self.theta_e,
-            "alpha_e": self.alpha_e, "gamma_e": self.gamma_e, "controls": c,
-            "residuals": dict(self.residuals), "mass_slug": self.mass_slug,
-            "iyy_slugft2": self.iyy_slugft2, "weight_lbf": self.weight_lbf,
-            "trim_mode": self.trim_mode, "dt": self.dt,
+            "condition": self.condition.to_dict(),
+            "label": self.label,
+            "states": dict(self.states),
+            "units": dict(self.units),
+            "V0": self.V0,
+            "Ue": self.Ue,
+            "We": self.We,
+            "theta_e": self.theta_e,
+            "alpha_e": self.alpha_e,
+            "gamma_e": self.gamma_e,
+            "controls": c,
+            "residuals": dict(self.residuals),
+            "mass_slug": self.mass_slug,
+            "iyy_slugft2": self.iyy_slugft2,
+            "weight_lbf": self.weight_lbf,
+            "trim_mode": self.trim_mode,
+            "dt": self.dt,
         }
 
 
@@ -273,9 +329,18 @@ def _write_canonical_ic(session: Session, cond: FlightCondition) -> None:
     # bit-identical to a fresh session's, however often it is repeated.
     for p in ("ic/vw-mag-fps", "ic/vw-dir-deg", "ic/vn-fps", "ic/ve-fps", "ic/vd-fps"):
         s(p, 0.0)
-    for p in ("ic/lat-geod-deg", "ic/long-gc-deg", "ic/psi-true-deg", "ic/phi-deg",
-              "ic/theta-deg", "ic/alpha-deg", "ic/beta-deg", "ic/p-rad_sec", "ic/q-rad_sec",
-              "ic/r-rad_sec"):
+    for p in (
+        "ic/lat-geod-deg",
+        "ic/long-gc-deg",
+        "ic/psi-true-deg",
+        "ic/phi-deg",
+        "ic/theta-deg",
+        "ic/alpha-deg",
+        "ic/beta-deg",
+        "ic/p-rad_sec",
+        "ic/q-rad_sec",
+        "ic/r-rad_sec",
+    ):
         s(p, 0.0)
     s("ic/h-sl-ft", cond.altitude_ft)
     kind, value = cond.speed
@@ -303,13 +368,19 @@ def _prepare(session: Session, cond: FlightCondition) -> None:
 def _configure_writes(session: Session, cond: FlightCondition) -> list[tuple[str, float]]:
     """The configuration and control guesses written around every reset (present properties)."""
     gear = 0.0 if cond.gear == "up" and session.retractable_gear else 1.0
-    out = [("gear/gear-cmd-norm", gear), ("gear/gear-pos-norm", gear),
-           ("fcs/flap-cmd-norm", cond.flaps), ("fcs/flap-pos-norm", cond.flaps),
-           ("propulsion/fuel_freeze", 1.0 if cond.fuel_freeze else 0.0)]
+    out = [
+        ("gear/gear-cmd-norm", gear),
+        ("gear/gear-pos-norm", gear),
+        ("fcs/flap-cmd-norm", cond.flaps),
+        ("fcs/flap-pos-norm", cond.flaps),
+        ("propulsion/fuel_freeze", 1.0 if cond.fuel_freeze else 0.0),
+    ]
     out += [(p, 0.0) for p in _TRIM_COMMANDS]
     for i in range(session.n_engines):
-        out += [(f"fcs/throttle-cmd-norm[{i}]", THROTTLE_GUESS),
-                (f"fcs/mixture-cmd-norm[{i}]", 1.0)]
+        out += [
+            (f"fcs/throttle-cmd-norm[{i}]", THROTTLE_GUESS),
+            (f"fcs/mixture-cmd-norm[{i}]", 1.0),
+        ]
     return [(p, float(v)) for p, v in out if session.has(p)]
 
 
@@ -327,8 +398,10 @@ def _fmt(res: dict[str, float]) -> str:
 
 
 def _advice(cond: FlightCondition) -> str:
-    tips = ["another speed (too slow stalls, too fast runs out of thrust or elevator)",
-            "another altitude"]
+    tips = [
+        "another speed (too slow stalls, too fast runs out of thrust or elevator)",
+        "another altitude",
+    ]
     if cond.gear == "down":
         tips.append("gear up (--gear up)")
     if cond.flaps == 0.0:
@@ -361,8 +434,9 @@ def trim(session: Session, condition: FlightCondition) -> OperatingPoint:
         message names the condition, the residuals and what to try.
     """
     if condition.aircraft.lower() != session.name.lower():
-        raise ConditionError(f"condition is for {condition.aircraft!r} but the session holds "
-                             f"{session.name!r}")
+        raise ConditionError(
+            f"condition is for {condition.aircraft!r} but the session holds {session.name!r}"
+        )
     mode = trim_mode_for(session)
     _run_trim(session, condition, mode)
     if mode == TRIM_MODES["longitudinal"] and _lateral_left(session):
@@ -378,8 +452,11 @@ def trim(session: Session, condition: FlightCondition) -> OperatingPoint:
 
 def _lateral_left(session: Session) -> bool:
     r = _residuals(session)
-    return (abs(r["vdot"]) > TRANSLATIONAL_TOL or abs(r["pdot"]) > ROTATIONAL_TOL
-            or abs(r["rdot"]) > ROTATIONAL_TOL)
+    return (
+        abs(r["vdot"]) > TRANSLATIONAL_TOL
+        or abs(r["pdot"]) > ROTATIONAL_TOL
+        or abs(r["rdot"]) > ROTATIONAL_TOL
+    )
 
 
 def _run_trim(session: Session, cond: FlightCondition, mode: int) -> None:
@@ -388,20 +465,31 @@ def _run_trim(session: Session, cond: FlightCondition, mode: int) -> None:
         session.fdm["simulation/do_simple_trim"] = mode
     except TrimFailure:
         res = _residuals(session)
-        raise TrimError(f"JSBSim could not trim {cond.label} (trim mode {mode}); residuals "
-                        f"at the last iterate: {_fmt(res)}" + _advice(cond), res) from None
+        raise TrimError(
+            f"JSBSim could not trim {cond.label} (trim mode {mode}); residuals "
+            f"at the last iterate: {_fmt(res)}" + _advice(cond),
+            res,
+        ) from None
     res = _residuals(session)
-    bad = {k: v for k, v in res.items()
-           if abs(v) > (TRANSLATIONAL_TOL if k in ("udot", "vdot", "wdot") else ROTATIONAL_TOL)
-           and (mode == 1 or k in ("udot", "wdot", "qdot"))}
+    bad = {
+        k: v
+        for k, v in res.items()
+        if abs(v) > (TRANSLATIONAL_TOL if k in ("udot", "vdot", "wdot") else ROTATIONAL_TOL)
+        and (mode == 1 or k in ("udot", "wdot", "qdot"))
+    }
     if bad:
-        raise TrimError(f"trim of {cond.label} left residual accelerations beyond JSBSim's "
-                        f"tolerances: {_fmt(res)}" + _advice(cond), res)
+        raise TrimError(
+            f"trim of {cond.label} left residual accelerations beyond JSBSim's "
+            f"tolerances: {_fmt(res)}" + _advice(cond),
+            res,
+        )
     alpha = session.get("aero/alpha-rad")
     if abs(alpha) > MAX_TRIM_ALPHA:
-        raise TrimError(f"trim of {cond.label} converged at alpha {math.degrees(alpha):.1f} "
-                        f"deg, beyond ±{math.degrees(MAX_TRIM_ALPHA):.0f} deg (stalled)"
-                        + _advice(cond), res)
+        raise TrimError(
+            f"trim of {cond.label} converged at alpha {math.degrees(alpha):.1f} "
+            f"deg, beyond ±{math.degrees(MAX_TRIM_ALPHA):.0f} deg (stalled)" + _advice(cond),
+            res,
+        )
 
 
 def _operating_point(session: Session, cond: FlightCondition, mode: int) -> OperatingPoint:
@@ -409,13 +497,15 @@ def _operating_point(session: Session, cond: FlightCondition, mode: int) -> Oper
     states = {k: g(p) for k, p in _STATES.items()}
     n = session.n_engines
     controls = {
-        "elevator_rad": g("fcs/elevator-pos-rad") if session.has("fcs/elevator-pos-rad")
+        "elevator_rad": g("fcs/elevator-pos-rad")
+        if session.has("fcs/elevator-pos-rad")
         else float("nan"),
         "elevator_cmd_norm": g("fcs/elevator-cmd-norm"),
         "pitch_trim_cmd_norm": g("fcs/pitch-trim-cmd-norm"),
         "throttle": tuple(g(f"fcs/throttle-cmd-norm[{i}]") for i in range(n)),
         "thrust_lbf": tuple(g(f"propulsion/engine[{i}]/thrust-lbs") for i in range(n)),
-        "gear_pos_norm": g("gear/gear-pos-norm") if session.has("gear/gear-pos-norm")
+        "gear_pos_norm": g("gear/gear-pos-norm")
+        if session.has("gear/gear-pos-norm")
         else float("nan"),
     }
     V0, alpha = states["vt"], states["alpha"]
@@ -423,13 +513,27 @@ def _operating_point(session: Session, cond: FlightCondition, mode: int) -> Oper
     if mode == TRIM_MODES["full"]:  # the full trim also moves sideslip and bank
         angles.update({"ic/beta-rad": states["beta"], "ic/phi-rad": states["phi"]})
     commands = [p for p in _TRIM_COMMANDS if session.has(p)]
-    commands += [f"fcs/{k}-cmd-norm[{i}]" for i in range(n) for k in ("throttle", "mixture")
-                 if session.has(f"fcs/{k}-cmd-norm[{i}]")]
+    commands += [
+        f"fcs/{k}-cmd-norm[{i}]"
+        for i in range(n)
+        for k in ("throttle", "mixture")
+        if session.has(f"fcs/{k}-cmd-norm[{i}]")
+    ]
     return OperatingPoint(
-        condition=cond, states=states, V0=V0, Ue=V0 * math.cos(alpha), We=V0 * math.sin(alpha),
-        theta_e=states["theta"], alpha_e=alpha, gamma_e=states["gamma"], controls=controls,
-        residuals=_residuals(session), mass_slug=session.mass_slug,
-        iyy_slugft2=session.iyy_slugft2, weight_lbf=session.weight_lbf, trim_mode=mode,
+        condition=cond,
+        states=states,
+        V0=V0,
+        Ue=V0 * math.cos(alpha),
+        We=V0 * math.sin(alpha),
+        theta_e=states["theta"],
+        alpha_e=alpha,
+        gamma_e=states["gamma"],
+        controls=controls,
+        residuals=_residuals(session),
+        mass_slug=session.mass_slug,
+        iyy_slugft2=session.iyy_slugft2,
+        weight_lbf=session.weight_lbf,
+        trim_mode=mode,
         dt=session.dt,
         restore_point={"ic": angles, "commands": {p: g(p) for p in commands}},
     )
@@ -450,19 +554,27 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
         changed in a way the trim does not overwrite).
     """
     if session.dt != op.dt:
-        raise TrimError(f"cannot reset to {op.label}: it was trimmed with dt={op.dt!r}, the "
-                        f"session runs dt={session.dt!r}; trim again in this session",
-                        op.residuals)
+        raise TrimError(
+            f"cannot reset to {op.label}: it was trimmed with dt={op.dt!r}, the "
+            f"session runs dt={session.dt!r}; trim again in this session",
+            op.residuals,
+        )
     if session.ic_overwritten:
-        raise TrimError(f"cannot reset {session.name} to {op.label} bit-identically: an "
-                        "in-place FGLinearization overwrote its initial conditions; use "
-                        "session.fg_linearization(condition) or a new Session", op.residuals)
+        raise TrimError(
+            f"cannot reset {session.name} to {op.label} bit-identically: an "
+            "in-place FGLinearization overwrote its initial conditions; use "
+            "session.fg_linearization(condition) or a new Session",
+            op.residuals,
+        )
     _run_trim(session, op.condition, op.trim_mode)
     for k in ("u", "w", "q", "theta", "h"):
         if session.get(_STATES[k]) != op.states[k]:
-            raise TrimError(f"re-trim of {op.label} did not reproduce the trim exactly "
-                            f"({k}: {session.get(_STATES[k])!r} vs {op.states[k]!r}); "
-                            "trim again in a fresh session", op.residuals)
+            raise TrimError(
+                f"re-trim of {op.label} did not reproduce the trim exactly "
+                f"({k}: {session.get(_STATES[k])!r} vs {op.states[k]!r}); "
+                "trim again in a fresh session",
+                op.residuals,
+            )
 
 
 #: How far a restored state may sit from the trim before :func:`restore_trim` distrusts it and
@@ -518,8 +630,11 @@ def restore_trim(session: Session, op: OperatingPoint) -> str:
         return "re-trim"
     point = op.restore_point
     if not point:
-        raise TrimError(f"operating point {op.label} carries no restore point (was it built "
-                        "by hand?); trim it with linval.nonlinear.trim.trim", op.residuals)
+        raise TrimError(
+            f"operating point {op.label} carries no restore point (was it built "
+            "by hand?); trim it with linval.nonlinear.trim.trim",
+            op.residuals,
+        )
     if session.ic_owner != key:
         reset_to_trim(session, op)  # reloads first if another restore owns the IC
         _write_canonical_ic(session, op.condition)
@@ -561,8 +676,9 @@ def _restore_plan(session: Session, op: OperatingPoint):
         return hit[1]
     node = session.node
     commands = op.restore_point["commands"]
-    writes = [(node(p), v) for p, v in _configure_writes(session, op.condition)
-              if p not in commands]
+    writes = [
+        (node(p), v) for p, v in _configure_writes(session, op.condition) if p not in commands
+    ]
     writes += [(node(p), float(v)) for p, v in commands.items()]
     watch = [node(p) for p in _RESIDUALS.values()]
     watch += [node(f"propulsion/engine[{i}]/thrust-lbs") for i in range(session.n_engines)]
@@ -593,9 +709,13 @@ def _restore_mismatch(session: Session, op: OperatingPoint) -> str:
     """Why the restored state cannot stand for ``op`` ("" when it can)."""
     tol = RESTORE_TOL
     out = []
-    for k, scale, lim in (("u", op.V0, tol["velocity"]), ("w", op.V0, tol["velocity"]),
-                          ("q", 1.0, tol["angle"]), ("theta", 1.0, tol["angle"]),
-                          ("h", 1.0, tol["h"])):
+    for k, scale, lim in (
+        ("u", op.V0, tol["velocity"]),
+        ("w", op.V0, tol["velocity"]),
+        ("q", 1.0, tol["angle"]),
+        ("theta", 1.0, tol["angle"]),
+        ("h", 1.0, tol["h"]),
+    ):
         d = session.get(_STATES[k]) - op.states[k]
         if not abs(d) <= lim * scale:
             out.append(f"{k} {d:+.2e}")

@@ -42,8 +42,22 @@ from linval.report.style import (
 from linval.response import CHANNEL_LABELS, CHANNEL_UNITS, Response
 
 #: Channels drawn in a case figure, in this order (w is left out: α = w/V0 shows it).
-CASE_CHANNELS: tuple[str, ...] = ("u", "alpha", "q", "theta", "h", "gamma", "tau", "az",
-                                  "beta", "p", "r", "phi", "psi", "ay")
+CASE_CHANNELS: tuple[str, ...] = (
+    "u",
+    "alpha",
+    "q",
+    "theta",
+    "h",
+    "gamma",
+    "tau",
+    "az",
+    "beta",
+    "p",
+    "r",
+    "phi",
+    "psi",
+    "ay",
+)
 #: Every input a case may drive, in the order panels show them.
 _INPUTS = ("eta", "epsilon", "xi", "zeta")
 #: A tolerance band wider than this many times the largest error is drawn off scale (noted in
@@ -105,23 +119,38 @@ def case_facts(case: Mapping[str, Any]) -> dict[str, Any]:
     """
     case = dict(case or {})
     cond = dict(case.get("condition") or {}) or {
-        k: case.get(k) for k in ("altitude_ft", "mach", "kcas", "ktas", "gamma_deg", "gear",
-                                 "flaps") if k in case}
+        k: case.get(k)
+        for k in ("altitude_ft", "mach", "kcas", "ktas", "gamma_deg", "gear", "flaps")
+        if k in case
+    }
     man = dict(case.get("manoeuvre") or {}) or {
-        k: case.get(k) for k in ("input", "shape", "amplitude", "start", "width") if k in case}
+        k: case.get(k) for k in ("input", "shape", "amplitude", "start", "width") if k in case
+    }
     tol = case.get("tolerance")
-    return {"aircraft": case.get("aircraft"), "condition": cond,
-            "input": man.get("input"), "shape": man.get("shape"),
-            "amplitude": man.get("amplitude"),
-            "tolerance": tol if isinstance(tol, str) or tol is None else "custom"}
+    return {
+        "aircraft": case.get("aircraft"),
+        "condition": cond,
+        "input": man.get("input"),
+        "shape": man.get("shape"),
+        "amplitude": man.get("amplitude"),
+        "tolerance": tol if isinstance(tol, str) or tol is None else "custom",
+    }
 
 
 def case_title(facts: Mapping[str, Any], label: str | None = None) -> str:
     """``"A4 — 15000 ft, M0.70 — elevator doublet 0.5° — part60"``."""
     inp = facts.get("input")
-    man = " ".join(x for x in (INPUT_WORDS.get(inp, inp), facts.get("shape"),
-                               fmt_amplitude(facts.get("amplitude"), inp)
-                               if facts.get("amplitude") is not None else None) if x)
+    man = " ".join(
+        x
+        for x in (
+            INPUT_WORDS.get(inp, inp),
+            facts.get("shape"),
+            fmt_amplitude(facts.get("amplitude"), inp)
+            if facts.get("amplitude") is not None
+            else None,
+        )
+        if x
+    )
     parts = [str(facts.get("aircraft") or "?"), label or condition_text(facts["condition"]), man]
     if facts.get("tolerance"):
         parts.append(f"tolerance {facts['tolerance']}")
@@ -155,28 +184,42 @@ def case_view(result) -> CaseView:
         if r.name not in CASE_CHANNELS:
             continue
         m = r.metrics
-        band = (r.allowed if r.tolerance is not None and not r.tolerance.step else None)
-        chans.append(ChannelView(
-            r.name, m.unit, result.nonlinear[r.name], result.linear[r.name], band,
-            r.tolerance.describe(m.unit) if r.tolerance else "not judged", r.passed, r.margin,
-            r.rule, r.reason))
+        band = r.allowed if r.tolerance is not None and not r.tolerance.step else None
+        chans.append(
+            ChannelView(
+                r.name,
+                m.unit,
+                result.nonlinear[r.name],
+                result.linear[r.name],
+                band,
+                r.tolerance.describe(m.unit) if r.tolerance else "not judged",
+                r.passed,
+                r.margin,
+                r.rule,
+                r.reason,
+            )
+        )
     chans.sort(key=lambda v: CASE_CHANNELS.index(v.name))
-    inputs = tuple((n, result.nonlinear.unit(n), result.nonlinear[n])
-                   for n in _INPUTS if n in result.nonlinear)
+    inputs = tuple(
+        (n, result.nonlinear.unit(n), result.nonlinear[n]) for n in _INPUTS if n in result.nonlinear
+    )
     note = ""
     if result.event:
         ev = result.event
         note = f"left the envelope: {ev.get('kind')} at t = {float(ev.get('time', 0)):.2f} s"
     modes = [m for m in c.modes if m.passed is False]
     if modes:
-        note = "; ".join([note] * bool(note) + [f"mode {m.name}: {'; '.join(m.reasons)}"
-                                               for m in modes])
-    return CaseView(case_title(facts), result.nonlinear.time, tuple(chans), inputs,
-                    result.passed, note)
+        note = "; ".join(
+            [note] * bool(note) + [f"mode {m.name}: {'; '.join(m.reasons)}" for m in modes]
+        )
+    return CaseView(
+        case_title(facts), result.nonlinear.time, tuple(chans), inputs, result.passed, note
+    )
 
 
-def case_view_from_store(histories: Response, row: Mapping[str, Any],
-                         case: Mapping[str, Any] | None = None) -> CaseView:
+def case_view_from_store(
+    histories: Response, row: Mapping[str, Any], case: Mapping[str, Any] | None = None
+) -> CaseView:
     """The :class:`CaseView` of a stored case: its histories and its summary row.
 
     Parameters
@@ -192,12 +235,16 @@ def case_view_from_store(histories: Response, row: Mapping[str, Any],
 
     row = dict(row)
     if case is None:
-        case = {"aircraft": row.get("aircraft"),
-                "condition": {k.split(".", 1)[1]: _clean(v) for k, v in row.items()
-                              if k.startswith("condition.")},
-                "manoeuvre": {k.split(".", 1)[1]: _clean(v) for k, v in row.items()
-                              if k.startswith("manoeuvre.")},
-                "tolerance": row.get("tolerance")}
+        case = {
+            "aircraft": row.get("aircraft"),
+            "condition": {
+                k.split(".", 1)[1]: _clean(v) for k, v in row.items() if k.startswith("condition.")
+            },
+            "manoeuvre": {
+                k.split(".", 1)[1]: _clean(v) for k, v in row.items() if k.startswith("manoeuvre.")
+            },
+            "tolerance": row.get("tolerance"),
+        }
     facts = case_facts(case)
     tol_spec = case.get("tolerance")
     if isinstance(tol_spec, str) and tol_spec.startswith("{"):
@@ -225,20 +272,39 @@ def case_view_from_store(histories: Response, row: Mapping[str, Any],
             band = _clean(row.get(f"{name}.allowed_value")) if passed is not None else None
         else:  # a store written before rules were recorded
             band = _band(ct, m.peak_reference)
-        chans.append(ChannelView(
-            name, unit, y, yhat, band, ct.describe(unit) if ct else "not judged",
-            None if passed is None else bool(passed), _clean(row.get(f"{name}.margin")),
-            rule, _clean(row.get(f"{name}.reason")) or ""))
-    inputs = tuple((n, histories.unit(f"input.{n}"), histories[f"input.{n}"])
-                   for n in _INPUTS if f"input.{n}" in histories)
+        chans.append(
+            ChannelView(
+                name,
+                unit,
+                y,
+                yhat,
+                band,
+                ct.describe(unit) if ct else "not judged",
+                None if passed is None else bool(passed),
+                _clean(row.get(f"{name}.margin")),
+                rule,
+                _clean(row.get(f"{name}.reason")) or "",
+            )
+        )
+    inputs = tuple(
+        (n, histories.unit(f"input.{n}"), histories[f"input.{n}"])
+        for n in _INPUTS
+        if f"input.{n}" in histories
+    )
     status = row.get("status")
     passed = _clean(row.get("pass"))
     note = "" if status in (None, "ok") else f"{status}: {row.get('error') or ''}".strip()
     label = None
     if row.get("condition_name"):
         label = f"{row['condition_name']} ({condition_text(facts['condition'])})"
-    return CaseView(case_title(facts, label), histories.time, tuple(chans), inputs,
-                    None if passed is None else bool(passed) and status == "ok", note)
+    return CaseView(
+        case_title(facts, label),
+        histories.time,
+        tuple(chans),
+        inputs,
+        None if passed is None else bool(passed) and status == "ok",
+        note,
+    )
 
 
 def _clean(v: Any) -> Any:
@@ -291,8 +357,9 @@ def case_figure(result, path: str | Path | None = None) -> Figure:
     return fig
 
 
-def decomposition_figure(result, path: str | Path | None = None,
-                         channels: Sequence[str] | None = None) -> Figure:
+def decomposition_figure(
+    result, path: str | Path | None = None, channels: Sequence[str] | None = None
+) -> Figure:
     """The error of one decomposed case and its three parts against time, per channel.
 
     For each channel: the total error ``JSBSim − linear`` (black), its nonlinear part (blue:
@@ -315,27 +382,54 @@ def decomposition_figure(result, path: str | Path | None = None,
     t = d.time
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
-        fig.suptitle(_wrap(f"{result.condition_model.op.label}: where the error comes from "
-                           f"— case diagnosis: {d.diagnosis}", 150), fontsize=9.5,
-                     fontweight="bold", y=0.98)
-        panels = _channel_axes(fig, len(chans), 3, {
-            "left": 0.07, "right": 0.985, "top": 0.88, "bottom": 0.08, "wspace": 0.3,
-            "hspace": 0.45})
+        fig.suptitle(
+            _wrap(
+                f"{result.condition_model.op.label}: where the error comes from "
+                f"— case diagnosis: {d.diagnosis}",
+                150,
+            ),
+            fontsize=9.5,
+            fontweight="bold",
+            y=0.98,
+        )
+        panels = _channel_axes(
+            fig,
+            len(chans),
+            3,
+            {
+                "left": 0.07,
+                "right": 0.985,
+                "top": 0.88,
+                "bottom": 0.08,
+                "wspace": 0.3,
+                "hspace": 0.45,
+            },
+        )
         for i, (ch, ax) in enumerate(zip(chans, panels, strict=True)):
             cp = d.channel(ch)
             du, k = display(cp.unit)
             n = t.size
             total = (result.nonlinear[ch][:n] - result.linear[ch][:n]) * k
             ax.plot(t, total, color="black", lw=1.0, label="total error")
-            for part, color, ls in (("nonlinear", NONLINEAR, "-"), ("model", ERROR, "--"),
-                                    ("integration", NEUTRAL, ":")):
-                ax.plot(t, d.signals[ch][part] * k, color=color, ls=ls, lw=0.9,
-                        label=f"{part} part")
-            ax.set_title(_wrap(f"{_short(ch)}: {cp.diagnosis} — nonlinear "
-                               f"{cp.percent('nonlinear'):.2g} %, model "
-                               f"{cp.percent('model'):.2g} %, integration "
-                               f"{cp.percent('integration'):.2g} % of peak", 52),
-                         loc="left", fontsize=8)
+            for part, color, ls in (
+                ("nonlinear", NONLINEAR, "-"),
+                ("model", ERROR, "--"),
+                ("integration", NEUTRAL, ":"),
+            ):
+                ax.plot(
+                    t, d.signals[ch][part] * k, color=color, ls=ls, lw=0.9, label=f"{part} part"
+                )
+            ax.set_title(
+                _wrap(
+                    f"{_short(ch)}: {cp.diagnosis} — nonlinear "
+                    f"{cp.percent('nonlinear'):.2g} %, model "
+                    f"{cp.percent('model'):.2g} %, integration "
+                    f"{cp.percent('integration'):.2g} % of peak",
+                    52,
+                ),
+                loc="left",
+                fontsize=8,
+            )
             ax.set_xlabel("t [s]")
             ax.set_ylabel(f"error [{du}]")
             _plain_ticks(ax)
@@ -361,15 +455,25 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
     chans = list(view.channels)
     ncol = 2
     nrow = max(1, math.ceil(len(chans) / ncol))
-    outer = fig.add_gridspec(nrow + 1, ncol, height_ratios=[3.0] * nrow + [1.6], left=0.085,
-                             right=0.985, top=0.935, bottom=0.06, hspace=0.3, wspace=0.22)
+    outer = fig.add_gridspec(
+        nrow + 1,
+        ncol,
+        height_ratios=[3.0] * nrow + [1.6],
+        left=0.085,
+        right=0.985,
+        top=0.935,
+        bottom=0.06,
+        hspace=0.3,
+        wspace=0.22,
+    )
     t = view.time
     verdict, colour = _verdict(view.passed)
     fig.suptitle(_wrap(view.title, 110), fontsize=9.5, fontweight="bold", y=0.985)
     first_resp = None
     for i, ch in enumerate(chans):
-        cell = GridSpecFromSubplotSpec(2, 1, outer[i // ncol, i % ncol], height_ratios=[2, 1],
-                                       hspace=0.08)
+        cell = GridSpecFromSubplotSpec(
+            2, 1, outer[i // ncol, i % ncol], height_ratios=[2, 1], hspace=0.08
+        )
         ax = fig.add_subplot(cell[0], sharex=first_resp)
         first_resp = first_resp or ax
         ae = fig.add_subplot(cell[1], sharex=ax)
@@ -379,8 +483,13 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         ax.set_ylabel(f"{_short(ch.name)} [{du}]")
         v, c = _verdict(ch.passed)
         margin = "" if ch.margin is None else f", margin {ch.margin:.2g}"
-        ax.set_title(f"{CHANNEL_LABELS.get(ch.name, ch.name)}: {v}{margin}", color=c, loc="left",
-                     y=1.0, pad=3)
+        ax.set_title(
+            f"{CHANNEL_LABELS.get(ch.name, ch.name)}: {v}{margin}",
+            color=c,
+            loc="left",
+            y=1.0,
+            pad=3,
+        )
         ax.tick_params(labelbottom=False)
         _plain_ticks(ax)
         err = (ch.linear - ch.nonlinear) * k
@@ -406,12 +515,19 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
             ae.set_ylim(-1, 1)
         # Put the note in the corner the error trace leaves free at the right-hand end.
         lo, hi = ae.get_ylim()
-        tail = err[int(0.6 * err.size):]
+        tail = err[int(0.6 * err.size) :]
         upper = tail.size > 0 and float(np.mean(tail)) < 0.5 * (lo + hi)
-        ae.text(0.995, 0.96 if upper else 0.04, txt, transform=ae.transAxes, ha="right",
-                va="top" if upper else "bottom", fontsize=6.5,
-                color=BAND if ch.band else NEUTRAL,
-                bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1})
+        ae.text(
+            0.995,
+            0.96 if upper else 0.04,
+            txt,
+            transform=ae.transAxes,
+            ha="right",
+            va="top" if upper else "bottom",
+            fontsize=6.5,
+            color=BAND if ch.band else NEUTRAL,
+            bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1},
+        )
         if i // ncol < nrow - 1 and i + ncol < len(chans):
             ae.tick_params(labelbottom=False)
         else:
@@ -434,8 +550,14 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
     lines = summary.split("\n")
     if len(lines) > 4:  # the figure has room for three reasons; the text report has them all
         lines = [*lines[:4], f"(and {len(lines) - 4} more reasons: see the text report)"]
-    ax_in.set_title("\n".join(_wrap(ln, 150) for ln in lines), color=colour, loc="left",
-                    y=1.0, pad=3, fontsize=7.5 if len(lines) > 1 else None)
+    ax_in.set_title(
+        "\n".join(_wrap(ln, 150) for ln in lines),
+        color=colour,
+        loc="left",
+        y=1.0,
+        pad=3,
+        fontsize=7.5 if len(lines) > 1 else None,
+    )
 
 
 def _draw_inputs(ax, t: np.ndarray, inputs: Sequence[tuple[str, str, np.ndarray]]) -> None:
@@ -541,28 +663,49 @@ def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
     for c in chans:
         lim = res.limits[c]
         bounds = {lim.bound_positive, lim.bound_negative}
-        bound = "below" if "below" in bounds and lim.limit is None else (
-            "above" if bounds == {"above"} else ("none" if lim.limit is None else "within"))
+        bound = (
+            "below"
+            if "below" in bounds and lim.limit is None
+            else ("above" if bounds == {"above"} else ("none" if lim.limit is None else "within"))
+        )
         limits[c] = (lim.limit, bound)
     bands = {}
     for c in chans:
         ct = tol.channels.get(c) if tol is not None else None
         bands[c] = ct.peak if ct is not None else None
     t = title or f"{INPUT_WORDS.get(res.input, res.input)} sweep"
-    parts = {c: {part: np.array([p.parts.get(c, {}).get(part, math.nan) for p in res.points],
-                                dtype=float) for part in ("nonlinear", "model", "integration")}
-             for c in chans if any(c in p.parts for p in res.points)}
-    model_error = {c: (float(res.model_error_percent[c]), res.model_error.get(c))
-                   for c in chans if c in res.model_error_percent}
+    parts = {
+        c: {
+            part: np.array(
+                [p.parts.get(c, {}).get(part, math.nan) for p in res.points], dtype=float
+            )
+            for part in ("nonlinear", "model", "integration")
+        }
+        for c in chans
+        if any(c in p.parts for p in res.points)
+    }
+    model_error = {
+        c: (float(res.model_error_percent[c]), res.model_error.get(c))
+        for c in chans
+        if c in res.model_error_percent
+    }
     return AmplitudeSeries(
-        t, res.input, np.array(res.amplitudes, dtype=float),
+        t,
+        res.input,
+        np.array(res.amplitudes, dtype=float),
         {c: np.array(res.errors(c), dtype=float) for c in chans},
-        {c: CHANNEL_UNITS.get(c, "") for c in chans}, bands, limits,
-        {c: float(res.slope.get(c, math.nan)) for c in chans}, parts, model_error)
+        {c: CHANNEL_UNITS.get(c, "") for c in chans},
+        bands,
+        limits,
+        {c: float(res.slope.get(c, math.nan)) for c in chans},
+        parts,
+        model_error,
+    )
 
 
-def limit_from_margins(amplitudes: Sequence[float], margins: Sequence[float | None]
-                       ) -> tuple[float | None, str]:
+def limit_from_margins(
+    amplitudes: Sequence[float], margins: Sequence[float | None]
+) -> tuple[float | None, str]:
     """The validity limit interpolated from per-amplitude margins (≤ 1 passes).
 
     Between the largest passing and the smallest failing magnitude the crossing of margin 1 is
@@ -574,8 +717,11 @@ def limit_from_margins(amplitudes: Sequence[float], margins: Sequence[float | No
         ``limit`` [input unit] and ``"within"``, ``"above"`` (every amplitude passed: at least
         the largest), ``"below"`` (even the smallest failed: less than it) or ``"none"``.
     """
-    pts = sorted((abs(a), m) for a, m in zip(amplitudes, margins, strict=True)
-                 if m is not None and math.isfinite(m) and a != 0)
+    pts = sorted(
+        (abs(a), m)
+        for a, m in zip(amplitudes, margins, strict=True)
+        if m is not None and math.isfinite(m) and a != 0
+    )
     if not pts:
         return None, "none"
     a = np.array([p[0] for p in pts])
@@ -590,15 +736,19 @@ def limit_from_margins(amplitudes: Sequence[float], margins: Sequence[float | No
     if a1 == a0 or m0 <= 0:
         return float(a0), "within"
     x = math.log(a0) + (math.log(a1) - math.log(a0)) * (0 - math.log(m0)) / (
-        math.log(m1) - math.log(m0))
+        math.log(m1) - math.log(m0)
+    )
     return float(math.exp(x)), "within"
 
 
 def fit_slope(amplitudes: Sequence[float], errors: Sequence[float], points: int = 3) -> float:
     """Log-log slope of peak error against |amplitude| over the smallest ``points`` magnitudes
     (both signs pooled); NaN with fewer than two distinct magnitudes."""
-    pts = sorted((abs(a), e) for a, e in zip(amplitudes, errors, strict=True)
-                 if a != 0 and e is not None and math.isfinite(e) and e > 0)
+    pts = sorted(
+        (abs(a), e)
+        for a, e in zip(amplitudes, errors, strict=True)
+        if a != 0 and e is not None and math.isfinite(e) and e > 0
+    )
     mags = sorted({p[0] for p in pts})[:points]
     sel = [p for p in pts if p[0] in mags]
     if len(mags) < 2:
@@ -608,8 +758,9 @@ def fit_slope(amplitudes: Sequence[float], errors: Sequence[float], points: int 
     return float(np.polyfit(x, y, 1)[0])
 
 
-def amplitude_figure(series: AmplitudeSeries | Any, path: str | Path | None = None,
-                     title: str = "") -> Figure:
+def amplitude_figure(
+    series: AmplitudeSeries | Any, path: str | Path | None = None, title: str = ""
+) -> Figure:
     """Peak error against amplitude (log-log) per channel, with the validity limit and the
     small-amplitude slope.
 
@@ -630,18 +781,32 @@ def amplitude_figure(series: AmplitudeSeries | Any, path: str | Path | None = No
     chans = list(series.channels)
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
-        fig.suptitle(_wrap(f"{series.title}: peak error against amplitude", 150), fontsize=9.5,
-                     fontweight="bold", y=0.98)
-        panels = _channel_axes(fig, len(chans), 4, {
-            "left": 0.06, "right": 0.985, "top": 0.9, "bottom": 0.09, "wspace": 0.34,
-            "hspace": 0.4})
-        amp_unit, amp_k = (("deg", 1 / math.radians(1)) if series.input in ANGLE_INPUTS
-                           else ("%", 100.0))
+        fig.suptitle(
+            _wrap(f"{series.title}: peak error against amplitude", 150),
+            fontsize=9.5,
+            fontweight="bold",
+            y=0.98,
+        )
+        panels = _channel_axes(
+            fig,
+            len(chans),
+            4,
+            {
+                "left": 0.06,
+                "right": 0.985,
+                "top": 0.9,
+                "bottom": 0.09,
+                "wspace": 0.34,
+                "hspace": 0.4,
+            },
+        )
+        amp_unit, amp_k = (
+            ("deg", 1 / math.radians(1)) if series.input in ANGLE_INPUTS else ("%", 100.0)
+        )
         a = series.amplitudes
         for i, (ch, ax) in enumerate(zip(chans, panels, strict=True)):
             _draw_amplitude(ax, series, ch, a, amp_k)
-            ax.set_xlabel(f"|{INPUT_WORDS.get(series.input, series.input)} amplitude| "
-                          f"[{amp_unit}]")
+            ax.set_xlabel(f"|{INPUT_WORDS.get(series.input, series.input)} amplitude| [{amp_unit}]")
             ax.set_ylabel(f"peak error [{display(series.units.get(ch, ''))[0]}]")
             if i == 0:
                 ax.legend(loc="upper left", fontsize=6.5)
@@ -660,8 +825,7 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
     if pos.any():
         ax.plot(a[pos] * amp_k, e[pos], "o", color=NONLINEAR, ms=4, label="+ amplitude")
     if neg.any():
-        ax.plot(-a[neg] * amp_k, e[neg], "s", mfc="none", color=LINEAR, ms=4,
-                label="− amplitude")
+        ax.plot(-a[neg] * amp_k, e[neg], "s", mfc="none", color=LINEAR, ms=4, label="− amplitude")
     band = series.bands.get(ch)
     if band:
         ax.axhline(band * k, color=BAND, ls="--", lw=0.9, label="tolerance")
@@ -680,24 +844,42 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
         small = mags <= np.unique(mags)[:3].max()
         am, em = np.exp(np.mean(np.log(mags[small]))), np.exp(np.mean(np.log(errs[small])))
         xs = np.array([mags.min(), mags.max()])
-        ax.plot(xs, em * (xs / am) ** slope, color="black", lw=0.7, alpha=0.7,
-                label="fitted slope")
+        ax.plot(xs, em * (xs / am) ** slope, color="black", lw=0.7, alpha=0.7, label="fitted slope")
     slope_txt = "" if not math.isfinite(slope) else f", slope {slope:.2f}"
     # the parts of the error (positive amplitudes): what the limit is judged on (nonlinear)
     # and what is linear in the amplitude (the model's own error, JSBSim's integration)
-    for part, color, ls in (("nonlinear", NONLINEAR, "-"), ("model", ERROR, "--"),
-                            ("integration", NEUTRAL, ":")):
+    for part, color, ls in (
+        ("nonlinear", NONLINEAR, "-"),
+        ("model", ERROR, "--"),
+        ("integration", NEUTRAL, ":"),
+    ):
         v = np.asarray(series.parts.get(ch, {}).get(part, []), dtype=float) * k
         if v.size == a.size:
             sel = (a > 0) & np.isfinite(v) & (v > 0)
             order = np.argsort(a[sel])
             if sel.sum() >= 2:
-                ax.plot(a[sel][order] * amp_k, v[sel][order], color=color, ls=ls, lw=0.9,
-                        alpha=0.85, label=f"{part} part")
+                ax.plot(
+                    a[sel][order] * amp_k,
+                    v[sel][order],
+                    color=color,
+                    ls=ls,
+                    lw=0.9,
+                    alpha=0.85,
+                    label=f"{part} part",
+                )
     pct, flagged = series.model_error.get(ch, (math.nan, None))
     if flagged:
-        ax.text(0.98, 0.04, f"MODEL ERROR {pct:.2g} %", transform=ax.transAxes, ha="right",
-                va="bottom", color=FAIL, fontsize=7, fontweight="bold")
+        ax.text(
+            0.98,
+            0.04,
+            f"MODEL ERROR {pct:.2g} %",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            color=FAIL,
+            fontsize=7,
+            fontweight="bold",
+        )
     ax.set_title(f"{_short(ch)}: {lim_txt}{slope_txt}", loc="left", y=1.0, pad=3)
     if ok.any():  # room either side, so a limit at the largest amplitude is not on the frame
         mags = np.abs(a[ok]) * amp_k
@@ -712,8 +894,7 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
     _log_ticks(ax.xaxis)
     _log_ticks(ax.yaxis)
     if not ok.any():
-        ax.text(0.5, 0.5, "no error above zero", transform=ax.transAxes, ha="center",
-                color=NEUTRAL)
+        ax.text(0.5, 0.5, "no error above zero", transform=ax.transAxes, ha="center", color=NEUTRAL)
 
 
 @dataclass(frozen=True, eq=False)
@@ -757,9 +938,16 @@ def pole_set(condition_model, estimated: Iterable = (), title: str = "") -> Pole
     return PoleSet(title or condition_model.op.label, lin, tuple(est))
 
 
-_MODE_COLOURS = {"short period": "#d62728", "phugoid": "#1f77b4", "engine": "#ff7f0e",
-                 "height": "#2ca02c", "dutch roll": "#9467bd", "roll": "#8c564b",
-                 "spiral": "#e377c2", "heading": "#7f7f7f"}
+_MODE_COLOURS = {
+    "short period": "#d62728",
+    "phugoid": "#1f77b4",
+    "engine": "#ff7f0e",
+    "height": "#2ca02c",
+    "dutch roll": "#9467bd",
+    "roll": "#8c564b",
+    "spiral": "#e377c2",
+    "heading": "#7f7f7f",
+}
 
 
 def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
@@ -772,10 +960,20 @@ def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
     """
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
-        fig.suptitle(_wrap(f"{poles.title}: poles and modes", 150), fontsize=9.5,
-                     fontweight="bold", y=0.975)
-        gs = fig.add_gridspec(2, 2, height_ratios=[1.6, 1.0], left=0.07, right=0.985,
-                              top=0.91, bottom=0.04, wspace=0.2, hspace=0.25)
+        fig.suptitle(
+            _wrap(f"{poles.title}: poles and modes", 150), fontsize=9.5, fontweight="bold", y=0.975
+        )
+        gs = fig.add_gridspec(
+            2,
+            2,
+            height_ratios=[1.6, 1.0],
+            left=0.07,
+            right=0.985,
+            top=0.91,
+            bottom=0.04,
+            wspace=0.2,
+            hspace=0.25,
+        )
         ax_all, ax_zoom = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])
         osc = [p for _, p in poles.linear if p.imag > 0]
         slow = min(osc, key=abs) if osc else None
@@ -786,20 +984,34 @@ def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
                 r = 2.0 * abs(slow)
                 ax.set_xlim(slow.real - r, max(r * 0.5, slow.real + r))
                 ax.set_ylim(-1.3 * abs(slow.imag) - r * 0.2, 1.3 * abs(slow.imag) + r * 0.2)
-                ax.set_title(f"zoom on the {_name_of(poles, slow)} (|s| ≈ {abs(slow):.3g} "
-                             "rad/s)", loc="left")
+                ax.set_title(
+                    f"zoom on the {_name_of(poles, slow)} (|s| ≈ {abs(slow):.3g} rad/s)", loc="left"
+                )
             elif zoom:
                 ax.set_title("no oscillatory mode to zoom on", loc="left")
             else:
                 ax.set_title("s-plane", loc="left")
                 handles, labels = ax.get_legend_handles_labels()
                 # In the table's free corner: on the axes it would hide upper-left poles.
-                fig.legend(handles, labels, loc="lower right", bbox_to_anchor=(0.985, 0.06),
-                           fontsize=7, title="markers")
+                fig.legend(
+                    handles,
+                    labels,
+                    loc="lower right",
+                    bbox_to_anchor=(0.985, 0.06),
+                    fontsize=7,
+                    title="markers",
+                )
         ax_t = fig.add_subplot(gs[1, :])
         ax_t.set_axis_off()
-        ax_t.text(0.0, 1.0, "\n".join(mode_table(poles)), family="DejaVu Sans Mono",
-                  fontsize=7, va="top", transform=ax_t.transAxes)
+        ax_t.text(
+            0.0,
+            1.0,
+            "\n".join(mode_table(poles)),
+            family="DejaVu Sans Mono",
+            fontsize=7,
+            va="top",
+            transform=ax_t.transAxes,
+        )
         if path is not None:
             fig.savefig(path)
     return fig
@@ -807,8 +1019,9 @@ def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
 
 def mode_table(poles: PoleSet) -> list[str]:
     """Text rows: each linear mode (ωn, ζ, period) and each mode estimated from JSBSim."""
-    rows = [f"{'source':<40}{'mode':<16}{'pole [1/s]':>24}{'ωn [rad/s]':>12}{'ζ':>8}"
-            f"{'period [s]':>12}"]
+    rows = [
+        f"{'source':<40}{'mode':<16}{'pole [1/s]':>24}{'ωn [rad/s]':>12}{'ζ':>8}{'period [s]':>12}"
+    ]
     seen = set()
     for name, p in poles.linear:
         if p.imag < 0 or (name, p) in seen:
@@ -817,8 +1030,9 @@ def mode_table(poles: PoleSet) -> list[str]:
         rows.append(_mode_row("linear model", name, p))
     est_names = {}
     for label, p in poles.estimated:
-        lin = min((q for _, q in poles.linear if q.imag > 0), key=lambda q: abs(q - p),
-                  default=None)
+        lin = min(
+            (q for _, q in poles.linear if q.imag > 0), key=lambda q: abs(q - p), default=None
+        )
         est_names[label] = _name_of(poles, lin) if lin is not None else "?"
         rows.append(_mode_row(f"JSBSim: {label}", est_names[label], p))
     if not poles.estimated:
@@ -867,8 +1081,16 @@ def _draw_poles(ax, poles: PoleSet, view: tuple[float, float, float] | None) -> 
     est_seen = False
     for _, p in poles.estimated:
         for q in (p, p.conjugate()):
-            ax.plot(q.real, q.imag, "o", mfc="none", color="black", ms=7, mew=0.9,
-                    label=None if est_seen else "estimated from JSBSim")
+            ax.plot(
+                q.real,
+                q.imag,
+                "o",
+                mfc="none",
+                color="black",
+                ms=7,
+                mew=0.9,
+                label=None if est_seen else "estimated from JSBSim",
+            )
             est_seen = True
     ax.axhline(0, color="black", lw=0.6)
     ax.axvline(0, color="black", lw=0.6)
@@ -878,9 +1100,14 @@ def _draw_poles(ax, poles: PoleSet, view: tuple[float, float, float] | None) -> 
         ax.set_xlim(view[0], view[1])
         ax.set_ylim(-view[2], view[2])
         for i, (name, p, colour) in enumerate(off):
-            ax.annotate(f"{name} {p.real:.4g}", (view[0] + 0.03 * (view[1] - view[0]), p.imag),
-                        xytext=(8, 8 + 10 * i), textcoords="offset points", fontsize=6.5,
-                        color=colour)
+            ax.annotate(
+                f"{name} {p.real:.4g}",
+                (view[0] + 0.03 * (view[1] - view[0]), p.imag),
+                xytext=(8, 8 + 10 * i),
+                textcoords="offset points",
+                fontsize=6.5,
+                color=colour,
+            )
 
 
 def _name_of(poles: PoleSet, p: complex) -> str:
@@ -923,8 +1150,9 @@ class LimitEntry:
     note: str = ""
 
 
-def campaign_figure(entries: Sequence[LimitEntry], path: str | Path | None = None,
-                    title: str = "") -> Figure:
+def campaign_figure(
+    entries: Sequence[LimitEntry], path: str | Path | None = None, title: str = ""
+) -> Figure:
     """Validity limit per aircraft and condition: bars per input (elevator in degrees, throttle
     in percent), or a map over altitude × Mach where the campaign sweeps both for an aircraft.
 
@@ -936,24 +1164,43 @@ def campaign_figure(entries: Sequence[LimitEntry], path: str | Path | None = Non
     with style():
         n = max(1, len(inputs)) + len(envelope)
         fig = Figure(figsize=A4_LANDSCAPE)
-        fig.suptitle(f"{title or 'campaign'}: validity limit (largest amplitude within "
-                     "tolerance)", fontsize=9.5, fontweight="bold", y=0.975)
+        fig.suptitle(
+            f"{title or 'campaign'}: validity limit (largest amplitude within tolerance)",
+            fontsize=9.5,
+            fontweight="bold",
+            y=0.975,
+        )
         if not entries:
             ax = fig.subplots()
             ax.set_axis_off()
-            ax.text(0.5, 0.5, "no validity limits: no case has a judged result", ha="center",
-                    transform=ax.transAxes)
+            ax.text(
+                0.5,
+                0.5,
+                "no validity limits: no case has a judged result",
+                ha="center",
+                transform=ax.transAxes,
+            )
         else:
             longest = max(len(_bar_label(e)[0]) for e in entries)
-            axes = fig.subplots(1, n, squeeze=False, gridspec_kw={
-                "left": min(0.3, 0.03 + 0.0075 * longest), "right": 0.97, "top": 0.88,
-                "bottom": 0.14, "wspace": min(0.8, 0.08 + 0.02 * longest)})[0]
+            axes = fig.subplots(
+                1,
+                n,
+                squeeze=False,
+                gridspec_kw={
+                    "left": min(0.3, 0.03 + 0.0075 * longest),
+                    "right": 0.97,
+                    "top": 0.88,
+                    "bottom": 0.14,
+                    "wspace": min(0.8, 0.08 + 0.02 * longest),
+                },
+            )[0]
             for ax, inp in zip(axes, inputs, strict=False):
                 _draw_bars(ax, [e for e in entries if e.input == inp], inp)
             _bar_legend(fig)
-            for ax, (ac, inp) in zip(axes[len(inputs):], envelope, strict=True):
-                _draw_envelope(ax, [e for e in entries if e.aircraft == ac and e.input == inp],
-                               ac, inp)
+            for ax, (ac, inp) in zip(axes[len(inputs) :], envelope, strict=True):
+                _draw_envelope(
+                    ax, [e for e in entries if e.aircraft == ac and e.input == inp], ac, inp
+                )
         if path is not None:
             fig.savefig(path)
     return fig
@@ -976,19 +1223,29 @@ def _bar_label(e: LimitEntry) -> tuple[str, str]:
     return (max(first, e.manoeuvre, key=len), f"{first}\n{e.manoeuvre}")
 
 
-_BOUND_STYLE = {"within": (NONLINEAR, None, "limit within the amplitudes flown"),
-                "above": (PASS, None, "≥: every amplitude flown passed"),
-                "below": (FAIL, None, "<: even the smallest amplitude failed"),
-                "none": (NEUTRAL, None, "not judged")}
+_BOUND_STYLE = {
+    "within": (NONLINEAR, None, "limit within the amplitudes flown"),
+    "above": (PASS, None, "≥: every amplitude flown passed"),
+    "below": (FAIL, None, "<: even the smallest amplitude failed"),
+    "none": (NEUTRAL, None, "not judged"),
+}
 
 
 def _bar_legend(fig: Figure) -> None:
     from matplotlib.patches import Patch
 
-    handles = [Patch(facecolor=c, edgecolor=c, alpha=0.6, hatch=h, label=t)
-               for c, h, t in _BOUND_STYLE.values()]
-    fig.legend(handles=handles, loc="lower center", ncols=4, fontsize=7, frameon=False,
-               bbox_to_anchor=(0.5, 0.025))
+    handles = [
+        Patch(facecolor=c, edgecolor=c, alpha=0.6, hatch=h, label=t)
+        for c, h, t in _BOUND_STYLE.values()
+    ]
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncols=4,
+        fontsize=7,
+        frameon=False,
+        bbox_to_anchor=(0.5, 0.025),
+    )
 
 
 def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
@@ -1000,8 +1257,15 @@ def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
     top = max([*vals, 1e-12])
     for y, e, v in zip(ys, entries, vals, strict=True):
         colour, hatch, _ = _BOUND_STYLE.get(e.bound, _BOUND_STYLE["none"])
-        ax.barh(y, v, color=colour, alpha=0.6, hatch=hatch, edgecolor=colour,
-                height=min(0.7, 0.35 + 0.05 * len(entries)))
+        ax.barh(
+            y,
+            v,
+            color=colour,
+            alpha=0.6,
+            hatch=hatch,
+            edgecolor=colour,
+            height=min(0.7, 0.35 + 0.05 * len(entries)),
+        )
         words = {"within": "", "above": "≥ ", "below": "< ", "none": ""}[e.bound]
         txt = (e.note or "not judged") if e.limit is None else f"{words}{v:.3g} {unit}"
         if e.channel:
@@ -1013,8 +1277,7 @@ def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
     ax.set_ylim(-0.8, len(entries) - 0.2)
     ax.set_xlim(0, top * 1.4)
     ax.set_xlabel(f"{INPUT_WORDS.get(inp, inp)} amplitude [{unit}]")
-    ax.set_title(f"{INPUT_WORDS.get(inp, inp)} inputs (limiting channel in brackets)",
-                 loc="left")
+    ax.set_title(f"{INPUT_WORDS.get(inp, inp)} inputs (limiting channel in brackets)", loc="left")
     ax.grid(axis="y", visible=False)
 
 
@@ -1032,17 +1295,41 @@ def _draw_envelope(ax, entries: Sequence[LimitEntry], aircraft: str, inp: str) -
         if hi < 1.1 * lo:  # (nearly) one value: a readable colour scale around it
             lo, hi = 0.9 * lo, 1.1 * hi + 1e-12
         norm = Normalize(lo, hi)
-        sc = ax.scatter([e.mach for e in have], [e.altitude_ft for e in have], c=vals, s=130,
-                        cmap="viridis", norm=norm, edgecolors="black", zorder=3)
-        ax.figure.colorbar(sc, ax=ax, label=f"validity limit [{unit}]",
-                           format=FuncFormatter(lambda v, _pos: f"{v:.3g}"))
+        sc = ax.scatter(
+            [e.mach for e in have],
+            [e.altitude_ft for e in have],
+            c=vals,
+            s=130,
+            cmap="viridis",
+            norm=norm,
+            edgecolors="black",
+            zorder=3,
+        )
+        ax.figure.colorbar(
+            sc,
+            ax=ax,
+            label=f"validity limit [{unit}]",
+            format=FuncFormatter(lambda v, _pos: f"{v:.3g}"),
+        )
     for e in have:
         words = {"within": "", "above": "≥", "below": "<", "none": ""}[e.bound]
-        ax.annotate(f"{words}{e.limit * k:.3g}", (e.mach, e.altitude_ft),
-                    textcoords="offset points", xytext=(8, 5), fontsize=7)
+        ax.annotate(
+            f"{words}{e.limit * k:.3g}",
+            (e.mach, e.altitude_ft),
+            textcoords="offset points",
+            xytext=(8, 5),
+            fontsize=7,
+        )
     if none:
-        ax.scatter([e.mach for e in none], [e.altitude_ft for e in none], marker="x", s=60,
-                   color=FAIL, zorder=3, label="no limit (failed or not judged)")
+        ax.scatter(
+            [e.mach for e in none],
+            [e.altitude_ft for e in none],
+            marker="x",
+            s=60,
+            color=FAIL,
+            zorder=3,
+            label="no limit (failed or not judged)",
+        )
         ax.legend(loc="lower right", fontsize=7)
     ax.margins(0.12)
     ax.set_xlabel("Mach number [-]")
@@ -1050,10 +1337,27 @@ def _draw_envelope(ax, entries: Sequence[LimitEntry], aircraft: str, inp: str) -
     ax.set_title(f"{aircraft}, {INPUT_WORDS.get(inp, inp)}: limit over the envelope", loc="left")
 
 
-__all__ = ["CASE_CHANNELS", "AmplitudeSeries", "CaseView", "ChannelView", "LimitEntry",
-           "PoleSet", "amplitude_figure", "campaign_figure", "case_facts", "case_figure",
-           "case_view", "case_view_from_store", "fit_slope", "limit_from_margins",
-           "mode_table", "pole", "pole_map_figure", "pole_set", "series_from_sweep"]
+__all__ = [
+    "CASE_CHANNELS",
+    "AmplitudeSeries",
+    "CaseView",
+    "ChannelView",
+    "LimitEntry",
+    "PoleSet",
+    "amplitude_figure",
+    "campaign_figure",
+    "case_facts",
+    "case_figure",
+    "case_view",
+    "case_view_from_store",
+    "fit_slope",
+    "limit_from_margins",
+    "mode_table",
+    "pole",
+    "pole_map_figure",
+    "pole_set",
+    "series_from_sweep",
+]
 
 
 # -- frequency-domain validation -----------------------------------------------------------------
@@ -1068,9 +1372,11 @@ def _freq_title(result) -> str:
     inp = str(c.get("input", "eta"))
     word = INPUT_WORDS.get(inp, inp)
     label = " ".join(str(x) for x in (c.get("aircraft", ""), condition_text(c)) if x)
-    return (f"{label}: {word} {c.get('shape', 'chirp')} "
-            f"{fmt_amplitude(result.amplitude, inp)} — JSBSim (H1 estimate) against the "
-            f"linear model")
+    return (
+        f"{label}: {word} {c.get('shape', 'chirp')} "
+        f"{fmt_amplitude(result.amplitude, inp)} — JSBSim (H1 estimate) against the "
+        f"linear model"
+    )
 
 
 def bode_figure(result, path: str | Path | None = None) -> Figure:
@@ -1090,21 +1396,37 @@ def bode_figure(result, path: str | Path | None = None) -> Figure:
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
         ncol = max(1, len(resp))
-        gs = fig.add_gridspec(3, ncol, height_ratios=[3, 3, 1.4], left=0.06, right=0.99,
-                              top=0.88, bottom=0.08, hspace=0.12, wspace=0.28)
+        gs = fig.add_gridspec(
+            3,
+            ncol,
+            height_ratios=[3, 3, 1.4],
+            left=0.06,
+            right=0.99,
+            top=0.88,
+            bottom=0.08,
+            hspace=0.12,
+            wspace=0.28,
+        )
         fig.suptitle(_wrap(_freq_title(result), 140), fontsize=9.5, fontweight="bold")
         if result.event:
-            fig.text(0.5, 0.5, f"left the envelope: {result.event['kind']} — no estimate",
-                     ha="center", color=FAIL)
+            fig.text(
+                0.5,
+                0.5,
+                f"left the envelope: {result.event['kind']} — no estimate",
+                ha="center",
+                color=FAIL,
+            )
         crit = result.criteria
         for i, r in enumerate(resp):
             ag = fig.add_subplot(gs[0, i])
             ap = fig.add_subplot(gs[1, i], sharex=ag)
             ac = fig.add_subplot(gs[2, i], sharex=ag)
             verdict, colour = _verdict(r.passed)
-            ag.set_title(f"{CHANNEL_LABELS.get(r.output, r.output)} / "
-                         f"{CHANNEL_LABELS.get(r.input, r.input)}\nJ = {r.cost:.2f} ({verdict})",
-                         color=colour)
+            ag.set_title(
+                f"{CHANNEL_LABELS.get(r.output, r.output)} / "
+                f"{CHANNEL_LABELS.get(r.input, r.input)}\nJ = {r.cost:.2f} ({verdict})",
+                color=colour,
+            )
             for ax in (ag, ap, ac):
                 if r.band:
                     ax.axvspan(*r.band, color=BAND, alpha=0.12, lw=0)
@@ -1124,17 +1446,22 @@ def bode_figure(result, path: str | Path | None = None) -> Figure:
                 ax.tick_params(labelbottom=False)
             if i == 0:
                 ag.legend(loc="best")
-        fig.text(0.01, 0.015, f"shaded: validity band (|ΔG| ≤ {crit.gain_db:g} dB, "
-                 f"|Δφ| ≤ {crit.phase_deg:g}°, γ² ≥ {crit.coherence:g}); "
-                 f"J: Tischler & Remple's coherence-weighted cost, pass J ≤ {crit.max_cost:g}",
-                 fontsize=7)
+        fig.text(
+            0.01,
+            0.015,
+            f"shaded: validity band (|ΔG| ≤ {crit.gain_db:g} dB, "
+            f"|Δφ| ≤ {crit.phase_deg:g}°, γ² ≥ {crit.coherence:g}); "
+            f"J: Tischler & Remple's coherence-weighted cost, pass J ≤ {crit.max_cost:g}",
+            fontsize=7,
+        )
         if path is not None:
             fig.savefig(path)
     return fig
 
 
-def amplitude_bode_figure(results: Sequence, path: str | Path | None = None,
-                          outputs: Sequence[str] | None = None) -> Figure:
+def amplitude_bode_figure(
+    results: Sequence, path: str | Path | None = None, outputs: Sequence[str] | None = None
+) -> Figure:
     """Bode overlay at several amplitudes (one colour each) over the linear model (black).
 
     Parameters
@@ -1151,12 +1478,28 @@ def amplitude_bode_figure(results: Sequence, path: str | Path | None = None,
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
         ncol = max(1, len(outs))
-        gs = fig.add_gridspec(3, ncol, height_ratios=[3, 3, 1.4], left=0.06, right=0.99,
-                              top=0.9, bottom=0.08, hspace=0.12, wspace=0.28)
+        gs = fig.add_gridspec(
+            3,
+            ncol,
+            height_ratios=[3, 3, 1.4],
+            left=0.06,
+            right=0.99,
+            top=0.9,
+            bottom=0.08,
+            hspace=0.12,
+            wspace=0.28,
+        )
         if flown:
-            fig.suptitle(_wrap(_freq_title(flown[0]).split(":")[0]
-                               + ": Bode plots of JSBSim at several amplitudes against the "
-                               "linear model", 140), fontsize=9.5, fontweight="bold")
+            fig.suptitle(
+                _wrap(
+                    _freq_title(flown[0]).split(":")[0]
+                    + ": Bode plots of JSBSim at several amplitudes against the "
+                    "linear model",
+                    140,
+                ),
+                fontsize=9.5,
+                fontweight="bold",
+            )
         for i, o in enumerate(outs):
             ag = fig.add_subplot(gs[0, i])
             ap = fig.add_subplot(gs[1, i], sharex=ag)
@@ -1174,8 +1517,7 @@ def amplitude_bode_figure(results: Sequence, path: str | Path | None = None,
                 if k == 0:
                     ag.plot(r.omega, r.linear_gain_db, "k--", lw=1.2, label="linear model")
                     ap.plot(r.omega, r.linear_phase_deg, "k--", lw=1.2)
-                    ag.set_title(f"{CHANNEL_LABELS.get(o, o)} / "
-                                 f"{CHANNEL_LABELS.get(inp, inp)}")
+                    ag.set_title(f"{CHANNEL_LABELS.get(o, o)} / {CHANNEL_LABELS.get(inp, inp)}")
                     ag.set_ylabel(f"gain [dB {_bode_unit(r)}]")
             ac.set_ylim(0, 1.05)
             ap.set_ylabel("phase [deg]")
@@ -1189,8 +1531,9 @@ def amplitude_bode_figure(results: Sequence, path: str | Path | None = None,
     return fig
 
 
-def amplitude_cost_figure(results: Sequence, path: str | Path | None = None,
-                          outputs: Sequence[str] | None = None) -> Figure:
+def amplitude_cost_figure(
+    results: Sequence, path: str | Path | None = None, outputs: Sequence[str] | None = None
+) -> Figure:
     """Cost J (left) and validity band (right) against amplitude, one line per output.
 
     The band is drawn as its lower and upper edge [rad/s] per amplitude (a vertical bar);
@@ -1200,17 +1543,23 @@ def amplitude_cost_figure(results: Sequence, path: str | Path | None = None,
     outs = list(outputs or ([x.output for x in flown[0].responses] if flown else []))
     with style():
         fig = Figure(figsize=(8.3, 3.6))
-        gs = fig.add_gridspec(1, 2, left=0.08, right=0.99, top=0.86, bottom=0.15,
-                              wspace=0.25)
+        gs = fig.add_gridspec(1, 2, left=0.08, right=0.99, top=0.86, bottom=0.15, wspace=0.25)
         aj, ab = fig.add_subplot(gs[0]), fig.add_subplot(gs[1])
         if flown:
             inp = flown[0].responses[0].input
             unit = "deg" if inp == "eta" else "%"
-            amps = np.array([r.amplitude for r in flown]) * (math.degrees(1) if inp == "eta"
-                                                             else 100.0)
-            fig.suptitle(_wrap(_freq_title(flown[0]).split(":")[0]
-                               + ": frequency-domain mismatch against amplitude", 120),
-                         fontsize=9.5, fontweight="bold")
+            amps = np.array([r.amplitude for r in flown]) * (
+                math.degrees(1) if inp == "eta" else 100.0
+            )
+            fig.suptitle(
+                _wrap(
+                    _freq_title(flown[0]).split(":")[0]
+                    + ": frequency-domain mismatch against amplitude",
+                    120,
+                ),
+                fontsize=9.5,
+                fontweight="bold",
+            )
             n = len(outs)
             for j, o in enumerate(outs):
                 col = f"C{j % 8}"
@@ -1241,8 +1590,11 @@ def amplitude_cost_figure(results: Sequence, path: str | Path | None = None,
             ab.set_ylabel("validity band [rad/s]")
             ab.legend(loc="lower left", fontsize=6)
             c = flown[0].criteria
-            ab.set_title(f"|ΔG| ≤ {c.gain_db:g} dB, |Δφ| ≤ {c.phase_deg:g}°, "
-                         f"γ² ≥ {c.coherence:g} (x: no band)", fontsize=7.5)
+            ab.set_title(
+                f"|ΔG| ≤ {c.gain_db:g} dB, |Δφ| ≤ {c.phase_deg:g}°, "
+                f"γ² ≥ {c.coherence:g} (x: no band)",
+                fontsize=7.5,
+            )
             aj.set_title("Tischler & Remple cost (dotted: pass limit)", fontsize=7.5)
         if path is not None:
             fig.savefig(path)

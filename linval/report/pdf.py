@@ -128,8 +128,10 @@ def load_store(directory: str | Path, with_notes: bool = False):
 
     store = ResultStore(directory)
     if not store.root.is_dir() or not store.is_store():
-        raise LinvalError(f"{directory} is not a linval results directory (no manifest.json or "
-                          "cases/); give the --out directory of a linval run")
+        raise LinvalError(
+            f"{directory} is not a linval results directory (no manifest.json or "
+            "cases/); give the --out directory of a linval run"
+        )
     damaged: list = []
     notes: list[str] = []
     try:
@@ -152,9 +154,11 @@ def load_store(directory: str | Path, with_notes: bool = False):
     records = {r["case_id"]: r for r in store.iter_records(ids, damaged)}
     if df is None:
         if not records:
-            raise LinvalError(f"{directory} holds no readable results (no case records"
-                              + (f"; damaged: {'; '.join(str(d) for d in damaged)}"
-                                 if damaged else "") + "); run 'linval run CAMPAIGN.toml' first")
+            raise LinvalError(
+                f"{directory} holds no readable results (no case records"
+                + (f"; damaged: {'; '.join(str(d) for d in damaged)}" if damaged else "")
+                + "); run 'linval run CAMPAIGN.toml' first"
+            )
         df = rows_to_table([summary_row(r) for r in records.values()]).to_pandas()
     for d in damaged:
         notes.append(f"damaged file, left out of this report: {d}")
@@ -173,22 +177,30 @@ def _campaign_ids(store, manifest: Mapping[str, Any]) -> list[str] | None:
     if not spec.exists():
         return None
     try:
-        camp = campaign_from_mapping(tomllib.loads(spec.read_text(encoding="utf-8")),
-                                     file=str(spec),
-                                     base_dir=Path(manifest.get("source_dir") or "."))
+        camp = campaign_from_mapping(
+            tomllib.loads(spec.read_text(encoding="utf-8")),
+            file=str(spec),
+            base_dir=Path(manifest.get("source_dir") or "."),
+        )
     except Exception:  # its tolerance files moved, or the copy is damaged: every record
         return None
     return list(camp.ids)
 
 
-def _read_histories(store, row: Mapping[str, Any], notes: list[str] | None = None,
-                    records: Mapping[str, Any] | None = None):
+def _read_histories(
+    store,
+    row: Mapping[str, Any],
+    notes: list[str] | None = None,
+    records: Mapping[str, Any] | None = None,
+):
     """A case's histories, or ``None`` (with a note) when the file is missing or damaged
     (checked against the SHA-256 its record carries)."""
     from linval.campaign.store import read_histories
 
-    rec = {"histories": row.get("histories"), "histories_sha256":
-           ((records or {}).get(row["case_id"]) or {}).get("histories_sha256")}
+    rec = {
+        "histories": row.get("histories"),
+        "histories_sha256": ((records or {}).get(row["case_id"]) or {}).get("histories_sha256"),
+    }
     why = store.check_histories(rec)
     if why is None:
         try:
@@ -196,14 +208,14 @@ def _read_histories(store, row: Mapping[str, Any], notes: list[str] | None = Non
         except Exception as exc:  # pyarrow's errors on a damaged file
             why = str(exc)[:120]
     if notes is not None:
-        notes.append(f"damaged file, left out of this report: "
-                     f"{store.root / str(row['histories'])}: {why}")
+        notes.append(
+            f"damaged file, left out of this report: {store.root / str(row['histories'])}: {why}"
+        )
     return None
 
 
 def _campaign_info(store, manifest: Mapping[str, Any]) -> dict[str, Any]:
-    info = {"name": manifest.get("campaign", {}).get("name") or store.root.name,
-            "description": ""}
+    info = {"name": manifest.get("campaign", {}).get("name") or store.root.name, "description": ""}
     spec = store.root / "campaign.toml"
     if spec.exists():
         try:
@@ -232,8 +244,10 @@ def _group(rows: Sequence[dict], records: Mapping[str, dict]) -> list[_Condition
     for row in rows:
         rec = records.get(row["case_id"], {})
         case = rec.get("case") or {}
-        cond = dict(case.get("condition") or {
-            k.split(".", 1)[1]: v for k, v in row.items() if k.startswith("condition.")})
+        cond = dict(
+            case.get("condition")
+            or {k.split(".", 1)[1]: v for k, v in row.items() if k.startswith("condition.")}
+        )
         key = json.dumps([row.get("aircraft"), cond], sort_keys=True, default=str)
         if key not in groups:
             name = row.get("condition_name") or condition_text(cond)
@@ -243,9 +257,15 @@ def _group(rows: Sequence[dict], records: Mapping[str, dict]) -> list[_Condition
 
 
 def _manoeuvre_key(row: Mapping[str, Any]) -> tuple:
-    return (row.get("kind"), row.get("manoeuvre_name") or "", row.get("manoeuvre.input"),
-            row.get("manoeuvre.shape"), row.get("manoeuvre.width"), row.get("manoeuvre.start"),
-            row.get("tolerance"))
+    return (
+        row.get("kind"),
+        row.get("manoeuvre_name") or "",
+        row.get("manoeuvre.input"),
+        row.get("manoeuvre.shape"),
+        row.get("manoeuvre.width"),
+        row.get("manoeuvre.start"),
+        row.get("tolerance"),
+    )
 
 
 def _manoeuvre_label(row: Mapping[str, Any], short: bool = False) -> str:
@@ -258,8 +278,11 @@ def _manoeuvre_label(row: Mapping[str, Any], short: bool = False) -> str:
 
 
 def _channels_of(rows: Sequence[Mapping[str, Any]]) -> list[str]:
-    return [c for c in F.CASE_CHANNELS if any(f"{c}.peak_error" in r or f"{c}.validity_limit"
-                                             in r for r in rows)]
+    return [
+        c
+        for c in F.CASE_CHANNELS
+        if any(f"{c}.peak_error" in r or f"{c}.validity_limit" in r for r in rows)
+    ]
 
 
 def _series(cond: _Condition, rows: Sequence[dict]) -> F.AmplitudeSeries:
@@ -276,18 +299,24 @@ def _series(cond: _Condition, rows: Sequence[dict]) -> F.AmplitudeSeries:
         tol = None
     bands = {c: (tol.channels[c].peak if tol and c in tol.channels else None) for c in chans}
     for c in chans:  # the allowed figure the run recorded, where it is one number for all cases
-        recorded = {_num(r.get(f"{c}.allowed_value"), None) for r in rows
-                    if _clean(r.get(f"{c}.rule"))}
+        recorded = {
+            _num(r.get(f"{c}.allowed_value"), None) for r in rows if _clean(r.get(f"{c}.rule"))
+        }
         if recorded:
             bands[c] = recorded.pop() if len(recorded) == 1 else None
-    limits = {c: F.limit_from_margins(amps, [_num(r.get(f"{c}.margin"), None) for r in rows])
-              for c in chans}
+    limits = {
+        c: F.limit_from_margins(amps, [_num(r.get(f"{c}.margin"), None) for r in rows])
+        for c in chans
+    }
     slopes = {c: F.fit_slope(amps, errors[c]) for c in chans}
     units = {c: _unit(c) for c in chans}
-    title = f"{cond.aircraft} {cond.name} ({condition_text(cond.condition)}), " \
-            f"{_manoeuvre_label(rows[0])}"
-    return F.AmplitudeSeries(title, rows[0].get("manoeuvre.input") or "eta", amps, errors, units,
-                             bands, limits, slopes)
+    title = (
+        f"{cond.aircraft} {cond.name} ({condition_text(cond.condition)}), "
+        f"{_manoeuvre_label(rows[0])}"
+    )
+    return F.AmplitudeSeries(
+        title, rows[0].get("manoeuvre.input") or "eta", amps, errors, units, bands, limits, slopes
+    )
 
 
 def _unit(channel: str) -> str:
@@ -335,7 +364,7 @@ def limit_entries(conditions: Sequence[_Condition]) -> list[F.LimitEntry]:
                             cands.append((lim, b, c))
             else:
                 s = _series(cond, rows) if any(r.get("status") == "ok" for r in rows) else None
-                for c in (s.channels if s else ()):
+                for c in s.channels if s else ():
                     lim, bound = s.limits[c]
                     if lim is not None and bound != "none":
                         cands.append((lim, bound, c))
@@ -349,14 +378,27 @@ def limit_entries(conditions: Sequence[_Condition]) -> list[F.LimitEntry]:
             note = ""
             if not any(r.get("status") == "ok" for r in rows):
                 note = "no result: " + ", ".join(sorted({str(r.get("status")) for r in rows}))
-            out.append(F.LimitEntry(cond.aircraft, cond.name, _manoeuvre_label(first, True), inp,
-                                    best[0], best[1], best[2], alt, mach, note))
+            out.append(
+                F.LimitEntry(
+                    cond.aircraft,
+                    cond.name,
+                    _manoeuvre_label(first, True),
+                    inp,
+                    best[0],
+                    best[1],
+                    best[2],
+                    alt,
+                    mach,
+                    note,
+                )
+            )
     return out
 
 
 # -- rebuilding the models ----------------------------------------------------------------------
-def rebuild_models(conditions: Sequence[_Condition], records: Mapping[str, dict],
-                   manifest: Mapping[str, Any]) -> list[str]:
+def rebuild_models(
+    conditions: Sequence[_Condition], records: Mapping[str, dict], manifest: Mapping[str, Any]
+) -> list[str]:
     """Trim and linearise each condition again for its A and B (see the module docstring).
 
     Returns notes about conditions that could not be rebuilt or disagree with the stored run.
@@ -370,7 +412,9 @@ def rebuild_models(conditions: Sequence[_Condition], records: Mapping[str, dict]
     for cond in conditions:
         row = cond.rows[0]
         case = records.get(row["case_id"], {}).get("case") or {
-            "aircraft": cond.aircraft, "condition": cond.condition}
+            "aircraft": cond.aircraft,
+            "condition": cond.condition,
+        }
         dt = case.get("dt")
         v = validators.setdefault(dt, Validator(dt=dt))
         from linval.axes import axis_of
@@ -384,8 +428,9 @@ def rebuild_models(conditions: Sequence[_Condition], records: Mapping[str, dict]
             continue
         why = _compare_rebuilt(cond)
         if cond.aircraft in changed:
-            why.insert(0, f"the {cond.aircraft} files changed since the run "
-                       f"({changed[cond.aircraft]})")
+            why.insert(
+                0, f"the {cond.aircraft} files changed since the run ({changed[cond.aircraft]})"
+            )
         if why:
             cond.model_note = "rebuilt model differs from the run: " + "; ".join(why)
             notes.append(f"{cond.label}: {cond.model_note}")
@@ -449,8 +494,9 @@ def estimated_modes(cond: _Condition, store, records: Mapping[str, dict]) -> lis
             man = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
             t_free = max(s.end for s in man.inputs.values())
             # the set as the run applied it: its test and the modes that test judges
-            tol = effective_tolerance(get_tolerance(_tol_spec(case.get("tolerance"))),
-                                      set(man.inputs), man)
+            tol = effective_tolerance(
+                get_tolerance(_tol_spec(case.get("tolerance"))), set(man.inputs), man
+            )
         except Exception:
             continue
         if not math.isfinite(t_free):
@@ -464,8 +510,14 @@ def estimated_modes(cond: _Condition, store, records: Mapping[str, dict]) -> lis
         from linval.axes import mode_channels, poles_for
 
         lin_modes = cond.model.modes if cond.model is not None else ()
-        for m in estimate_modes(ref, poles_for(poles, man.inputs, lin_modes), t_free, tol,
-                                judge=judge, channels=mode_channels(man.inputs)):
+        for m in estimate_modes(
+            ref,
+            poles_for(poles, man.inputs, lin_modes),
+            t_free,
+            tol,
+            judge=judge,
+            channels=mode_channels(man.inputs),
+        ):
             out.append((_case_label(row), m))
     return out
 
@@ -479,8 +531,13 @@ def _estimate_rows(rows: Sequence[dict]) -> list[dict]:
             by_man.setdefault(_manoeuvre_key(r), []).append(r)
     out = []
     for _key, rs in sorted(by_man.items(), key=lambda kv: str(kv[0])):
-        rs = sorted(rs, key=lambda r: (abs(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
-                                       -(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0)))
+        rs = sorted(
+            rs,
+            key=lambda r: (
+                abs(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
+                -(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
+            ),
+        )
         out += [rs[0]] + ([rs[-1]] if len(rs) > 1 else [])
     return out
 
@@ -507,8 +564,13 @@ def _nonlinear(store, row: Mapping[str, Any], records: Mapping[str, Any] | None 
     if h is None:
         return None
     names = [n for n in h.names if n.startswith("nonlinear.")]
-    return Response(h.time, np.array([h[n] for n in names]), tuple(n[10:] for n in names),
-                    tuple(h.unit(n) for n in names), "jsbsim")
+    return Response(
+        h.time,
+        np.array([h[n] for n in names]),
+        tuple(n[10:] for n in names),
+        tuple(h.unit(n) for n in names),
+        "jsbsim",
+    )
 
 
 def _case_label(row: Mapping[str, Any]) -> str:
@@ -536,19 +598,31 @@ class _Pages:
             fig.savefig(path)
             self.pngs.append(path)
         if self.pdf is not None:
-            fig.text(0.5, 0.006, f"linval report — {self.campaign} — page {self.count}",
-                     ha="center", va="bottom", fontsize=6, color="#777777")
+            fig.text(
+                0.5,
+                0.006,
+                f"linval report — {self.campaign} — page {self.count}",
+                ha="center",
+                va="bottom",
+                fontsize=6,
+                color="#777777",
+            )
             self.pdf.savefig(fig)
 
 
-def _text_figures(title: str, lines: Sequence[str | tuple[str, str]],
-                  subtitle: str = "", size: float = TEXT_SIZE,
-                  header: Sequence[str] = ()) -> list[Figure]:
+def _text_figures(
+    title: str,
+    lines: Sequence[str | tuple[str, str]],
+    subtitle: str = "",
+    size: float = TEXT_SIZE,
+    header: Sequence[str] = (),
+) -> list[Figure]:
     """Monospace pages of ``lines`` (a line may be ``(text, colour)``), paginated; ``header``
     (a table's column names) starts every page."""
     per_page = int(LINES_PER_PAGE * TEXT_SIZE / size) - (3 if subtitle else 2) - len(header)
-    chunks = [list(header) + list(lines[i:i + per_page])
-              for i in range(0, max(len(lines), 1), per_page)] or [list(header)]
+    chunks = [
+        list(header) + list(lines[i : i + per_page]) for i in range(0, max(len(lines), 1), per_page)
+    ] or [list(header)]
     per_page += len(header)
     figs = []
     for k, chunk in enumerate(chunks):
@@ -561,8 +635,7 @@ def _text_figures(title: str, lines: Sequence[str | tuple[str, str]],
         step = (top - 0.03) / per_page
         for i, line in enumerate(chunk):
             text, colour = (line, "black") if isinstance(line, str) else line
-            fig.text(0.06, top - i * step, text, family=MONO, fontsize=size, va="top",
-                     color=colour)
+            fig.text(0.06, top - i * step, text, family=MONO, fontsize=size, va="top", color=colour)
         figs.append(fig)
     return figs
 
@@ -571,42 +644,59 @@ def _title_lines(info, manifest, date, n_cases, counts) -> list[str | tuple[str,
     lines: list[str | tuple[str, str]] = []
     if info["description"]:
         lines += [*_wrap(info["description"], 100), ""]
-    lines += [f"results date     {date}",
-              f"cases            {n_cases}  ("
-              + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) + ")", ""]
+    lines += [
+        f"results date     {date}",
+        f"cases            {n_cases}  ("
+        + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+        + ")",
+        "",
+    ]
     lines.append("versions")
     for key in ("linval", "jsbsim", "python", "numpy", "control", "pyarrow"):
         if manifest.get(key):
             lines.append(f"  {key:<14} {manifest[key]}")
     lines += ["", "aircraft files (SHA-256 over every file the aircraft loads)"]
     for name, a in sorted((manifest.get("aircraft") or {}).items()):
-        lines.append(f"  {name:<14} {a.get('sha256') or 'not found'}  ({a.get('files', 0)} "
-                     "files)")
+        lines.append(f"  {name:<14} {a.get('sha256') or 'not found'}  ({a.get('files', 0)} files)")
         for p in a.get("paths") or []:
             lines.append(f"  {'':<14} {p}")
     for name, a in sorted((manifest.get("shared_files") or {}).items()):
         lines.append(f"  {name:<14} {a.get('sha256')}  ({a.get('files', 0)} files)")
     camp = manifest.get("campaign") or {}
     if camp:
-        lines += ["", f"runner           {camp.get('runner')}",
-                  f"case ids sha256  {camp.get('case_ids_sha256')}"]
-    lines += ["", "How to read this report",
-              "  margin = measured error / allowed error per channel (≤ 1 passes); the worst",
-              "  channel is the one with the largest margin. Angles in degrees, throttle in %.",
-              "  Time histories: JSBSim (blue) against the linear model (red dashed); the error",
-              "  is linear − JSBSim, the green band the tolerance."]
+        lines += [
+            "",
+            f"runner           {camp.get('runner')}",
+            f"case ids sha256  {camp.get('case_ids_sha256')}",
+        ]
+    lines += [
+        "",
+        "How to read this report",
+        "  margin = measured error / allowed error per channel (≤ 1 passes); the worst",
+        "  channel is the one with the largest margin. Angles in degrees, throttle in %.",
+        "  Time histories: JSBSim (blue) against the linear model (red dashed); the error",
+        "  is linear − JSBSim, the green band the tolerance.",
+    ]
     return lines
 
 
 def _summary_order(r: Mapping[str, Any]) -> tuple:
-    return (str(r.get("aircraft")), str(r.get("condition_name")), str(r.get("manoeuvre_name")),
-            str(r.get("manoeuvre.input")), abs(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
-            _num(r.get("manoeuvre.amplitude"), 0.0) or 0.0, r["case_id"])
+    return (
+        str(r.get("aircraft")),
+        str(r.get("condition_name")),
+        str(r.get("manoeuvre_name")),
+        str(r.get("manoeuvre.input")),
+        abs(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
+        _num(r.get("manoeuvre.amplitude"), 0.0) or 0.0,
+        r["case_id"],
+    )
 
 
-SUMMARY_HEAD = (f"{'#':>3}  {'case id':<16}  {'aircraft':<9} {'condition':<16} "
-                f"{'manoeuvre':<18} {'amplitude':>9}  {'status':<15} {'verdict':<7} "
-                f"{'worst channel':<14}")
+SUMMARY_HEAD = (
+    f"{'#':>3}  {'case id':<16}  {'aircraft':<9} {'condition':<16} "
+    f"{'manoeuvre':<18} {'amplitude':>9}  {'status':<15} {'verdict':<7} "
+    f"{'worst channel':<14}"
+)
 
 
 def _summary_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, str]]:
@@ -621,21 +711,30 @@ def _summary_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
             lim = _num(r.get("validity_limit"), None)
             wtxt = f"limit {fmt_amplitude(lim, r.get('manoeuvre.input'))}"
         amp = r.get("manoeuvre.amplitude")
-        amp_txt = "sweep" if r.get("kind") == "sweep" else fmt_amplitude(
-            _num(amp, None), r.get("manoeuvre.input"))
-        lines.append((f"{i:>3}  {r['case_id']:<16}  {_cut(r.get('aircraft'), 9):<9} "
-                      f"{_cut(r.get('condition_name'), 16):<16} "
-                      f"{_cut(r.get('manoeuvre_name') or r.get('manoeuvre.shape'), 18):<18} "
-                      f"{amp_txt:>9}  {r.get('status', '?'):<15} {verdict:<7} {wtxt:<14}",
-                      colour))
+        amp_txt = (
+            "sweep"
+            if r.get("kind") == "sweep"
+            else fmt_amplitude(_num(amp, None), r.get("manoeuvre.input"))
+        )
+        lines.append(
+            (
+                f"{i:>3}  {r['case_id']:<16}  {_cut(r.get('aircraft'), 9):<9} "
+                f"{_cut(r.get('condition_name'), 16):<16} "
+                f"{_cut(r.get('manoeuvre_name') or r.get('manoeuvre.shape'), 18):<18} "
+                f"{amp_txt:>9}  {r.get('status', '?'):<15} {verdict:<7} {wtxt:<14}",
+                colour,
+            )
+        )
     return lines
 
 
 def _summary_counts(rows: Sequence[Mapping[str, Any]]) -> str:
     from linval.campaign.verdict import count_verdicts, verdict_line
 
-    return (f"{len(rows)} cases: {verdict_line(count_verdicts(rows))}; "
-            "margin = measured / allowed, ≤ 1 passes")
+    return (
+        f"{len(rows)} cases: {verdict_line(count_verdicts(rows))}; "
+        "margin = measured / allowed, ≤ 1 passes"
+    )
 
 
 def _row_verdict(r: Mapping[str, Any]) -> tuple[str, str]:
@@ -663,8 +762,10 @@ def _failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
         failing = [c for c in (*F.CASE_CHANNELS, "w") if r.get(f"{c}.pass") is False]
         if verdict == "pass" or (verdict == "not judged" and status == "ok"):
             continue
-        head = f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  " \
-               f"{_case_label(r)}: {verdict.upper()}"
+        head = (
+            f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  "
+            f"{_case_label(r)}: {verdict.upper()}"
+        )
         lines.append((head, FAIL))
         for line in _wrap(f"why: {reason}", WRAP - 4):
             lines.append("    " + line)
@@ -677,14 +778,18 @@ def _failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
             m = _num(r.get(f"{c}.margin"), None)
             desc = r.get(f"{c}.rule") or (ct.describe(_unit(c)) if ct else None)
             rule = f" ({desc})" if desc else ""
-            lines.append(f"    {c}: error {m:.3g} times what its tolerance allows{rule}"
-                         if m is not None else f"    {c}: failed its tolerance{rule}")
+            lines.append(
+                f"    {c}: error {m:.3g} times what its tolerance allows{rule}"
+                if m is not None
+                else f"    {c}: failed its tolerance{rule}"
+            )
         lines.append("")
     return lines
 
 
-def _matrix_lines(name: str, M: np.ndarray, rows: Sequence[str], cols: Sequence[str],
-                  units: Mapping[str, str]) -> list[str]:
+def _matrix_lines(
+    name: str, M: np.ndarray, rows: Sequence[str], cols: Sequence[str], units: Mapping[str, str]
+) -> list[str]:
     width = 11
     head = " " * 10 + "".join(f"{c:>{width}}" for c in cols)
     out = [f"{name}  (rows: d/dt of the states; columns: {', '.join(cols)})", head]
@@ -697,8 +802,9 @@ def _g(x: float) -> str:
     return "0" if x == 0 else f"{x:.4g}"
 
 
-def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
-                     ) -> list[str | tuple[str, str]]:
+def _condition_lines(
+    cond: _Condition, estimates: Sequence[tuple[str, Any]]
+) -> list[str | tuple[str, str]]:
     lines: list[str | tuple[str, str]] = []
     stored = next((r for r in cond.rows if r.get("V0") is not None), {})
     cm = cond.model
@@ -706,29 +812,35 @@ def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
         lines.append("No case of this condition produced a trim or a model:")
         for r in cond.rows:
             lines.append((f"  {r['case_id']}  {_case_label(r)}  [{r.get('status')}]", FAIL))
-            lines += ["      " + ln for ln in _wrap(str(r.get("error") or "no reason recorded"),
-                                                   WRAP - 6)]
+            lines += [
+                "      " + ln for ln in _wrap(str(r.get("error") or "no reason recorded"), WRAP - 6)
+            ]
         if cond.model_note:
             lines += [(ln, FAIL) for ln in _wrap("  " + cond.model_note, WRAP)]
         return lines
     lines.append("Trim")
     if cm is not None:
         op = cm.op
-        lines += [f"  V0 {op.V0:.2f} ft/s   alpha_e {math.degrees(op.alpha_e):.3f} deg   "
-                  f"theta_e {math.degrees(op.theta_e):.3f} deg   "
-                  f"gamma_e {math.degrees(op.gamma_e):.3f} deg",
-                  f"  elevator {math.degrees(op.controls['elevator_rad']):.3f} deg   throttle "
-                  + ", ".join(f"{t:.4f}" for t in op.controls["throttle"])
-                  + "   thrust " + ", ".join(f"{t:.1f}" for t in op.controls["thrust_lbf"])
-                  + " lbf",
-                  f"  mass {op.mass_slug:.2f} slug   Iyy {op.iyy_slugft2:.0f} slug ft²   "
-                  f"Mach {op.states.get('mach', math.nan):.3f}   "
-                  f"qbar {op.states.get('qbar', math.nan):.1f} lbf/ft²"]
+        lines += [
+            f"  V0 {op.V0:.2f} ft/s   alpha_e {math.degrees(op.alpha_e):.3f} deg   "
+            f"theta_e {math.degrees(op.theta_e):.3f} deg   "
+            f"gamma_e {math.degrees(op.gamma_e):.3f} deg",
+            f"  elevator {math.degrees(op.controls['elevator_rad']):.3f} deg   throttle "
+            + ", ".join(f"{t:.4f}" for t in op.controls["throttle"])
+            + "   thrust "
+            + ", ".join(f"{t:.1f}" for t in op.controls["thrust_lbf"])
+            + " lbf",
+            f"  mass {op.mass_slug:.2f} slug   Iyy {op.iyy_slugft2:.0f} slug ft²   "
+            f"Mach {op.states.get('mach', math.nan):.3f}   "
+            f"qbar {op.states.get('qbar', math.nan):.1f} lbf/ft²",
+        ]
     elif stored:
-        lines.append(f"  V0 {stored['V0']:.2f} ft/s   alpha_e {stored.get('alpha_e_deg'):.3f} "
-                     f"deg   theta_e {stored.get('theta_e_deg'):.3f} deg   elevator "
-                     f"{stored.get('elevator_e_deg'):.3f} deg   throttle "
-                     f"{stored.get('throttle_e'):.4f}")
+        lines.append(
+            f"  V0 {stored['V0']:.2f} ft/s   alpha_e {stored.get('alpha_e_deg'):.3f} "
+            f"deg   theta_e {stored.get('theta_e_deg'):.3f} deg   elevator "
+            f"{stored.get('elevator_e_deg'):.3f} deg   throttle "
+            f"{stored.get('throttle_e'):.4f}"
+        )
     else:
         lines.append("  no trim recorded (no case of this condition ran)")
     lines.append("")
@@ -740,10 +852,13 @@ def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
     elif stored.get("k_tau") is not None:
         from linval.compare import describe_engine
 
-        text = describe_engine(stored["k_tau"], stored["T_tau"], _num(stored.get("engine_dt"),
-                                                                       None),
-                               _num(stored.get("engine_fit_percent"), None),
-                               _num(stored.get("engine_step"), None))
+        text = describe_engine(
+            stored["k_tau"],
+            stored["T_tau"],
+            _num(stored.get("engine_dt"), None),
+            _num(stored.get("engine_fit_percent"), None),
+            _num(stored.get("engine_step"), None),
+        )
         lines += ["  " + ln for ln in _wrap(text, WRAP - 2)]
     lines.append("")
     lines += _verdict_lines(cond.rows)
@@ -761,61 +876,83 @@ def _condition_lines(cond: _Condition, estimates: Sequence[tuple[str, Any]]
         lines += _matrix_lines("A", m.A, m.states, m.states, units)
         lines.append("")
         lines += _matrix_lines("B", m.B, m.states, m.inputs, units)
-        lines.append("  (rebuilt at report time by trimming and linearising this condition "
-                     "again)")
+        lines.append("  (rebuilt at report time by trimming and linearising this condition again)")
     else:
-        lines.append("Augmented model: not rebuilt (the store keeps no matrices; run "
-                     "'linval report' without --no-models to re-linearise)")
+        lines.append(
+            "Augmented model: not rebuilt (the store keeps no matrices; run "
+            "'linval report' without --no-models to re-linearise)"
+        )
     if cond.model_note:
         lines += [(ln, FAIL) for ln in _wrap("  " + cond.model_note, WRAP)]
     lines.append("")
     lines.append("Modes of the linear model")
-    lines.append(f"  {'mode':<16}{'eigenvalue [1/s]':>26}{'ωn [rad/s]':>12}{'ζ':>8}"
-                 f"{'period [s]':>12}{'t½ [s]':>10}")
+    lines.append(
+        f"  {'mode':<16}{'eigenvalue [1/s]':>26}{'ωn [rad/s]':>12}{'ζ':>8}"
+        f"{'period [s]':>12}{'t½ [s]':>10}"
+    )
     if cm is not None:
         for mo in cm.modes:
             p = complex(mo.eigenvalues[0])
             eig = f"{p.real:.4g} ± {abs(p.imag):.4g}j" if p.imag else f"{p.real:.4g}"
-            lines.append(f"  {mo.name:<16}{eig:>26}{mo.wn:>12.4g}"
-                         f"{_opt(mo.zeta, 8, '.3f')}{_opt(mo.period, 12, '.3g')}"
-                         f"{_opt(mo.t_half or mo.t_double, 10, '.3g')}")
+            lines.append(
+                f"  {mo.name:<16}{eig:>26}{mo.wn:>12.4g}"
+                f"{_opt(mo.zeta, 8, '.3f')}{_opt(mo.period, 12, '.3g')}"
+                f"{_opt(mo.t_half or mo.t_double, 10, '.3g')}"
+            )
     else:
         for key in sorted(k for k in stored if k.startswith("mode.") and k.endswith(".wn")):
             nm = key[5:-3]
             zeta = _num(stored.get(f"mode.{nm}.zeta"), None)
             p = F.pole(stored[key], zeta)
             eig = f"{p.real:.4g} ± {abs(p.imag):.4g}j" if p.imag else f"±{abs(p.real):.4g}"
-            lines.append(f"  {nm.replace('_', ' '):<16}{eig:>26}{stored[key]:>12.4g}"
-                         f"{_opt(_num(stored.get(f'mode.{nm}.zeta'), None), 8, '.3f')}")
+            lines.append(
+                f"  {nm.replace('_', ' '):<16}{eig:>26}{stored[key]:>12.4g}"
+                f"{_opt(_num(stored.get(f'mode.{nm}.zeta'), None), 8, '.3f')}"
+            )
     lines.append("")
     lines.append("Modes estimated from JSBSim's free response (matrix pencil, after the input)")
     if estimates:
-        lines.append(f"  {'case':<34}{'mode':<14}{'ωn lin':>9}{'ωn JSBSim':>11}{'ζ lin':>8}"
-                     f"{'ζ JSBSim':>10}{'period':>9}  verdict")
+        lines.append(
+            f"  {'case':<34}{'mode':<14}{'ωn lin':>9}{'ωn JSBSim':>11}{'ζ lin':>8}"
+            f"{'ζ JSBSim':>10}{'period':>9}  verdict"
+        )
         for label, e in estimates:
             v = {True: "pass", False: "FAIL", None: "-"}[e.passed]
-            lines.append((f"  {_cut(label, 33):<34}{e.name:<14}{e.wn_linear:>9.4f}"
-                          f"{e.wn_nonlinear:>11.4f}{e.zeta_linear:>8.3f}{e.zeta_nonlinear:>10.3f}"
-                          f"{e.period_nonlinear:>8.2f}s  {v}",
-                          FAIL if e.passed is False else "black"))
+            lines.append(
+                (
+                    f"  {_cut(label, 33):<34}{e.name:<14}{e.wn_linear:>9.4f}"
+                    f"{e.wn_nonlinear:>11.4f}{e.zeta_linear:>8.3f}{e.zeta_nonlinear:>10.3f}"
+                    f"{e.period_nonlinear:>8.2f}s  {v}",
+                    FAIL if e.passed is False else "black",
+                )
+            )
     else:
         lines.append("  none (no free response long enough to hold a period)")
     sweeps = [r for r in cond.rows if r.get("kind") == "sweep"]
     if sweeps:
-        lines += ["", "Amplitude sweeps (validity limit per channel: where the nonlinear part "
-                  "breaks the tolerance; small-amplitude slope; model error at the smallest "
-                  "amplitude, integration removed)"]
+        lines += [
+            "",
+            "Amplitude sweeps (validity limit per channel: where the nonlinear part "
+            "breaks the tolerance; small-amplitude slope; model error at the smallest "
+            "amplitude, integration removed)",
+        ]
         for r in sweeps:
             lines.append(f"  {_case_label(r)}  [{r.get('status')}]")
             for c in _channels_of([r]):
                 lim = _num(r.get(f"{c}.validity_limit"), None)
                 me = _num(r.get(f"{c}.model_error_percent"), None)
-                flag = "   MODEL ERROR: the linear model itself is off" if r.get(
-                    f"{c}.model_error") else ""
-                lines.append(f"    {c:<6} limit {fmt_amplitude(lim, r.get('manoeuvre.input')):>9}"
-                             f"  ({r.get(f'{c}.limit_bound')})   slope "
-                             f"{_num(r.get(f'{c}.slope')):.2f}"
-                             + ("" if me is None else f"   model error {me:.2g} %") + flag)
+                flag = (
+                    "   MODEL ERROR: the linear model itself is off"
+                    if r.get(f"{c}.model_error")
+                    else ""
+                )
+                lines.append(
+                    f"    {c:<6} limit {fmt_amplitude(lim, r.get('manoeuvre.input')):>9}"
+                    f"  ({r.get(f'{c}.limit_bound')})   slope "
+                    f"{_num(r.get(f'{c}.slope')):.2f}"
+                    + ("" if me is None else f"   model error {me:.2g} %")
+                    + flag
+                )
     return lines
 
 
@@ -825,25 +962,33 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
     cases = [r for r in sorted(rows, key=_summary_order) if r.get("kind") != "sweep"]
     if not cases:
         return []
-    lines: list[str | tuple[str, str]] = ["Verdicts (per channel: the rule applied, measured "
-                                          "against allowed, and why)"]
+    lines: list[str | tuple[str, str]] = [
+        "Verdicts (per channel: the rule applied, measured against allowed, and why)"
+    ]
     for r in cases:
         status = r.get("status")
         label = f"  {r['case_id']}  {_case_label(r)}"
         if status != "ok":
             lines.append((f"{label}: did not complete ({status})", FAIL))
-            lines += ["      " + ln for ln in _wrap(str(r.get("error") or "no reason recorded"),
-                                                    WRAP - 6)]
+            lines += [
+                "      " + ln for ln in _wrap(str(r.get("error") or "no reason recorded"), WRAP - 6)
+            ]
             continue
         verdict = _clean(r.get("verdict")) or {True: "pass", False: "fail"}.get(
-            _clean(r.get("pass")), "not judged")
+            _clean(r.get("pass")), "not judged"
+        )
         test = _clean(r.get("test")) or _clean(r.get("tolerance_name")) or ""
-        lines.append((f"{label}: {verdict.upper() if verdict == 'fail' else verdict} — {test}",
-                      FAIL if verdict == "fail" else PASS if verdict == "pass" else "black"))
+        lines.append(
+            (
+                f"{label}: {verdict.upper() if verdict == 'fail' else verdict} — {test}",
+                FAIL if verdict == "fail" else PASS if verdict == "pass" else "black",
+            )
+        )
         unjudged = []
         for c in (*F.CASE_CHANNELS, "w"):
-            rule, measured, allowed, reason = (_clean(r.get(f"{c}.{k}")) for k in
-                                               ("rule", "measured", "allowed", "reason"))
+            rule, measured, allowed, reason = (
+                _clean(r.get(f"{c}.{k}")) for k in ("rule", "measured", "allowed", "reason")
+            )
             passed = _clean(r.get(f"{c}.pass"))
             if passed is None:
                 if rule or f"{c}.peak_error" in r:
@@ -856,11 +1001,15 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
             if allowed:
                 text += f"; allowed {allowed}"
             colour = FAIL if passed is False else "black"
-            lines += [(("    " if i == 0 else "        ") + ln, colour)
-                      for i, ln in enumerate(_wrap(text, WRAP - 8))]
+            lines += [
+                (("    " if i == 0 else "        ") + ln, colour)
+                for i, ln in enumerate(_wrap(text, WRAP - 8))
+            ]
             if reason:
-                lines += [(("      why: " if i == 0 else "        ") + ln, colour)
-                          for i, ln in enumerate(_wrap(str(reason), WRAP - 12))]
+                lines += [
+                    (("      why: " if i == 0 else "        ") + ln, colour)
+                    for i, ln in enumerate(_wrap(str(reason), WRAP - 12))
+                ]
         if unjudged:
             lines.append(f"    not judged by this test: {', '.join(unjudged)}")
     lines.append("")
@@ -877,7 +1026,7 @@ def _opt(v, width: int, spec: str) -> str:
 
 def _cut(s: Any, n: int) -> str:
     s = "" if s is None else str(s)
-    return s if len(s) <= n else s[:n - 1] + "…"
+    return s if len(s) <= n else s[: n - 1] + "…"
 
 
 def _wrap(text: str, width: int) -> list[str]:
@@ -894,9 +1043,15 @@ def _slug(s: str) -> str:
 
 
 # -- the report ---------------------------------------------------------------------------------
-def write_report(directory: str | Path, pdf: str | Path | None = None,
-                 png_dir: str | Path | None = None, *, models: bool = True, worst: int = 2,
-                 date: str | None = None) -> Report:
+def write_report(
+    directory: str | Path,
+    pdf: str | Path | None = None,
+    png_dir: str | Path | None = None,
+    *,
+    models: bool = True,
+    worst: int = 2,
+    date: str | None = None,
+) -> Report:
     """Write the validation report of a results store.
 
     Parameters
@@ -923,8 +1078,9 @@ def write_report(directory: str | Path, pdf: str | Path | None = None,
     t0 = time.perf_counter()
     store, rows, records, manifest, notes = load_store(directory, with_notes=True)
     info = _campaign_info(store, manifest)
-    pdf_path = Path(pdf) if pdf else (None if png_dir and pdf is False else
-                                      store.root / "report.pdf")
+    pdf_path = (
+        Path(pdf) if pdf else (None if png_dir and pdf is False else store.root / "report.pdf")
+    )
     png_path = None
     if png_dir is not None:
         png_path = Path(png_dir)
@@ -936,24 +1092,34 @@ def write_report(directory: str | Path, pdf: str | Path | None = None,
     for r in rows:
         counts[str(r.get("status"))] = counts.get(str(r.get("status")), 0) + 1
     date = date or results_date(store)
-    meta = {"Title": f"linval validation report: {info['name']}", "Author": "linval",
-            "Subject": f"{len(rows)} cases, {len(conditions)} conditions",
-            "Creator": f"linval {manifest.get('linval', '')}".strip(), "CreationDate": None}
+    meta = {
+        "Title": f"linval validation report: {info['name']}",
+        "Author": "linval",
+        "Subject": f"{len(rows)} cases, {len(conditions)} conditions",
+        "Creator": f"linval {manifest.get('linval', '')}".strip(),
+        "CreationDate": None,
+    }
     with style():
         ctx = PdfPages(pdf_path, metadata=meta) if pdf_path else _NullPdf()
         with ctx as pdfpages:
             pages = _Pages(pdfpages if pdf_path else None, png_path, info["name"])
-            for fig in _text_figures(f"linval validation report: {info['name']}",
-                                     _title_lines(info, manifest, date, len(rows), counts),
-                                     size=8.5):
+            for fig in _text_figures(
+                f"linval validation report: {info['name']}",
+                _title_lines(info, manifest, date, len(rows), counts),
+                size=8.5,
+            ):
                 pages.add(fig)
-            for fig in _text_figures("Summary: every case", _summary_lines(rows),
-                                     _summary_counts(rows),
-                                     header=(SUMMARY_HEAD, "-" * len(SUMMARY_HEAD))):
+            for fig in _text_figures(
+                "Summary: every case",
+                _summary_lines(rows),
+                _summary_counts(rows),
+                header=(SUMMARY_HEAD, "-" * len(SUMMARY_HEAD)),
+            ):
                 pages.add(fig)
             fails = _failure_lines(rows)
-            for fig in _text_figures("Failed cases and their reasons",
-                                     fails or ["none: every case ran and passed"]):
+            for fig in _text_figures(
+                "Failed cases and their reasons", fails or ["none: every case ran and passed"]
+            ):
                 pages.add(fig)
             entries = limit_entries(conditions)
             pages.add(F.campaign_figure(entries, title=info["name"]), "campaign_limits.png")
@@ -962,8 +1128,15 @@ def write_report(directory: str | Path, pdf: str | Path | None = None,
             if notes:
                 for fig in _text_figures("Notes", [ln for n in notes for ln in _wrap(n, WRAP)]):
                     pages.add(fig)
-    return Report(pdf_path, tuple(pages.pngs), pages.count, len(rows), len(conditions),
-                  time.perf_counter() - t0, tuple(notes))
+    return Report(
+        pdf_path,
+        tuple(pages.pngs),
+        pages.count,
+        len(rows),
+        len(conditions),
+        time.perf_counter() - t0,
+        tuple(notes),
+    )
 
 
 class _NullPdf:
@@ -974,21 +1147,29 @@ class _NullPdf:
         return False
 
 
-def _condition_pages(pages: _Pages, cond: _Condition, store, records, worst: int,
-                     notes: list[str] | None = None) -> None:
+def _condition_pages(
+    pages: _Pages, cond: _Condition, store, records, worst: int, notes: list[str] | None = None
+) -> None:
     estimates = estimated_modes(cond, store, records)
     title = f"{cond.aircraft} — {cond.name} ({condition_text(cond.condition)})"
-    for fig in _text_figures(title, _condition_lines(cond, estimates),
-                             f"{len(cond.rows)} case(s); trim, augmented model and modes"):
+    for fig in _text_figures(
+        title,
+        _condition_lines(cond, estimates),
+        f"{len(cond.rows)} case(s); trim, augmented model and modes",
+    ):
         pages.add(fig)
     if cond.model is not None:
-        ps = F.pole_set(cond.model, [(lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear))
-                                     for lbl, e in estimates], title)
+        ps = F.pole_set(
+            cond.model,
+            [(lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear)) for lbl, e in estimates],
+            title,
+        )
     else:
-        ps = F.PoleSet(title, tuple((n, p) for n, q in _linear_poles(cond)
-                                    for p in (q, q.conjugate())),
-                       tuple((lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear))
-                             for lbl, e in estimates))
+        ps = F.PoleSet(
+            title,
+            tuple((n, p) for n, q in _linear_poles(cond) for p in (q, q.conjugate())),
+            tuple((lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear)) for lbl, e in estimates),
+        )
     if ps.linear:
         pages.add(F.pole_map_figure(ps), f"{cond.slug}_poles.png")
     _frequency_pages(pages, cond, store, records)
@@ -1000,11 +1181,13 @@ def _condition_pages(pages: _Pages, cond: _Condition, store, records, worst: int
         ok = [r for r in rows if r.get("status") == "ok" and r.get("manoeuvre.amplitude")]
         if len({abs(float(r["manoeuvre.amplitude"])) for r in ok}) >= 2:
             s = _series(cond, ok)
-            pages.add(F.amplitude_figure(s), f"{cond.slug}_{_slug(_manoeuvre_label(ok[0]))}"
-                      "_amplitude.png")
-    ranked = sorted((r for r in cond.rows if r.get("histories")
-                     and r.get("kind") != "frequency"),
-                    key=lambda r: (-(_num(r.get("worst_margin"), -1.0) or -1.0), r["case_id"]))
+            pages.add(
+                F.amplitude_figure(s), f"{cond.slug}_{_slug(_manoeuvre_label(ok[0]))}_amplitude.png"
+            )
+    ranked = sorted(
+        (r for r in cond.rows if r.get("histories") and r.get("kind") != "frequency"),
+        key=lambda r: (-(_num(r.get("worst_margin"), -1.0) or -1.0), r["case_id"]),
+    )
     for r in ranked[:worst]:
         h = _read_histories(store, r, notes, records)
         if h is None:
@@ -1017,16 +1200,25 @@ def _frequency_pages(pages: _Pages, cond: _Condition, store, records) -> None:
     """Frequency-domain cases of a condition: the J table, a Bode overlay per case (with
     coherence), and per manoeuvre flown at two or more amplitudes the amplitude overlay and
     J and band against amplitude."""
-    rows = [r for r in cond.rows if r.get("kind") == "frequency"
-            and _num(r.get("amplitudes_flown"), None) is None]  # sweeps: no histories
+    rows = [
+        r
+        for r in cond.rows
+        if r.get("kind") == "frequency" and _num(r.get("amplitudes_flown"), None) is None
+    ]  # sweeps: no histories
     if not rows:
         return
     from linval.campaign.store import read_histories
     from linval.frequency import result_from_histories
 
     results: list[tuple[dict, Any]] = []
-    for r in sorted(rows, key=lambda r: (_manoeuvre_label(r), abs(_num(
-            r.get("manoeuvre.amplitude"), 0.0) or 0.0), r["case_id"])):
+    for r in sorted(
+        rows,
+        key=lambda r: (
+            _manoeuvre_label(r),
+            abs(_num(r.get("manoeuvre.amplitude"), 0.0) or 0.0),
+            r["case_id"],
+        ),
+    ):
         case = records.get(r["case_id"], {}).get("case")
         if r.get("status") != "ok" or not r.get("histories") or not case:
             results.append((r, None))
@@ -1037,26 +1229,38 @@ def _frequency_pages(pages: _Pages, cond: _Condition, store, records) -> None:
 
         dt = case.get("dt") or DEFAULT_DT
         results.append((r, result_from_histories(h, case, model=model, dt=dt)))
-    head = ("manoeuvre                      amplitude  output   cost J  (estim.)  "
-            "validity band [rad/s]   pass")
+    head = (
+        "manoeuvre                      amplitude  output   cost J  (estim.)  "
+        "validity band [rad/s]   pass"
+    )
     lines: list[str | tuple[str, str]] = []
     for r, res in results:
         label = _cut(_manoeuvre_label(r, short=True), 30)
         amp = fmt_amplitude(_num(r.get("manoeuvre.amplitude")), str(r.get("manoeuvre.input")))
         if res is None:
-            lines.append((f"{label:<30} {amp:>9}  {r.get('status')}: "
-                          f"{_cut(r.get('error') or '', 60)}", FAIL))
+            lines.append(
+                (f"{label:<30} {amp:>9}  {r.get('status')}: {_cut(r.get('error') or '', 60)}", FAIL)
+            )
             continue
         for x in res.responses:
             band = "none" if x.band is None else f"{x.band[0]:.3g} - {x.band[1]:.3g}"
             est = _num(r.get(f"{x.output}.estimator_cost"), None)
-            lines.append((f"{label:<30} {amp:>9}  {x.output:<6} {x.cost:8.2f}  "
-                          f"({_opt(est, 6, '.2f')})  {band:<22}  "
-                          f"{'yes' if x.passed else 'NO'}", PASS if x.passed else FAIL))
-    for fig in _text_figures(f"{cond.label}: frequency responses, cost J (Tischler & Remple)",
-                             lines, "J against the linear model's frequency response; "
-                             "(estim.): the estimator's share, from the linear model's own "
-                             "flight", header=(head, "-" * len(head))):
+            lines.append(
+                (
+                    f"{label:<30} {amp:>9}  {x.output:<6} {x.cost:8.2f}  "
+                    f"({_opt(est, 6, '.2f')})  {band:<22}  "
+                    f"{'yes' if x.passed else 'NO'}",
+                    PASS if x.passed else FAIL,
+                )
+            )
+    for fig in _text_figures(
+        f"{cond.label}: frequency responses, cost J (Tischler & Remple)",
+        lines,
+        "J against the linear model's frequency response; "
+        "(estim.): the estimator's share, from the linear model's own "
+        "flight",
+        header=(head, "-" * len(head)),
+    ):
         pages.add(fig)
     by_man: dict[str, list] = {}
     for r, res in results:
@@ -1071,5 +1275,11 @@ def _frequency_pages(pages: _Pages, cond: _Condition, store, records) -> None:
             pages.add(F.amplitude_cost_figure(group), f"{slug}_cost_amplitudes.png")
 
 
-__all__ = ["Report", "limit_entries", "load_store", "rebuild_models", "results_date",
-           "write_report"]
+__all__ = [
+    "Report",
+    "limit_entries",
+    "load_store",
+    "rebuild_models",
+    "results_date",
+    "write_report",
+]

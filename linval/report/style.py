@@ -29,8 +29,18 @@ RC: dict[str, Any] = {
     "grid.alpha": 0.35,
     "grid.linewidth": 0.5,
     "lines.linewidth": 1.1,
-    "axes.prop_cycle": matplotlib.cycler(color=["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
-                                                "#9467bd", "#8c564b", "#17becf", "#7f7f7f"]),
+    "axes.prop_cycle": matplotlib.cycler(
+        color=[
+            "#1f77b4",
+            "#d62728",
+            "#2ca02c",
+            "#ff7f0e",
+            "#9467bd",
+            "#8c564b",
+            "#17becf",
+            "#7f7f7f",
+        ]
+    ),
     "figure.dpi": 100,
     "savefig.dpi": 110,
     "axes.formatter.useoffset": False,
