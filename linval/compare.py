@@ -30,10 +30,7 @@ import numpy as np
 
 from linval.errors import ConfigError, LinvalError, unknown
 from linval.response import Response, within
-
-DEG = math.pi / 180.0
-G0 = 32.174  # standard gravity [ft/s²]
-KT = 1.6878099  # one knot [ft/s]
+from linval.units import DEG, G0, KT
 
 #: Below these reference RMS levels [channel unit] a channel counts as not excited: relative
 #: metrics are then dominated by round-off and drift and are reported as NaN.

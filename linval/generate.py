@@ -52,6 +52,7 @@ from typing import Any
 from xml.sax.saxutils import escape
 
 from linval.errors import ConfigError, unknown
+from linval.units import G0
 
 #: American-notation derivative keys (docs/theory.md §1); the same set as
 #: :data:`linval.linear.derivatives.AMERICAN_KEYS`.
@@ -83,8 +84,8 @@ CONDITION_KEYS: tuple[str, ...] = ("notation", "name", "V0", "theta_e", "gamma_e
 #: constant, whatever the planet's gravity (FGJSBBase::slugtolb).
 JSBSIM_SLUG_TO_LB = 32.174049
 
-#: Standard gravity [ft/s²], the default ``g`` of a derivative table.
-G_STANDARD = 32.174
+#: Standard gravity [ft/s²], the default ``g`` of a derivative table (:data:`linval.units.G0`).
+G_STANDARD = G0
 
 #: Planet radius [ft] (WGS84 equatorial radius); only sets how gravity varies with altitude.
 PLANET_RADIUS_FT = 20_925_646.32

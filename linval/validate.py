@@ -29,7 +29,6 @@ import numpy as np
 
 from linval import axes
 from linval.compare import (
-    G0,
     TOLERANCE_SETS,
     Comparison,
     ToleranceSet,
@@ -47,6 +46,7 @@ from linval.linear.simulate import DiscreteSimulator, simulate
 from linval.linear.solve import Mode, modes
 from linval.manoeuvres import Manoeuvre, canonical_input
 from linval.response import Response
+from linval.units import G0
 
 #: Channels recorded on both sides and compared by default for longitudinal inputs (the
 #: lateral ones, and the defaults of any input, are looked up by axis in :mod:`linval.axes`).

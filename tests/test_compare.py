@@ -6,15 +6,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from linval.compare import (
-    DEG,
-    ChannelTolerance,
-    compare,
-    estimate_poles,
-    get_tolerance,
-)
+from linval.compare import ChannelTolerance, compare, estimate_poles, get_tolerance
 from linval.errors import ConfigError
 from linval.response import Response
+from linval.units import DEG
 
 T = np.arange(0, 10, 0.01)
 

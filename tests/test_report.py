@@ -13,10 +13,11 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.campaign import ResultStore
-from linval.compare import DEG, TOLERANCE_SETS, compare
+from linval.compare import TOLERANCE_SETS, compare
 from linval.report import figures as F
 from linval.report.pdf import load_store, write_report
 from linval.response import CHANNEL_UNITS, Response
+from linval.units import DEG
 
 pypdf = pytest.importorskip("pypdf")
 

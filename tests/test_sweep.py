@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from linval.compare import DEG, ChannelTolerance, ToleranceSet, compare
+from linval.compare import ChannelTolerance, ToleranceSet, compare
 from linval.errors import EnvelopeError
 from linval.response import Response
 from linval.sweep import geometric_grid, sweep
+from linval.units import DEG
 
 T = np.linspace(0, 5, 501)
 SHAPE = np.sin(T)

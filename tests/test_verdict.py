@@ -7,17 +7,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from linval.compare import (
-    DEG,
-    G0,
-    KT,
-    TOLERANCE_SETS,
-    compare,
-    get_tolerance,
-    resolve_tolerance,
-    step_facts,
-)
+from linval.compare import TOLERANCE_SETS, compare, get_tolerance, resolve_tolerance, step_facts
 from linval.response import Response
+from linval.units import DEG, G0, KT
 
 DT = 1 / 120  # linval's record step at the default dt [s]
 UNITS = {

@@ -19,9 +19,10 @@ import numpy as np
 
 from linval.errors import ModelError, unknown
 from linval.linear.model import LinearModel
+from linval.units import G0
 
-#: Standard gravity in the book's US units [ft/s²].
-G_FT_S2 = 32.174
+#: Standard gravity in the book's US units [ft/s²] (:data:`linval.units.G0`).
+G_FT_S2 = G0
 
 #: Concise-notation state derivative keys, row by row (rows u, w, q; θ̇ = q is kinematic).
 CONCISE_STATE_KEYS: tuple[str, ...] = tuple(

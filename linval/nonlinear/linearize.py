@@ -68,9 +68,6 @@ ELEVATOR_CMD_STEP: float = 1e-3
 MAX_FIXED_POINT_PASSES: int = 20
 FIXED_POINT_RTOL: float = 1e-13
 
-#: Standard gravity [ft/s²], only for the documentation of the θ column check.
-G_FT_S2 = 32.174
-
 _ACC = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2", "accelerations/qdot-rad_sec2")
 #: Initial-condition property written for each trimmed-state property (set in this order:
 #: attitude before body velocities, since ic setters rotate velocities with the attitude).

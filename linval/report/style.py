@@ -15,6 +15,7 @@ from typing import Any
 import matplotlib
 
 from linval.response import CHANNEL_LABELS
+from linval.units import DEG
 
 #: rcParams every figure is drawn with (fonts bundled with matplotlib: same everywhere).
 RC: dict[str, Any] = {
@@ -63,7 +64,6 @@ NEUTRAL = "#555555"
 A4_PORTRAIT = (8.27, 11.69)
 A4_LANDSCAPE = (11.69, 8.27)
 
-DEG = math.pi / 180.0
 
 #: Internal unit -> (display unit, factor): angles in degrees, throttle in percent.
 DISPLAY: dict[str, tuple[str, float]] = {

@@ -1,0 +1,16 @@
+"""Physical constants and unit factors, each defined once (linval works in US units: ft, s, rad).
+
+Every module that needs standard gravity, the degree or the knot takes it from here; the
+linear toolkit's ``g`` arguments default to :data:`G0` and a derivative table's ``g`` key too.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: One degree [rad].
+DEG = math.pi / 180.0
+#: Standard gravity [ft/s²] (the book's US-units value).
+G0 = 32.174
+#: One knot [ft/s].
+KT = 1.6878099
