@@ -171,8 +171,9 @@ def bare_flight_s(duration: float, repeats: int = 5) -> float:
     """The floor a campaign case is measured against: the best of ``repeats`` bare ``run()``
     loops of ``duration`` seconds from the A4 trim of the throughput cases, in this process
     (between the campaign runs, so that nothing else of linval's runs beside it) [s]."""
+    from linval.condition import FlightCondition
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
+    from linval.nonlinear.trim import restore_trim, trim
 
     s = Session("A4")
     op = trim(s, FlightCondition("A4", 15000, mach=0.7))
@@ -191,8 +192,9 @@ def bare_run_s(duration: float, flights: int) -> float:
     restores between them not counted), per flight [s]. A whole run's time per case carries
     the machine's drift over the run; this floor carries it too, where the best single loop
     (:func:`bare_flight_s`) does not."""
+    from linval.condition import FlightCondition
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
+    from linval.nonlinear.trim import restore_trim, trim
 
     s = Session("A4")
     op = trim(s, FlightCondition("A4", 15000, mach=0.7))

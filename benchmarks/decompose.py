@@ -23,7 +23,7 @@ from fly import CONDITIONS
 
 
 def bench_aircraft(aircraft: str, repeats: int, duration: float) -> dict:
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])

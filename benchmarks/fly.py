@@ -51,10 +51,11 @@ CONDITIONS = {  # cruise conditions from docs/jsbsim.md
 
 
 def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
+    from linval.condition import FlightCondition
     from linval.manoeuvres import Doublet, Manoeuvre
     from linval.nonlinear.fly import PURE_PYTHON_ENV, _layout, _make_stepper, fly, recording_loop
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, reset_to_trim, restore_trim, trim
+    from linval.nonlinear.trim import reset_to_trim, restore_trim, trim
     from linval.validate import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])

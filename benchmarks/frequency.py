@@ -39,6 +39,7 @@ ESTIMATE_TARGET_S = 0.050
 def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     import numpy as np
 
+    from linval.condition import FlightCondition
     from linval.frequency import (
         DEFAULT_OUTPUTS,
         analysis_grid,
@@ -47,7 +48,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         frequency_manoeuvre,
     )
     from linval.nonlinear.fly import fly
-    from linval.nonlinear.trim import FlightCondition, restore_trim
+    from linval.nonlinear.trim import restore_trim
     from linval.validate import Validator
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])

@@ -23,7 +23,7 @@ from _bench import print_machine, write_json
 
 
 def bench(aircraft: str, cond: dict, inp: str, shape: str, duration: float | None) -> dict:
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator, default_amplitudes
 
     c = FlightCondition(aircraft, **cond)

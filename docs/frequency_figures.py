@@ -21,8 +21,8 @@ OUTPUTS = ("q", "theta", "alpha", "az")
 
 
 def main(out_dir: str | Path | None = None) -> int:
+    from linval.condition import FlightCondition
     from linval.frequency import amplitude_study
-    from linval.nonlinear.trim import FlightCondition
     from linval.report.figures import amplitude_bode_figure, amplitude_cost_figure
     from linval.validate import Validator
 

@@ -128,7 +128,7 @@ def check_inputs(check: Mapping[str, Any], *, file: str | None = None) -> Manoeu
 def check_case(check: Mapping[str, Any], *, file: str | None = None):
     """Run one check given as a mapping of :data:`CHECK_KEYS`; return the ValidationResult."""
     from linval.axes import CHANNELS as BY_AXIS
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
 
     CHANNELS = BY_AXIS["longitudinal"] + BY_AXIS["lateral"]
     c = dict(check)
@@ -259,8 +259,8 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
     Each analysed output passes when its cost J is at most ``max_cost`` and, with
     ``require_band``, its validity band covers that range.
     """
+    from linval.condition import FlightCondition
     from linval.frequency import run_frequency
-    from linval.nonlinear.trim import FlightCondition
 
     _man, inp, amplitude, band, crit = _frequency_inputs(c, file)
     cond = FlightCondition(
@@ -299,7 +299,7 @@ def describe(result) -> str:
 
     if isinstance(result, FrequencyResult):
         from linval.commands.freq import format_result
-        from linval.nonlinear.trim import FlightCondition
+        from linval.condition import FlightCondition
 
         c = result.case
         cond = FlightCondition(

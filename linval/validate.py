@@ -1125,7 +1125,7 @@ def _condition_key(condition) -> str:
 
 def condition_from_case(case: Mapping[str, Any]):
     """The :class:`FlightCondition` of a campaign case dict."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
 
     cond = {k: v for k, v in dict(case.get("condition", {})).items() if v is not None}
     return FlightCondition(aircraft=str(case["aircraft"]), **cond)

@@ -124,7 +124,7 @@ def fits(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
 
 
 def main(argv: list[str]) -> None:
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
 
     ac = argv[0] if argv else "c172p"
     alt = float(argv[1]) if len(argv) > 1 else 5000.0

@@ -153,10 +153,11 @@ def test_bare_loop_flies_the_same_trajectory_as_fly():
     states after it — against ``fly`` (which writes only where a command changes and records
     through generated code): same manoeuvre, same aircraft, every recorded sample equal.
     """
+    from linval.condition import FlightCondition
     from linval.manoeuvres import Doublet, Manoeuvre, Step
     from linval.nonlinear.fly import elevator_map, fly
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, restore_trim, trim
+    from linval.nonlinear.trim import restore_trim, trim
 
     s = Session("A4")
     op = trim(s, FlightCondition("A4", 15000, mach=0.7))

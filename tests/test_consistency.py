@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 from linval.sweep import geometric_grid
 from linval.validate import Validator
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from linval.cli import main
+from linval.condition import FlightCondition
 from linval.decompose import diagnose, error_model, parts_at, worst
-from linval.nonlinear.trim import FlightCondition
 from linval.validate import Validator, default_amplitudes, manoeuvre_from_spec
 
 A4 = FlightCondition("A4", 15000.0, mach=0.7)

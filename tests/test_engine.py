@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.errors import ConfigError
 from linval.nonlinear.engine import (
     EngineFit,
@@ -16,7 +17,7 @@ from linval.nonlinear.engine import (
 )
 from linval.nonlinear.linearize import thrust_derivatives
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, reset_to_trim, trim
+from linval.nonlinear.trim import reset_to_trim, trim
 
 
 def test_fit_recovers_a_known_first_order_lag_with_and_without_delay():

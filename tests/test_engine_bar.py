@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from engine_bar import BAR_CHANNELS, odd_errors
 
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 
 #: The issue's bar [%].
 BAR_PERCENT = 2.0

@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.errors import LinvalError, ModelError
 from linval.linear.augment import add_engine_states, add_height
 from linval.linear.model import LinearModel
@@ -27,7 +28,7 @@ from linval.nonlinear.engine import (
     propeller_info,
 )
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, trim
+from linval.nonlinear.trim import trim
 
 C172 = FlightCondition("c172p", 5000, ktas=100)
 J3 = FlightCondition("J3Cub", 3000, ktas=65)

@@ -7,11 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.errors import ConfigError
 from linval.manoeuvres import Doublet, Manoeuvre, Step
 from linval.nonlinear.fly import CHANNELS, elevator_map, fly
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, trim
+from linval.nonlinear.trim import trim
 from linval.response import CHANNEL_UNITS
 
 pytestmark = pytest.mark.jsbsim

@@ -16,8 +16,8 @@ import textwrap
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.frequency import FrequencyCriteria, amplitude_study, band_width_decades, run_frequency
-from linval.nonlinear.trim import FlightCondition
 
 pytestmark = pytest.mark.jsbsim
 

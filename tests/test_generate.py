@@ -157,8 +157,9 @@ def test_shipped_aircraft_are_up_to_date():
 
 # -- through JSBSim -----------------------------------------------------------------------------
 def _trimmed(table: Path, dt: float | None = None):
+    from linval.condition import FlightCondition
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, trim
+    from linval.nonlinear.trim import trim
 
     spec = load_spec(table)
     s = Session(spec.name) if dt is None else Session(spec.name, dt=dt)

@@ -219,8 +219,9 @@ def test_file_and_inline_lateral_tables_are_exclusive(tmp_path):
 # -- through JSBSim -----------------------------------------------------------------------------
 def _generated(tmp_path, name, **changes):
     """A variant of the Navion written under tmp_path (the shipped one for no changes)."""
+    from linval.condition import FlightCondition
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, trim
+    from linval.nonlinear.trim import trim
     from linval.paths import add_aircraft_path
 
     spec = _spec(**changes)
@@ -276,7 +277,7 @@ def test_lateral_doublets_fit_and_are_exactly_odd(inp):
     """0.2° aileron and rudder doublets fit p, r, φ, β ≥ 95 % (the issue's bar), and the
     lateral response of the mirror-symmetric aircraft is exactly odd: flying −a gives minus
     the +a response to the last bit, so the even part of every lateral error is zero."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator, manoeuvre_from_spec
 
     spec = _spec()

@@ -404,7 +404,7 @@ def test_manoeuvre_from_spec_takes_radians_or_units():
 
 
 def test_validator_refuses_bad_time_steps_and_sweeps():
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator
 
     for dt in (0.0, -1.0):  # `dt or DEFAULT_DT` used to make 0 the default silently
@@ -462,8 +462,8 @@ def test_documented_amplitudes_parse_with_their_units():
 # -- against a real trim (JSBSim) -------------------------------------------------------------
 @pytest.fixture(scope="module")
 def a4():
+    from linval.condition import FlightCondition
     from linval.nonlinear.fly import elevator_map
-    from linval.nonlinear.trim import FlightCondition
     from linval.validate import Validator
 
     v = Validator()

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from linval.cli import main
+from linval.condition import FlightCondition
 from linval.errors import LinvalError
 from linval.linear.solve import modes
 from linval.nonlinear.lateral import (
@@ -26,7 +27,7 @@ from linval.nonlinear.lateral import (
 )
 from linval.nonlinear.linearize import TrimSnapshot, linearize, scratch_session
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, trim
+from linval.nonlinear.trim import trim
 
 pytestmark = pytest.mark.jsbsim
 

@@ -16,10 +16,11 @@ import pytest
 
 from linval import axes
 from linval.cli import main
+from linval.condition import FlightCondition
 from linval.manoeuvres import Doublet, Manoeuvre, canonical_input, parse_amplitude
 from linval.nonlinear.fly import CHANNELS, LATERAL_CHANNELS, fly
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, trim
+from linval.nonlinear.trim import trim
 from linval.validate import Validator, manoeuvre_from_spec
 
 pytestmark = pytest.mark.jsbsim

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from linval.cli import main
+from linval.condition import FlightCondition
 from linval.errors import ConditionError, LinvalError, TrimError
 from linval.nonlinear.linearize import (
     CONCISE_UNITS,
@@ -28,7 +29,7 @@ from linval.nonlinear.linearize import (
     thrust_derivatives,
 )
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import FlightCondition, reset_to_trim, trim
+from linval.nonlinear.trim import reset_to_trim, trim
 
 pytestmark = pytest.mark.jsbsim
 

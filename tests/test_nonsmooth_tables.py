@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from engine_bar import BAR_CHANNELS, even_parts, fits
 
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 
 DOUBLET = {"input": "eta", "shape": "doublet", "amplitude": math.radians(0.05)}
 STEP = {"input": "epsilon", "shape": "step", "amplitude": 0.005}

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from engine_bar import fly_both_axes
 
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 from linval.validate import Validator, manoeuvre_from_spec
 
 pytestmark = pytest.mark.jsbsim

@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 
 C172 = FlightCondition("c172p", 5000, ktas=100)
 J3 = FlightCondition("J3Cub", 3000, ktas=65)

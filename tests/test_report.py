@@ -469,7 +469,7 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
 
 @pytest.mark.jsbsim
 def test_sweep_and_pole_figures_of_a_real_a4_sweep(tmp_path):
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator
 
     v = Validator()

@@ -13,16 +13,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.manoeuvres import Doublet, Manoeuvre, Step
 from linval.nonlinear.fly import fly
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import (
-    RESTORE_TOL,
-    FlightCondition,
-    reset_to_trim,
-    restore_trim,
-    trim,
-)
+from linval.nonlinear.trim import RESTORE_TOL, reset_to_trim, restore_trim, trim
 
 pytestmark = pytest.mark.jsbsim
 

@@ -121,7 +121,8 @@ def test_bad_dt_is_refused():
 
 
 def test_fg_linearization_restores_dt_and_leaves_the_session_untouched():
-    from linval.nonlinear.trim import FlightCondition, reset_to_trim, trim
+    from linval.condition import FlightCondition
+    from linval.nonlinear.trim import reset_to_trim, trim
 
     cond = FlightCondition("A4", 15000, mach=0.7)
     s = Session("A4")

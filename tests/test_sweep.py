@@ -92,7 +92,7 @@ def test_adaptive_sweep_finds_the_dense_limits_in_a_third_of_the_flights():
     """The A4's elevator doublet sweep: the limits of the dense grid-and-bisect within 2 %
     (each is the passing end of a 2 % bracket either way), in at most 16 flights, baselines
     included (36 dense)."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator, default_amplitudes
 
     a4 = FlightCondition("A4", 15000.0, mach=0.7)

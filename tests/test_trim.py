@@ -8,15 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from linval.condition import FlightCondition
 from linval.errors import ConditionError, TrimError
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import (
-    ROTATIONAL_TOL,
-    TRANSLATIONAL_TOL,
-    FlightCondition,
-    reset_to_trim,
-    trim,
-)
+from linval.nonlinear.trim import ROTATIONAL_TOL, TRANSLATIONAL_TOL, reset_to_trim, trim
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from linval.cli import main
-from linval.nonlinear.trim import FlightCondition
+from linval.condition import FlightCondition
 from linval.validate import Validator, manoeuvre_from_spec, run_case
 
 pytestmark = pytest.mark.jsbsim

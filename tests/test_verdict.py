@@ -265,7 +265,7 @@ def test_relative_bound_says_measured_against_allowed():
 
 @pytest.mark.jsbsim
 def test_a4_throttle_step_power_change_and_thrust(capsys):
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.testing import describe
     from linval.validate import Validator, manoeuvre_from_spec
 
@@ -308,7 +308,7 @@ def test_a4_throttle_step_power_change_and_thrust(capsys):
 @pytest.mark.jsbsim
 def test_quick_campaign_throttle_steps_as_docs_say():
     """The numbers docs/validation.md quotes for the quick campaign's throttle steps."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.validate import Validator, manoeuvre_from_spec
 
     v = Validator()
@@ -390,7 +390,7 @@ def test_readme_validate_example():
 @pytest.mark.slow
 def test_a4_throttle_sweep_thrust_limit_under_linval():
     """Judged by its steady change, the A4's thrust holds to a 6 % step, not 0.5 % (docs)."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.sweep import geometric_grid
     from linval.validate import Validator, default_amplitudes
 
@@ -538,7 +538,7 @@ def test_stored_case_view_uses_the_recorded_rule_and_allowed_figure():
 @pytest.mark.jsbsim
 def test_a4_doublet_sweep_under_part60_as_written():
     """docs: the A4's doublet holds 2.c.10 to 2.17° (a_z); pitch angle or rate beyond 5°."""
-    from linval.nonlinear.trim import FlightCondition
+    from linval.condition import FlightCondition
     from linval.sweep import geometric_grid
     from linval.validate import Validator
 

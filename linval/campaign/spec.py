@@ -407,7 +407,7 @@ class _Parser:
             raise self.fail(f"{where}.fuel_freeze", f"must be true or false, got {ff!r}")
         out["fuel_freeze"] = ff
         try:  # the trimmer's own limits, where it is available
-            from linval.nonlinear.trim import FlightCondition
+            from linval.condition import FlightCondition
         except ImportError:
             FlightCondition = None
         if FlightCondition is not None:

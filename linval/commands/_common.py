@@ -55,8 +55,8 @@ def add_condition_args(p: argparse.ArgumentParser) -> None:
 
 def condition_from_args(args: argparse.Namespace):
     """The :class:`FlightCondition` the arguments describe."""
+    from linval.condition import FlightCondition
     from linval.inputs import time_step
-    from linval.nonlinear.trim import FlightCondition
 
     for name in ("altitude", "mach", "kcas", "ktas", "gamma", "flaps"):
         v = getattr(args, name, None)

@@ -15,9 +15,10 @@ The classes are re-exported here; the function ``trim`` is not (it would shadow 
 :mod:`linval.nonlinear.trim`): import it from there.
 """
 
+from linval.condition import FlightCondition, OperatingPoint
 from linval.nonlinear.fly import CHANNELS, fly
 from linval.nonlinear.session import DEFAULT_DT, AircraftInfo, Session, list_aircraft
-from linval.nonlinear.trim import FlightCondition, OperatingPoint, reset_to_trim, restore_trim
+from linval.nonlinear.trim import reset_to_trim, restore_trim
 
 __all__ = [
     "CHANNELS",

@@ -20,12 +20,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from linval.condition import OperatingPoint
 from linval.errors import ConfigError, LinvalError
 from linval.nonlinear.lateral import _ACC6
 from linval.nonlinear.lateral import _ROW as _ROW6  # the row of each acceleration in _ACC6
 from linval.nonlinear.linearize import _ACC, ensure_at_trim, scratch_session
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import OperatingPoint
 from linval.response import Response
 
 #: Default throttle step [normalised]: 1 % is small enough to stay near the linear regime of a

@@ -44,10 +44,11 @@ from pathlib import Path
 
 import numpy as np
 
+from linval.condition import OperatingPoint
 from linval.errors import ConfigError, PropertyError
 from linval.manoeuvres import Manoeuvre
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import OperatingPoint, restore_trim
+from linval.nonlinear.trim import restore_trim
 from linval.response import CHANNEL_UNITS, Response
 
 try:  # the recording loop in C, built with the package when a compiler is at hand (setup.py)

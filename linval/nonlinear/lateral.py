@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from linval.condition import OperatingPoint
 from linval.errors import LinvalError, unknown
 from linval.linear.model import LinearModel
 from linval.nonlinear.linearize import (
@@ -51,7 +52,6 @@ from linval.nonlinear.linearize import (
     thrust_derivatives,
 )
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import OperatingPoint
 
 #: The axes a JSBSim model can be linearised in.
 AXES: tuple[str, ...] = ("longitudinal", "lateral", "both")

@@ -37,11 +37,11 @@ from typing import Any
 
 import numpy as np
 
+from linval.condition import OperatingPoint
 from linval.errors import ConditionError, LinvalError, TrimError
 from linval.linear.augment import add_engine_lag, add_gamma, add_height, add_output
 from linval.linear.model import LinearModel
 from linval.nonlinear.session import Session
-from linval.nonlinear.trim import OperatingPoint
 
 #: States and inputs of the airframe model, in the book's order.
 STATES: tuple[str, ...] = ("u", "w", "q", "theta")
