@@ -29,7 +29,7 @@ def _isolated(monkeypatch, tmp_path):
 
 
 def _bundled():
-    from linval.nonlinear.session import BUNDLED_ROOT
+    from linval.nonlinear.catalogue import BUNDLED_ROOT
 
     return BUNDLED_ROOT
 
@@ -56,7 +56,8 @@ def _run(capsys, *argv) -> tuple[int, str, str]:
 # -- resolution --------------------------------------------------------------------------------
 @pytest.mark.jsbsim
 def test_a_jsbsim_root_on_the_path_is_searched_first(tmp_path, monkeypatch):
-    from linval.nonlinear.session import Session, resolve, search_roots
+    from linval.nonlinear.catalogue import resolve, search_roots
+    from linval.nonlinear.session import Session
 
     root = _jsbsim_root(tmp_path)
     monkeypatch.setenv(AIRCRAFT_PATH_ENV, str(root))
@@ -70,7 +71,7 @@ def test_a_jsbsim_root_on_the_path_is_searched_first(tmp_path, monkeypatch):
 
 @pytest.mark.jsbsim
 def test_a_folder_of_aircraft_folders_shadows_linval_and_bundled(tmp_path, monkeypatch):
-    from linval.nonlinear.session import list_aircraft, resolve
+    from linval.nonlinear.catalogue import list_aircraft, resolve
 
     planes = tmp_path / "planes"
     shutil.copytree(data_dir("jsbsim_models") / "cook_f104", planes / "cook_f104")

@@ -27,6 +27,7 @@ from linval.nonlinear.engine import (
     identify_engine_model,
     propeller_info,
 )
+from linval.nonlinear.linearize import fg_linearization
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import trim
 
@@ -147,7 +148,11 @@ def test_c172p_gets_the_propeller_speed_model_and_the_regression_is_linear(c172)
 def test_c172p_w_derivatives_have_a_breakpoint_at_the_trim(c172):
     """docs/linearize.md: x_w is 0.098 below the trim w and 0.057 above, the default central
     difference (±1e-4 V0 ≈ 0.017 ft/s) straddles the breakpoint unevenly and gives 0.094."""
-    from linval.nonlinear.linearize import TrimSnapshot, linearize, scratch_session
+    from linval.nonlinear.linearize import (
+        TrimSnapshot,
+        linearize,
+        scratch_session,
+    )
 
     s, op, _ = c172
     w = scratch_session(s, op)
@@ -264,7 +269,7 @@ def test_fglinearization_cross_check(c172):
     from linval.validate import Validator
 
     s, _op, _ = c172
-    fgl = s.fg_linearization(C172)
+    fgl = fg_linearization(s, C172)
     names = list(fgl.x_names)
     idx = [names.index(k) for k in ("Vt", "Alpha", "Theta", "Q", "Rpm0", "Alt")]
     A = fgl.A[np.ix_(idx, idx)]

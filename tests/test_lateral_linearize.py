@@ -25,7 +25,7 @@ from linval.nonlinear.lateral import (
     linearize_axis,
     thrust_lateral_derivatives,
 )
-from linval.nonlinear.linearize import TrimSnapshot, linearize, scratch_session
+from linval.nonlinear.linearize import TrimSnapshot, fg_linearization, linearize, scratch_session
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import trim
 
@@ -61,7 +61,7 @@ def trimmed():
 
 
 def _fgl_lateral(session, op):
-    fgl = session.fg_linearization(op.condition)
+    fgl = fg_linearization(session, op.condition)
     names = list(fgl.x_names)
     idx = [names.index(n) for n in ("Beta", "P", "R", "Phi")]
     return fgl.A[np.ix_(idx, idx)]

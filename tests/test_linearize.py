@@ -24,6 +24,7 @@ from linval.nonlinear.linearize import (
     TrimSnapshot,
     augmented_model,
     concise_derivatives,
+    fg_linearization,
     linearize,
     scratch_session,
     thrust_derivatives,
@@ -131,7 +132,7 @@ def test_result_does_not_depend_on_evaluation_history(trimmed):
 def test_eigenvalues_agree_with_fglinearization(models, trimmed, name):
     s, op = trimmed(name)
     m = models(name)
-    fgl = s.fg_linearization(op.condition)  # in its own trimmed scratch session
+    fgl = fg_linearization(s, op.condition)  # in its own trimmed scratch session
     names = list(fgl.x_names)
     idx = [names.index(n) for n in ("Vt", "Alpha", "Q", "Theta")]
     A_va = fgl.A[np.ix_(idx, idx)]
@@ -175,7 +176,7 @@ def test_piston_short_period_agrees_with_fglinearization_but_not_the_phugoid(mod
     τ model assumes. Short period agrees; the phugoid damping differs (a documented finding)."""
     s, op = trimmed("c172p")
     m = models("c172p")
-    fgl = s.fg_linearization(op.condition)
+    fgl = fg_linearization(s, op.condition)
     names = list(fgl.x_names)
     idx = [names.index(n) for n in ("Vt", "Alpha", "Q", "Theta")]
     theirs = np.linalg.eigvals(fgl.A[np.ix_(idx, idx)])

@@ -49,7 +49,7 @@ def models():
 def _propeller_ixx(session) -> float:
     from pathlib import Path
 
-    from linval.nonlinear.session import _find_file, _search_dirs
+    from linval.nonlinear.catalogue import _find_file, _search_dirs
 
     eng = session.engines[0]
     path = _find_file(

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from linval.errors import AircraftError, PropertyError
-from linval.nonlinear.session import Session, list_aircraft, models_dir, resolve
+from linval.nonlinear.catalogue import list_aircraft, models_dir, resolve
+from linval.nonlinear.linearize import fg_linearization
+from linval.nonlinear.session import Session
 
 pytestmark = pytest.mark.jsbsim
 
@@ -127,7 +129,7 @@ def test_fg_linearization_restores_dt_and_leaves_the_session_untouched():
     cond = FlightCondition("A4", 15000, mach=0.7)
     s = Session("A4")
     op = trim(s, cond)
-    lin = s.fg_linearization(cond)  # in a scratch session
+    lin = fg_linearization(s, cond)  # in a scratch session
     assert lin.x_names[:4] == ("Vt", "Alpha", "Theta", "Q") and "DeCmd" in lin.u_names
     # JSBSIM_NOTES: A4 short period -1.206 ± 3.837j at this condition
     eig = np.linalg.eigvals(lin.A[:4, :4])

@@ -14,7 +14,7 @@ import contextlib
 import importlib
 import os
 
-from linval.nonlinear.session import _find_models, _missing_external, resolve
+from linval.nonlinear.catalogue import _find_models, _missing_external, resolve
 
 for _module in (
     "linval.nonlinear.engine",

@@ -26,6 +26,7 @@ from typing import Any
 from linval.errors import ConfigError, unknown
 from linval.inputs import MAX_SWEEP_POINTS, amplitude, timing
 from linval.manoeuvres import SHAPE_ALIASES, SHAPES, canonical_input
+from linval.nonlinear.catalogue import resolve_aircraft
 
 #: The runner used when a campaign does not name one.
 DEFAULT_RUNNER = "linval.validate:run_case"
@@ -838,108 +839,6 @@ def _shipped_tolerances() -> set[str] | None:
     except ImportError:
         return None
     return set(TOLERANCE_SETS)
-
-
-# -- aircraft --------------------------------------------------------------------------------
-def _session():
-    """:mod:`linval.nonlinear.session` if it imports (it needs jsbsim), else ``None``."""
-    try:
-        from linval.nonlinear import session
-    except ImportError:
-        return None
-    return session
-
-
-def aircraft_roots(base_dir: Path | None = None) -> list[Path]:
-    """Directories searched for aircraft, first match wins.
-
-    With :mod:`linval.nonlinear.session` available these are its roots (the user's aircraft
-    path, ``$LINVAL_MODELS`` or linval's ``jsbsim_models/``, then JSBSim's bundled aircraft).
-    Without it (no jsbsim),
-    ``jsbsim_models/`` beside the campaign, in the working directory and in the project, then
-    the bundled aircraft found without importing jsbsim.
-    """
-    session = _session()
-    if session is not None:
-        return [r.aircraft for r in session.search_roots() if r.aircraft.is_dir()]
-    import importlib.util
-
-    out: list[Path] = []
-    for d in (base_dir, Path.cwd(), Path(__file__).resolve().parents[2]):
-        if d is not None and (Path(d) / "jsbsim_models").is_dir():
-            out.append(Path(d) / "jsbsim_models")
-    spec = importlib.util.find_spec("jsbsim")
-    if spec and spec.submodule_search_locations:
-        out.append(Path(next(iter(spec.submodule_search_locations))) / "aircraft")
-    seen: list[Path] = []
-    for p in out:
-        if p.resolve() not in [s.resolve() for s in seen]:
-            seen.append(p)
-    return seen
-
-
-def resolve_aircraft(name: str, base_dir: Path | None = None) -> tuple[str, list[Path]]:
-    """The canonical name of aircraft ``name`` and the directories its files come from.
-
-    A ``jsbsim_models/`` copy made from a bundled aircraft also reads that aircraft's files,
-    so both directories are returned.
-
-    Raises
-    ------
-    ConfigError
-        No such aircraft (with the closest names).
-    """
-    session = _session()
-    # The usual case, an exact name, is looked up directly in the session's roots (same order
-    # as session.resolve); session.resolve, which reads every aircraft's XML, only runs for
-    # other spellings and for its error message with the closest names.
-    for root in aircraft_roots(base_dir):
-        if (root / name / f"{name}.xml").is_file():
-            return name, _with_base(root / name, session)
-    if session is not None:
-        from linval.errors import AircraftError
-
-        try:
-            info = session.resolve(name)
-        except AircraftError as exc:
-            raise ConfigError(None, "aircraft", str(exc)) from None
-        return info.name, _with_base(Path(info.path).parent, session)
-    raise ConfigError(
-        None,
-        "aircraft",
-        unknown("aircraft", name, available_aircraft(base_dir))
-        + " (bundled with JSBSim or in jsbsim_models/)",
-    )
-
-
-def _with_base(model_dir: Path, session) -> list[Path]:
-    """A ``jsbsim_models/`` copy also reads the bundled aircraft it was made from
-    (``based_on`` in its ``linval.json``): both directories make up its content."""
-    dirs = [model_dir]
-    meta = model_dir / "linval.json"
-    if session is not None and meta.is_file():
-        based = str(json.loads(meta.read_text(encoding="utf-8")).get("based_on", ""))
-        base = session.BUNDLED_ROOT / "aircraft" / based
-        if based and base.is_dir() and base != model_dir:
-            dirs.append(base)
-    return dirs
-
-
-def find_aircraft(name: str, base_dir: Path | None = None) -> list[Path]:
-    """The directories aircraft ``name`` loads its files from (empty if not found)."""
-    try:
-        return resolve_aircraft(name, base_dir)[1]
-    except ConfigError:
-        return []
-
-
-def available_aircraft(base_dir: Path | None = None) -> list[str]:
-    """Names of every aircraft found in :func:`aircraft_roots`."""
-    names = set()
-    for root in aircraft_roots(base_dir):
-        if root.is_dir():
-            names.update(d.name for d in root.iterdir() if (d / f"{d.name}.xml").is_file())
-    return sorted(names)
 
 
 def _join(a: str, b: str) -> str:

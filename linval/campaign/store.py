@@ -1197,7 +1197,8 @@ def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
     engines from it.
     """
     from linval import __version__
-    from linval.campaign.spec import aircraft_roots, canonical_json, find_aircraft
+    from linval.campaign.spec import canonical_json
+    from linval.nonlinear.catalogue import aircraft_roots, find_aircraft
 
     aircraft = {}
     for name in campaign.aircraft:
@@ -1216,15 +1217,9 @@ def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
         engine = root.parent / "engine"
         if root.name == "aircraft" and engine.is_dir():
             shared["jsbsim/engine"] = {"path": str(engine), **hash_directory(engine)}
-    try:
-        import linval.nonlinear.session  # noqa: F401
-
-        resolution = "linval.nonlinear.session.resolve"
-    except ImportError:
-        resolution = (
-            "linval.campaign.spec fallback (session not importable): jsbsim_models/ "
-            "beside the campaign, in the working directory and the project, then bundled"
-        )
+    # One search path (linval.nonlinear.catalogue), with or without jsbsim importable; the
+    # field keeps the name it had when a fallback existed (session re-exports resolve).
+    resolution = "linval.nonlinear.session.resolve"
     return {
         "linval": __version__,
         "jsbsim": _version("jsbsim"),

@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     """Print the catalogue; returns the exit status."""
     from linval.commands._common import print_json
     from linval.errors import LinvalError
-    from linval.nonlinear.session import Session, list_aircraft, search_roots
+    from linval.nonlinear.catalogue import list_aircraft, search_roots
+    from linval.nonlinear.session import Session
 
     roots = search_roots()
     rows = []

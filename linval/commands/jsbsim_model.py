@@ -117,7 +117,7 @@ def _path_flag(directory: Path) -> str:
     """`` --aircraft-path DIR`` when the new aircraft is not found by its name as things stand
     (else ``""``): the folder holding it, as the user would type it from here."""
     from linval.errors import AircraftError
-    from linval.nonlinear.session import resolve
+    from linval.nonlinear.catalogue import resolve
 
     try:
         if Path(resolve(directory.name).path).resolve().parent == directory.resolve():

@@ -16,8 +16,9 @@ The classes are re-exported here; the function ``trim`` is not (it would shadow 
 """
 
 from linval.condition import FlightCondition, OperatingPoint
+from linval.nonlinear.catalogue import AircraftInfo, list_aircraft
 from linval.nonlinear.fly import CHANNELS, fly
-from linval.nonlinear.session import DEFAULT_DT, AircraftInfo, Session, list_aircraft
+from linval.nonlinear.session import DEFAULT_DT, Session
 from linval.nonlinear.trim import reset_to_trim, restore_trim
 
 __all__ = [

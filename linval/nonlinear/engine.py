@@ -587,7 +587,7 @@ def propeller_info(session: Session, index: int) -> PropellerInfo | None:
     import xml.etree.ElementTree as ET
     from pathlib import Path
 
-    from linval.nonlinear.session import _find_file, _search_dirs
+    from linval.nonlinear.catalogue import _find_file, _search_dirs
 
     eng = session.engines[index]
     if not eng.propeller:

@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from linval.condition import OperatingPoint
+from linval.condition import FlightCondition, OperatingPoint
 from linval.errors import ConditionError, LinvalError, TrimError
 from linval.linear.augment import add_engine_lag, add_gamma, add_height, add_output
 from linval.linear.model import LinearModel
@@ -277,6 +277,24 @@ def scratch_session(session: Session, op: OperatingPoint) -> Session:
 
 
 # -- the linearisation ---------------------------------------------------------------------------
+def fg_linearization(session: Session, condition: FlightCondition | None = None):
+    """``jsbsim.FGLinearization``'s matrices (:class:`~linval.nonlinear.session.
+    FGLinearizationResult`), the cross-check of :func:`linearize`.
+
+    With ``condition`` it runs in a scratch session of the same aircraft and ``dt``, trimmed at
+    ``condition`` (bit-identical to trimming it in ``session``), and ``session`` is not touched
+    at all; without it, it runs in ``session`` about its current state
+    (:meth:`Session.fg_linearization`, whose notes say what that costs the session).
+    """
+    if condition is None:
+        return session.fg_linearization()
+    from linval.nonlinear.trim import trim
+
+    scratch = session.clone()
+    trim(scratch, condition)
+    return scratch.fg_linearization()
+
+
 def _resolve_steps(op: OperatingPoint, steps: Steps | Mapping[str, float] | float | None) -> Steps:
     base = Steps.default(op.V0)
     if steps is None:

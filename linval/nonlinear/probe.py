@@ -121,7 +121,7 @@ def model_key(info) -> str:
     """SHA-256 of what decides the verdict: the model's folder (every file's relative path and
     contents), the bundled original's folder of a fixed copy, the load paths and the jsbsim
     version."""
-    from linval.nonlinear.session import BUNDLED_ROOT, jsbsim_version, load_paths
+    from linval.nonlinear.catalogue import BUNDLED_ROOT, jsbsim_version, load_paths
 
     h = hashlib.sha256()
     h.update(f"probe{PROBE_VERSION}\0jsbsim {jsbsim_version()}\0".encode())
@@ -180,7 +180,7 @@ def _store(path: Path, verdict: Verdict, info) -> None:
 
 
 def _run_child(info) -> Verdict:
-    from linval.nonlinear.session import BUNDLED_ROOT, load_paths
+    from linval.nonlinear.catalogue import BUNDLED_ROOT, load_paths
 
     aircraft, engine, systems = load_paths(info)
     args = {

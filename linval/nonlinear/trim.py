@@ -300,7 +300,7 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
         raise TrimError(
             f"cannot reset {session.name} to {op.label} bit-identically: an "
             "in-place FGLinearization overwrote its initial conditions; use "
-            "session.fg_linearization(condition) or a new Session",
+            "linval.nonlinear.linearize.fg_linearization(session, condition) or a new Session",
             op.residuals,
         )
     _run_trim(session, op.condition, op.trim_mode)

@@ -455,8 +455,8 @@ def _compare_rebuilt(cond: _Condition) -> list[str]:
 
 
 def _changed_aircraft(manifest: Mapping[str, Any]) -> dict[str, str]:
-    from linval.campaign.spec import find_aircraft
     from linval.campaign.store import hash_directory
+    from linval.nonlinear.catalogue import find_aircraft
 
     out = {}
     for name, info in (manifest.get("aircraft") or {}).items():
