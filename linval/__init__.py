@@ -1,6 +1,6 @@
 """linval: how far does a linear small-perturbation aircraft model hold against JSBSim?
 
-The package has two halves that meet in :mod:`linval.compare`:
+The package has two halves that meet in :mod:`linval.judge.compare`:
 
 * :mod:`linval.linear` — the textbook side (Cook, *Flight Dynamics Principles* §5.7): build,
   augment and solve linear state-space models. Never imports JSBSim.

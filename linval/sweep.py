@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from linval.compare import Comparison, ToleranceSet, get_tolerance
 from linval.errors import EnvelopeError, LinvalError
+from linval.judge.compare import Comparison
+from linval.judge.tolerance import ToleranceSet, get_tolerance
 
 #: Bisection stops when the bracket is this tight, relative to the amplitude [-].
 LIMIT_RTOL = 0.02
@@ -192,7 +193,7 @@ def _judge(
     c: Comparison, a: float, channels: Sequence[str], tol: ToleranceSet, em=None
 ) -> SweepPoint:
     """A sweep point from a comparison; with an error model, judged on the nonlinear part."""
-    from linval.compare import channel_metrics
+    from linval.judge.metrics import channel_metrics
 
     peak, rel, margin, passed, parts = {}, {}, {}, {}, {}
     for ch in channels:

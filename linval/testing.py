@@ -153,7 +153,7 @@ def check_case(check: Mapping[str, Any], *, file: str | None = None):
         gear=str(c.get("gear", "up")),
         flaps=float(c.get("flaps", 0.0)),
     )
-    from linval.compare import get_tolerance
+    from linval.judge.tolerance import get_tolerance
 
     tol = get_tolerance(c.get("tolerance"), file=file)
     case = {k: c[k] for k in c if k not in ("tolerance", "aircraft_path")}
@@ -318,7 +318,7 @@ def describe(result) -> str:
         f"{case.get('shape', 'doublet')} {format_amplitude(case)} — tolerance "
         f"{result.comparison.tolerance.name}: {_verdict_word(result)}"
     )
-    from linval.compare import engine_facts
+    from linval.judge.compare import engine_facts
 
     e = cm.engine
     engine = f"engine model: {engine_facts(e, result.comparison)['description']}"

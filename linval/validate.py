@@ -28,18 +28,16 @@ from typing import Any
 import numpy as np
 
 from linval import axes
-from linval.compare import (
+from linval.errors import EnvelopeError, LinvalError
+from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
+from linval.judge.compare import Comparison, compare, engine_facts
+from linval.judge.tolerance import (
     TOLERANCE_SETS,
-    Comparison,
     ToleranceSet,
-    compare,
-    engine_facts,
     get_tolerance,
     manoeuvre_timing,
     resolve_tolerance,
 )
-from linval.errors import EnvelopeError, LinvalError
-from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.linear.augment import add_output
 from linval.linear.model import LinearModel
 from linval.linear.simulate import DiscreteSimulator, simulate
@@ -688,7 +686,7 @@ class Validator:
             "model" (default :data:`linval.decompose.MODEL_ERROR_FRACTION`).
         report_modes : bool
             Also estimate the modes the tolerance reports but does not judge (see
-            :func:`linval.compare.compare`; campaign cases do not).
+            :func:`linval.judge.compare.compare`; campaign cases do not).
         """
         from linval._blas import single_thread
 
@@ -1089,7 +1087,7 @@ def effective_tolerance(
 
     A set with named tests (``part60``, ``linval``) applies the test of the manoeuvre's kind,
     with its record windows and step times taken from ``manoeuvre``; a set without judges
-    thrust for throttle inputs only (:func:`linval.compare.resolve_tolerance`).
+    thrust for throttle inputs only (:func:`linval.judge.compare.resolve_tolerance`).
     """
     return resolve_tolerance(tol, driven, *manoeuvre_timing(manoeuvre))
 

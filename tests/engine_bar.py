@@ -116,7 +116,7 @@ def even_parts(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, flo
 def fits(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
     """Normalised fit [%] of the linear model to JSBSim's response, per channel, as validate
     computes it (whole record, one flight at +a)."""
-    from linval.compare import channel_metrics
+    from linval.judge.metrics import channel_metrics
     from linval.validate import Validator, manoeuvre_from_spec
 
     nl, lin, _ = Validator().fly_pair(condition, manoeuvre_from_spec(spec))

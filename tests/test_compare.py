@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from linval.compare import ChannelTolerance, compare, estimate_poles, get_tolerance
 from linval.errors import ConfigError
+from linval.judge.compare import compare
+from linval.judge.modes import estimate_poles
+from linval.judge.tolerance import ChannelTolerance, get_tolerance
 from linval.response import Response
 from linval.units import DEG
 
@@ -128,7 +130,7 @@ def test_metrics_of_all_channels_at_once_are_those_of_each_channel_to_the_bit(n)
     """compare computes every channel's metrics in one pass; they must be the numbers the
     definitions give for each channel on its own (1-D numpy reductions and norms, as the module
     docstring states them), quiet channels included."""
-    from linval.compare import QUIET_FLOOR, ChannelMetrics, channels_metrics
+    from linval.judge.metrics import QUIET_FLOOR, ChannelMetrics, channels_metrics
 
     def channel_metrics(name, unit, time, y, yhat):  # the definitions, one channel at a time
         e = yhat - y
@@ -191,7 +193,8 @@ def test_a_rules_record_window_is_the_samples_its_time_mask_selects(window):
     """The windowed peak error reads samples i0..i1-1, found by bisection: the same samples as
     (t >= w0 - 1e-9) & (t <= w1 + 1e-9) on a record grid (edges within rounding, empty and
     out-of-record windows included), and the same peak error, time and basis."""
-    from linval.compare import ChannelTolerance, _window_range, channel_metrics
+    from linval.judge.metrics import channel_metrics
+    from linval.judge.tolerance import ChannelTolerance, _window_range
 
     t = np.arange(501) * 0.01  # 0 .. 5 s, with the grid's rounding
     rng = np.random.default_rng(3)

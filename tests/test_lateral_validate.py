@@ -317,7 +317,7 @@ def _synthetic(err_p_deg_s: float, peak_p_deg_s: float):
 def test_part60_roll_rate_is_the_less_restrictive_of_its_two_bounds():
     """Roll response: ±2°/s or ±10 % of the peak. A 2.5°/s error on a 30°/s roll passes (10 %
     allows 3°/s), on a 10°/s roll it fails (both bounds exceeded)."""
-    from linval.compare import compare
+    from linval.judge.compare import compare
 
     ref, pred = _synthetic(2.5, 30.0)
     c = compare(ref, pred, channels=["p", "phi"], tolerance="part60")

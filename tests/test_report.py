@@ -13,7 +13,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.campaign import ResultStore
-from linval.compare import TOLERANCE_SETS, compare
+from linval.judge.compare import compare
+from linval.judge.tolerance import TOLERANCE_SETS
 from linval.report import figures as F
 from linval.report.pdf import load_store, write_report
 from linval.response import CHANNEL_UNITS, Response

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from linval.compare import ChannelTolerance, ToleranceSet, compare
 from linval.errors import EnvelopeError
+from linval.judge.compare import compare
+from linval.judge.tolerance import ChannelTolerance, ToleranceSet
 from linval.response import Response
 from linval.sweep import geometric_grid, sweep
 from linval.units import DEG

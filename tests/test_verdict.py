@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from linval.compare import TOLERANCE_SETS, compare, get_tolerance, resolve_tolerance, step_facts
+from linval.judge.compare import compare
+from linval.judge.tolerance import TOLERANCE_SETS, get_tolerance, resolve_tolerance, step_facts
 from linval.response import Response
 from linval.units import DEG, G0, KT
 
@@ -557,7 +558,7 @@ def test_a4_doublet_sweep_under_part60_as_written():
 
 
 def test_phugoid_by_2c9_says_which_damping_alternative_held():
-    from linval.compare import estimate_modes
+    from linval.judge.modes import estimate_modes
 
     t = np.arange(0.0, 300.0, 0.05)
     p_lin = complex(-0.006, 0.07)  # a phugoid: 90 s period, ζ 0.086
@@ -618,7 +619,7 @@ def test_dutch_roll_period_is_the_larger_of_half_a_second_and_ten_percent(
     set_name, mode, period, estimated, ok
 ):
     """Part 60's Dutch roll: "±0.5 s or ±10 % of period", the less restrictive (issue 16)."""
-    from linval.compare import _judge_mode, _mode_rule
+    from linval.judge.modes import _judge_mode, _mode_rule
 
     tol = TOLERANCE_SETS[set_name]
     passed, why, _used = _judge_mode(tol, _pole(period, 0.2), _pole(estimated, 0.2), mode)
@@ -644,7 +645,7 @@ def test_dutch_roll_period_is_the_larger_of_half_a_second_and_ten_percent(
 )
 def test_dutch_roll_damping_time_to_half_or_zeta(zeta_est, ok, used):
     """ "±10 % of time to ½ amplitude or ±0.02 damping ratio", either alternative sufficing."""
-    from linval.compare import _judge_mode
+    from linval.judge.modes import _judge_mode
 
     tol = TOLERANCE_SETS["part60"]
     zeta_lin = 0.05 if zeta_est == 0.065 else 0.20

@@ -266,7 +266,7 @@ def run_sweep(args) -> int:
     if args.json:
         d = res.to_dict()
         d["case"] = _case(args, None)
-        from linval.compare import engine_facts
+        from linval.judge.compare import engine_facts
 
         d["engine"] = engine_facts(cm.engine)
         if cm.source:

@@ -231,7 +231,8 @@ def case_view_from_store(
     case : mapping, optional
         The case content (from its record); default: rebuilt from the row's columns.
     """
-    from linval.compare import channel_metrics, get_tolerance
+    from linval.judge.metrics import channel_metrics
+    from linval.judge.tolerance import get_tolerance
 
     row = dict(row)
     if case is None:
@@ -652,7 +653,7 @@ class AmplitudeSeries:
 
 def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
     """An :class:`AmplitudeSeries` of a :class:`~linval.sweep.SweepResult`."""
-    from linval.compare import get_tolerance, resolve_tolerance
+    from linval.judge.tolerance import get_tolerance, resolve_tolerance
 
     try:  # the set's test for this input (its bounds, without the record times)
         tol = resolve_tolerance(get_tolerance(res.tolerance), {res.input})

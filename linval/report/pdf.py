@@ -287,7 +287,7 @@ def _channels_of(rows: Sequence[Mapping[str, Any]]) -> list[str]:
 
 def _series(cond: _Condition, rows: Sequence[dict]) -> F.AmplitudeSeries:
     """Error against amplitude of the validate cases of one manoeuvre at one condition."""
-    from linval.compare import get_tolerance
+    from linval.judge.tolerance import get_tolerance
 
     rows = [r for r in rows if r.get("status") == "ok" and r.get("manoeuvre.amplitude")]
     chans = _channels_of(rows)
@@ -479,7 +479,8 @@ def estimated_modes(cond: _Condition, store, records: Mapping[str, dict]) -> lis
 
     Returns ``(case label, ModeEstimate)`` pairs.
     """
-    from linval.compare import estimate_modes, get_tolerance
+    from linval.judge.modes import estimate_modes
+    from linval.judge.tolerance import get_tolerance
     from linval.validate import JUDGED_MODES, effective_tolerance, manoeuvre_from_spec
 
     poles = _linear_poles(cond)
@@ -753,7 +754,7 @@ def _failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
     with its verdict and the reason in words (:func:`linval.campaign.verdict.case_verdict`),
     then its failing channels against their tolerances."""
     from linval.campaign.verdict import case_verdict
-    from linval.compare import get_tolerance
+    from linval.judge.tolerance import get_tolerance
 
     lines: list[str | tuple[str, str]] = []
     for r in sorted(rows, key=_summary_order):
@@ -846,11 +847,11 @@ def _condition_lines(
     lines.append("")
     lines.append("Engine lag  τ(s)/ε(s) = k_τ / (1 + s T_τ)")
     if cm is not None:
-        from linval.compare import engine_facts
+        from linval.judge.compare import engine_facts
 
         lines += ["  " + ln for ln in _wrap(engine_facts(cm.engine)["description"], WRAP - 2)]
     elif stored.get("k_tau") is not None:
-        from linval.compare import describe_engine
+        from linval.judge.compare import describe_engine
 
         text = describe_engine(
             stored["k_tau"],

@@ -1,142 +1,20 @@
-"""Nonlinear against linear: metrics per channel, tolerance sets, pass/fail with reasons.
-
-`compare` sees two :class:`~linval.response.Response` objects and nothing else: the reference
-(JSBSim, the "truth") and the prediction (the linear model). Both are perturbations from the
-trim on the same time grid.
-
-Metrics per channel (``y`` reference, ``ŷ`` prediction, ``e = ŷ − y``):
-
-* ``peak_error``  max |e| [channel unit], and ``t_peak_error`` when it happens [s];
-* ``rms_error``   sqrt(mean e²) [channel unit];
-* ``nrmse``       ||e|| / ||y − mean(y)||; ``fit_percent`` = 100 (1 − nrmse) (MATLAB ``compare``);
-* ``tic``         Theil's inequality coefficient rms(e) / (rms(y) + rms(ŷ)), 0 (perfect) … 1;
-* ``peak_value_error`` and ``peak_time_error``: the signed extreme of ŷ minus that of y, and the
-  difference of their times.
-
-Relative metrics are undefined (NaN) for a channel the input hardly excites (its reference is
-below :data:`QUIET_FLOOR`); such a channel is judged on its absolute error only.
-"""
+"""linval.judge.tolerance: TODO docstring."""
 
 from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from linval.errors import ConfigError, LinvalError, unknown
-from linval.response import Response, within
-from linval.units import DEG, G0, KT
-
-#: Below these reference RMS levels [channel unit] a channel counts as not excited: relative
-#: metrics are then dominated by round-off and drift and are reported as NaN.
-QUIET_FLOOR: dict[str, float] = {
-    "u": 1e-6,
-    "w": 1e-6,
-    "V": 1e-6,
-    "alpha": 1e-9,
-    "q": 1e-9,
-    "theta": 1e-9,
-    "gamma": 1e-9,
-    "h": 1e-6,
-    "tau": 1e-4,
-    "az": 1e-6,
-    "beta": 1e-9,
-    "p": 1e-9,
-    "r": 1e-9,
-    "phi": 1e-9,
-    "psi": 1e-9,
-    "ay": 1e-6,
-    "v": 1e-6,
-}
-
-
-#: Samples of the free response used to estimate modes (after decimation).
-MODE_SAMPLES = 200
-
-
-@dataclass(frozen=True)
-class ChannelMetrics:
-    """Error metrics of one channel (see the module docstring)."""
-
-    name: str
-    unit: str
-    peak_error: float
-    t_peak_error: float
-    rms_error: float
-    nrmse: float
-    fit_percent: float
-    tic: float
-    peak_reference: float
-    peak_prediction: float
-    peak_value_error: float
-    peak_time_error: float
-    excited: bool
-
-    def to_dict(self) -> dict[str, Any]:
-        return {k: _jsonable(v) for k, v in self.__dict__.items()}
-
-
-def channel_metrics(
-    name: str, unit: str, time: np.ndarray, y: np.ndarray, yhat: np.ndarray
-) -> ChannelMetrics:
-    """Compute :class:`ChannelMetrics` for reference ``y`` and prediction ``yhat``."""
-    return channels_metrics(
-        [name], [unit], time, np.reshape(y, (1, -1)), np.reshape(yhat, (1, -1))
-    )[0]
-
-
-def channels_metrics(
-    names: Sequence[str], units: Sequence[str], time: np.ndarray, Y: np.ndarray, Yhat: np.ndarray
-) -> list[ChannelMetrics]:
-    """:class:`ChannelMetrics` of every row of ``Y`` (references) against ``Yhat``, computed
-    for all rows at once (each reduction runs along a row as it would along the channel's own
-    array, and the norms are its dot products: a row's numbers do not depend on the others),
-    at a quarter of the cost of one call per channel."""
-    Y = np.ascontiguousarray(Y, dtype=float)
-    Yhat = np.ascontiguousarray(Yhat, dtype=float)
-    E = Yhat - Y
-    k = np.argmax(np.abs(E), axis=1)
-    rms_e, rms_y, rms_yhat = (np.sqrt(np.mean(v * v, axis=1)).tolist() for v in (E, Y, Yhat))
-    D = Y - Y.mean(axis=1)[:, None]
-    ky, kh = np.argmax(np.abs(Y), axis=1), np.argmax(np.abs(Yhat), axis=1)
-    rows = np.arange(Y.shape[0])
-    peak_e = np.abs(E[rows, k]).tolist()
-    t_e, t_y, t_h = time[k].tolist(), time[ky].tolist(), time[kh].tolist()
-    py, ph = Y[rows, ky].tolist(), Yhat[rows, kh].tolist()
-    out = []
-    for i, (name, unit) in enumerate(zip(names, units, strict=True)):
-        excited = rms_y[i] > QUIET_FLOOR.get(name, 1e-9)
-        spread = math.sqrt(float(D[i].dot(D[i])))
-        if excited and spread > 0:
-            nrmse = math.sqrt(float(E[i].dot(E[i]))) / spread
-            fit = 100.0 * (1.0 - nrmse)
-            tic = rms_e[i] / (rms_y[i] + rms_yhat[i])
-        else:
-            nrmse = fit = tic = math.nan
-        out.append(
-            ChannelMetrics(
-                name=name,
-                unit=unit,
-                peak_error=peak_e[i],
-                t_peak_error=t_e[i],
-                rms_error=rms_e[i],
-                nrmse=nrmse,
-                fit_percent=fit,
-                tic=tic,
-                peak_reference=py[i],
-                peak_prediction=ph[i],
-                peak_value_error=ph[i] - py[i],
-                peak_time_error=t_h[i] - t_y[i],
-                excited=bool(excited),
-            )
-        )
-    return out
-
+from linval.errors import ConfigError, unknown
+from linval.judge.metrics import QUIET_FLOOR, ChannelMetrics, _jsonable
+from linval.response import Response
+from linval.units import DEG, G0, KT, format_value
 
 # -- tolerances --------------------------------------------------------------------------------
 #: What each channel measures, in the words a flight-test engineer uses. linval records the
@@ -238,11 +116,11 @@ class ChannelTolerance:
         if self.peak is not None:
             kt, g = self.peak / KT, self.peak / G0
             if unit == "ft/s" and kt > 0 and abs(kt - round(kt)) < 1e-9:
-                parts.append(f"±{kt:g} kt ({_fmt_value(self.peak, unit)})")
+                parts.append(f"±{kt:g} kt ({format_value(self.peak, unit)})")
             elif unit == "ft/s^2" and g > 0 and abs(100 * g - round(100 * g)) < 1e-9:
-                parts.append(f"±{g:g} g ({_fmt_value(self.peak, unit)})")
+                parts.append(f"±{g:g} g ({format_value(self.peak, unit)})")
             else:
-                parts.append(f"±{_fmt_value(self.peak, unit)}")
+                parts.append(f"±{format_value(self.peak, unit)}")
         if self.relative is not None:
             parts.append(f"±{100 * self.relative:g} % of its largest change")
         bounds = (
@@ -335,7 +213,7 @@ class ChannelTolerance:
         bound = self._allowed(basis, m.excited)
         if bound is not None:
             measured, allowed = peak_e, bound[0]
-            measured_text = f"peak error {_fmt_value(peak_e, m.unit)} at t = {t_e:.2f} s"
+            measured_text = f"peak error {format_value(peak_e, m.unit)} at t = {t_e:.2f} s"
             allowed_text = _allowed_text(self, bound, basis, m.unit)
             ratios.append(peak_e / allowed if allowed > 0 else (0.0 if peak_e == 0 else math.inf))
             if not peak_e <= allowed:
@@ -395,23 +273,23 @@ class Judgement:
 
 
 def _allowed_text(ct: ChannelTolerance, bound: tuple[float, str], basis: float, unit: str) -> str:
-    val = f"±{_fmt_value(bound[0], unit)}"
+    val = f"±{format_value(bound[0], unit)}"
     if ct.peak is not None and ct.relative is not None:
         other = (
-            f"{100 * ct.relative:g} % of the largest change {_fmt_value(basis, unit)}"
+            f"{100 * ct.relative:g} % of the largest change {format_value(basis, unit)}"
             if bound[1] == "abs"
-            else f"±{_fmt_value(ct.peak, unit)}"
+            else f"±{format_value(ct.peak, unit)}"
         )
         word = "larger" if ct.either else "smaller"
         if bound[1] == "rel":
             val += (
                 f" ({100 * ct.relative:g} % of the largest change "
-                f"{_fmt_value(basis, unit)}, {word} than {other})"
+                f"{format_value(basis, unit)}, {word} than {other})"
             )
         else:
             val += f" ({word} than {other})"
     elif bound[1] == "rel":
-        val += f" ({100 * ct.relative:g} % of the largest change {_fmt_value(basis, unit)})"
+        val += f" ({100 * ct.relative:g} % of the largest change {format_value(basis, unit)})"
     return val
 
 
@@ -426,8 +304,8 @@ def _peak_reason(
     if ct is not None and basis is not None:
         allowed = _allowed_text(ct, bound, basis, unit)
     else:
-        allowed = f"±{_fmt_value(bound[0], unit)}"
-    return f"peak error {_fmt_value(err, unit)} at t = {t:.2f} s exceeds the {allowed} allowed"
+        allowed = f"±{format_value(bound[0], unit)}"
+    return f"peak error {format_value(err, unit)} at t = {t:.2f} s exceeds the {allowed} allowed"
 
 
 @dataclass(frozen=True)
@@ -536,9 +414,9 @@ def _judge_step(
     ratios.append(err / allowed if allowed > 0 else (0.0 if err == 0 else math.inf))
     if not err <= allowed:
         why.append(
-            f"steady thrust change: linear {_fmt_value(lin.steady, u)} against JSBSim's "
-            f"{_fmt_value(ref.steady, u)}, an error of {_fmt_value(err, u)} beyond the "
-            f"±{_fmt_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %) allowed"
+            f"steady thrust change: linear {format_value(lin.steady, u)} against JSBSim's "
+            f"{format_value(ref.steady, u)}, an error of {format_value(err, u)} beyond the "
+            f"±{format_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %) allowed"
         )
 
     def rise_words(f: StepFacts, who: str) -> str:
@@ -574,10 +452,10 @@ def _judge_step(
         rise_text += "; only the steady change is judged"
     measured_text = (
         f"steady change (mean over t = {ref.window[0]:.3g}-{ref.window[1]:.3g} s) "
-        f"{_fmt_value(ref.steady, u)} (JSBSim) against {_fmt_value(lin.steady, u)} "
-        f"(linear), error {_fmt_value(err, u)}; " + rise_text
+        f"{format_value(ref.steady, u)} (JSBSim) against {format_value(lin.steady, u)} "
+        f"(linear), error {format_value(err, u)}; " + rise_text
     )
-    allowed_text = f"steady change ±{_fmt_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %)"
+    allowed_text = f"steady change ±{format_value(allowed, u)} ({100 * (ct.steady_rel or 0):g} %)"
     if rise_allowed is not None:
         allowed_text += f", rise time ±{rise_allowed:.3g} s"
     details = {
@@ -609,7 +487,7 @@ def _fmt_rate(rate: float, unit: str) -> str:
         return "∞"
     if unit == "lbf" and abs(rate) >= 1000:
         return f"{rate / 1000:.3g} klbf/s"
-    return f"{_fmt_value(rate, unit)}/s"
+    return f"{format_value(rate, unit)}/s"
 
 
 @dataclass(frozen=True)
@@ -1110,660 +988,6 @@ def tolerance_from_mapping(
     )
 
 
-# -- modes from a response -------------------------------------------------------------------
-@dataclass(frozen=True)
-class ModeEstimate:
-    """An oscillatory mode: the linear eigenvalue next to the one estimated from JSBSim."""
-
-    name: str
-    wn_linear: float
-    zeta_linear: float
-    wn_nonlinear: float
-    zeta_nonlinear: float
-    period_linear: float
-    period_nonlinear: float
-    passed: bool | None
-    reasons: tuple[str, ...] = ()
-    rule: str = ""
-
-    def to_dict(self) -> dict[str, Any]:
-        return {k: _jsonable(v) for k, v in self.__dict__.items()}
-
-
-def estimate_poles(y: np.ndarray, dt: float, order: int) -> np.ndarray:
-    """Continuous-time poles of a free response by the matrix-pencil method [1/s].
-
-    ``y`` has shape (nsig, n): several channels of the same free response share its poles,
-    which makes the estimate robust. ``order`` is the number of poles sought.
-    """
-    y = np.atleast_2d(y)
-    n = y.shape[1]
-    # Pencil parameter: n/3 is the textbook choice, capped because only 2·order + margin
-    # columns carry information and the SVD cost grows with the cube of the width.
-    L = min(n // 3, max(4 * order, 24))
-    if n < 2 * order + 2:
-        return np.array([], dtype=complex)
-    # Stack the Hankel matrices of every channel (scaled to unit RMS) side by side.
-    blocks = []
-    for row in y:
-        s = np.sqrt(np.mean(row * row))
-        if s == 0:
-            continue
-        r = row / s
-        blocks.append(np.lib.stride_tricks.sliding_window_view(r, L + 1))
-    if not blocks:
-        return np.array([], dtype=complex)
-    H = np.vstack(blocks)
-    Y0, Y1 = H[:, :-1], H[:, 1:]
-    from linval._blas import single_thread
-
-    with single_thread():  # a tall, thin SVD: threads only spin on it (linval._blas)
-        U, sv, Vt = np.linalg.svd(Y0, full_matrices=False)
-    order = min(order, int(np.sum(sv > sv[0] * 1e-10)))
-    if order == 0:
-        return np.array([], dtype=complex)
-    Ur, Sr, Vr = U[:, :order], sv[:order], Vt[:order].T
-    Z = np.diag(1 / Sr) @ Ur.T @ Y1 @ Vr
-    z = np.linalg.eigvals(Z)
-    z = z[np.abs(z) > 0]
-    return np.log(z.astype(complex)) / dt
-
-
-def estimate_modes(
-    reference: Response,
-    linear_poles: Sequence[tuple[str, complex]],
-    t_start: float,
-    tolerance: ToleranceSet,
-    channels: Iterable[str] = ("u", "alpha", "q", "theta"),
-    judge: Iterable[str] | None = None,
-    judged_only: bool = False,
-) -> list[ModeEstimate]:
-    """Estimate the modes of the free response after ``t_start`` and match them.
-
-    Oscillatory linear poles are judged against the tolerance; real ones (given by a lateral
-    case: roll, spiral) are matched to the nearest real estimate and reported only.
-
-    Parameters
-    ----------
-    reference : Response
-        The nonlinear response (perturbations).
-    linear_poles : sequence of (name, pole)
-        Named oscillatory linear poles (upper half-plane) to look for [1/s].
-    t_start : float
-        When the input has ended and the response is free [s].
-
-    A mode is only estimated when the free window holds at least one of its periods. With
-    ``judged_only``, the modes outside ``judge`` are left out (and nothing is estimated when
-    no judged mode remains); those estimated are the same as without.
-    """
-    mask = reference.time >= t_start
-    window = reference.time[mask]
-    chans = [c for c in channels if c in reference]
-    if window.size < 20 or not chans:
-        return []
-    span = float(window[-1] - window[0])
-    # the pencil's order follows every mode asked for (so that an estimate does not depend on
-    # which of them the window can show) ...
-    order = min(2 * len(linear_poles) + 4, 12)
-    # ... but only the modes the window can show (one period, or one time constant) are
-    # matched below, and without any the estimate is not made at all
-    linear_poles = [(n, p) for n, p in linear_poles if p.real != 0 or p.imag != 0]
-    linear_poles = [
-        (n, p)
-        for n, p in linear_poles
-        if (2 * math.pi / abs(p.imag) if p.imag else 1.0 / abs(p.real)) <= span
-    ]
-    if judged_only and judge is not None:
-        linear_poles = [(n, p) for n, p in linear_poles if n in judge]
-    if not linear_poles:
-        return []
-    # Decimate so the window holds about MODE_SAMPLES samples: the pencil's cost grows fast
-    # with n, and 200 samples still resolve a short period over a 20 s window.
-    step = max(1, window.size // MODE_SAMPLES)
-    y = np.array([reference[c][mask][::step] for c in chans])
-    dt = reference.dt * step
-    poles = estimate_poles(y, dt, order=order)
-    out = []
-    for name, p in linear_poles:
-        if p.imag == 0:  # a real mode (roll subsidence, spiral): reported, not judged
-            est = _real_mode(name, complex(p), poles, span)
-            if est is not None:
-                out.append(est)
-            continue
-        wn_l = abs(p)
-        zeta_l = -p.real / wn_l if wn_l else math.nan
-        period_l = 2 * math.pi / abs(p.imag) if p.imag else math.inf
-        if period_l > span or poles.size == 0:
-            continue
-        cand = poles[poles.imag > 0]
-        if cand.size == 0:
-            continue
-        q = cand[np.argmin(np.abs(cand - p))]
-        wn_n = float(abs(q))
-        zeta_n = float(-q.real / wn_n)
-        period_n = float(2 * math.pi / abs(q.imag))
-        passed, why, used = _judge_mode(tolerance, p, q, name)
-        rule = _mode_rule(tolerance, name, used)
-        if judge is not None and name not in judge:
-            by = tolerance.test or tolerance.name
-            passed, why, rule = None, (), f"reported, not judged by {by}"
-        out.append(
-            ModeEstimate(name, wn_l, zeta_l, wn_n, zeta_n, period_l, period_n, passed, why, rule)
-        )
-    return out
-
-
-#: A real estimated pole further than this fraction of |λ| from the linear root is not taken
-#: as its estimate (the mode was not excited enough to be resolved).
-REAL_MODE_MATCH_REL = 0.5
-
-
-def _real_mode(name: str, p: complex, poles: np.ndarray, span: float) -> ModeEstimate | None:
-    """The estimated real pole nearest the linear real pole ``p``, if the window holds one of
-    its time constants. ``wn`` is |λ| and ``zeta`` is +1 for a decaying root, −1 for a
-    diverging one (so that :func:`linval.report.figures.pole` gives the root back)."""
-    if p.real == 0 or 1.0 / abs(p.real) > span or poles.size == 0:
-        return None
-    real = poles[np.abs(poles.imag) <= 1e-6 * np.abs(poles) + 1e-12].real
-    if real.size == 0:
-        return None
-    q = float(real[np.argmin(np.abs(real - p.real))])
-    if abs(q - p.real) > REAL_MODE_MATCH_REL * abs(p.real):
-        return None  # nothing near it: a weakly excited mode, not a measurement
-    sign = lambda x: 1.0 if x < 0 else -1.0  # noqa: E731
-    return ModeEstimate(
-        name,
-        abs(p.real),
-        sign(p.real),
-        abs(q),
-        sign(q),
-        math.inf,
-        math.inf,
-        None,
-        (),
-        "reported, not judged (a real mode: Part 60 judges roll and spiral through p and φ)",
-    )
-
-
-def _mode_rule(tol: ToleranceSet, name: str, used: str) -> str:
-    """``"part60 2.c.9: period ±10 %, and time to ½ amplitude ±10 % or ζ ±0.02 (ζ used)"``."""
-    if tol.mode_period_rel is None:
-        return f"not judged: {tol.name} has no mode bounds"
-    if tol.name in (P60, "linval") and name == "phugoid":
-        src = f"{P60} 2.c.9"
-    elif tol.name == "linval":
-        src = f"{OWN}, 2.c.9's bounds"
-    else:
-        src = tol.name
-    parts = [f"period ±{100 * tol.mode_period_rel:g} %"]
-    if name in tol.mode_period_abs:
-        parts = [
-            f"period ±{tol.mode_period_abs[name]:g} s or ±{100 * tol.mode_period_rel:g} "
-            "%, the larger"
-        ]
-    alts = []
-    if tol.mode_t_half_rel is not None:
-        alts.append(f"time to half amplitude ±{100 * tol.mode_t_half_rel:g} %")
-    if tol.mode_zeta_abs is not None:
-        alts.append(f"damping ratio ±{tol.mode_zeta_abs:g}")
-    if alts:
-        parts.append(" or ".join(alts))
-    return f"{src}: " + ", and ".join(parts) + (f" ({used})" if used else "")
-
-
-def _judge_mode(
-    tol: ToleranceSet, p: complex, q: complex, name: str = ""
-) -> tuple[bool | None, tuple[str, ...], str]:
-    """The verdict on one estimated mode, why not, and which damping alternative held."""
-    if tol.mode_period_rel is None:
-        return None, (), ""
-    why = []
-    per_l, per_n = 2 * math.pi / abs(p.imag), 2 * math.pi / abs(q.imag)
-    allowed = tol.mode_period_rel * per_l
-    bound = f"±{100 * tol.mode_period_rel:g} %"
-    if name in tol.mode_period_abs and tol.mode_period_abs[name] > allowed:
-        allowed = tol.mode_period_abs[name]  # the less restrictive alternative
-        bound = f"±{allowed:g} s, the larger of ±{allowed:g} s and {bound}"
-    if abs(per_n - per_l) > allowed:
-        why.append(f"period {per_n:.2f} s vs linear {per_l:.2f} s ({bound})")
-    ok_half = ok_zeta = False
-    if tol.mode_t_half_rel is not None and p.real != 0 and q.real != 0:
-        th_l, th_n = math.log(2) / abs(p.real), math.log(2) / abs(q.real)
-        ok_half = abs(th_n - th_l) <= tol.mode_t_half_rel * th_l and (p.real < 0) == (q.real < 0)
-    if tol.mode_zeta_abs is not None:
-        ok_zeta = abs(-q.real / abs(q) + p.real / abs(p)) <= tol.mode_zeta_abs
-    if not (ok_half or ok_zeta):
-        why.append(
-            f"damping ζ {-q.real / abs(q):.3f} vs linear {-p.real / abs(p):.3f}: "
-            "neither its time to half amplitude nor its damping ratio holds"
-        )
-    used = (
-        "time to half amplitude holds"
-        if ok_half
-        else "the damping-ratio alternative was used"
-        if ok_zeta
-        else ""
-    )
-    return (not why), tuple(why), used
-
-
-# -- the comparison ----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ChannelResult:
-    """One channel's verdict with its reasons: the rule applied, measured, allowed, why.
-
-    Parameters
-    ----------
-    metrics : ChannelMetrics
-        Whole-record metrics.
-    tolerance : ChannelTolerance or None
-        The bound applied (``None``: not judged).
-    passed : bool or None
-        ``None``: not judged.
-    reasons : tuple of str
-        Why it failed, or for an alternative, why it passes although its own bound does not
-        hold (in words).
-    rule : str
-        The rule applied in words (``"part60 2.c.10: pitch rate ±2 deg/s"``), or why the
-        channel is not judged.
-    measured, allowed : float or None
-        The measured figure and the allowed one [channel unit] (peak error, steady change).
-    measured_text, allowed_text : str
-        The same in words.
-    margin : float or None
-        Measured over allowed as the verdict used it (≤ 1 passes); for alternatives the best
-        of the group.
-    details : mapping
-        Rule-specific figures (thrust steps: steady changes, rise times, rates).
-    """
-
-    metrics: ChannelMetrics
-    tolerance: ChannelTolerance | None
-    passed: bool | None  # None: not judged (no tolerance for this channel)
-    reasons: tuple[str, ...] = ()
-    rule: str = ""
-    measured: float | None = None
-    allowed: float | None = None
-    measured_text: str = ""
-    allowed_text: str = ""
-    margin: float | None = None
-    details: Mapping[str, Any] = field(default_factory=dict)
-
-    @property
-    def name(self) -> str:
-        return self.metrics.name
-
-    @property
-    def reason(self) -> str:
-        """The reasons in one line ('' when it passes on its own bound)."""
-        return "; ".join(self.reasons)
-
-    def to_dict(self) -> dict[str, Any]:
-        d = self.metrics.to_dict()
-        d["tolerance"] = self.tolerance.describe(self.metrics.unit) if self.tolerance else None
-        d["pass"] = self.passed
-        d["reasons"] = list(self.reasons)
-        d.update(
-            rule=self.rule,
-            measured=_jsonable(self.measured),
-            allowed=_jsonable(self.allowed),
-            measured_text=self.measured_text,
-            allowed_text=self.allowed_text,
-            margin=_jsonable(self.margin),
-            reason=self.reason or None,
-        )
-        if self.details:
-            d["step"] = dict(self.details)
-        return d
-
-    def summary_fields(self) -> dict[str, Any]:
-        """The verdict's scalars and words for a campaign store row (``<ch>.rule``, ...)."""
-        n = self.name
-        return {
-            f"{n}.pass": self.passed,
-            f"{n}.margin": _jsonable(self.margin),
-            f"{n}.rule": self.rule,
-            f"{n}.measured": self.measured_text or None,
-            f"{n}.allowed": self.allowed_text or None,
-            f"{n}.reason": self.reason or None,
-            f"{n}.allowed_value": _jsonable(self.allowed)
-            if self.tolerance is not None and not self.tolerance.step
-            else None,
-        }
-
-
-@dataclass(frozen=True, eq=False)
-class Comparison:
-    """The verdict of one nonlinear-versus-linear comparison."""
-
-    reference: Response
-    prediction: Response
-    channels: tuple[ChannelResult, ...]
-    tolerance: ToleranceSet
-    modes: tuple[ModeEstimate, ...] = ()
-    meta: Mapping[str, Any] = field(default_factory=dict)
-
-    @property
-    def passed(self) -> bool:
-        """True when every judged channel and every judged mode passes."""
-        return all(c.passed is not False for c in self.channels) and all(
-            m.passed is not False for m in self.modes
-        )
-
-    @property
-    def verdict(self) -> str:
-        """``"pass"``, ``"fail"`` or ``"not judged"`` (no channel and no mode judged)."""
-        judged = [c.passed for c in self.channels if c.passed is not None] + [
-            m.passed for m in self.modes if m.passed is not None
-        ]
-        if not judged:
-            return "not judged"
-        return "pass" if all(judged) else "fail"
-
-    @property
-    def test(self) -> str:
-        """The test that applied, in words (``"part60 2.c.1 power change dynamics"``)."""
-        return self.tolerance.test or self.tolerance.name
-
-    def channel(self, name: str) -> ChannelResult:
-        for c in self.channels:
-            if c.name == name:
-                return c
-        raise KeyError(unknown("channel", name, [c.name for c in self.channels]))
-
-    def failures(self) -> list[ChannelResult]:
-        return [c for c in self.channels if c.passed is False]
-
-    def table(self) -> str:
-        """A per-channel table readable without a plot."""
-        return format_table(self)
-
-
-def compare(
-    reference: Response,
-    prediction: Response,
-    *,
-    channels: Iterable[str] | None = None,
-    tolerance: str | ToleranceSet | Mapping[str, Any] | None = None,
-    linear_poles: Sequence[tuple[str, complex]] = (),
-    free_from: float | None = None,
-    judge_modes: Iterable[str] | None = None,
-    meta: Mapping[str, Any] | None = None,
-    mode_channels: Iterable[str] | None = None,
-    report_modes: bool = True,
-) -> Comparison:
-    """Compare a reference (nonlinear) response with a prediction (linear) channel by channel.
-
-    Parameters
-    ----------
-    reference, prediction : Response
-        Perturbations from the trim on the same time grid.
-    channels : iterable of str, optional
-        Channels to compare (default: every channel both have, inputs excluded).
-    tolerance : str, ToleranceSet or mapping, optional
-        Tolerance set (default ``part60``). A set not yet resolved for the manoeuvre
-        (:func:`resolve_tolerance`) is resolved from the inputs the reference records
-        (``eta``, ``epsilon``); without any, its ``channels`` apply as they are.
-    linear_poles : sequence of (name, complex)
-        Oscillatory linear poles to look for in the reference's free response.
-    free_from : float, optional
-        Time after which the input has ended [s]; enables mode estimation.
-    judge_modes : iterable of str, optional
-        Names of the modes whose estimates are judged (default all); the others are reported
-        only — a mode the input hardly excites gives an estimate not worth a verdict. A set's
-        test narrows them further to the modes it judges.
-    mode_channels : iterable of str, optional
-        Channels whose free response the mode estimate reads (default the longitudinal
-        ``u, alpha, q, theta``; the lateral axis passes ``beta, p, r, phi``).
-    report_modes : bool
-        Also estimate the modes that are reported but not judged (default). Without, only
-        the judged modes are estimated, and nothing when none is (a campaign case: its
-        record keeps the verdict, and the report estimates every mode from the stored
-        histories; the estimate is 4 % of an A4 case).
-    """
-    if reference.n != prediction.n or not within(reference.time, prediction.time, 1e-9):
-        raise LinvalError(
-            "the two responses are not on the same time grid "
-            f"({reference.n} and {prediction.n} samples)"
-        )
-    tol = get_tolerance(tolerance)
-    if not tol.resolved:
-        driven, t_on, t_done = input_timing(reference)
-        if driven:
-            tol = resolve_tolerance(tol, driven, t_on, t_done)
-    if channels is None:
-        channels = [
-            n
-            for n in reference.names
-            if n in prediction.names and n not in ("eta", "epsilon", "xi", "zeta")
-        ]
-    results = []
-    channels = list(channels)
-    units = [reference.unit(name) for name in channels]
-    metrics = channels_metrics(
-        channels,
-        units,
-        reference.time,
-        np.array([reference[n] for n in channels]).reshape(len(channels), reference.n),
-        np.array([prediction[n] for n in channels]).reshape(len(channels), reference.n),
-    )
-    for name, unit, m in zip(channels, units, metrics, strict=True):
-        y, yhat = reference[name], prediction[name]
-        ct = tol.channels.get(name)
-        if ct is None:
-            results.append(ChannelResult(m, None, None, rule=_not_judged(tol, name)))
-            continue
-        j = ct.judge(reference.time, y, yhat, m)
-        if j.passed is None:  # the rule does not apply to this flight; its reason says why
-            results.append(ChannelResult(m, None, None, rule=f"not judged: {j.measured_text}"))
-            continue
-        results.append(
-            ChannelResult(
-                m,
-                ct,
-                j.passed,
-                j.reasons,
-                ct.rule_text(name, unit, tol.name),
-                j.measured,
-                j.allowed,
-                j.measured_text,
-                j.allowed_text,
-                j.margin,
-                j.details,
-            )
-        )
-    results = _alternatives(results, tol)
-    modes: list[ModeEstimate] = []
-    if free_from is not None and linear_poles:
-        judge = None if judge_modes is None else set(judge_modes)
-        if tol.judged_modes is not None:
-            judge = set(tol.judged_modes) if judge is None else judge & set(tol.judged_modes)
-        modes = estimate_modes(
-            reference,
-            linear_poles,
-            free_from,
-            tol,
-            judge=judge,
-            judged_only=not report_modes,
-            **({"channels": mode_channels} if mode_channels else {}),
-        )
-    return Comparison(reference, prediction, tuple(results), tol, tuple(modes), dict(meta or {}))
-
-
-def _not_judged(tol: ToleranceSet, name: str) -> str:
-    what = QUANTITY.get(name, name)
-    if tol.test:
-        return f"not judged: {tol.test} does not judge {what}"
-    return f"not judged: {tol.name} has no bound on {what}"
-
-
-def _alternatives(results: list[ChannelResult], tol: ToleranceSet) -> list[ChannelResult]:
-    """Apply "A or B" rules: a group passes when one member does, and says which was used."""
-    groups: dict[str, list[int]] = {}
-    for i, r in enumerate(results):
-        if r.tolerance is not None and r.tolerance.group:
-            groups.setdefault(r.tolerance.group, []).append(i)
-    out = list(results)
-    for idx in groups.values():
-        if len(idx) < 2:
-            continue
-        members = [results[i] for i in idx]
-        names = " or ".join(QUANTITY.get(r.name, r.name) for r in members)
-        margins = [r.margin for r in members if r.margin is not None]
-        best = min(margins) if margins else None
-        winners = [r for r in members if r.passed]
-        if len(winners) == len(members):  # each holds on its own: no alternative needed
-            for i, r in zip(idx, members, strict=True):
-                out[i] = replace(r, margin=best)
-            continue
-        for i, r in zip(idx, members, strict=True):
-            others = [w for w in members if w is not r]
-            if winners:
-                used = winners[0] if r not in winners else r
-                if r.passed:
-                    rule = r.rule + (" — the alternative used" if r is used else "")
-                    out[i] = replace(r, rule=rule, margin=best)
-                else:
-                    word = QUANTITY.get(used.name, used.name)
-                    why = (
-                        f"{r.reason}; but {r.tolerance.source or tol.name} accepts {names}: "
-                        f"{used.rule.split(': ', 1)[-1].replace(' — the alternative used', '')}"
-                        f" holds, so the {word} alternative was used"
-                    )
-                    out[i] = replace(
-                        r, passed=True, reasons=(why,), margin=best, rule=r.rule + f" (or {word})"
-                    )
-            else:
-                why = r.reasons + tuple(
-                    f"nor does the alternative, {QUANTITY.get(o.name, o.name)}" for o in others[:1]
-                )
-                out[i] = replace(r, reasons=why, margin=best)
-    return out
-
-
-# -- presentation ------------------------------------------------------------------------------
-#: Display units: internal unit -> (display unit, factor).
-DISPLAY = {"rad": ("deg", 1 / DEG), "rad/s": ("deg/s", 1 / DEG)}
-
-
-def _fmt_value(v: float, unit: str) -> str:
-    du, k = DISPLAY.get(unit, (unit, 1.0))
-    return f"{v * k:.4g} {du}"
-
-
-def format_table(c: Comparison) -> str:
-    """The test applied; channel | verdict | measured | allowed (as the rule judged them) | peak
-    error | at t | rms | fit % | TIC (whole record); then every rule and reason in words."""
-    rows = [
-        (
-            "channel",
-            "verdict",
-            "measured",
-            "allowed",
-            "peak error",
-            "at t [s]",
-            "rms error",
-            "fit %",
-            "TIC",
-        )
-    ]
-    for r in c.channels:
-        m = r.metrics
-        rows.append(
-            (
-                m.name,
-                (
-                    "pass (alternative)"
-                    if r.passed and r.reasons
-                    else {True: "pass", False: "FAIL", None: "not judged"}[r.passed]
-                ),
-                (_fmt_value(r.measured, m.unit) if r.measured is not None else "-"),
-                (f"±{_fmt_value(r.allowed, m.unit)}" if r.allowed is not None else "-"),
-                _fmt_value(m.peak_error, m.unit),
-                f"{m.t_peak_error:.2f}",
-                _fmt_value(m.rms_error, m.unit),
-                "-" if math.isnan(m.fit_percent) else f"{m.fit_percent:.1f}",
-                "-" if math.isnan(m.tic) else f"{m.tic:.3f}",
-            )
-        )
-    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
-    lines = [f"test: {c.test} — verdict: {c.verdict}"]
-    lines += [
-        "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
-        for row in rows
-    ]
-    lines.insert(2, "  ".join("-" * w for w in widths))
-    lines.append("rules and reasons:")
-    unjudged = [r.name for r in c.channels if r.tolerance is None]
-    for r in c.channels:
-        if r.tolerance is None:
-            continue
-        lines.append(f"  {r.name}: {r.rule}")
-        if r.tolerance is not None and r.tolerance.reason:
-            lines.append(f"      why this rule: {r.tolerance.reason}")
-        if r.measured_text:
-            lines.append(f"      measured: {r.measured_text}")
-        for why in r.reasons:
-            lines.append(f"      {'FAIL' if r.passed is False else 'note'}: {why}")
-    if unjudged:
-        by = c.tolerance.test or c.tolerance.name
-        lines.append(f"  not judged by {by}: {', '.join(unjudged)}")
-    for mo in c.modes:
-        lines.append(
-            f"mode {mo.name}: linear ωn {mo.wn_linear:.4f} rad/s ζ {mo.zeta_linear:.4f}"
-            f" | JSBSim ωn {mo.wn_nonlinear:.4f} rad/s ζ {mo.zeta_nonlinear:.4f}"
-            + (
-                " (reported, not judged)"
-                if mo.passed is None
-                else (" pass" if mo.passed else " FAIL: " + "; ".join(mo.reasons))
-            )
-        )
-        if mo.passed is not None and mo.rule:
-            lines.append(f"  rule: {mo.rule}")
-    return "\n".join(lines)
-
-
-def describe_engine(
-    k_tau: float,
-    T_tau: float,
-    dt: float | None,
-    fit_percent: float | None,
-    step: float | None = None,
-    max_rate: float | None = None,
-) -> str:
-    """The engine model in words; a lag faster than one frame is called a static gain.
-
-    Parameters
-    ----------
-    k_tau : float
-        Steady thrust per unit throttle [lbf].
-    T_tau : float
-        Fitted first-order time constant [s].
-    dt : float or None
-        The step the fit was made at [s] (``None``: unknown, printed as fitted).
-    fit_percent : float or None
-        First-order fit [%], only meaningful when the lag is resolved.
-    step : float, optional
-        Throttle step of the fit [normalised].
-    max_rate : float, optional
-        Largest thrust rate seen in the fit [lbf/s].
-    """
-    at = f" at a {step:g} throttle step" if step else ""
-    if dt and T_tau < dt:
-        text = (
-            f"k_tau {k_tau:.5g} lbf per unit throttle, static gain — lag not resolved at "
-            f"dt = {dt:.4g} s (the fit{at} completes within one frame)"
-        )
-    else:
-        fit = f", first-order fit {fit_percent:.1f} %" if fit_percent is not None else ""
-        text = f"k_tau {k_tau:.5g} lbf, T_tau {T_tau:.4g} s ({fit.lstrip(', ')}{at})".replace(
-            "( ", "("
-        ).replace("()", "")
-    if max_rate:
-        text += f"; largest thrust rate seen {_fmt_rate(max_rate, 'lbf')}"
-    return text
-
-
 def manoeuvre_timing(manoeuvre) -> tuple[float | None, float | None]:
     """When a manoeuvre's first input leaves zero and when its last is complete [s].
 
@@ -1781,57 +1005,3 @@ def manoeuvre_timing(manoeuvre) -> tuple[float | None, float | None]:
         moving = [t[np.flatnonzero(v != 0)[0]] for v in manoeuvre.sample(t).values() if np.any(v)]
         t_on = float(min(moving)) if moving else None
     return t_on, float(max(s.end for s in sigs))
-
-
-def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]:
-    """The ``engine`` object of ``validate --json``: the model, whether its lag is resolved,
-    and, after a throttle step, JSBSim's thrust ramp in that flight.
-
-    ``engine`` has ``k_tau`` [lbf], ``T_tau`` [s] and optionally ``dt`` [s], ``fit_percent``,
-    ``step`` (:class:`linval.nonlinear.engine.EngineFit`). ``flight_ramp`` is read off the
-    thrust response, not identified: the mean 10-90 % rate [lbf/s], its direction, and the
-    throttle step whose thrust change that rate covers within one frame ``dt``
-    (rate · dt / k_tau) — steps below it look like a static gain. ``None`` when the flight
-    has no resolved thrust rise.
-    """
-    dt = float(getattr(engine, "dt", 0.0) or 0.0) or None
-    fit, step = getattr(engine, "fit_percent", None), getattr(engine, "step", None)
-    d = {
-        "k_tau": engine.k_tau,
-        "T_tau": engine.T_tau,
-        "dt": dt,
-        "lag_resolved": bool(dt is None or engine.T_tau >= dt),
-        "fit_percent": fit,
-        "step": step,
-        "description": describe_engine(engine.k_tau, engine.T_tau, dt, fit, step),
-        "flight_ramp": None,
-    }
-    if hasattr(engine, "describe") and hasattr(engine, "to_dict"):
-        # an EngineModel (linval.nonlinear.engine): its model, states, spool rate limits,
-        # T_tau(a), propeller-speed matrices, rise time; the keys above keep their meaning
-        d = {**engine.to_dict(), **d}
-        if getattr(engine, "propeller", None) is not None:  # not a lag: say what it is
-            d["description"] = engine.describe()
-    tau = None
-    if comparison is not None and any(c.name == "tau" for c in comparison.channels):
-        tau = comparison.channel("tau")
-    det = dict(tau.details) if tau is not None else {}
-    rate = det.get("rate_reference")
-    if det.get("rise_resolved_reference") and rate and math.isfinite(rate) and engine.k_tau:
-        one = abs(rate) * dt / abs(engine.k_tau) if dt else None
-        way = "up" if rate > 0 else "down"
-        d["flight_ramp"] = {"rate_lbf_s": abs(rate), "direction": way, "one_frame_step": one}
-        d["description"] += (
-            f"; in this flight JSBSim's thrust ramps {way} at "
-            f"{abs(rate) / 1000:.3g} klbf/s (10-90 % mean)"
-            + (f": a throttle step below {one:.2g} completes within one frame" if one else "")
-        )
-    return d
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.floating | np.integer):
-        return _jsonable(v.item())
-    return v
