@@ -9,7 +9,7 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
 
 * ``bare loop + reads``: the floor plus reading the recorded channels after every step (and
   after every ``record_every`` steps, as validation records) through cached property nodes
-  (fly's own recording loop, in C where it is built, nothing else) — the cost of recording:
+  (fly's own recording loop, nothing else) — the cost of recording:
   jsbsim 1.3.3 has no bulk read, so each value is one call;
 * ``restore_trim``: the restore of the trimmed state every flight starts from (reset every
   model to the trimmed initial conditions and commands, settle at dt = 0);
@@ -17,9 +17,6 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
 * ``fly()``: the whole call — restore, input sampling, the loop with recording and envelope
   checks, the Response: what "the nonlinear flight" of one case costs;
 * ``fly() record_dt = 4 dt``: the same, recording every fourth step;
-* ``... with the recording loop in Python``: validate's flight again, with the loop that runs
-  where linval's C loop is not built (``LINVAL_PYTHON_LOOP=1``); printed where it is built, with
-  what the C loop saves;
 * ``Validator.validate``: one whole validation case (JSBSim flight, cached baseline, linear
   simulation, metrics), the condition prepared once beforehand;
 * ``bare loop flying the doublet``: the floor flying fly's own elevator commands (written at the
@@ -32,7 +29,6 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
 from __future__ import annotations
 
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -52,7 +48,7 @@ CONDITIONS = {  # cruise conditions from docs/jsbsim.md
 
 def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.manoeuvres import Doublet, Manoeuvre
-    from linval.nonlinear.fly import PURE_PYTHON_ENV, _layout, _make_stepper, fly, recording_loop
+    from linval.nonlinear.fly import _layout, _make_stepper, fly
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import FlightCondition, reset_to_trim, restore_trim, trim
     from linval.validate import Validator, manoeuvre_from_spec
@@ -149,19 +145,6 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     def restore():
         restore_trim(s, op)
 
-    def fly2_python():  # the same flight with the recording loop in Python (the fallback)
-        before = os.environ.get(PURE_PYTHON_ENV)
-        os.environ[PURE_PYTHON_ENV] = "1"
-        try:
-            fly(s, op, man, record_dt=v.record_dt)
-        finally:
-            if before is None:
-                del os.environ[PURE_PYTHON_ENV]
-            else:
-                os.environ[PURE_PYTHON_ENV] = before
-
-    loop_kind = recording_loop()
-
     # the re-trim is timed in its own session: one that restores owns its initial conditions,
     # and a re-trim there reloads the model first
     s_rt = s.clone()
@@ -177,7 +160,6 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
             "retrim": lambda: reset_to_trim(s_rt, op),
             "fly": lambda: fly(s, op, man),
             "fly2": lambda: fly(s, op, man, record_dt=v.record_dt),
-            **({"fly2_python": fly2_python} if loop_kind == "C" else {}),
             "fly4": lambda: fly(s, op, man, record_dt=4 * s.dt),
             **({} if refused else {"validate": lambda: v.validate(cond, vman)}),
             **case_rows,
@@ -197,7 +179,6 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         "retrim": "reset_to_trim (a re-trim, for comparison)",
         "fly": "fly(): whole call, recording every step",
         "fly2": f"fly(): whole call, record_dt = {v.record_every} dt (what validate flies)",
-        "fly2_python": "fly(): the same, with the recording loop in Python",
         "fly4": "fly(): whole call, record_dt = 4 dt",
         "validate": "Validator.validate: one case",
         "run_case": "campaign runner: validate, judged modes only",
@@ -206,7 +187,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     rows = [(labels[k], t, t["cpu_min"] / floor) for k, t in res.items()]
     print(
         f"\n{cond.label}: {duration:g} s at dt = 1/{round(1 / s.dt)} s, "
-        f"{repeats} interleaved repeats; recording loop: {loop_kind}"
+        f"{repeats} interleaved repeats"
     )
     print(table(rows, ratio_label="/floor"))
     if refused:
@@ -229,18 +210,11 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         f"per step: floor {floor / n * 1e6:.2f} us, "
         f"reads +{(res['bare_reads']['cpu_min'] - floor) / n * 1e6:.2f} us"
     )
-    if "fly2_python" in res:
-        saved = res["fly2_python"]["cpu_min"] - res["fly2"]["cpu_min"]
-        print(
-            f"the recording loop in C saves {saved * 1e3:.2f} ms of this flight "
-            f"({saved / floor:.1%} of the floor) against the same loop in Python"
-        )
     return {
         "aircraft": aircraft,
         "condition": cond.label,
         "steps": n,
         "duration_s": duration,
-        "recording_loop": loop_kind,
         "results": res,
         "ratios": {k: t["cpu_min"] / floor for k, t in res.items()},
     }

@@ -65,13 +65,6 @@ def test_fly_benchmark_ratios_are_quotients_of_its_times(tmp_path):
     # run_all's target table reads the whole call as validate flies it, against 1.2
     what, _, value, met = _target("fly.py", data, "flight as validate flies it / bare loop, A4")
     assert value == run["ratios"]["fly2"] and met == (value <= 1.2) and "<= 1.20x" in what
-    # where the C recording loop is built, the same flight with the Python loop beside it
-    from linval.nonlinear.fly import recording_loop
-
-    assert run["recording_loop"] == recording_loop()
-    assert ("fly2_python" in res) == (run["recording_loop"] == "C")
-    if "fly2_python" in res:
-        assert "the recording loop in C saves" in stdout
 
 
 def test_prepare_benchmark_speedup_is_fgl_over_linval(tmp_path):
