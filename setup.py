@@ -1,5 +1,4 @@
-"""Build hook: the wheel carries linval's JSBSim models and the examples as package data, and
-the optional C recording loop.
+"""Build hook: the wheel carries linval's JSBSim models and the examples as package data.
 
 ``jsbsim_models/`` and ``examples/`` stay at the top of the repository (where the docs and the
 tests name them); a non-editable build copies both into ``linval/_data/``, where
@@ -9,7 +8,7 @@ tests name them); a non-editable build copies both into ``linval/_data/``, where
 
 from pathlib import Path
 
-from setuptools import Extension, setup
+from setuptools import setup
 from setuptools.command.build_py import build_py
 
 DATA = ("jsbsim_models", "examples")
@@ -32,8 +31,4 @@ class BuildPyWithData(build_py):
                     self.copy_file(str(f), str(dst))
 
 
-# The recording loop in C (linval/nonlinear/_steploop.c): optional, so that an install without a
-# C compiler still works, on the same loop in Python (linval.nonlinear.fly falls back to it).
-STEPLOOP = Extension("linval.nonlinear._steploop", ["linval/nonlinear/_steploop.c"], optional=True)
-
-setup(cmdclass={"build_py": BuildPyWithData}, ext_modules=[STEPLOOP])
+setup(cmdclass={"build_py": BuildPyWithData})

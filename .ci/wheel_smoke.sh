@@ -9,11 +9,15 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 t0=$SECONDS
 "$PY" -m pip wheel -q --no-deps -w "$work/dist" .
+# linval is pure Python: one wheel for every platform and Python 3
+wheel=("$work"/dist/linval-*.whl)
+case "${wheel[0]##*/}" in
+*-py3-none-any.whl) echo "wheel smoke: ${wheel[0]##*/}" ;;
+*) echo "wheel smoke: ${wheel[0]##*/} is not a py3-none-any wheel"; exit 1 ;;
+esac
 python3 -m venv "$work/venv"
-"$work/venv/bin/pip" install -q "$work"/dist/linval-*.whl
+"$work/venv/bin/pip" install -q "${wheel[0]}"
 echo "wheel smoke: built and installed in $((SECONDS - t0)) s"
-# the recording loop in C is optional (setup.py): say which loop this wheel flies
-"$work/venv/bin/python" -c 'from linval.nonlinear.fly import recording_loop as r; print("wheel smoke: recording loop in", r())'
 L="$work/venv/bin/linval"
 mkdir "$work/run" && cd "$work/run"
 export LINVAL_CACHE_DIR="$work/cache"

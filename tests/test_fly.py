@@ -27,26 +27,6 @@ def a4():
     return s, trim(s, FlightCondition("A4", 15000, mach=0.7))
 
 
-def _fly_module(need_c: bool = False):
-    """linval.nonlinear.fly (the package's `fly` is the function); with ``need_c``, the test
-    is skipped where the C recording loop is not built."""
-    import importlib
-
-    flymod = importlib.import_module("linval.nonlinear.fly")
-    if need_c and flymod._C_STEP is None:
-        pytest.skip("the C recording loop is not built here")
-    return flymod
-
-
-@pytest.fixture(params=["C", "Python"])
-def loop(request, monkeypatch):
-    """Fly with the recording loop in C (skipped where it is not built) or in Python."""
-    flymod = _fly_module(need_c=request.param == "C")
-    monkeypatch.setenv(flymod.PURE_PYTHON_ENV, "1" if request.param == "Python" else "0")
-    assert flymod.recording_loop() == request.param
-    return request.param
-
-
 def test_recorded_elevator_equals_requested_radians_across_the_kink(a4):
     s, op = a4
     amp = math.radians(1.0)
@@ -276,7 +256,7 @@ def test_total_thrust_of_a_four_engine_jet_is_the_sum_of_its_engines():
 
 
 @pytest.mark.jsbsim
-def test_dense_commands_recorded_every_other_step_match_a_plain_loop(a4, loop):
+def test_dense_commands_recorded_every_other_step_match_a_plain_loop(a4):
     """A ramp changes the command at every step, so fly writes it before every run (the dense
     generated loop) and records every second step: the same bits as the plainest loop."""
     from linval.manoeuvres import Ramp
@@ -319,9 +299,7 @@ def _assert_plain_loop_bits(s, op, m, r, every):
 
 @pytest.mark.jsbsim
 @pytest.mark.parametrize("every", [2, 3])
-def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(
-    a4, monkeypatch, every, loop
-):
+def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monkeypatch, every):
     """With one frame of lead, a doublet on whole seconds changes the command on an odd run:
     inside a sample recorded every second (or third) step. fly writes the commands only where
     they change, flying those samples run by run, and gets the bits of the plainest loop,
@@ -373,64 +351,3 @@ def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypat
     assert calls["sparse"] >= 1  # first flown writing only where the commands change
     assert calls["dense"] == 1  # flown again, writing every step
     np.testing.assert_array_equal(again.values, clean.values)
-
-
-@pytest.mark.jsbsim
-def test_the_c_and_python_recording_loops_fly_the_same_bits(a4, monkeypatch):
-    """Elevator doublet and throttle step (commands written where they change) and a ramp
-    (written every step): every channel the same to the bit from either loop."""
-
-    from linval.manoeuvres import Ramp
-
-    flymod = _fly_module(need_c=True)
-    s, op = a4
-    flights = [
-        Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 5.0),
-        Manoeuvre({"epsilon": Step(0.02, 1.0)}, 5.0),
-        Manoeuvre({"eta": Ramp(math.radians(0.5), start=0.2, duration=1.0)}, 2.0),
-    ]
-    for m in flights:
-        out = {}
-        for which in ("0", "1"):
-            monkeypatch.setenv(flymod.PURE_PYTHON_ENV, which)
-            out[which] = fly(s, op, m, record_dt=2 * s.dt)
-        assert out["0"].values.tobytes() == out["1"].values.tobytes(), m
-        assert np.ptp(out["0"]["q"]) > 0  # it moved
-
-
-def test_the_c_recording_loop_checks_its_arguments_and_passes_errors_on():
-    """Wrong shapes are refused before anything is flown; an exception raised by run() or a
-    property read stops the loop and reaches the caller; samples before it are stored."""
-    import struct
-
-    flymod = _fly_module(need_c=True)
-    step = flymod._C_STEP
-    runs = []
-    values = iter(range(100))
-
-    def run():
-        runs.append(1)
-        return True
-
-    getters = (lambda: float(next(values)), lambda: 0.5)
-    buf = bytearray(8 * 2 * 4)
-    step(run, (), getters, 2, 1, 4, buf, ())  # samples 1..3, two runs each
-    assert len(runs) == 6
-    assert struct.unpack("8d", buf)[2:] == (0.0, 0.5, 1.0, 0.5, 2.0, 0.5)
-    written = []
-    step(run, (written.append,), getters, 2, 1, 3, buf, ([10.0, 11.0, 12.0, 13.0],))
-    assert written == [10.0, 11.0, 12.0, 13.0]  # before each of the 4 runs
-    with pytest.raises(ValueError, match="buffer too small"):
-        step(run, (), getters, 2, 1, 5, buf, ())
-    with pytest.raises(ValueError, match="one column per setter"):
-        step(run, (written.append,), getters, 2, 1, 3, buf, ())
-    with pytest.raises(ValueError, match="covering the steps"):
-        step(run, (written.append,), getters, 2, 1, 3, buf, ([1.0, 2.0, 3.0],))
-
-    def broken():
-        raise RuntimeError("no such property")
-
-    buf[:] = bytes(len(buf))
-    with pytest.raises(RuntimeError, match="no such property"):
-        step(run, (), (lambda: 7.0, broken), 1, 1, 4, buf, ())
-    assert struct.unpack("8d", buf)[2] == 7.0  # the read before the failure was stored

@@ -267,9 +267,10 @@ def _thrust_reader(session: Session):
 def _fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
     """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
 
-    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`,
-    in C where it is built), not by a Python loop around ``run()`` and the reads: 1.7 µs less
-    a frame on the A4's engine identification (measured), the same calls and values.
+    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`),
+    not by a Python loop around ``run()`` and the reads: the same calls and values, and less a
+    frame (A4: 1.7 µs on the engine identification with the C loop since removed; 0.75 µs with
+    the generated Python loop, five reads a frame, measured after the removal).
     """
     from linval.nonlinear.fly import _stepper
 

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import struct
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -49,14 +48,6 @@ from linval.manoeuvres import Manoeuvre
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import OperatingPoint, restore_trim
 from linval.response import CHANNEL_UNITS, Response
-
-try:  # the recording loop in C, built with the package when a compiler is at hand (setup.py)
-    from linval.nonlinear import _steploop
-
-    # a module left by an older build (an editable install not rebuilt) is not trusted
-    _C_STEP = _steploop.step if getattr(_steploop, "ABI", None) == 1 else None
-except ImportError:  # pragma: no cover - the same loop in Python, the same bits
-    _C_STEP = None
 
 #: Recorded channels, in order (names and units as :data:`linval.response.CHANNEL_UNITS`).
 CHANNELS = ("u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az", "V", "eta", "epsilon")
@@ -389,9 +380,6 @@ def _first_violation(
 #: Write the commands only where they change when they change at fewer than this fraction of
 #: the steps (steps, pulses, doublets, 3-2-1-1: a handful of changes); otherwise every step.
 SPARSE_WRITES_FRACTION = 0.125
-#: Set this environment variable to "1" to fly with the recording loop in Python even where the
-#: C loop is built (a benchmark's comparison, a test of the fallback): the same bits, slower.
-PURE_PYTHON_ENV = "LINVAL_PYTHON_LOOP"
 
 
 def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
@@ -406,13 +394,7 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     channels recorded every second step, against ~2 µs for loops over node lists (measured).
     With ``sparse`` the loop writes nothing (and takes no columns): the commands are constant
     over the call and the caller writes them where they change.
-
-    Where the package was built with its C loop (:func:`_c_stepper`) that loop is used instead,
-    unless :data:`PURE_PYTHON_ENV` says otherwise; it makes the same calls and stores the same
-    doubles.
     """
-    if recording_loop() == "C":
-        return _c_stepper(setters, getters, run, every, sparse)
     ns: dict = {"run": run, "pack": struct.Struct(f"{len(getters)}d").pack_into}
     for i, setter in enumerate(setters):
         ns[f"s{i}"] = setter
@@ -448,34 +430,9 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     return ns["step"]
 
 
-def recording_loop() -> str:
-    """``"C"`` when flights record through the C loop (built, and not turned off by
-    :data:`PURE_PYTHON_ENV`), else ``"Python"``."""
-    if _C_STEP is not None and os.environ.get(PURE_PYTHON_ENV) != "1":
-        return "C"
-    return "Python"
-
-
-def _c_stepper(setters, getters, run, every: int, sparse: bool):
-    """:func:`_make_stepper`'s loop in C (``linval/nonlinear/_steploop.c``): the same calls in
-    the same order and the same doubles stored, without the interpreter's work between them
-    (``benchmarks/fly.py`` times validate's flight with both loops and prints the difference)."""
-    c_step, setters, getters = _C_STEP, tuple(setters), tuple(getters)
-    if sparse:
-
-        def step(r0: int, r1: int, buf) -> None:
-            c_step(run, (), getters, every, r0, r1, buf, ())
-    else:
-
-        def step(r0: int, r1: int, buf, *columns) -> None:
-            c_step(run, setters, getters, every, r0, r1, buf, columns)
-
-    return step
-
-
 def _stepper(session: Session, setter_names, getter_names, every: int, sparse: bool):
     """:func:`_make_stepper` for these properties, generated once per session and executive."""
-    key = ("stepper", tuple(setter_names), tuple(getter_names), every, sparse, recording_loop())
+    key = ("stepper", tuple(setter_names), tuple(getter_names), every, sparse)
     hit = session.cache.get(key)
     if hit is not None and hit[0] is session.fdm:
         return hit[1]
