@@ -14,8 +14,8 @@ HISTORY_SAMPLES = 241
 
 
 def run_case(case, cache):
+    from linval.campaign.cases import CaseOutcome
     from linval.response import Response
-    from linval.validate import CaseOutcome
 
     amp = float(case["manoeuvre"]["amplitude"])
     t = np.arange(HISTORY_SAMPLES) / 240.0

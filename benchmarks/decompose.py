@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/decompose.py                 # A4, c172p elevator doublets
     .venv/bin/python benchmarks/decompose.py --quick         # smoke run (CI)
 
-Both rows start from a fresh :class:`~linval.validate.Validator` with the aircraft's flight
+Both rows start from a fresh :class:`~linval.validation.validator.Validator` with the aircraft's flight
 session already loaded (untimed), as a campaign worker has it: each timed run pays the trim,
 linearisation and engine fit, the unforced baseline and the forced flight; the decomposition
 also pays four more flights at dt and, at dt/2, a session, a trim, a baseline and a flight.
@@ -24,7 +24,7 @@ from fly import CONDITIONS
 
 def bench_aircraft(aircraft: str, repeats: int, duration: float) -> dict:
     from linval.condition import FlightCondition
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
     man = manoeuvre_from_spec(

@@ -21,7 +21,7 @@ Everything runs in one process on one JSBSim session, interleaved. The floor is 
   simulation, metrics), the condition prepared once beforehand;
 * ``bare loop flying the doublet``: the floor flying fly's own elevator commands (written at the
   steps where they change): what JSBSim itself spends on the manoeuvre rather than on nothing;
-* ``campaign runner`` / ``campaign worker``: a campaign case as ``linval.validate:run_case``
+* ``campaign runner`` / ``campaign worker``: a campaign case as ``linval.campaign.cases:run_case``
   runs it (the modes its verdict judges only), then as the worker wraps it
   (``execute_case``: the summary and the histories file, staged in a temporary directory).
 """
@@ -52,7 +52,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     from linval.nonlinear.fly import _layout, _make_stepper, fly
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import reset_to_trim, restore_trim, trim
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
     s = Session(aircraft)
@@ -117,8 +117,8 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     # (summary, histories file staged in a temporary directory)
     import tempfile
 
+    from linval.campaign.cases import run_case
     from linval.campaign.worker import execute_case, worker_cache
-    from linval.validate import run_case
 
     case = {
         "aircraft": aircraft,
@@ -139,7 +139,9 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
         if refused
         else {
             "run_case": lambda: run_case(case, worker_cache()),
-            "execute_case": lambda: execute_case("c", case, "linval.validate:run_case", hist_dir),
+            "execute_case": lambda: execute_case(
+                "c", case, "linval.campaign.cases:run_case", hist_dir
+            ),
         }
     )
 

@@ -40,16 +40,11 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     import numpy as np
 
     from linval.condition import FlightCondition
-    from linval.frequency import (
-        DEFAULT_OUTPUTS,
-        analysis_grid,
-        compare_frequency,
-        estimate,
-        frequency_manoeuvre,
-    )
     from linval.nonlinear.fly import fly
     from linval.nonlinear.trim import restore_trim
-    from linval.validate import Validator
+    from linval.validation.frequency import DEFAULT_OUTPUTS, compare_frequency, frequency_manoeuvre
+    from linval.validation.spectra import analysis_grid, estimate
+    from linval.validation.validator import Validator
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
     v = Validator()

@@ -36,7 +36,7 @@ def bench_aircraft(aircraft: str, repeats: int) -> dict:
     from linval.nonlinear.linearize import linearize
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import trim
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     cond = FlightCondition(aircraft, **CONDITIONS[aircraft])
     box: dict = {}

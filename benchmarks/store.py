@@ -61,7 +61,7 @@ def one_case(tmp: Path) -> tuple[dict, dict]:
 
     store._histories_file_bytes = keep
     try:
-        rec = execute_case("0" * 16, CASE, "linval.validate:run_case", str(tmp))
+        rec = execute_case("0" * 16, CASE, "linval.campaign.cases:run_case", str(tmp))
     finally:
         store._histories_file_bytes = real
     assert rec["status"] == "ok", rec.get("error")

@@ -34,8 +34,8 @@ def run_case(case, cache):
     """A cheap, deterministic case: a short pause, a few numbers and a small history."""
     import numpy as np
 
+    from linval.campaign.cases import CaseOutcome
     from linval.response import Response
-    from linval.validate import CaseOutcome
 
     time.sleep(0.05)
     amp = float(case["manoeuvre"]["amplitude"])

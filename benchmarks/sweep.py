@@ -24,7 +24,8 @@ from _bench import print_machine, write_json
 
 def bench(aircraft: str, cond: dict, inp: str, shape: str, duration: float | None) -> dict:
     from linval.condition import FlightCondition
-    from linval.validate import Validator, default_amplitudes
+    from linval.validation.sweep import default_amplitudes
+    from linval.validation.validator import Validator
 
     c = FlightCondition(aircraft, **cond)
     amps = default_amplitudes(inp)

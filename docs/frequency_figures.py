@@ -22,9 +22,9 @@ OUTPUTS = ("q", "theta", "alpha", "az")
 
 def main(out_dir: str | Path | None = None) -> int:
     from linval.condition import FlightCondition
-    from linval.frequency import amplitude_study
     from linval.report.figures import amplitude_bode_figure, amplitude_cost_figure
-    from linval.validate import Validator
+    from linval.validation.frequency import amplitude_study
+    from linval.validation.validator import Validator
 
     out = Path(out_dir or Path(__file__).resolve().parent / "img")
     out.mkdir(parents=True, exist_ok=True)

@@ -2,8 +2,8 @@
 
 ``linval validate`` and ``linval sweep``, campaign files (``linval run``), pytest check files
 and :func:`linval.testing.assert_linear_holds`, and the Python API
-(:func:`linval.validate.manoeuvre_from_spec`, :meth:`linval.validate.Validator.validate`,
-:meth:`~linval.validate.Validator.sweep`) all turn what the user wrote into a
+(:func:`linval.validation.validator.manoeuvre_from_spec`, :meth:`linval.validation.validator.Validator.validate`,
+:meth:`~linval.validation.validator.Validator.sweep`) all turn what the user wrote into a
 :class:`~linval.manoeuvres.Manoeuvre` here, or raise :class:`~linval.errors.InputError` (a
 :class:`~linval.errors.ConfigError`: exit status 2 on the command line, one line naming the
 problem and the valid choices).
@@ -600,24 +600,6 @@ def _note(note: str) -> str:
     return f" ({note})" if note else ""
 
 
-def check_flight(validator: Any, condition: Any, manoeuvre: Manoeuvre, *, note: str = "") -> None:
-    """:func:`check_at_trim` for a :class:`~linval.validate.Validator` case: the flight
-    session's trim, and the elevator travel measured there (cached per condition)."""
-    op = validator._flight_trim(condition)
-    rng = None
-    if "eta" in manoeuvre.inputs:
-        from linval.nonlinear.fly import elevator_map
-
-        rng = elevator_map(validator.session(condition.aircraft), op).range_rad
-    surfaces = {}
-    for inp in ("xi", "zeta"):
-        if inp in manoeuvre.inputs:
-            from linval.nonlinear.fly import lateral_surface_travel
-
-            surfaces[inp] = lateral_surface_travel(validator.session(condition.aircraft), op, inp)
-    check_at_trim(manoeuvre, op, dt=validator.dt, elevator_range=rng, note=note, surfaces=surfaces)
-
-
 __all__ = [
     "CLI_KEYS",
     "DEFAULT_DURATION",
@@ -630,7 +612,6 @@ __all__ = [
     "MAX_SWEEP_POINTS",
     "amplitude",
     "check_at_trim",
-    "check_flight",
     "manoeuvre",
     "manoeuvre_from_spec",
     "mirrored",

@@ -76,7 +76,7 @@ class LinearModelMismatch(AssertionError):
 
 def _validator(dt: float | None):
     from linval.paths import aircraft_path
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     key = (dt, aircraft_path())  # a Validator keeps its sessions by aircraft name
     if key not in _VALIDATORS:
@@ -191,8 +191,8 @@ def _frequency_inputs(c: Mapping[str, Any], file: str | None):
 
     Returns ``(manoeuvre, input, amplitude or None, band, criteria)``.
     """
-    from linval.frequency import DEFAULT_BAND, FrequencyCriteria, frequency_manoeuvre
     from linval.inputs import amplitude as parse
+    from linval.validation.frequency import DEFAULT_BAND, FrequencyCriteria, frequency_manoeuvre
 
     for key in ("aircraft", "altitude"):
         if key not in c:
@@ -241,7 +241,7 @@ def _frequency_inputs(c: Mapping[str, Any], file: str | None):
     except ConfigError as exc:
         raise ConfigError(file, exc.key, exc.reason) from None
     band = pair("band") or DEFAULT_BAND[inp]
-    from linval.frequency import DEFAULT_AMPLITUDE
+    from linval.validation.frequency import DEFAULT_AMPLITUDE
 
     man = frequency_manoeuvre(
         inp,
@@ -260,7 +260,7 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
     ``require_band``, its validity band covers that range.
     """
     from linval.condition import FlightCondition
-    from linval.frequency import run_frequency
+    from linval.validation.frequency import run_frequency
 
     _man, inp, amplitude, band, crit = _frequency_inputs(c, file)
     cond = FlightCondition(
@@ -295,7 +295,7 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
 
 def describe(result) -> str:
     """Heading + per-channel table of a ValidationResult, for failure messages."""
-    from linval.frequency import FrequencyResult
+    from linval.validation.frequency import FrequencyResult
 
     if isinstance(result, FrequencyResult):
         from linval.commands.freq import format_result

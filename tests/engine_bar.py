@@ -24,7 +24,7 @@ BAR_CHANNELS = ("u", "h", "theta")
 
 
 def _validators(dt: float):
-    from linval.validate import RECORD_EVERY, Validator
+    from linval.validation.validator import RECORD_EVERY, Validator
 
     # same recording grid at dt and dt/2: record every RECORD_EVERY-th step at dt
     return (
@@ -42,7 +42,7 @@ def odd_errors(
     ----------
     condition : FlightCondition
     spec : dict
-        A manoeuvre spec for :func:`linval.validate.manoeuvre_from_spec` (amplitude > 0).
+        A manoeuvre spec for :func:`linval.validation.validator.manoeuvre_from_spec` (amplitude > 0).
     dt : float, optional
         Base time step [s] (default linval's).
     """
@@ -74,7 +74,7 @@ def fly_both_axes(v, condition, spec: dict):
     """JSBSim's perturbations from the trim with the lateral channels recorded too (a 6-DoF
     model's rows read the lateral states), flown by validator ``v``."""
     from linval.nonlinear.fly import fly
-    from linval.validate import manoeuvre_from_spec
+    from linval.validation.validator import manoeuvre_from_spec
 
     m = manoeuvre_from_spec(spec)
     forced = fly(
@@ -90,7 +90,7 @@ def fly_both_axes(v, condition, spec: dict):
 
 def _both_signs(v, condition, spec: dict):
     """``((JSBSim, linear) at +a, (JSBSim, linear) at −a)``."""
-    from linval.validate import manoeuvre_from_spec
+    from linval.validation.validator import manoeuvre_from_spec
 
     a = float(spec["amplitude"])
     return tuple(
@@ -104,7 +104,7 @@ def even_parts(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, flo
     response no linear model holds. Smooth dynamics make it second order in a (this ratio
     then grows like a); a kink at the trim (a V-shaped table, |β|) makes it first order (the
     ratio stays put)."""
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     (yp, lp), (ym, _) = _both_signs(Validator(), condition, spec)
     return {
@@ -117,7 +117,7 @@ def fits(condition, spec: dict, *, channels=BAR_CHANNELS) -> dict[str, float]:
     """Normalised fit [%] of the linear model to JSBSim's response, per channel, as validate
     computes it (whole record, one flight at +a)."""
     from linval.judge.metrics import channel_metrics
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     nl, lin, _ = Validator().fly_pair(condition, manoeuvre_from_spec(spec))
     return {c: channel_metrics(c, "", nl.time, nl[c], lin[c]).fit_percent for c in channels}

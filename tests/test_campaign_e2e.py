@@ -1,4 +1,4 @@
-"""A campaign with the real runner (linval.validate:run_case): JSBSim through the whole store."""
+"""A campaign with the real runner (linval.campaign.cases:run_case): JSBSim through the whole store."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from numpy.testing import assert_allclose
 from linval.campaign import load_campaign, read_histories, run_campaign
 from linval.campaign.store import hash_directory
 
-pytest.importorskip("linval.validate")
+pytest.importorskip("linval.validation.validator")
 
 CAMPAIGN = """
 [campaign]
@@ -47,7 +47,7 @@ def test_real_runner_campaign_stores_consistent_results(tmp_path):
     path = tmp_path / "e2e.toml"
     path.write_text(textwrap.dedent(CAMPAIGN))
     camp = load_campaign(path)
-    assert camp.runner == "linval.validate:run_case"
+    assert camp.runner == "linval.campaign.cases:run_case"
     res = run_campaign(camp, tmp_path / "out", workers=1, progress=False)
     df = pd.read_parquet(res.summary_path)
     assert len(df) == 2 and set(df["status"]) == {"ok"}, df[["status", "error"]]

@@ -293,6 +293,6 @@ def test_missing_matrix_and_mapping_form():
 @pytest.mark.parametrize("name", ["quick", "wide"])
 def test_shipped_examples_load(name):
     c = load_campaign(EXAMPLES / f"{name}.toml")
-    assert c.name == name and c.runner == "linval.validate:run_case"
+    assert c.name == name and c.runner == "linval.campaign.cases:run_case"
     assert len(c) >= (4 if name == "quick" else 100)
     assert len(set(c.ids)) == len(c)

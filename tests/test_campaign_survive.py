@@ -447,7 +447,7 @@ def test_estimate_is_said_and_too_little_disk_is_refused(tmp_path, monkeypatch, 
 
 def test_default_runner_estimate_counts_conditions_and_flight_time(tmp_path):
     camp = load_campaign(campaign_file(tmp_path))
-    camp = type(camp)(**{**camp.__dict__, "runner": "linval.validate:run_case"})
+    camp = type(camp)(**{**camp.__dict__, "runner": "linval.campaign.cases:run_case"})
     est = ex_mod.estimate(camp, (c.content for c in camp.cases), tmp_path, 2)
     # 4 (aircraft, condition) preparations of 1 s and 12 flights of 10 s at 0.3 s per 20 s
     assert est.seconds == pytest.approx((4 * 1.0 + 12 * 0.15) / 2)

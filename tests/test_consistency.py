@@ -12,8 +12,8 @@ import math
 import pytest
 
 from linval.condition import FlightCondition
-from linval.sweep import geometric_grid
-from linval.validate import Validator
+from linval.validation.sweep import geometric_grid
+from linval.validation.validator import Validator
 
 pytestmark = [pytest.mark.jsbsim, pytest.mark.slow]
 

@@ -10,8 +10,9 @@ import pytest
 
 from linval.cli import main
 from linval.condition import FlightCondition
-from linval.decompose import diagnose, error_model, parts_at, worst
-from linval.validate import Validator, default_amplitudes, manoeuvre_from_spec
+from linval.validation.decompose import diagnose, error_model, parts_at, worst
+from linval.validation.sweep import default_amplitudes
+from linval.validation.validator import Validator, manoeuvre_from_spec
 
 A4 = FlightCondition("A4", 15000.0, mach=0.7)
 B737 = FlightCondition("737", 30000.0, mach=0.75)
@@ -277,9 +278,9 @@ def test_model_in_a_campaign_and_a_pytest_check(validator, a4_model_files, tmp_p
     """``model = "FILE.toml"`` (relative to the file) on a campaign matrix and in a check."""
     import shutil
 
+    from linval.campaign.cases import run_case
     from linval.campaign.spec import load_campaign
     from linval.testing import check_case
-    from linval.validate import run_case
 
     _, bad = a4_model_files
     shutil.copy(bad, tmp_path / "mine.toml")

@@ -77,7 +77,7 @@ def no_propeller_torque(monkeypatch):
 def test_throttle_step_meets_the_bar_without_propeller_torque(cond, no_propeller_torque):
     """Nothing couples, so linval's model is the longitudinal one (docs: c172p 0.20 / 0.08 /
     0.14 %, J3Cub 0.15 / 0.03 / 0.05 %)."""
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     assert "p" not in Validator().prepare(cond).model.states
     res = odd_errors(cond, STEP)
@@ -102,7 +102,7 @@ def test_throttle_step_with_propeller_torque_meets_the_bar(cond):
     """The 6-DoF model with the engine's lateral rows and the heading's Coriolis column: c172p
     u 0.29 %, J3Cub u 0.17 % (docs/linearize.md); the longitudinal model missed with 5.8 % and
     10.1 %."""
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     assert "p" in Validator().prepare(cond).model.states  # chosen automatically
     res = odd_errors(cond, STEP)
@@ -119,7 +119,7 @@ def test_throttle_step_with_propeller_torque_meets_the_bar(cond):
 @pytest.mark.parametrize("cond", [C172, J3], ids=["c172p", "J3Cub"])
 def test_longitudinal_model_misses_the_throttle_step(cond, longitudinal_only):
     """Without the lateral states the torque coupling is missing: the bar fails on u."""
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     assert "p" not in Validator().prepare(cond).model.states
     res = odd_errors(cond, STEP)
@@ -191,7 +191,7 @@ def test_docs_table_rows(row):
 def test_phugoid_from_jsbsim_matches_the_linear_one(cond):
     """Part 60 2.c.9: ±0.02 damping ratio and ±10 % period (the issue measured 0.097 against
     0.129 on the c172p with the first-order lag)."""
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     r = Validator().validate(cond, manoeuvre_from_spec(STEP))
     m = next(m for m in r.comparison.modes if m.name == "phugoid")

@@ -100,7 +100,7 @@ def test_engine_states_refuse_clashes_and_missing_height():
 def test_engine_states_act_on_the_rows_named_with_their_direct_terms():
     """K_rows puts each row of K (and of the direct throttle terms) into that state's row,
     as the 6-DoF model needs for the torque reaction; a row the model lacks is refused."""
-    from linval.axes import with_lateral
+    from linval.validation.model import with_lateral
 
     lat = LinearModel.from_matrices(
         -np.eye(4), np.zeros((4, 1)), states=["v", "p", "r", "phi"], inputs=["xi"]
@@ -266,7 +266,7 @@ def test_fglinearization_cross_check(c172):
     settled) against the model with the propeller-speed state (engine roots 5x faster than
     the phugoid)."""
     from linval.linear.solve import modes
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     s, _op, _ = c172
     fgl = fg_linearization(s, C172)
@@ -291,8 +291,9 @@ def test_fglinearization_cross_check(c172):
 # -- refusals ---------------------------------------------------------------------------------
 @pytest.mark.jsbsim
 def test_governed_propeller_is_refused_everywhere():
+    from linval.campaign.cases import run_case
     from linval.cli import main
-    from linval.validate import Validator, run_case
+    from linval.validation.validator import Validator
 
     s = Session("DHC6")
     assert propeller_info(s, 0).governed

@@ -15,18 +15,20 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.errors import ConfigError
-from linval.frequency import (
+from linval.manoeuvres import Chirp, Multisine, Sinestream, make_frequency_signal
+from linval.validation.frequency import (
     FrequencyCriteria,
-    analysis_grid,
     compare_response,
     cost,
-    estimate,
-    estimate_sinestream,
     gamma_weight,
-    linear_frequency_response,
     validity_band,
 )
-from linval.manoeuvres import Chirp, Multisine, Sinestream, make_frequency_signal
+from linval.validation.spectra import (
+    analysis_grid,
+    estimate,
+    estimate_sinestream,
+    linear_frequency_response,
+)
 
 F104 = Path(__file__).resolve().parents[1] / "examples" / "derivatives" / "cook_f104.toml"
 DT = 1 / 240  # JSBSim's default step
@@ -198,7 +200,7 @@ def test_single_window_beats_composite(f104):
 
 
 def test_multisine_estimate_at_its_lines(f104):
-    from linval.frequency import estimate_multisine
+    from linval.validation.spectra import estimate_multisine
 
     sig = make_frequency_signal("multisine", math.radians(0.2), (0.5, 10.0), duration=120.0)
     assert sig.omegas[0] == pytest.approx(0.5) and sig.omegas[-1] <= 10.0 * 1.05

@@ -1,7 +1,7 @@
 """Frequency-domain validation against JSBSim: the issue's done-when numbers, CLI, campaign,
 pytest check kind and report pages.
 
-The cost J is Tischler & Remple's (linval.frequency); the analysis bands are the issue's
+The cost J is Tischler & Remple's (linval.validation.frequency); the analysis bands are the issue's
 0.3-10 rad/s for the pitch responses to the elevator and :data:`THROTTLE_BAND` for speed,
 height and attitude against the throttle.
 """
@@ -17,7 +17,12 @@ import numpy as np
 import pytest
 
 from linval.condition import FlightCondition
-from linval.frequency import FrequencyCriteria, amplitude_study, band_width_decades, run_frequency
+from linval.validation.frequency import (
+    FrequencyCriteria,
+    amplitude_study,
+    band_width_decades,
+    run_frequency,
+)
 
 pytestmark = pytest.mark.jsbsim
 
@@ -55,7 +60,7 @@ DOC_THROTTLE_J = {
 
 @pytest.fixture(scope="module")
 def validator():
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     return Validator()
 
@@ -417,7 +422,7 @@ def test_lateral_inputs_match_the_linear_bode(inp):
     frequency. The rudder is estimated against the command, not the recorded surface: the
     737's yaw damper moves the surface and sits inside the linear rows (against the surface
     the gain was 8-9 dB off with coherence 1)."""
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     res = run_frequency(Validator(), CONDITIONS["737"], inp, math.radians(0.2), band=PITCH_BAND)
     assert res.mode_name == "dutch roll" and res.short_period_wn == pytest.approx(2.05, rel=0.05)

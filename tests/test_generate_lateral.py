@@ -278,7 +278,7 @@ def test_lateral_doublets_fit_and_are_exactly_odd(inp):
     lateral response of the mirror-symmetric aircraft is exactly odd: flying −a gives minus
     the +a response to the last bit, so the even part of every lateral error is zero."""
     from linval.condition import FlightCondition
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     spec = _spec()
     cond = FlightCondition(spec.name, spec.altitude_ft, ktas=spec.ktas, gamma_deg=0.0)

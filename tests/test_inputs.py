@@ -386,14 +386,14 @@ def test_assert_linear_holds_refuses_bad_inputs_before_flying():
     ],
 )
 def test_manoeuvre_from_spec_refuses_bad_inputs(spec, duration, message):
-    from linval.validate import manoeuvre_from_spec
+    from linval.validation.validator import manoeuvre_from_spec
 
     with pytest.raises(InputError, match=re.escape(message)):
         manoeuvre_from_spec(spec, duration)
 
 
 def test_manoeuvre_from_spec_takes_radians_or_units():
-    from linval.validate import manoeuvre_from_spec
+    from linval.validation.validator import manoeuvre_from_spec
 
     a = manoeuvre_from_spec({"input": "eta", "amplitude": math.radians(0.5)})
     b = manoeuvre_from_spec({"input": "eta", "amplitude": "0.5deg"})
@@ -405,7 +405,7 @@ def test_manoeuvre_from_spec_takes_radians_or_units():
 
 def test_validator_refuses_bad_time_steps_and_sweeps():
     from linval.condition import FlightCondition
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     for dt in (0.0, -1.0):  # `dt or DEFAULT_DT` used to make 0 the default silently
         with pytest.raises(InputError, match="is not a time step"):
@@ -464,7 +464,7 @@ def test_documented_amplitudes_parse_with_their_units():
 def a4():
     from linval.condition import FlightCondition
     from linval.nonlinear.fly import elevator_map
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     v = Validator()
     cond = FlightCondition("A4", 15000.0, mach=0.7)

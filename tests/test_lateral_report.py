@@ -40,7 +40,9 @@ def test_report_of_aileron_and_rudder_cases(tmp_path, capsys):
             "sweep": None,
         }
         ids.append(f"lat{k:013d}")
-        rec = execute_case(ids[-1], case, "linval.validate:run_case", str(store.histories_dir))
+        rec = execute_case(
+            ids[-1], case, "linval.campaign.cases:run_case", str(store.histories_dir)
+        )
         assert rec["status"] == "ok", rec
         rec.update(
             case=case, labels={"condition_name": "cruise", "manoeuvre_name": f"{inp}_doublet"}

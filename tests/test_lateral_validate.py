@@ -21,7 +21,7 @@ from linval.manoeuvres import Doublet, Manoeuvre, canonical_input, parse_amplitu
 from linval.nonlinear.fly import CHANNELS, LATERAL_CHANNELS, fly
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import trim
-from linval.validate import Validator, manoeuvre_from_spec
+from linval.validation.validator import Validator, manoeuvre_from_spec
 
 pytestmark = pytest.mark.jsbsim
 
@@ -219,7 +219,7 @@ def test_roll_and_spiral_estimated_from_the_free_response(validator):
 def test_user_lateral_model_file(tmp_path, validator):
     """A user's lateral model file (here linval's own lateral block written as matrices) is
     validated through the same pipeline: the same predictions as linval's own model."""
-    from linval import axes as ax
+    from linval.validation import model as ax
 
     s = validator.analysis_session("737")
     lat = ax.lateral_validation_model(s, validator._trim(s, COND["737"]))

@@ -14,7 +14,7 @@ import pytest
 from engine_bar import fly_both_axes
 
 from linval.condition import FlightCondition
-from linval.validate import Validator, manoeuvre_from_spec
+from linval.validation.validator import Validator, manoeuvre_from_spec
 
 pytestmark = pytest.mark.jsbsim
 

@@ -29,7 +29,7 @@ def models():
     """Per aircraft: the coupled condition model, and the longitudinal-only and lateral-only
     condition models linval would use without the coupling."""
     from linval.nonlinear import engine
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     out = {}
     for cond in (C172, J3):
@@ -181,7 +181,7 @@ def test_jets_keep_the_longitudinal_model_and_uncoupled_axes():
     """No propeller: nothing couples at a symmetric trim, the longitudinal validation model
     has no lateral states and the lateral one is block-diagonal (exact zeros)."""
     from linval.nonlinear import engine
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     cond = FlightCondition("A4", 15000, mach=0.7)
     v = Validator()
@@ -202,7 +202,7 @@ def test_without_a_6dof_model_the_longitudinal_one_is_used_and_said(monkeypatch)
     from linval.errors import LinvalError
     from linval.nonlinear import lateral
     from linval.testing import describe
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     def no_surfaces(*args, **kw):
         raise LinvalError("c172p: aileron: the surface does not move when commanded")

@@ -231,7 +231,7 @@ def synthetic_store(
             "campaign": {
                 "name": "synthetic",
                 "cases": len(ids),
-                "runner": "linval.validate:run_case",
+                "runner": "linval.campaign.cases:run_case",
             },
             "aircraft": {"A4": {"sha256": "ab" * 32, "files": 1, "paths": []}},
         }
@@ -441,14 +441,18 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
             "sweep": None,
         }
         ids.append(f"real{k:012d}")
-        rec = execute_case(ids[-1], case, "linval.validate:run_case", str(store.histories_dir))
+        rec = execute_case(
+            ids[-1], case, "linval.campaign.cases:run_case", str(store.histories_dir)
+        )
         rec.update(
             case=case, labels={"condition_name": "a4_cruise", "manoeuvre_name": "elevator_doublet"}
         )
         store.write_record(rec)
     bad = {**json.loads(json.dumps(case)), "aircraft": "no_such_aircraft"}
     ids.append("bad000000000000")
-    rec = execute_case(ids[-1], bad, "linval.validate:run_case", str(store.histories_dir))
+    rec = execute_case(
+        ids[-1], bad, "linval.campaign.cases:run_case", str(store.histories_dir)
+    )
     rec.update(case=bad, labels={"condition_name": "nowhere"})
     store.write_record(rec)
     store.compact(ids)
@@ -471,7 +475,7 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
 @pytest.mark.jsbsim
 def test_sweep_and_pole_figures_of_a_real_a4_sweep(tmp_path):
     from linval.condition import FlightCondition
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     v = Validator()
     cond = FlightCondition(aircraft="A4", altitude_ft=15000.0, mach=0.7)
@@ -485,9 +489,9 @@ def test_sweep_and_pole_figures_of_a_real_a4_sweep(tmp_path):
     assert_not_blank(tmp_path / "sweep.png")
     r = v.validate(
         cond,
-        __import__("linval.validate", fromlist=["manoeuvre_from_spec"]).manoeuvre_from_spec(
-            {"input": "eta", "amplitude": 0.5 * DEG}, 8.0
-        ),
+        __import__(
+            "linval.validation.validator", fromlist=["manoeuvre_from_spec"]
+        ).manoeuvre_from_spec({"input": "eta", "amplitude": 0.5 * DEG}, 8.0),
     )
     ps = F.pole_set(v.prepare(cond), r.comparison.modes)
     assert len(ps.linear) == 6  # u, w, q, theta, h, tau: six eigenvalues

@@ -9,8 +9,8 @@ from linval.errors import EnvelopeError
 from linval.judge.compare import compare
 from linval.judge.tolerance import ChannelTolerance, ToleranceSet
 from linval.response import Response
-from linval.sweep import geometric_grid, sweep
 from linval.units import DEG
+from linval.validation.sweep import geometric_grid, sweep
 
 T = np.linspace(0, 5, 501)
 SHAPE = np.sin(T)
@@ -94,7 +94,8 @@ def test_adaptive_sweep_finds_the_dense_limits_in_a_third_of_the_flights():
     (each is the passing end of a 2 % bracket either way), in at most 16 flights, baselines
     included (36 dense)."""
     from linval.condition import FlightCondition
-    from linval.validate import Validator, default_amplitudes
+    from linval.validation.sweep import default_amplitudes
+    from linval.validation.validator import Validator
 
     a4 = FlightCondition("A4", 15000.0, mach=0.7)
 

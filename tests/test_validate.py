@@ -6,9 +6,10 @@ import math
 import numpy as np
 import pytest
 
+from linval.campaign.cases import run_case
 from linval.cli import main
 from linval.condition import FlightCondition
-from linval.validate import Validator, manoeuvre_from_spec, run_case
+from linval.validation.validator import Validator, manoeuvre_from_spec
 
 pytestmark = pytest.mark.jsbsim
 
@@ -153,7 +154,7 @@ def test_resolved_tolerance_is_kept_per_set_inputs_and_timing_and_equals_a_fresh
     fresh resolution gives, for a shipped name, a set object and a table, and another
     manoeuvre timing or another table content resolves again."""
     from linval.judge.tolerance import TOLERANCE_SETS, get_tolerance
-    from linval.validate import effective_tolerance
+    from linval.validation.validator import effective_tolerance
 
     v = Validator()
     table = {"name": "mine", "based_on": "part60", "channels": {"q": {"peak_deg": 1.0}}}

@@ -268,7 +268,7 @@ def test_relative_bound_says_measured_against_allowed():
 def test_a4_throttle_step_power_change_and_thrust(capsys):
     from linval.condition import FlightCondition
     from linval.testing import describe
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     v = Validator()
     cond = FlightCondition("A4", 15000.0, mach=0.7)
@@ -310,7 +310,7 @@ def test_a4_throttle_step_power_change_and_thrust(capsys):
 def test_quick_campaign_throttle_steps_as_docs_say():
     """The numbers docs/validation.md quotes for the quick campaign's throttle steps."""
     from linval.condition import FlightCondition
-    from linval.validate import Validator, manoeuvre_from_spec
+    from linval.validation.validator import Validator, manoeuvre_from_spec
 
     v = Validator()
     step = lambda a: manoeuvre_from_spec(  # noqa: E731
@@ -392,8 +392,8 @@ def test_readme_validate_example():
 def test_a4_throttle_sweep_thrust_limit_under_linval():
     """Judged by its steady change, the A4's thrust holds to a 6 % step, not 0.5 % (docs)."""
     from linval.condition import FlightCondition
-    from linval.sweep import geometric_grid
-    from linval.validate import Validator, default_amplitudes
+    from linval.validation.sweep import default_amplitudes, geometric_grid
+    from linval.validation.validator import Validator
 
     v = Validator()
     amps = default_amplitudes("epsilon", both_signs=False)
@@ -540,8 +540,8 @@ def test_stored_case_view_uses_the_recorded_rule_and_allowed_figure():
 def test_a4_doublet_sweep_under_part60_as_written():
     """docs: the A4's doublet holds 2.c.10 to 2.17° (a_z); pitch angle or rate beyond 5°."""
     from linval.condition import FlightCondition
-    from linval.sweep import geometric_grid
-    from linval.validate import Validator
+    from linval.validation.sweep import geometric_grid
+    from linval.validation.validator import Validator
 
     res = Validator().sweep(
         FlightCondition("A4", 15000.0, mach=0.7),

@@ -23,7 +23,7 @@ for _module in (
     "linval.nonlinear.trim",
     "linval.nonlinear._lagfit",
     "linval.nonlinear.probe",
-    "linval.decompose",
+    "linval.validation.decompose",
 ):
     importlib.import_module(_module)
 

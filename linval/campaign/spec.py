@@ -29,7 +29,16 @@ from linval.manoeuvres import SHAPE_ALIASES, SHAPES, canonical_input
 from linval.nonlinear.catalogue import resolve_aircraft
 
 #: The runner used when a campaign does not name one.
-DEFAULT_RUNNER = "linval.validate:run_case"
+DEFAULT_RUNNER = "linval.campaign.cases:run_case"
+#: Names linval's own runner had before: campaign files and stores written with them keep
+#: working (they are read as :data:`DEFAULT_RUNNER`).
+RUNNER_ALIASES = {"linval.validate:run_case": DEFAULT_RUNNER}
+
+
+def canonical_runner(path: str) -> str:
+    """``path``, or the runner it is an older name of (:data:`RUNNER_ALIASES`)."""
+    return RUNNER_ALIASES.get(path, path)
+
 #: Case kinds: one comparison at one amplitude, or an amplitude sweep → validity limits.
 KINDS = ("validate", "sweep")
 #: How the axes of a matrix combine.
@@ -62,7 +71,7 @@ _CONDITION_KEYS = (
     "model",
 )
 _MANOEUVRE_KEYS = ("input", "shape", "start", "width", "duration", "kind", "band")
-#: Manoeuvre kinds: a time-domain input, or a frequency-rich one (linval.frequency).
+#: Manoeuvre kinds: a time-domain input, or a frequency-rich one (linval.validation.frequency).
 MANOEUVRE_KINDS = ("time", "frequency")
 _MATRIX_KEYS = (
     "aircraft",
@@ -287,7 +296,9 @@ class _Parser:
             )
         kind = self.string(head.get("kind", "validate"), "campaign.kind", KINDS)
         combine = self.string(head.get("combine", "product"), "campaign.combine", COMBINE)
-        runner = self.string(head.get("runner", DEFAULT_RUNNER), "campaign.runner")
+        runner = canonical_runner(
+            self.string(head.get("runner", DEFAULT_RUNNER), "campaign.runner")
+        )
         if not re.match(r"^[\w.]+:\w+$", runner):
             raise self.fail("campaign.runner", f"{runner!r} must look like 'module:function'")
         duration = self.number(
@@ -481,8 +492,8 @@ class _Parser:
     def frequency_manoeuvre(self, t: Any, where: str) -> dict[str, Any]:
         """A ``kind = "frequency"`` manoeuvre: chirp / multisine / sinestream over a band;
         ``duration`` is the excitation's length (default from the band)."""
-        from linval.frequency import DEFAULT_BAND, default_duration
         from linval.manoeuvres import FREQUENCY_SHAPES
+        from linval.validation.frequency import DEFAULT_BAND, default_duration
 
         try:
             inp = canonical_input(self.string(t.get("input", ""), f"{where}.input"))
@@ -784,7 +795,7 @@ class _Parser:
 
     def frequency_case(self, ac, cond, man, amp, tol, kind, dt, sweep=None) -> Case:
         """One frequency-domain case; in a sweep campaign one case flies every magnitude of
-        the [sweep] grid (J and band against amplitude, see linval.frequency)."""
+        the [sweep] grid (J and band against amplitude, see linval.validation.frequency)."""
         mname, m = man
         sweep_content = None
         if kind == "sweep":

@@ -1249,7 +1249,10 @@ def manifest_conflicts(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[s
     for key in ("linval", "jsbsim"):
         if old.get(key) != new.get(key):
             out.append(f"{key} {old.get(key)} → {new.get(key)}")
-    if old.get("campaign", {}).get("runner") != new.get("campaign", {}).get("runner"):
+    from linval.campaign.spec import canonical_runner
+
+    old_runner = canonical_runner(str(old.get("campaign", {}).get("runner")))
+    if old_runner != canonical_runner(str(new.get("campaign", {}).get("runner"))):
         out.append(f"runner {old.get('campaign', {}).get('runner')} → {new['campaign']['runner']}")
     for name, info in new.get("aircraft", {}).items():
         before = old.get("aircraft", {}).get(name)

@@ -44,8 +44,11 @@ def resolve_runner(path: str) -> Callable[..., Any]:
     ConfigError
         The module cannot be imported or has no such function.
     """
+    from linval.campaign.spec import canonical_runner
+
     if path in _runners:
         return _runners[path]
+    path = canonical_runner(path)
     module_name, _, func_name = path.partition(":")
     if not module_name or not func_name:
         raise ConfigError(None, "campaign.runner", f"{path!r} must look like 'module:function'")
@@ -91,9 +94,9 @@ def check_runner(path: str, allow: bool = False) -> None:
         ``path`` is not linval's runner, not an entry point of :data:`RUNNER_GROUP`, and
         ``allow`` is false.
     """
-    from linval.campaign.spec import DEFAULT_RUNNER
+    from linval.campaign.spec import DEFAULT_RUNNER, canonical_runner
 
-    if allow or path == DEFAULT_RUNNER:
+    if allow or canonical_runner(path) == DEFAULT_RUNNER:
         return
     declared = installed_runners()
     if path in declared.values():

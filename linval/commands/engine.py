@@ -43,7 +43,7 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     from linval.nonlinear.engine import identify_engine_model
     from linval.nonlinear.session import DEFAULT_DT, Session
     from linval.nonlinear.trim import trim
-    from linval.validate import ENGINE_STEP
+    from linval.validation.validator import ENGINE_STEP
 
     cond = condition_from_args(args)
     session = Session(cond.aircraft, dt=args.dt or DEFAULT_DT)

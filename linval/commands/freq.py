@@ -115,7 +115,7 @@ def register(sub) -> None:
 
 def parse_band(text: str | None, inp: str) -> tuple[float, float]:
     """``"0.1,20"`` → (0.1, 20.0) [rad/s]; ``None`` → the input's default band."""
-    from linval.frequency import DEFAULT_BAND
+    from linval.validation.frequency import DEFAULT_BAND
 
     if text is None:
         return DEFAULT_BAND[inp]
@@ -160,7 +160,7 @@ def _outputs(text: str | None) -> list[str] | None:
 
 
 def _criteria(args):
-    from linval.frequency import FrequencyCriteria
+    from linval.validation.frequency import FrequencyCriteria
 
     kw = {
         k: v
@@ -195,8 +195,8 @@ def _case(args, inp, amplitude, band):
 
 
 def run_freq(args) -> int:
-    from linval.frequency import DEFAULT_AMPLITUDE, run_frequency
-    from linval.validate import Validator
+    from linval.validation.frequency import DEFAULT_AMPLITUDE, run_frequency
+    from linval.validation.validator import Validator
 
     cond = condition_from_args(args)
     from linval.manoeuvres import canonical_input

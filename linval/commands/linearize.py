@@ -112,7 +112,8 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     base = linearize(session, op, in_place=True)
     t2 = time.perf_counter()
     from linval.nonlinear.engine import identify_engine_model, torque_couples_axes
-    from linval.validate import ENGINE_STEP, validation_model
+    from linval.validation.model import validation_model
+    from linval.validation.validator import ENGINE_STEP
 
     step = args.engine_step or ENGINE_STEP
     th = max(op.controls["throttle"]) if op.controls["throttle"] else 0.0

@@ -131,7 +131,7 @@ def _channels(args):
 
 def _case(args, amplitude):
     from linval.manoeuvres import INPUTS, canonical_input
-    from linval.validate import DEFAULT_DURATION
+    from linval.validation.validator import DEFAULT_DURATION
 
     inp = canonical_input(args.input)
     return {
@@ -161,7 +161,7 @@ def run_validate(args) -> int:
     from linval.inputs import CLI_KEYS, manoeuvre
     from linval.manoeuvres import canonical_input
     from linval.testing import describe
-    from linval.validate import Validator
+    from linval.validation.validator import Validator
 
     if args.png and not Path(args.png).resolve().parent.is_dir():  # say so before computing
         raise LinvalError(f"--png {args.png}: directory {Path(args.png).parent} does not exist")
@@ -212,8 +212,8 @@ def run_validate(args) -> int:
 def run_sweep(args) -> int:
     from linval.inputs import CLI_KEYS, amplitude, manoeuvre, sweep_points
     from linval.manoeuvres import canonical_input
-    from linval.sweep import geometric_grid
-    from linval.validate import Validator, default_amplitudes
+    from linval.validation.sweep import default_amplitudes, geometric_grid
+    from linval.validation.validator import Validator
 
     cond = condition_from_args(args)
     inp = canonical_input(args.input)

@@ -295,7 +295,7 @@ def simulate(
         interval (:meth:`DiscreteSimulator.outputs`).
     lead : tuple of str
         Outputs read one sample later than the others (the last sample held): the thrust lag
-        state in JSBSim's frame order (see :func:`linval.validate.Validator`).
+        state in JSBSim's frame order (see :func:`linval.validation.validator.Validator`).
 
     Returns
     -------

@@ -1084,7 +1084,7 @@ def identify_spool(
     """Rate limits and the amplitude-dependent lag T_τ(a) of a turbine (airframe frozen).
 
     ``steps=()`` measures the rate limits only (two steps of :data:`SPOOL_RATE_DURATION`,
-    a few ms in place, against ~0.5 s with the curve): what :class:`linval.validate.Validator`
+    a few ms in place, against ~0.5 s with the curve): what :class:`linval.validation.validator.Validator`
     does per condition. ``in_place`` flies the steps in ``session`` (see
     :func:`identify_engine`), else in a scratch session.
     """
@@ -1181,7 +1181,7 @@ class EngineModel:
 
     The first-order fit (``lag``) is kept for every engine: its ``k_tau, T_tau`` remain the
     book's view and the summary columns. ``model`` says which component
-    :func:`linval.validate.validation_model` realises.
+    :func:`linval.validation.validator.validation_model` realises.
 
     Parameters
     ----------
@@ -1421,7 +1421,7 @@ def augmented_propeller_model(
             m, fit.states, fit.A, fit.b, E, fit.K, fit.c_tau, units=fit.units, kind=MODEL_PROPELLER
         )
     # the propeller's thrust at fixed rpm changes with q too (it sees u + q z_p); u, w and h
-    # terms are added with the rest of JSBSim's coupling (linval.validate)
+    # terms are added with the rest of JSBSim's coupling (linval.validation.validator)
     C = m.C
     C[m.output_index("tau"), m.state_index("q")] += fit.thrust_uwqh[2]
     m = m.with_matrices(C=C)

@@ -1,8 +1,8 @@
 """Figures: one case's time histories, a condition's error-versus-amplitude and pole map, and
 the campaign's validity limits.
 
-Every figure function takes plain results (a :class:`~linval.validate.ValidationResult`, a
-:class:`~linval.sweep.SweepResult`, or the views below built from a results store), returns a
+Every figure function takes plain results (a :class:`~linval.validation.validator.ValidationResult`, a
+:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store), returns a
 :class:`matplotlib.figure.Figure` and, given ``path``, also writes it as PNG. Figures are drawn
 on the Agg canvas without pyplot and inside :func:`linval.report.style.style`, so nothing global
 changes and the same results give the same pixels. Angles are shown in degrees, throttle in
@@ -40,6 +40,7 @@ from linval.report.style import (
     style,
 )
 from linval.response import CHANNEL_LABELS, CHANNEL_UNITS, Response
+from linval.validation.sweep import fit_slope, limit_from_margins
 
 #: Channels drawn in a case figure, in this order (w is left out: α = w/V0 shows it).
 CASE_CHANNELS: tuple[str, ...] = (
@@ -169,7 +170,7 @@ def _band(tol, peak_reference: float) -> float | None:
 
 
 def case_view(result) -> CaseView:
-    """The :class:`CaseView` of a :class:`~linval.validate.ValidationResult`."""
+    """The :class:`CaseView` of a :class:`~linval.validation.validator.ValidationResult`."""
     c = result.comparison
     facts = case_facts(result.case)
     op = result.condition_model.op
@@ -338,7 +339,7 @@ def case_figure(result, path: str | Path | None = None) -> Figure:
     Parameters
     ----------
     result : ValidationResult or CaseView
-        A case from :meth:`linval.validate.Validator.validate`, or a view of a stored case
+        A case from :meth:`linval.validation.validator.Validator.validate`, or a view of a stored case
         (:func:`case_view_from_store`).
     path : str or Path, optional
         Also write the figure here (PNG).
@@ -652,7 +653,7 @@ class AmplitudeSeries:
 
 
 def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
-    """An :class:`AmplitudeSeries` of a :class:`~linval.sweep.SweepResult`."""
+    """An :class:`AmplitudeSeries` of a :class:`~linval.validation.sweep.SweepResult`."""
     from linval.judge.tolerance import get_tolerance, resolve_tolerance
 
     try:  # the set's test for this input (its bounds, without the record times)
@@ -704,61 +705,6 @@ def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
     )
 
 
-def limit_from_margins(
-    amplitudes: Sequence[float], margins: Sequence[float | None]
-) -> tuple[float | None, str]:
-    """The validity limit interpolated from per-amplitude margins (≤ 1 passes).
-
-    Between the largest passing and the smallest failing magnitude the crossing of margin 1 is
-    interpolated in log-log (the error grows like a power of the amplitude).
-
-    Returns
-    -------
-    (limit, bound)
-        ``limit`` [input unit] and ``"within"``, ``"above"`` (every amplitude passed: at least
-        the largest), ``"below"`` (even the smallest failed: less than it) or ``"none"``.
-    """
-    pts = sorted(
-        (abs(a), m)
-        for a, m in zip(amplitudes, margins, strict=True)
-        if m is not None and math.isfinite(m) and a != 0
-    )
-    if not pts:
-        return None, "none"
-    a = np.array([p[0] for p in pts])
-    m = np.array([p[1] for p in pts])
-    fail = np.nonzero(m > 1.0)[0]
-    if fail.size == 0:
-        return float(a[-1]), "above"
-    j = int(fail[0])
-    if j == 0:
-        return float(a[0]), "below"
-    a0, a1, m0, m1 = a[j - 1], a[j], max(m[j - 1], 1e-300), m[j]
-    if a1 == a0 or m0 <= 0:
-        return float(a0), "within"
-    x = math.log(a0) + (math.log(a1) - math.log(a0)) * (0 - math.log(m0)) / (
-        math.log(m1) - math.log(m0)
-    )
-    return float(math.exp(x)), "within"
-
-
-def fit_slope(amplitudes: Sequence[float], errors: Sequence[float], points: int = 3) -> float:
-    """Log-log slope of peak error against |amplitude| over the smallest ``points`` magnitudes
-    (both signs pooled); NaN with fewer than two distinct magnitudes."""
-    pts = sorted(
-        (abs(a), e)
-        for a, e in zip(amplitudes, errors, strict=True)
-        if a != 0 and e is not None and math.isfinite(e) and e > 0
-    )
-    mags = sorted({p[0] for p in pts})[:points]
-    sel = [p for p in pts if p[0] in mags]
-    if len(mags) < 2:
-        return math.nan
-    x = np.log([p[0] for p in sel])
-    y = np.log([p[1] for p in sel])
-    return float(np.polyfit(x, y, 1)[0])
-
-
 def amplitude_figure(
     series: AmplitudeSeries | Any, path: str | Path | None = None, title: str = ""
 ) -> Figure:
@@ -775,7 +721,7 @@ def amplitude_figure(
     path : str or Path, optional
         Also write the figure here (PNG).
     title : str
-        Title for a :class:`~linval.sweep.SweepResult` (aircraft and condition).
+        Title for a :class:`~linval.validation.sweep.SweepResult` (aircraft and condition).
     """
     if not isinstance(series, AmplitudeSeries):
         series = series_from_sweep(series, title)
@@ -927,7 +873,7 @@ def pole(wn: float, zeta: float | None) -> complex:
 
 
 def pole_set(condition_model, estimated: Iterable = (), title: str = "") -> PoleSet:
-    """A :class:`PoleSet` from a :class:`~linval.validate.ConditionModel` and
+    """A :class:`PoleSet` from a :class:`~linval.validation.validator.ConditionModel` and
     :class:`~linval.compare.ModeEstimate` objects (or ``(label, pole)`` pairs)."""
     lin = tuple((m.name, complex(p)) for m in condition_model.modes for p in m.eigenvalues)
     est = []
@@ -1389,7 +1335,7 @@ def bode_figure(result, path: str | Path | None = None) -> Figure:
     Parameters
     ----------
     result : FrequencyResult
-        From :func:`linval.frequency.run_frequency`.
+        From :func:`linval.validation.frequency.run_frequency`.
     path : str or Path, optional
         Also write the figure here (PNG).
     """
@@ -1468,7 +1414,7 @@ def amplitude_bode_figure(
     Parameters
     ----------
     results : sequence of FrequencyResult
-        The same case at several amplitudes (:func:`linval.frequency.amplitude_study`).
+        The same case at several amplitudes (:func:`linval.validation.frequency.amplitude_study`).
     path : str or Path, optional
         Also write the figure here (PNG).
     outputs : sequence of str, optional

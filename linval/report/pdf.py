@@ -404,7 +404,8 @@ def rebuild_models(
     Returns notes about conditions that could not be rebuilt or disagree with the stored run.
     """
     os.environ.setdefault("JSBSIM_DEBUG", "0")
-    from linval.validate import Validator, condition_from_case
+    from linval.campaign.cases import condition_from_case
+    from linval.validation.validator import Validator
 
     notes = []
     validators: dict[Any, Any] = {}
@@ -481,7 +482,7 @@ def estimated_modes(cond: _Condition, store, records: Mapping[str, dict]) -> lis
     """
     from linval.judge.modes import estimate_modes
     from linval.judge.tolerance import get_tolerance
-    from linval.validate import JUDGED_MODES, effective_tolerance, manoeuvre_from_spec
+    from linval.validation.validator import JUDGED_MODES, effective_tolerance, manoeuvre_from_spec
 
     poles = _linear_poles(cond)
     out = []
@@ -1209,7 +1210,7 @@ def _frequency_pages(pages: _Pages, cond: _Condition, store, records) -> None:
     if not rows:
         return
     from linval.campaign.store import read_histories
-    from linval.frequency import result_from_histories
+    from linval.validation.frequency import result_from_histories
 
     results: list[tuple[dict, Any]] = []
     for r in sorted(

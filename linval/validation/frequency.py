@@ -59,6 +59,14 @@ from linval.manoeuvres import (
     make_frequency_signal,
 )
 from linval.response import Response
+from linval.validation.spectra import (
+    N_OMEGA,
+    analysis_grid,
+    estimate,
+    estimate_multisine,
+    estimate_sinestream,
+    linear_frequency_response,
+)
 
 #: Outputs analysed per input: the pitch responses to the elevator; speed, height and attitude
 #: to the throttle.
@@ -83,13 +91,6 @@ DEFAULT_AMPLITUDE: dict[str, float] = {
     "xi": math.radians(0.2),
     "zeta": math.radians(0.2),
 }
-#: Number of log-spaced analysis frequencies (Tischler & Remple: about 20).
-N_OMEGA = 20
-#: Periods of an analysis frequency a Welch window must hold (fewer broadens the spectral
-#: peak of the window beyond the spacing of the analysis grid).
-WINDOW_PERIODS = 4.0
-#: Welch overlap (fraction of a window); 75 % is the usual choice with Hann windows.
-OVERLAP = 0.75
 #: Weights of the cost J (Tischler & Remple).
 W_GAIN = 1.0
 W_PHASE = 0.01745
@@ -152,29 +153,6 @@ class FrequencyCriteria:
             return True
         # the band lies on the analysis grid: allow its rounding (1e-9 relative)
         return band is not None and band[0] <= rb[0] * (1 + 1e-9) and band[1] >= rb[1] * (1 - 1e-9)
-
-
-@dataclass(frozen=True, eq=False)
-class FrequencyEstimate:
-    """Frequency responses estimated from time histories, one row per output.
-
-    Parameters
-    ----------
-    omega : ndarray, shape (n,)
-        Analysis frequencies [rad/s].
-    H : ndarray, shape (ny, n), complex
-        Frequency response [output unit per input unit].
-    coherence : ndarray, shape (ny, n)
-        γ² [-].
-    outputs : tuple of str
-    input : str
-    """
-
-    omega: np.ndarray
-    H: np.ndarray
-    coherence: np.ndarray
-    outputs: tuple[str, ...]
-    input: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -275,198 +253,6 @@ class FrequencyResult:
             "event": dict(self.event) if self.event else None,
             "pass": self.passed,
         }
-
-
-# -- estimation -----------------------------------------------------------------------------------
-def analysis_grid(band: Sequence[float], n: int = N_OMEGA) -> np.ndarray:
-    """``n`` log-spaced frequencies spanning ``band`` [rad/s]."""
-    lo, hi = float(band[0]), float(band[1])
-    if not (0 < lo < hi and math.isfinite(hi)):
-        raise ConfigError(None, "band", f"need 0 < low < high [rad/s], got {lo!r}, {hi!r}")
-    if n < 2:
-        raise ConfigError(None, "n_omega", f"need at least 2 frequencies, got {n}")
-    return np.geomspace(lo, hi, int(n))
-
-
-def window_lengths(omega: np.ndarray, n_samples: int, dt: float) -> np.ndarray:
-    """Welch window length [samples] per analysis frequency: the shortest of a geometric ladder
-    of lengths (factors of 2 down from half the record) that holds :data:`WINDOW_PERIODS`
-    periods, or the longest of the ladder."""
-    longest = max(8, n_samples // 2)
-    ladder = [longest]
-    while ladder[-1] // 2 >= 64:
-        ladder.append(ladder[-1] // 2)
-    ladder = np.array(sorted(ladder))
-    need = WINDOW_PERIODS * 2 * np.pi / (np.asarray(omega) * dt)
-    out = np.empty(len(omega), dtype=int)
-    for i, m in enumerate(need):
-        fits = ladder[ladder >= m]
-        out[i] = fits[0] if fits.size else ladder[-1]
-    return out
-
-
-def estimate(
-    time: np.ndarray, u: np.ndarray, y: np.ndarray, omega: np.ndarray, *, composite: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """H1 frequency response and coherence of ``y`` against ``u`` at ``omega``.
-
-    Parameters
-    ----------
-    time : ndarray, shape (n,)
-        Uniform sample times [s].
-    u : ndarray, shape (n,)
-        Input [input unit].
-    y : ndarray, shape (ny, n) or (n,)
-        Outputs [their units].
-    omega : ndarray, shape (m,)
-        Analysis frequencies [rad/s].
-    composite : bool
-        Choose the Welch window per frequency; by default one window, half the record.
-
-    Returns
-    -------
-    H : ndarray, shape (ny, m), complex
-    coherence : ndarray, shape (ny, m)
-    """
-    from scipy.signal import csd, welch
-
-    y2 = np.atleast_2d(np.asarray(y, dtype=float))
-    u = np.asarray(u, dtype=float)
-    dt = float(time[1] - time[0])
-    fs = 1.0 / dt
-    f = np.asarray(omega) / (2 * np.pi)
-    n = u.size
-    lengths = window_lengths(omega, n, dt)
-    if not composite:
-        lengths[:] = lengths.max()
-    H = np.empty((y2.shape[0], len(omega)), dtype=complex)
-    coh = np.empty((y2.shape[0], len(omega)))
-    for m in np.unique(lengths):
-        sel = lengths == m
-        kw = {
-            "fs": fs,
-            "window": "hann",
-            "nperseg": int(m),
-            "noverlap": int(OVERLAP * m),
-            "detrend": "linear",
-        }
-        fb, guu = welch(u, **kw)
-        _, gyy = welch(y2, axis=-1, **kw)
-        _, guy = csd(u[None, :], y2, axis=-1, **kw)
-        # interpolate the spectra (not their ratio) between bins
-        iu = np.interp(f[sel], fb, guu)
-        for j in range(y2.shape[0]):
-            iuy = np.interp(f[sel], fb, guy[j].real) + 1j * np.interp(f[sel], fb, guy[j].imag)
-            iyy = np.interp(f[sel], fb, gyy[j])
-            H[j, sel] = iuy / iu
-            with np.errstate(invalid="ignore", divide="ignore"):
-                coh[j, sel] = np.clip(np.abs(iuy) ** 2 / (iu * iyy), 0.0, 1.0)
-    return H, np.nan_to_num(coh)
-
-
-def estimate_sinestream(
-    time: np.ndarray, u: np.ndarray, y: np.ndarray, signal: Sinestream
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-frequency sine fits over each settled segment of a sinestream.
-
-    Returns ``omega`` [rad/s], ``H`` (ny, m) complex and the explained-power fraction
-    (ny, m) [-] (1 for a linear system in steady state).
-    """
-    y2 = np.atleast_2d(np.asarray(y, dtype=float))
-    segs = signal.segments()
-    om = np.array([s[0] for s in segs])
-    H = np.empty((y2.shape[0], len(segs)), dtype=complex)
-    coh = np.empty((y2.shape[0], len(segs)))
-    for i, (w, t0, t1) in enumerate(segs):
-        sel = (time >= t0) & (time < t1)
-        t = time[sel] - t0
-        # columns: sin, cos, mean, linear trend (the slow drift of θ and h)
-        X = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t), t])
-        cu = np.linalg.lstsq(X, u[sel], rcond=None)[0]
-        cy = np.linalg.lstsq(X, y2[:, sel].T, rcond=None)[0]
-        # a·sin ωt + b·cos ωt = Im[(a + j b) e^{jωt}]: the phasor is a + j b
-        U = cu[0] + 1j * cu[1]
-        Y = cy[0] + 1j * cy[1]
-        H[:, i] = Y / U
-        resid = y2[:, sel] - (X[:, 2:] @ cy[2:]).T
-        fitted = (X[:, :2] @ cy[:2]).T
-        with np.errstate(invalid="ignore", divide="ignore"):
-            coh[:, i] = np.sum(fitted**2, axis=1) / np.sum(resid**2, axis=1)
-    return om, H, np.clip(np.nan_to_num(coh), 0.0, 1.0)
-
-
-def estimate_multisine(
-    time: np.ndarray, u: np.ndarray, y: np.ndarray, signal: Multisine
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H1 estimate and coherence of a multisine at its own component frequencies.
-
-    Each whole period after the first (which holds the fade-in and the transient) and before
-    the fade-out is one averaging segment: the components' phasors are fitted by least squares
-    (with a mean and a trend for the slow drift of θ and h), then ``H = Σ Ū_k Y_k / Σ |U_k|²``
-    and ``γ² = |Σ Ū_k Y_k|² / (Σ |U_k|² Σ |Y_k|²)`` over the periods k (1 for a linear system
-    in periodic steady state). Returns ``omega`` [rad/s], ``H`` (ny, m), ``γ²`` (ny, m).
-    """
-    y2 = np.atleast_2d(np.asarray(y, dtype=float))
-    om = signal.omegas
-    P = signal.period
-    last = signal.start + signal.duration - signal.fade
-    edges = [
-        signal.start + k * P for k in range(1, 10_000) if signal.start + (k + 1) * P <= last + 1e-9
-    ]
-    if not edges:
-        raise ConfigError(
-            None,
-            "duration",
-            f"a multisine needs at least two whole periods ({2 * P:g} s) to be analysed",
-        )
-    suu = np.zeros(om.size)
-    syy = np.zeros((y2.shape[0], om.size))
-    suy = np.zeros((y2.shape[0], om.size), dtype=complex)
-    for t0 in edges:
-        sel = (time >= t0) & (time < t0 + P)
-        t = time[sel] - t0
-        X = np.column_stack([np.sin(np.outer(t, om)), np.cos(np.outer(t, om)), np.ones_like(t), t])
-        cu = np.linalg.lstsq(X, u[sel], rcond=None)[0]
-        cy = np.linalg.lstsq(X, y2[:, sel].T, rcond=None)[0]
-        m = om.size
-        U = cu[:m] + 1j * cu[m : 2 * m]
-        Y = (cy[:m] + 1j * cy[m : 2 * m]).T
-        suu += np.abs(U) ** 2
-        syy += np.abs(Y) ** 2
-        suy += np.conj(U) * Y
-    with np.errstate(invalid="ignore", divide="ignore"):
-        coh = np.abs(suy) ** 2 / (suu * syy)
-    return om.copy(), suy / suu, np.clip(np.nan_to_num(coh), 0.0, 1.0)
-
-
-def linear_frequency_response(
-    model, input: str, outputs: Sequence[str], omega: np.ndarray, dt: float | None = None
-) -> np.ndarray:
-    """The linear model's frequency response, shape (len(outputs), len(omega)), complex.
-
-    Parameters
-    ----------
-    model : LinearModel
-    input : str
-        Canonical input name.
-    outputs : sequence of str
-    omega : ndarray
-        [rad/s]
-    dt : float, optional
-        Discretise with a zero-order hold at this step first [s] (what a sampled input drives).
-    """
-    import control
-
-    sys = model.ss
-    if dt:
-        sys = control.sample_system(sys, dt, method="zoh")
-    j = model.input_index(input)
-    rows = [model.output_index(o) for o in outputs]
-    resp = control.frequency_response(sys, np.asarray(omega, dtype=float))
-    H = np.asarray(resp.complex)
-    if H.ndim == 1:  # SISO systems drop the channel axes
-        H = H[None, None, :]
-    return H[rows, j, :]
 
 
 # -- comparison -----------------------------------------------------------------------------------
@@ -651,8 +437,8 @@ def run_frequency(
     Parameters
     ----------
     validator : Validator
-        Trims, linearises and flies (:meth:`~linval.validate.Validator.prepare`,
-        :meth:`~linval.validate.Validator.fly_pair`).
+        Trims, linearises and flies (:meth:`~linval.validation.validator.Validator.prepare`,
+        :meth:`~linval.validation.validator.Validator.fly_pair`).
     condition : FlightCondition
     input : str
         ``elevator`` / ``throttle`` (or ``eta`` / ``epsilon``).
@@ -683,9 +469,8 @@ def run_frequency(
             raise ConfigError(None, "outputs", unknown("channel", o, valid))
     man = frequency_manoeuvre(inp, a, b, shape=shape, duration=duration, n_omega=n_omega)
     cm = validator.prepare(condition, axis=axis)
-    from linval.inputs import check_flight
 
-    check_flight(validator, condition, man)  # within the travel left at this trim
+    validator.check_flight(condition, man)  # within the travel left at this trim
     nonlinear, linear, event = validator.fly_pair(condition, man)
     crit = criteria or FrequencyCriteria()
     responses: tuple[ResponseComparison, ...] = ()
@@ -782,114 +567,13 @@ def band_width_decades(band: tuple[float, float] | None) -> float:
     return 0.0 if band is None else math.log10(band[1] / band[0])
 
 
-def run_frequency_case(validator, condition, case: Mapping[str, Any]):
-    """Run one ``kind = "frequency"`` campaign case (from :func:`linval.validate.run_case`).
-
-    Store columns, per analysed output ``o``: ``o.cost`` (J), ``o.estimator_cost``,
-    ``o.band_lo`` and ``o.band_hi`` [rad/s] (null without a band), ``o.band_decades``,
-    ``o.gain_error_sp_db`` (gain error at the short-period frequency [dB]), ``o.pass``; and
-    ``pass``, ``worst_cost``, the condition's trim and modes. The histories are JSBSim's and
-    the linear model's responses, as for a time-domain case. The campaign's time-domain
-    tolerance does not apply: the default :class:`FrequencyCriteria` judge.
-    """
-    from linval.validate import CaseOutcome
-
-    m = dict(case["manoeuvre"])
-    inp = canonical_input(str(m.get("input", "eta")))
-    if case.get("sweep"):
-        return _run_frequency_sweep(validator, condition, case, inp)
-    amp = m.get("amplitude")
-    res = run_frequency(
-        validator,
-        condition,
-        inp,
-        None if amp is None else abs(float(amp)),
-        band=m.get("band"),
-        shape=str(m.get("shape", "chirp")),
-        duration=case.get("duration"),
-        case=case,
-    )
-    d: dict[str, Any] = {"pass": bool(res.passed)}
-    for r in res.responses:
-        d[f"{r.output}.cost"] = _finite(r.cost)
-        d[f"{r.output}.estimator_cost"] = _finite(r.estimator_cost)
-        d[f"{r.output}.band_lo"] = r.band[0] if r.band else None
-        d[f"{r.output}.band_hi"] = r.band[1] if r.band else None
-        d[f"{r.output}.band_decades"] = band_width_decades(r.band)
-        d[f"{r.output}.gain_error_sp_db"] = (
-            _finite(r.gain_error_at(res.short_period_wn)) if res.short_period_wn else None
-        )
-        d[f"{r.output}.pass"] = bool(r.passed)
-    costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
-    d["worst_cost"] = max(costs) if costs else None
-    d.update(validator.prepare(condition).summary())
-    hist = _frequency_histories(res, inp)
-    if res.event:
-        ev = res.event
-        return CaseOutcome(
-            "out-of-envelope",
-            d,
-            hist,
-            f"{ev['kind']} at t = {ev['time']:.2f} s: {ev.get('message', '')}",
-        )
-    return CaseOutcome("ok", d, hist, None)
-
-
 def sweep_amplitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
     """The positive magnitudes of a campaign's sweep grid (a list, or ``{min, max, n}``)."""
-    from linval.sweep import geometric_grid
+    from linval.validation.sweep import geometric_grid
 
     if isinstance(spec, Mapping):
         return geometric_grid(float(spec["min"]), float(spec["max"]), int(spec.get("n", 6)), False)
     return sorted({abs(float(a)) for a in spec})
-
-
-def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str):
-    """A sweep campaign's frequency case: every magnitude of the grid, smallest first.
-
-    Store columns per output ``o``: ``o.cost_smallest`` and ``o.cost_largest`` (J at the
-    smallest and the largest amplitude flown within the envelope),
-    ``o.band_decades_smallest`` / ``_largest``, and ``o.validity_limit``: the largest
-    amplitude up to which every amplitude flown passes (J ≤ max_cost), null if the smallest
-    fails; ``validity_limit``, the smallest of those.
-    """
-    from linval.validate import CaseOutcome
-
-    m = dict(case["manoeuvre"])
-    amps = sweep_amplitudes(case["sweep"]["amplitudes"])
-    study = amplitude_study(
-        validator,
-        condition,
-        inp,
-        amps,
-        band=m.get("band"),
-        shape=str(m.get("shape", "chirp")),
-        duration=case.get("duration"),
-    )
-    flown = [r for r in study.results if r.responses]
-    d: dict[str, Any] = {
-        "pass": bool(flown) and all(r.passed for r in study.results),
-        "amplitudes_flown": len(flown),
-    }
-    limits = []
-    outs = [r.output for r in flown[0].responses] if flown else []
-    for o in outs:
-        J = [r.response(o).cost for r in flown]  # the amplitudes that stayed in the envelope
-        bands = [r.response(o).band for r in flown]
-        d[f"{o}.cost_smallest"] = _finite(J[0])
-        d[f"{o}.cost_largest"] = _finite(J[-1])
-        d[f"{o}.band_decades_smallest"] = band_width_decades(bands[0])
-        d[f"{o}.band_decades_largest"] = band_width_decades(bands[-1])
-        lim = None
-        for a, r in zip(study.amplitudes, study.results, strict=True):
-            if not r.responses or not r.response(o).passed:
-                break
-            lim = a
-        d[f"{o}.validity_limit"] = lim
-        limits.append(lim)
-    d["validity_limit"] = None if not limits or None in limits else min(limits)
-    d.update(validator.prepare(condition).summary())
-    return CaseOutcome("ok", d, None, None)
 
 
 def _finite(x) -> float | None:

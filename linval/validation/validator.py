@@ -19,17 +19,15 @@ step (zero-order hold), discretised exactly so that its own error is nil
 from __future__ import annotations
 
 import functools
-import math
-import traceback
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from linval import axes
 from linval.errors import EnvelopeError, LinvalError
-from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
+from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
 from linval.judge.compare import Comparison, compare, engine_facts
 from linval.judge.tolerance import (
     TOLERANCE_SETS,
@@ -38,13 +36,24 @@ from linval.judge.tolerance import (
     manoeuvre_timing,
     resolve_tolerance,
 )
-from linval.linear.augment import add_output
 from linval.linear.model import LinearModel
-from linval.linear.simulate import DiscreteSimulator, simulate
-from linval.linear.solve import Mode, modes
-from linval.manoeuvres import Manoeuvre, canonical_input
+from linval.linear.simulate import simulate
+from linval.linear.solve import modes
+from linval.manoeuvres import (
+    Manoeuvre,
+    canonical_input,
+)
 from linval.response import Response
 from linval.units import G0
+from linval.validation.model import (
+    ConditionModel,
+    check_model_inputs,
+    lateral_validation_model,
+    user_condition_model,
+    validation_model,
+    with_lateral,
+    with_normal_acceleration,
+)
 
 #: Channels recorded on both sides and compared by default for longitudinal inputs (the
 #: lateral ones, and the defaults of any input, are looked up by axis in :mod:`linval.axes`).
@@ -72,267 +81,6 @@ RECORD_EVERY = 2
 
 
 @dataclass(frozen=True, eq=False)
-class ConditionModel:
-    """Everything linval derives once per flight condition.
-
-    Parameters
-    ----------
-    op : OperatingPoint
-        The trim.
-    airframe : LinearModel
-        States ``u, w, q, theta``; inputs ``eta`` [rad], ``tau`` [lbf].
-    model : LinearModel
-        The augmented model: states ``u, w, q, theta, h, tau``; inputs ``eta``, ``epsilon``;
-        outputs :data:`CHANNELS`.
-    engine : EngineModel
-        The engine model chosen (:func:`linval.nonlinear.engine.identify_engine_model`):
-        ``model``, and the first-order fit's ``k_tau`` [lbf], ``T_tau`` [s] and quality.
-    modes : tuple of Mode
-        The augmented model's modes.
-    """
-
-    op: Any
-    airframe: LinearModel
-    model: LinearModel
-    engine: Any
-    modes: tuple[Mode, ...]
-    simulators: dict[float, DiscreteSimulator] = field(default_factory=dict, repr=False)
-    source: str | None = None  # the user's model file, when it replaces linval's model
-
-    def simulator(self, dt: float) -> DiscreteSimulator:
-        """The model discretised at ``dt``, computed once."""
-        key = round(dt, 12)
-        if key not in self.simulators:
-            self.simulators[key] = DiscreteSimulator(self.model, dt)
-        return self.simulators[key]
-
-    def oscillatory_poles(self) -> list[tuple[str, complex]]:
-        """Named upper-half-plane poles of the oscillatory modes."""
-        out = []
-        for m in self.modes:
-            if m.name == "engine":  # the engine's own roots (propeller speed): not judged
-                continue
-            for p in m.eigenvalues:
-                if complex(p).imag > 0:
-                    out.append((m.name, complex(p)))
-        return out
-
-    def summary(self) -> dict[str, Any]:
-        """Scalars for tables: trim, engine fit, modes."""
-        d: dict[str, Any] = {
-            "V0": self.op.V0,
-            "alpha_e_deg": math.degrees(self.op.alpha_e),
-            "theta_e_deg": math.degrees(self.op.theta_e),
-            "elevator_e_deg": math.degrees(self.op.controls["elevator_rad"]),
-            "throttle_e": float(np.mean(self.op.controls["throttle"])),
-            "k_tau": self.engine.k_tau,
-            "T_tau": self.engine.T_tau,
-            "engine_fit_percent": self.engine.fit_percent,
-            "engine_adequate": bool(getattr(self.engine, "adequate", True)),
-            "engine_model": str(getattr(self.engine, "model", "first-order lag")),
-            "engine_dt": float(getattr(self.engine, "dt", 0.0) or 0.0) or None,
-            "engine_step": float(getattr(self.engine, "step", 0.0) or 0.0) or None,
-            # the 6-DoF model of a turning propeller (linval.nonlinear.engine.
-            # torque_couples_axes): its name says so in reports
-            "linear_model": self.model.name,
-            "axes_coupled": bool(self.model.condition.get("axes_coupled", False)),
-        }
-        for m in self.modes:
-            key = m.name.replace(" ", "_")
-            d[f"mode.{key}.wn"] = m.wn
-            d[f"mode.{key}.zeta"] = m.zeta
-        return d
-
-
-def validation_model(
-    session,
-    op,
-    airframe: LinearModel,
-    engine,
-    *,
-    coupling: bool = True,
-    both_axes: LinearModel | None = None,
-) -> LinearModel:
-    """The augmented model linval validates with, from the airframe model and the engine fit.
-
-    Cook's eq. 5.133 plus height (:func:`linval.nonlinear.linearize.augmented_model`) with
-    the measured thrust derivatives, the output ``az`` and, with ``coupling``, JSBSim's height
-    coupling and total-thrust output (:func:`atmosphere_coupling`). States ``u, w, q, theta,
-    h, tau``; inputs ``eta, epsilon``; outputs :data:`CHANNELS`.
-
-    ``both_axes`` (a 6-DoF airframe, :func:`linval.nonlinear.lateral.linearize_axis` with
-    ``axis="both", heading=True``) replaces ``airframe`` for a propeller-speed engine whose
-    torque couples the axes (:func:`linval.nonlinear.engine.torque_couples_axes`): the model
-    then also has the lateral states, inputs and outputs (:data:`linval.axes.LATERAL_OUTPUTS`).
-    """
-    from linval.nonlinear.linearize import augmented_model
-
-    if getattr(engine, "propeller", None) is not None:  # the engine model of issue 14
-        from linval.nonlinear.engine import augmented_propeller_model
-
-        model = augmented_propeller_model(op, both_axes or airframe, engine.propeller)
-    else:
-        both_axes = None
-        airframe = with_measured_thrust_derivatives(airframe, engine)
-        model = augmented_model(session, op, engine, model=airframe)
-    dg_dh = 0.0
-    if coupling:
-        terms = atmosphere_coupling(session, op, lateral=both_axes is not None)
-        model = with_atmosphere_coupling(model, terms)
-        dg_dh = terms["g_h"]
-    # Output rows last: a_z is built from the final ẇ row (height column and thrust terms
-    # included), so it cannot miss a term that an augmentation added to A after it.
-    model = with_normal_acceleration(model, op, dg_dh=dg_dh)
-    return model if both_axes is None else axes.with_lateral_outputs(model, op)
-
-
-def with_measured_thrust_derivatives(airframe: LinearModel, engine) -> LinearModel:
-    """Replace the geometric thrust column ``x_τ, z_τ, m_τ`` by the measured one.
-
-    The engine fit measures how the airframe's accelerations change per lbf of thrust change
-    (settled throttle step, airframe frozen). That includes what the thrust line alone misses:
-    propeller slipstream over the tail and power effects in the aerodynamic tables. On the
-    c172p they reverse the sign of m_τ (geometric +6.7e-4, measured −1.1e-3 rad/(s²·lbf)); on
-    jets they agree with the geometry. The geometric values stay in ``condition``.
-    """
-    measured = getattr(engine, "accel_per_lbf", None) or {}
-    if "tau" not in airframe.inputs or not all(k in measured for k in ("x_tau", "z_tau", "m_tau")):
-        return airframe
-    B = airframe.B
-    j = airframe.input_index("tau")
-    geometric = {
-        k: float(B[airframe.state_index(s), j])
-        for k, s in (("x_tau", "u"), ("z_tau", "w"), ("m_tau", "q"))
-    }
-    for k, s in (("x_tau", "u"), ("z_tau", "w"), ("m_tau", "q")):
-        B[airframe.state_index(s), j] = measured[k]
-    return airframe.with_matrices(
-        B=B,
-        condition={
-            "thrust_derivatives_geometric": geometric,
-            "thrust_derivatives": {k: float(measured[k]) for k in geometric},
-        },
-    )
-
-
-def with_normal_acceleration(model: LinearModel, op, *, dg_dh: float = 0.0) -> LinearModel:
-    """Add the output ``az``: specific force along body z at the c.g. [ft/s², down positive].
-
-    In body axes ``ẇ = Z/m + g cos θ cos φ + q U − p V``, so the specific force an
-    accelerometer measures (JSBSim's ``forces/fbz-total-lbs`` over mass) is, perturbed about
-    wings-level trim, ``az = ẇ − Ue q + g sin θe θ − cos θe Δg``. Its C row is the model's
-    *final* ``ẇ`` row — every column, the height and thrust ones included — less the kinematic
-    term ``Ue q``, the attitude-gravity term and, in the height column, the gravity gradient
-    ``cos θe ∂g/∂h`` (``dg_dh`` [1/s²]; the rest of ``z_h`` is aerodynamic: thinner air, less
-    lift). Its D row is ``ẇ``'s B row. Build it after every augmentation that touches A.
-    """
-    iw = model.state_index("w")
-    c = model.A[iw].copy()
-    c[model.state_index("q")] -= op.Ue
-    c[model.state_index("theta")] = 0.0  # θ enters ẇ through gravity only
-    if "psi" in model.states:  # ψ through the Coriolis acceleration only (6-DoF models)
-        c[model.state_index("psi")] = 0.0
-    if "h" in model.states:
-        c[model.state_index("h")] -= math.cos(op.theta_e) * dg_dh
-    d = model.B[iw].copy()
-    return add_output(model, "az", c, d, unit="ft/s^2")
-
-
-#: Height step for the density/gravity-gradient derivatives [ft]: the atmosphere is smooth in
-#: h (exponential-like density), so a central difference over ±5 ft is exact to ~1e-8 and
-#: far above rounding (forces change by ~1e-4 relative).
-HEIGHT_STEP_FT = 5.0
-#: Relative velocity step for the thrust sensitivities (as the linearisation uses).
-VELOCITY_STEP_REL = 1e-4
-
-
-def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, float]:
-    """Sensitivities JSBSim has that Cook's model leaves out, by central differences at trim.
-
-    * ``x_h, z_h, m_h``: ∂(u̇, ẇ, q̇)/∂h [1/s², 1/s², rad/(ft·s²)] — the density and gravity
-      gradients. Cook's height is a pure integrator; in JSBSim a climb thins the air, which
-      couples h back into the phugoid (on the A4 at M0.7 the phugoid frequency moves by 12 %
-      and a doublet's u and h responses are 7.5 % and 11 % off without it).
-    * ``T_u, T_w, T_h``: ∂(total thrust)/∂(u, w, h) at fixed throttle and spool speed [lbf per
-      ft/s or ft], so the linear model's thrust output is the *total* thrust perturbation that
-      JSBSim reports, not only the throttle-driven lag state τ.
-    * ``g_h``: ∂g/∂h [1/s²], the gravity gradient alone (about −2g/R), which an accelerometer
-      does not feel: :func:`with_normal_acceleration` takes it out of ``z_h``.
-    * with ``lateral``: ``y_h, l_h, n_h`` too, ∂(v̇, ṗ, ṙ)/∂h (a propeller's torque thins
-      with the air).
-    """
-    from linval.nonlinear.lateral import _ACC6, _ROW
-    from linval.nonlinear.linearize import _ACC, TrimSnapshot, ensure_at_trim
-
-    ensure_at_trim(session, op)
-    snap = TrimSnapshot(session, _ACC6 if lateral else _ACC)
-    rows = (
-        {
-            k: _ROW[s]
-            for k, s in (
-                ("x_h", "u"),
-                ("z_h", "w"),
-                ("m_h", "q"),
-                ("y_h", "v"),
-                ("l_h", "p"),
-                ("n_h", "r"),
-            )
-        }
-        if lateral
-        else {"x_h": 0, "z_h": 1, "m_h": 2}
-    )
-    thrust_nodes = [
-        session.node(f"propulsion/engine[{i}]/thrust-lbs") for i in range(session.n_engines)
-    ]
-    gravity = session.node("accelerations/gravity-ft_sec2")
-
-    def both(offsets):
-        acc = snap.evaluate(offsets)
-        return acc, sum(n.get_double_value() for n in thrust_nodes)
-
-    out: dict[str, float] = {}
-    try:
-        dv = VELOCITY_STEP_REL * op.V0
-        for state, ic, step in (
-            ("h", "ic/h-sl-ft", HEIGHT_STEP_FT),
-            ("u", "ic/u-fps", dv),
-            ("w", "ic/w-fps", dv),
-        ):
-            ap, tp = both({ic: step})
-            gp = gravity.get_double_value()
-            am, tm = both({ic: -step})
-            if state == "h":
-                dacc = (ap - am) / (2 * step)
-                out.update({k: float(dacc[i]) for k, i in rows.items()})
-                out["g_h"] = float((gp - gravity.get_double_value()) / (2 * step))
-            out[f"T_{state}"] = float((tp - tm) / (2 * step))
-    finally:
-        snap.restore()
-    return out
-
-
-def with_atmosphere_coupling(model: LinearModel, coupling: Mapping[str, float]) -> LinearModel:
-    """Put the height column (x_h, z_h, m_h) into A and the speed/height terms into ``tau``."""
-    A, C = model.A, model.C
-    ih = model.state_index("h")
-    for row, key in (
-        ("u", "x_h"),
-        ("w", "z_h"),
-        ("q", "m_h"),
-        ("v", "y_h"),
-        ("p", "l_h"),
-        ("r", "n_h"),
-    ):
-        if key in coupling and row in model.states:
-            A[model.state_index(row), ih] = coupling[key]
-    if "tau" in model.outputs:
-        it = model.output_index("tau")
-        for st in ("u", "w", "h"):
-            C[it, model.state_index(st)] += coupling[f"T_{st}"]
-    return model.with_matrices(A=A, C=C, condition={"atmosphere_coupling": dict(coupling)})
-
-
-@dataclass(frozen=True, eq=False)
 class ValidationResult:
     """One case: the comparison, both responses, the condition's model and what happened."""
 
@@ -342,7 +90,7 @@ class ValidationResult:
     nonlinear: Response
     linear: Response
     event: Mapping[str, Any] | None = None
-    decomposition: Any = None  # linval.decompose.Decomposition, with --decompose
+    decomposition: Any = None  # linval.validation.decompose.Decomposition, with --decompose
 
     @property
     def passed(self) -> bool:
@@ -560,8 +308,8 @@ class Validator:
             if "p" in cm.model.states:  # already of both axes (a propeller's torque)
                 return cm
             s = self.analysis_session(condition.aircraft)  # fresh, as prepare() explains
-            lateral = axes.lateral_validation_model(s, self._trim(s, condition))
-            model = axes.with_lateral(cm.model, lateral)
+            lateral = lateral_validation_model(s, self._trim(s, condition))
+            model = with_lateral(cm.model, lateral)
             self._models[key] = ConditionModel(cm.op, cm.airframe, model, cm.engine, modes(model))
         return self._models[key]
 
@@ -569,6 +317,23 @@ class Validator:
         from linval.nonlinear.trim import trim
 
         return trim(session, condition)
+
+    def check_flight(self, condition: Any, manoeuvre: Manoeuvre, *, note: str = "") -> None:
+        """:func:`~linval.inputs.check_at_trim` for a case: at the flight session's trim, with
+        the elevator and lateral surface travel measured there (cached per condition)."""
+        op = self._flight_trim(condition)
+        rng = None
+        if "eta" in manoeuvre.inputs:
+            from linval.nonlinear.fly import elevator_map
+
+            rng = elevator_map(self.session(condition.aircraft), op).range_rad
+        surfaces = {}
+        for inp in ("xi", "zeta"):
+            if inp in manoeuvre.inputs:
+                from linval.nonlinear.fly import lateral_surface_travel
+
+                surfaces[inp] = lateral_surface_travel(self.session(condition.aircraft), op, inp)
+        check_at_trim(manoeuvre, op, dt=self.dt, elevator_range=rng, note=note, surfaces=surfaces)
 
     def _flight_trim(self, condition):
         """The trim in the flight session (cached); it must equal the analysis trim."""
@@ -680,10 +445,10 @@ class Validator:
             A linear model (file) to validate instead of linval's own linearisation.
         decompose : bool
             Also split the error into its nonlinear, model and integration parts
-            (:mod:`linval.decompose`: four more flights and one at dt/2).
+            (:mod:`linval.validation.decompose`: four more flights and one at dt/2).
         model_threshold : float, optional
             Fraction of a channel's linear peak above which its model part is diagnosed
-            "model" (default :data:`linval.decompose.MODEL_ERROR_FRACTION`).
+            "model" (default :data:`linval.validation.decompose.MODEL_ERROR_FRACTION`).
         report_modes : bool
             Also estimate the modes the tolerance reports but does not judge (see
             :func:`linval.judge.compare.compare`; campaign cases do not).
@@ -716,15 +481,14 @@ class Validator:
         model_threshold,
         report_modes=True,
     ) -> ValidationResult:
-        from linval.decompose import check_threshold
-        from linval.inputs import check_flight, mirrored
+        from linval.inputs import mirrored
+        from linval.validation.decompose import check_threshold
 
         threshold = check_threshold(model_threshold)
         cm = self.prepare(condition, model, axis=axes.axis_of(manoeuvre.inputs))
-        check_flight(self, condition, manoeuvre)  # the travel left at this trim, before flying
+        self.check_flight(condition, manoeuvre)  # the travel left at this trim, before flying
         if decompose:
-            check_flight(
-                self,
+            self.check_flight(
                 condition,
                 mirrored(manoeuvre),
                 note="the decomposition also flies the input at the opposite sign",
@@ -803,7 +567,7 @@ class Validator:
         self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model, threshold: float
     ):
         """The error of ``result`` (flown at ``manoeuvre``) split into its parts."""
-        from linval.decompose import Decomposition, error_model, parts_and_signals, worst
+        from linval.validation.decompose import Decomposition, error_model, parts_and_signals, worst
 
         chans = [r.name for r in result.comparison.channels]
         flights = {1.0: (result.nonlinear, result.linear)}
@@ -897,12 +661,12 @@ class Validator:
         """Amplitude sweep of one input shape: errors, validity limits, small-amplitude slope.
 
         With ``decompose`` (default) the error is split at the two smallest amplitudes
-        (:func:`linval.sweep.sweep`): model errors are flagged and the validity limits judge
+        (:func:`linval.validation.sweep.sweep`): model errors are flagged and the validity limits judge
         the nonlinear part alone. ``result.meta["flights"]`` counts the JSBSim flights flown
         (baselines included).
         """
-        from linval.inputs import check_flight, sweep_amplitudes
-        from linval.sweep import sweep
+        from linval.inputs import sweep_amplitudes
+        from linval.validation.sweep import sweep
 
         inp = canonical_input(input)
         amplitudes = sweep_amplitudes(amplitudes, inp)
@@ -924,7 +688,7 @@ class Validator:
             )
 
         for a in {max(amplitudes), min(amplitudes)}:  # bisection stays between grid points
-            check_flight(self, condition, manoeuvre(a))
+            self.check_flight(condition, manoeuvre(a))
 
         def evaluate(a: float, validator: Validator = self) -> Comparison:
             r = validator.validate(
@@ -950,87 +714,6 @@ class Validator:
         )
         res.meta["flights"] = self.flights + fine.flights - before
         return res
-
-
-#: Names a user's model may use: states, inputs and outputs (with their units).
-MODEL_STATES = (
-    "u",
-    "w",
-    "alpha",
-    "q",
-    "theta",
-    "h",
-    "tau",
-    "v",
-    "beta",
-    "p",
-    "r",
-    "phi",
-    "psi",
-    "phi_dot",
-    "psi_dot",
-)
-MODEL_INPUTS = ("eta", "epsilon", "xi", "zeta")
-#: Outputs a user's model may have: every channel linval records, either axis.
-MODEL_OUTPUTS = axes.CHANNELS["longitudinal"] + axes.CHANNELS["lateral"]
-
-
-def user_condition_model(base: ConditionModel, model: str | LinearModel) -> ConditionModel:
-    """A :class:`ConditionModel` whose linear model is the user's, at linval's trim.
-
-    The file is a ``linval tf`` model file (matrices or a derivative table). States and inputs
-    use linval's names (:data:`MODEL_STATES`: ``w`` or ``alpha`` [rad], ``tau`` [lbf];
-    :data:`MODEL_INPUTS`: ``eta``, ``xi``, ``zeta`` [rad], ``epsilon`` [throttle fraction]);
-    outputs are matched by name against :data:`MODEL_OUTPUTS` (either axis; a lateral model
-    such as a ``[laplace]`` file in beta, phi, psi with rates p, r is validated with aileron
-    or rudder inputs). The trim, and the engine fit shown beside it, stay
-    linval's: what is judged is the user's model of the perturbations about that trim.
-    """
-    from linval.errors import ModelError, unknown
-    from linval.linear.modelfile import load_model
-
-    source = None
-    if not isinstance(model, LinearModel):
-        source = str(model)
-        model = load_model(model)
-    for kind, names, valid in (
-        ("state", model.states, MODEL_STATES),
-        ("input", model.inputs, MODEL_INPUTS),
-        ("output", model.outputs, MODEL_OUTPUTS),
-    ):
-        for n in names:
-            if n not in valid:
-                raise ModelError(
-                    source,
-                    f"model.{kind}s",
-                    f"{unknown(kind, n, valid)}; linval's {kind}s are {', '.join(valid)}",
-                )
-    if not set(model.outputs) & set(MODEL_OUTPUTS):
-        raise ModelError(
-            source, "model.outputs", f"no output linval records (valid: {', '.join(MODEL_OUTPUTS)})"
-        )
-    return ConditionModel(
-        base.op,
-        base.airframe,
-        model,
-        base.engine,
-        modes(model),
-        source=source or model.name or "user model",
-    )
-
-
-def check_model_inputs(cm: ConditionModel, manoeuvre: Manoeuvre) -> None:
-    """Refuse a manoeuvre that drives an input the linear model does not have."""
-    from linval.errors import ModelError
-
-    missing = [i for i in manoeuvre.inputs if i not in cm.model.inputs]
-    if missing:
-        raise ModelError(
-            cm.source,
-            "model.inputs",
-            f"no input {missing[0]!r} for this "
-            f"manoeuvre (the model's inputs: {', '.join(cm.model.inputs)})",
-        )
 
 
 class _AllChannels:
@@ -1101,17 +784,6 @@ def _input_end(manoeuvre: Manoeuvre) -> float | None:
     return max(ends) if ends else None
 
 
-# -- the campaign runner -----------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class CaseOutcome:
-    """What a campaign stores for one case (see :mod:`linval.campaign`)."""
-
-    status: str  # "ok" | "failed" | "out-of-envelope"
-    summary: dict[str, Any]
-    histories: Response | None
-    error: str | None
-
-
 @functools.lru_cache(maxsize=1024)
 def _condition_key(condition) -> str:
     """The cache key of a (frozen, hashable) flight condition: its canonical JSON, computed
@@ -1121,183 +793,12 @@ def _condition_key(condition) -> str:
     return json.dumps(condition.to_dict(), sort_keys=True)
 
 
-def condition_from_case(case: Mapping[str, Any]):
-    """The :class:`FlightCondition` of a campaign case dict."""
-    from linval.condition import FlightCondition
-
-    cond = {k: v for k, v in dict(case.get("condition", {})).items() if v is not None}
-    return FlightCondition(aircraft=str(case["aircraft"]), **cond)
-
-
-def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
-    """Run one campaign case; never raises for a case's own failure.
-
-    ``cache`` is the worker's dict: the :class:`Validator` lives in it across cases.
-    """
-    v = cache.get("validator")
-    if v is None or (case.get("dt") and abs(v.dt - float(case["dt"])) > 1e-12):
-        v = cache["validator"] = Validator(dt=case.get("dt"))
-    try:
-        condition = condition_from_case(case)
-        kind = case.get("kind", "validate")
-        if kind == "sweep":
-            return _run_sweep_case(v, condition, case)
-        if kind == "frequency":
-            from linval.frequency import run_frequency_case
-
-            return run_frequency_case(v, condition, case)
-        m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
-        # the record keeps the verdict; the report estimates every mode from the histories
-        r = v.validate(
-            condition,
-            m,
-            tolerance=case.get("tolerance"),
-            case=case,
-            model=_case_model(case),
-            report_modes=False,
-        )
-    except LinvalError as exc:
-        return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
-    except Exception as exc:  # a bug or a JSBSim exception: record it, keep the campaign going
-        tb = traceback.format_exc(limit=3)
-        return CaseOutcome(
-            "failed", {"error_type": type(exc).__name__}, None, f"{type(exc).__name__}: {exc}\n{tb}"
-        )
-    summary = _case_summary(r)
-    hist = _histories(r)
-    if r.event:
-        return CaseOutcome(
-            "out-of-envelope",
-            summary,
-            hist,
-            f"{r.event['kind']} at t = {r.event['time']:.2f} s: {r.event.get('message', '')}",
-        )
-    return CaseOutcome("ok", summary, hist, None)
-
-
-def _case_model(case: Mapping[str, Any]) -> str | None:
-    """The user's model file of a campaign case, if it names one."""
-    m = case.get("model")
-    return str(m["file"]) if isinstance(m, Mapping) else (str(m) if m else None)
-
-
-def _case_summary(r: ValidationResult) -> dict[str, Any]:
-    d: dict[str, Any] = {"pass": bool(r.passed)}
-    worst, worst_margin = None, -1.0
-    d["test"] = r.comparison.test
-    d["verdict"] = r.comparison.verdict
-    for ch in r.comparison.channels:
-        m = ch.metrics
-        for key in (
-            "peak_error",
-            "t_peak_error",
-            "rms_error",
-            "fit_percent",
-            "tic",
-            "peak_value_error",
-            "peak_time_error",
-        ):
-            d[f"{m.name}.{key}"] = _f(getattr(m, key))
-        d.update(ch.summary_fields())
-        if ch.tolerance is not None and ch.margin is not None:
-            if ch.margin > worst_margin:
-                worst, worst_margin = m.name, ch.margin
-    d["worst_channel"] = worst
-    d["worst_margin"] = _f(worst_margin)
-    d.update(r.condition_model.summary())
-    if r.condition_model.source:
-        d["model_file"] = r.condition_model.source
-    return d
-
-
-def _histories(r: ValidationResult) -> Response:
-    nl, lin = r.nonlinear, r.linear
-    names, units, rows = [], [], []
-    for ch in r.comparison.channels:
-        for tag, resp in (("nonlinear", nl), ("linear", lin)):
-            names.append(f"{tag}.{ch.name}")
-            units.append(resp.unit(ch.name))
-            rows.append(resp[ch.name])
-    from linval.manoeuvres import INPUTS
-
-    for inp in INPUTS:
-        if inp in nl:
-            names.append(f"input.{inp}")
-            units.append(nl.unit(inp))
-            rows.append(nl[inp])
-    return Response(nl.time, np.array(rows), tuple(names), tuple(units), "case")
-
-
-def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOutcome:
-    from linval.sweep import geometric_grid
-
-    man = dict(case["manoeuvre"])
-    sw = dict(case.get("sweep") or {})
-    amps = sw.get("amplitudes")
-    if isinstance(amps, Mapping):
-        amps = geometric_grid(
-            float(amps["min"]),
-            float(amps["max"]),
-            int(amps.get("n", 6)),
-            bool(sw.get("both_signs", True)),
-        )
-    elif amps is None:
-        inp = canonical_input(man.get("input", "eta"))
-        amps = default_amplitudes(inp, bool(sw.get("both_signs", True)))
-    res = v.sweep(
-        condition,
-        man.get("input", "eta"),
-        man.get("shape", "doublet"),
-        amps,
-        start=float(man.get("start", DEFAULT_START)),
-        width=man.get("width"),
-        duration=case.get("duration"),
-        tolerance=case.get("tolerance"),
-        model=_case_model(case),
-    )
-    d: dict[str, Any] = {}
-    for ch in res.channels:
-        lim = res.limits[ch]
-        d[f"{ch}.validity_limit"] = _f(lim.limit)
-        d[f"{ch}.limit_bound"] = f"{lim.bound_positive}/{lim.bound_negative}"
-        d[f"{ch}.slope"] = _f(res.slope[ch])
-        d[f"{ch}.slope_relative"] = _f(res.slope_relative[ch])
-        d[f"{ch}.model_error_percent"] = _f(res.model_error_percent.get(ch))
-        d[f"{ch}.model_error"] = res.model_error.get(ch)
-    limits = [res.limits[c].limit for c in res.channels if res.limits[c].limit is not None]
-    d["validity_limit"] = min(limits) if limits else None
-    d["model_error_channels"] = ",".join(c for c in res.channels if res.model_error.get(c))
-    d["flights"] = res.meta.get("flights")
-    d.update(v.prepare(condition).summary())
-    return CaseOutcome("ok", d, None, None)
-
-
-def default_amplitudes(input: str, both_signs: bool = True) -> list[float]:
-    """The default sweep grid: elevator, aileron and rudder 0.02°…5°, throttle 0.002…0.3
-    (8 points each sign)."""
-    inp = canonical_input(input)
-    angle = (math.radians(0.02), math.radians(5.0))
-    lo, hi = {"eta": angle, "xi": angle, "zeta": angle, "epsilon": (0.002, 0.3)}[inp]
-    from linval.sweep import geometric_grid
-
-    return geometric_grid(lo, hi, 8, both_signs)
-
-
-def _f(x):
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
 __all__ = [
     "CHANNELS",
     "G0",
-    "CaseOutcome",
     "ConditionModel",
     "ValidationResult",
     "Validator",
     "manoeuvre_from_spec",
-    "run_case",
     "with_normal_acceleration",
 ]

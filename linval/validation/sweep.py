@@ -27,8 +27,13 @@ from typing import Any
 import numpy as np
 
 from linval.errors import EnvelopeError, LinvalError
+from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.judge.compare import Comparison
-from linval.judge.tolerance import ToleranceSet, get_tolerance
+from linval.judge.tolerance import (
+    ToleranceSet,
+    get_tolerance,
+)
+from linval.manoeuvres import canonical_input
 
 #: Bisection stops when the bracket is this tight, relative to the amplitude [-].
 LIMIT_RTOL = 0.02
@@ -282,7 +287,7 @@ def sweep(
       instead of 36.
 
     With ``refined`` (``refined(a)``: the flight at ``a`` with half the time step, recorded
-    on the same grid), the error is decomposed (:mod:`linval.decompose`) from the smallest
+    on the same grid), the error is decomposed (:mod:`linval.validation.decompose`) from the smallest
     magnitude flown at both signs and ``+a`` at dt/2: each channel's model error
     at the smallest amplitude is flagged above ``model_threshold`` of its linear peak, and the
     validity limits judge the nonlinear part alone — the limit of small-perturbation theory,
@@ -303,7 +308,7 @@ def sweep(
     dense : bool
         Fly the whole grid (see above).
     """
-    from linval.decompose import check_threshold
+    from linval.validation.decompose import check_threshold
 
     tol = get_tolerance(tolerance)
     threshold = check_threshold(model_threshold)
@@ -389,12 +394,12 @@ def _model_check(
     amplitude the cubic term is negligible (0.02° of elevator: 1e-5 of the model part it could
     be mistaken for), so no second amplitude is flown to separate it.
 
-    Returns the :class:`~linval.decompose.ErrorModel`, the model part at the smallest
+    Returns the :class:`~linval.validation.decompose.ErrorModel`, the model part at the smallest
     amplitude in % of the linear peak, and whether it exceeds ``threshold`` — or
     ``(None, {}, {})`` when no magnitude is flown at both signs or one of the flights leaves
     the envelope (a decomposition needs the linear regime).
     """
-    from linval.decompose import error_model
+    from linval.validation.decompose import error_model
 
     mags = sorted({abs(a) for a in amplitudes if a > 0 and -a in amplitudes})
     if not mags:
@@ -602,3 +607,69 @@ def _nan_none(v):
     if isinstance(v, list):
         return [_nan_none(x) for x in v]
     return None if (isinstance(v, float) and not math.isfinite(v)) else v
+
+
+def default_amplitudes(input: str, both_signs: bool = True) -> list[float]:
+    """The default sweep grid: elevator, aileron and rudder 0.02°…5°, throttle 0.002…0.3
+    (8 points each sign)."""
+    inp = canonical_input(input)
+    angle = (math.radians(0.02), math.radians(5.0))
+    lo, hi = {"eta": angle, "xi": angle, "zeta": angle, "epsilon": (0.002, 0.3)}[inp]
+    from linval.validation.sweep import geometric_grid
+
+    return geometric_grid(lo, hi, 8, both_signs)
+
+
+def limit_from_margins(
+    amplitudes: Sequence[float], margins: Sequence[float | None]
+) -> tuple[float | None, str]:
+    """The validity limit interpolated from per-amplitude margins (≤ 1 passes).
+
+    Between the largest passing and the smallest failing magnitude the crossing of margin 1 is
+    interpolated in log-log (the error grows like a power of the amplitude).
+
+    Returns
+    -------
+    (limit, bound)
+        ``limit`` [input unit] and ``"within"``, ``"above"`` (every amplitude passed: at least
+        the largest), ``"below"`` (even the smallest failed: less than it) or ``"none"``.
+    """
+    pts = sorted(
+        (abs(a), m)
+        for a, m in zip(amplitudes, margins, strict=True)
+        if m is not None and math.isfinite(m) and a != 0
+    )
+    if not pts:
+        return None, "none"
+    a = np.array([p[0] for p in pts])
+    m = np.array([p[1] for p in pts])
+    fail = np.nonzero(m > 1.0)[0]
+    if fail.size == 0:
+        return float(a[-1]), "above"
+    j = int(fail[0])
+    if j == 0:
+        return float(a[0]), "below"
+    a0, a1, m0, m1 = a[j - 1], a[j], max(m[j - 1], 1e-300), m[j]
+    if a1 == a0 or m0 <= 0:
+        return float(a0), "within"
+    x = math.log(a0) + (math.log(a1) - math.log(a0)) * (0 - math.log(m0)) / (
+        math.log(m1) - math.log(m0)
+    )
+    return float(math.exp(x)), "within"
+
+
+def fit_slope(amplitudes: Sequence[float], errors: Sequence[float], points: int = 3) -> float:
+    """Log-log slope of peak error against |amplitude| over the smallest ``points`` magnitudes
+    (both signs pooled); NaN with fewer than two distinct magnitudes."""
+    pts = sorted(
+        (abs(a), e)
+        for a, e in zip(amplitudes, errors, strict=True)
+        if a != 0 and e is not None and math.isfinite(e) and e > 0
+    )
+    mags = sorted({p[0] for p in pts})[:points]
+    sel = [p for p in pts if p[0] in mags]
+    if len(mags) < 2:
+        return math.nan
+    x = np.log([p[0] for p in sel])
+    y = np.log([p[1] for p in sel])
+    return float(np.polyfit(x, y, 1)[0])

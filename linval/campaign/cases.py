@@ -1,0 +1,296 @@
+"""linval.campaign.cases: TODO docstring."""
+
+from __future__ import annotations
+
+import math
+import traceback
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from linval.errors import LinvalError
+from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
+from linval.manoeuvres import (
+    canonical_input,
+)
+from linval.response import Response
+from linval.validation.frequency import (
+    _finite,
+    _frequency_histories,
+    amplitude_study,
+    band_width_decades,
+    run_frequency,
+    sweep_amplitudes,
+)
+from linval.validation.sweep import default_amplitudes
+from linval.validation.validator import ValidationResult, Validator, manoeuvre_from_spec
+
+
+# -- the campaign runner -----------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class CaseOutcome:
+    """What a campaign stores for one case (see :mod:`linval.campaign`)."""
+
+    status: str  # "ok" | "failed" | "out-of-envelope"
+    summary: dict[str, Any]
+    histories: Response | None
+    error: str | None
+
+
+def condition_from_case(case: Mapping[str, Any]):
+    """The :class:`FlightCondition` of a campaign case dict."""
+    from linval.condition import FlightCondition
+
+    cond = {k: v for k, v in dict(case.get("condition", {})).items() if v is not None}
+    return FlightCondition(aircraft=str(case["aircraft"]), **cond)
+
+
+def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
+    """Run one campaign case; never raises for a case's own failure.
+
+    ``cache`` is the worker's dict: the :class:`Validator` lives in it across cases.
+    """
+    v = cache.get("validator")
+    if v is None or (case.get("dt") and abs(v.dt - float(case["dt"])) > 1e-12):
+        v = cache["validator"] = Validator(dt=case.get("dt"))
+    try:
+        condition = condition_from_case(case)
+        kind = case.get("kind", "validate")
+        if kind == "sweep":
+            return _run_sweep_case(v, condition, case)
+        if kind == "frequency":
+            pass
+
+            return run_frequency_case(v, condition, case)
+        m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
+        # the record keeps the verdict; the report estimates every mode from the histories
+        r = v.validate(
+            condition,
+            m,
+            tolerance=case.get("tolerance"),
+            case=case,
+            model=_case_model(case),
+            report_modes=False,
+        )
+    except LinvalError as exc:
+        return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
+    except Exception as exc:  # a bug or a JSBSim exception: record it, keep the campaign going
+        tb = traceback.format_exc(limit=3)
+        return CaseOutcome(
+            "failed", {"error_type": type(exc).__name__}, None, f"{type(exc).__name__}: {exc}\n{tb}"
+        )
+    summary = _case_summary(r)
+    hist = _histories(r)
+    if r.event:
+        return CaseOutcome(
+            "out-of-envelope",
+            summary,
+            hist,
+            f"{r.event['kind']} at t = {r.event['time']:.2f} s: {r.event.get('message', '')}",
+        )
+    return CaseOutcome("ok", summary, hist, None)
+
+
+def _case_model(case: Mapping[str, Any]) -> str | None:
+    """The user's model file of a campaign case, if it names one."""
+    m = case.get("model")
+    return str(m["file"]) if isinstance(m, Mapping) else (str(m) if m else None)
+
+
+def _case_summary(r: ValidationResult) -> dict[str, Any]:
+    d: dict[str, Any] = {"pass": bool(r.passed)}
+    worst, worst_margin = None, -1.0
+    d["test"] = r.comparison.test
+    d["verdict"] = r.comparison.verdict
+    for ch in r.comparison.channels:
+        m = ch.metrics
+        for key in (
+            "peak_error",
+            "t_peak_error",
+            "rms_error",
+            "fit_percent",
+            "tic",
+            "peak_value_error",
+            "peak_time_error",
+        ):
+            d[f"{m.name}.{key}"] = _f(getattr(m, key))
+        d.update(ch.summary_fields())
+        if ch.tolerance is not None and ch.margin is not None:
+            if ch.margin > worst_margin:
+                worst, worst_margin = m.name, ch.margin
+    d["worst_channel"] = worst
+    d["worst_margin"] = _f(worst_margin)
+    d.update(r.condition_model.summary())
+    if r.condition_model.source:
+        d["model_file"] = r.condition_model.source
+    return d
+
+
+def _histories(r: ValidationResult) -> Response:
+    nl, lin = r.nonlinear, r.linear
+    names, units, rows = [], [], []
+    for ch in r.comparison.channels:
+        for tag, resp in (("nonlinear", nl), ("linear", lin)):
+            names.append(f"{tag}.{ch.name}")
+            units.append(resp.unit(ch.name))
+            rows.append(resp[ch.name])
+    from linval.manoeuvres import INPUTS
+
+    for inp in INPUTS:
+        if inp in nl:
+            names.append(f"input.{inp}")
+            units.append(nl.unit(inp))
+            rows.append(nl[inp])
+    return Response(nl.time, np.array(rows), tuple(names), tuple(units), "case")
+
+
+def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOutcome:
+    from linval.validation.sweep import geometric_grid
+
+    man = dict(case["manoeuvre"])
+    sw = dict(case.get("sweep") or {})
+    amps = sw.get("amplitudes")
+    if isinstance(amps, Mapping):
+        amps = geometric_grid(
+            float(amps["min"]),
+            float(amps["max"]),
+            int(amps.get("n", 6)),
+            bool(sw.get("both_signs", True)),
+        )
+    elif amps is None:
+        inp = canonical_input(man.get("input", "eta"))
+        amps = default_amplitudes(inp, bool(sw.get("both_signs", True)))
+    res = v.sweep(
+        condition,
+        man.get("input", "eta"),
+        man.get("shape", "doublet"),
+        amps,
+        start=float(man.get("start", DEFAULT_START)),
+        width=man.get("width"),
+        duration=case.get("duration"),
+        tolerance=case.get("tolerance"),
+        model=_case_model(case),
+    )
+    d: dict[str, Any] = {}
+    for ch in res.channels:
+        lim = res.limits[ch]
+        d[f"{ch}.validity_limit"] = _f(lim.limit)
+        d[f"{ch}.limit_bound"] = f"{lim.bound_positive}/{lim.bound_negative}"
+        d[f"{ch}.slope"] = _f(res.slope[ch])
+        d[f"{ch}.slope_relative"] = _f(res.slope_relative[ch])
+        d[f"{ch}.model_error_percent"] = _f(res.model_error_percent.get(ch))
+        d[f"{ch}.model_error"] = res.model_error.get(ch)
+    limits = [res.limits[c].limit for c in res.channels if res.limits[c].limit is not None]
+    d["validity_limit"] = min(limits) if limits else None
+    d["model_error_channels"] = ",".join(c for c in res.channels if res.model_error.get(c))
+    d["flights"] = res.meta.get("flights")
+    d.update(v.prepare(condition).summary())
+    return CaseOutcome("ok", d, None, None)
+
+
+def _f(x):
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def run_frequency_case(validator, condition, case: Mapping[str, Any]):
+    """Run one ``kind = "frequency"`` campaign case (from :func:`linval.validation.validator.run_case`).
+
+    Store columns, per analysed output ``o``: ``o.cost`` (J), ``o.estimator_cost``,
+    ``o.band_lo`` and ``o.band_hi`` [rad/s] (null without a band), ``o.band_decades``,
+    ``o.gain_error_sp_db`` (gain error at the short-period frequency [dB]), ``o.pass``; and
+    ``pass``, ``worst_cost``, the condition's trim and modes. The histories are JSBSim's and
+    the linear model's responses, as for a time-domain case. The campaign's time-domain
+    tolerance does not apply: the default :class:`FrequencyCriteria` judge.
+    """
+
+    m = dict(case["manoeuvre"])
+    inp = canonical_input(str(m.get("input", "eta")))
+    if case.get("sweep"):
+        return _run_frequency_sweep(validator, condition, case, inp)
+    amp = m.get("amplitude")
+    res = run_frequency(
+        validator,
+        condition,
+        inp,
+        None if amp is None else abs(float(amp)),
+        band=m.get("band"),
+        shape=str(m.get("shape", "chirp")),
+        duration=case.get("duration"),
+        case=case,
+    )
+    d: dict[str, Any] = {"pass": bool(res.passed)}
+    for r in res.responses:
+        d[f"{r.output}.cost"] = _finite(r.cost)
+        d[f"{r.output}.estimator_cost"] = _finite(r.estimator_cost)
+        d[f"{r.output}.band_lo"] = r.band[0] if r.band else None
+        d[f"{r.output}.band_hi"] = r.band[1] if r.band else None
+        d[f"{r.output}.band_decades"] = band_width_decades(r.band)
+        d[f"{r.output}.gain_error_sp_db"] = (
+            _finite(r.gain_error_at(res.short_period_wn)) if res.short_period_wn else None
+        )
+        d[f"{r.output}.pass"] = bool(r.passed)
+    costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
+    d["worst_cost"] = max(costs) if costs else None
+    d.update(validator.prepare(condition).summary())
+    hist = _frequency_histories(res, inp)
+    if res.event:
+        ev = res.event
+        return CaseOutcome(
+            "out-of-envelope",
+            d,
+            hist,
+            f"{ev['kind']} at t = {ev['time']:.2f} s: {ev.get('message', '')}",
+        )
+    return CaseOutcome("ok", d, hist, None)
+
+
+def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str):
+    """A sweep campaign's frequency case: every magnitude of the grid, smallest first.
+
+    Store columns per output ``o``: ``o.cost_smallest`` and ``o.cost_largest`` (J at the
+    smallest and the largest amplitude flown within the envelope),
+    ``o.band_decades_smallest`` / ``_largest``, and ``o.validity_limit``: the largest
+    amplitude up to which every amplitude flown passes (J ≤ max_cost), null if the smallest
+    fails; ``validity_limit``, the smallest of those.
+    """
+
+    m = dict(case["manoeuvre"])
+    amps = sweep_amplitudes(case["sweep"]["amplitudes"])
+    study = amplitude_study(
+        validator,
+        condition,
+        inp,
+        amps,
+        band=m.get("band"),
+        shape=str(m.get("shape", "chirp")),
+        duration=case.get("duration"),
+    )
+    flown = [r for r in study.results if r.responses]
+    d: dict[str, Any] = {
+        "pass": bool(flown) and all(r.passed for r in study.results),
+        "amplitudes_flown": len(flown),
+    }
+    limits = []
+    outs = [r.output for r in flown[0].responses] if flown else []
+    for o in outs:
+        J = [r.response(o).cost for r in flown]  # the amplitudes that stayed in the envelope
+        bands = [r.response(o).band for r in flown]
+        d[f"{o}.cost_smallest"] = _finite(J[0])
+        d[f"{o}.cost_largest"] = _finite(J[-1])
+        d[f"{o}.band_decades_smallest"] = band_width_decades(bands[0])
+        d[f"{o}.band_decades_largest"] = band_width_decades(bands[-1])
+        lim = None
+        for a, r in zip(study.amplitudes, study.results, strict=True):
+            if not r.responses or not r.response(o).passed:
+                break
+            lim = a
+        d[f"{o}.validity_limit"] = lim
+        limits.append(lim)
+    d["validity_limit"] = None if not limits or None in limits else min(limits)
+    d.update(validator.prepare(condition).summary())
+    return CaseOutcome("ok", d, None, None)
