@@ -1,6 +1,6 @@
 """What durable writes cost: the store's atomic write with and without fsync, side by side.
 
-``linval.campaign.store.atomic_write_bytes`` fsyncs the temporary file before its rename and
+``linval.campaign.durable.atomic_write_bytes`` fsyncs the temporary file before its rename and
 the directory after it (``cases/`` and ``histories/`` at most once a second). This writes the
 same 3 kB record N times into a ``cases/`` directory with the real ``os.fsync`` and with a
 no-op in its place, alternating rounds, and prints milliseconds per file and their ratio.
@@ -20,7 +20,7 @@ from pathlib import Path
 
 
 def main(argv=None) -> int:
-    from linval.campaign import store as st
+    from linval.campaign import durable as st
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--files", type=int, default=200)

@@ -49,7 +49,7 @@ NULLABLE = "the same, nullable columns (before)"
 
 def one_case(tmp: Path) -> tuple[dict, dict]:
     """(histories payload, record) of one real A4 case."""
-    from linval.campaign import store
+    from linval.campaign import histories as store
     from linval.campaign.worker import execute_case
 
     held: dict = {}
@@ -82,13 +82,13 @@ def main(argv=None) -> int:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from linval.campaign import store
+    from linval.campaign import durable, histories
     from linval.campaign.store import ResultStore, rows_to_table, summary_row
 
     with tempfile.TemporaryDirectory(prefix="linval-store-") as d:
         tmp = Path(d)
         payload, rec = one_case(tmp)
-        table_ = store._histories_table(payload)
+        table_ = histories._histories_table(payload)
         plain = dict(use_dictionary=False, write_statistics=False)
         encodings = {
             LINVALS: dict(compression="lz4", column_encoding="BYTE_STREAM_SPLIT"),
@@ -113,7 +113,7 @@ def main(argv=None) -> int:
 
             return write
 
-        data = store._histories_file_bytes(payload)
+        data = histories._histories_file_bytes(payload)
         variants = {name: writer(opts, name) for name, opts in encodings.items()}
         # before session 8 the columns were nullable: a definition level per value, and every
         # page copied once more
@@ -131,7 +131,7 @@ def main(argv=None) -> int:
 
         variants[NULLABLE] = nullable_write
         variants["the file as linval writes it (table, bytes)"] = lambda: (
-            store._histories_file_bytes(payload)
+            histories._histories_file_bytes(payload)
         )
         variants["its SHA-256"] = lambda: hashlib.sha256(data).hexdigest()
         hist = interleaved(variants, args.repeats)
@@ -165,7 +165,7 @@ def main(argv=None) -> int:
                 k: (v * (1 + i * 1e-3) if isinstance(v, float) else v)
                 for k, v in one["summary"].items()
             }
-            store.commit(s.stage_record(one, held))
+            durable.commit(s.stage_record(one, held))
         summary = rows_to_table([summary_row(r) for r in held.values()])
         text = [f.name for f in summary.schema if pa.types.is_string(f.type)]
         sizes.clear()

@@ -13,7 +13,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.campaign import load_campaign, read_histories, run_campaign
-from linval.campaign.store import hash_directory
+from linval.campaign.manifest import hash_directory
 
 pytest.importorskip("linval.validation.validator")
 

@@ -25,7 +25,7 @@ from test_campaign_fakes import campaign_file
 
 from linval import cli
 from linval.campaign import ResultStore, load_campaign, read_histories, run_campaign
-from linval.campaign.executor import STEAL_MIN
+from linval.campaign.local import STEAL_MIN
 from linval.campaign.progress import Progress
 from linval.errors import LinvalError
 

@@ -26,14 +26,13 @@ from test_campaign_fakes import campaign_file
 
 from linval import cli
 from linval.campaign import ResultStore, load_campaign, run_campaign
-from linval.campaign import executor as ex_mod
+from linval.campaign import dask as dask_mod
+from linval.campaign import run as ex_mod
 from linval.campaign import store as store_mod
-from linval.campaign.executor import (
-    DaskExecutor,
-    InfrastructureError,
-    default_timeout,
-)
+from linval.campaign.dask import DaskExecutor
+from linval.campaign.run import default_timeout
 from linval.campaign.verdict import case_verdict, count_verdicts
+from linval.campaign.worker import InfrastructureError
 from linval.errors import ConfigError, LinvalError
 
 TESTS = Path(__file__).resolve().parent
@@ -652,7 +651,7 @@ def test_dask_cluster_without_workers_is_said_once_then_ends(clean, tmp_path, mo
 
     from distributed import LocalCluster
 
-    monkeypatch.setattr(ex_mod, "DASK_NO_WORKERS_S", 3.0)
+    monkeypatch.setattr(dask_mod, "DASK_NO_WORKERS_S", 3.0)
     said = []
     with LocalCluster(
         n_workers=1,

@@ -19,8 +19,8 @@ import pytest
 
 from linval import cli
 from linval.campaign import ResultStore, campaign_from_mapping, load_campaign, run_campaign
-from linval.campaign import executor as ex_mod
-from linval.campaign.store import read_histories
+from linval.campaign import dask as ex_mod
+from linval.campaign.histories import read_histories
 from linval.errors import LinvalError
 
 TESTS = Path(__file__).resolve().parent

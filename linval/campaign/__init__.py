@@ -7,13 +7,10 @@
 See ``docs/campaigns.md`` for the file format and the results layout.
 """
 
-from linval.campaign.executor import (
-    DaskExecutor,
-    LocalExecutor,
-    RunResult,
-    default_workers,
-    run_campaign,
-)
+from linval.campaign.dask import DaskExecutor
+from linval.campaign.histories import read_histories
+from linval.campaign.local import LocalExecutor
+from linval.campaign.run import RunResult, run_campaign
 from linval.campaign.spec import (
     DEFAULT_RUNNER,
     Campaign,
@@ -22,7 +19,8 @@ from linval.campaign.spec import (
     case_id,
     load_campaign,
 )
-from linval.campaign.store import ResultStore, read_histories
+from linval.campaign.store import ResultStore
+from linval.campaign.worker import default_workers
 
 __all__ = [
     "DEFAULT_RUNNER",

@@ -34,7 +34,7 @@ with contextlib.suppress(Exception):
     import numpy as _np
 
     from linval._blas import single_thread
-    from linval.campaign.store import _histories_file_bytes
+    from linval.campaign.histories import _histories_file_bytes
 
     with single_thread():
         pass

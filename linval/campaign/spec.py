@@ -137,7 +137,7 @@ class Campaign:
         Cases that appeared more than once in the file (run once).
     timeout_s : float or None
         Time limit of each case [s] (``campaign.timeout_s``); ``None``: the default of
-        :func:`linval.campaign.executor.default_timeout`. Not part of the case ids.
+        :func:`linval.campaign.run.default_timeout`. Not part of the case ids.
     """
 
     name: str

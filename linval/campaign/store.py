@@ -18,25 +18,37 @@ history file.
 from __future__ import annotations
 
 import contextlib
-import functools
 import hashlib
 import json
 import math
 import os
 import platform
 import shutil
-import tempfile
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from linval.campaign.durable import (
+    _TMP_SUFFIX,
+    COMMIT_INTERVAL_S,
+    DamagedFile,
+    DamagedStoreError,
+    _lock_pid,
+    _pid_alive,
+    _short,
+    _syncfs,
+    atomic_write_batches,
+    atomic_write_bytes,
+    commit,
+    file_sha256,
+    fsync_dir,
+    stage_bytes,
+)
+from linval.campaign.histories import _canonical, _jsonable, _sorted_copy, stage_histories
 from linval.errors import LinvalError
 
 #: Statuses a runner can give a case (its results).
@@ -54,173 +66,8 @@ RECORD_KEYS = ("case_id", "status", "case")
 BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name", "tolerance_name")
 #: Columns after the axes and before the metrics.
 RESULT_COLUMNS = ("status", "error", "histories")
-_TMP_SUFFIX = ".tmp"
-#: Parquet compression of the histories files (see :func:`stage_histories`).
-HISTORIES_COMPRESSION = "lz4"
 #: Rows of summary.parquet built and written at a time (memory stays flat past this).
 ROWS_PER_GROUP = 1000
-
-
-# -- atomic writes ---------------------------------------------------------------------------
-def _umask() -> int:
-    """The process umask (read by setting and restoring it: there is no getter)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def _finish_tmp(tmp: str | Path) -> None:
-    """Give a temporary file the mode a plain ``open`` would (``mkstemp`` makes it 0600,
-    whatever the umask) and push its bytes to the disk before it is renamed."""
-    os.chmod(tmp, 0o666 & ~_umask())
-    fd = os.open(tmp, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-#: Least time between two fsyncs of one directory of case files [s]. A directory fsync costs
-#: 5-15 ms here (2 shared cores), several times a cheap case: the renames of ``cases/`` and
-#: ``histories/`` are made durable at most once a second and at the end of the run (a rename
-#: lost to a power cut loses that case's file, which ``--resume`` runs again: never a corrupt
-#: one, since every file is fsynced before its rename).
-DIR_SYNC_INTERVAL_S = 1.0
-_dir_synced: dict[str, float] = {}
-#: Least time between two commits of a run's finished cases [s] (:class:`Committer`): the
-#: cases that finish meanwhile share one sync, and the run's loop hands a case over without
-#: waking the committer's thread each time (on 2 busy cores, a sync and a wake-up per case were
-#: a quarter of the parent's CPU). A run killed outright loses at most this much of its last
-#: results, which ``--resume`` runs again.
-COMMIT_INTERVAL_S = 0.2
-
-
-def fsync_dir(path: Path, throttle: bool = False) -> None:
-    """Make a rename in directory ``path`` durable (no-op where directories cannot be opened).
-
-    With ``throttle``, skipped when the directory was synced less than
-    :data:`DIR_SYNC_INTERVAL_S` ago.
-    """
-    key = str(path)
-    now = time.monotonic()
-    if throttle and now - _dir_synced.get(key, -1e9) < DIR_SYNC_INTERVAL_S:
-        return
-    _dir_synced[key] = now
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover - Windows
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover - some file systems refuse fsync on a directory
-        pass
-    finally:
-        os.close(fd)
-
-
-def _replace(tmp: str, path: Path, synced: bool = False) -> None:
-    """Move a temporary file into place, its bytes on the disk first (``synced``: they are
-    already, by :func:`_syncfs`; only its mode is set)."""
-    if synced:
-        os.chmod(tmp, 0o666 & ~_umask())
-    else:
-        _finish_tmp(tmp)
-    os.replace(tmp, path)
-    fsync_dir(path.parent, throttle=path.parent.name in ("cases", "histories"))
-
-
-def _syncfs(path: Path) -> bool:
-    """Push every written byte of the file system holding ``path`` to the disk with one
-    ``syncfs`` call (Linux); False where there is none (each file is then fsynced)."""
-    global _SYNCFS
-    if _SYNCFS is None:
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            _SYNCFS = libc.syncfs if hasattr(libc, "syncfs") else False
-        except OSError:  # pragma: no cover - no C library to ask
-            _SYNCFS = False
-    if not _SYNCFS:
-        return False
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        return _SYNCFS(fd) == 0
-    finally:
-        os.close(fd)
-
-
-_SYNCFS = None
-
-
-def stage_bytes(path: Path, data: bytes) -> str:
-    """Write ``data`` to a temporary file beside ``path`` (not fsynced, not renamed); its
-    path. :func:`commit` (or :class:`Committer`) moves it into place."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return tmp
-
-
-def commit(staged: Iterable[tuple[str | Path, Path]], synced: bool = False) -> None:
-    """Make staged files durable and move them into place, in order: each temporary file is
-    fsynced (unless ``synced``: :func:`_syncfs` has put them on the disk), then renamed over
-    its final path (see :func:`fsync_dir` for the directory). A failure removes the
-    temporaries not yet moved and raises."""
-    staged, done = list(staged), 0
-    try:
-        for tmp, final in staged:
-            _replace(str(tmp), Path(final), synced=synced)
-            done += 1
-    except BaseException:
-        for tmp, _ in staged[done:]:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-        raise
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and :func:`os.replace` (the file is
-    fsynced before the rename and the directory after it; the mode follows the umask)."""
-    commit([(stage_bytes(path, data), Path(path))])
-
-
-def atomic_write_batches(path: Path, schema: pa.Schema, tables: Iterable[pa.Table]) -> None:
-    """Write a Parquet file one row group per table, atomically."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
-    os.close(fd)
-    try:
-        # dictionaries for the text columns (names, statuses: a few values many times) but
-        # not for the numbers, where pyarrow's try and fall back made the 160-case summary
-        # both slower to write (9.4 -> 6.1 ms) and larger (132 -> 119 kB). Snappy, pyarrow's
-        # default codec, which every Parquet reader has: each of a summary's ~180 column chunks
-        # paid zstd's set-up (benchmarks/store.py, 160 A4 records: zstd 7.5 ms, snappy 3.0 ms
-        # and 4 % larger)
-        text = [f.name for f in schema if pa.types.is_string(f.type)]
-        with pq.ParquetWriter(tmp, schema, compression="snappy", use_dictionary=text) as writer:
-            for table in tables:
-                writer.write_table(table)
-        _replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def file_sha256(path: Path) -> str:
-    """SHA-256 of a file's bytes (hex)."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
@@ -231,178 +78,6 @@ def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
     """
     body = {k: v for k, v in record.items() if k != "checksum"}
     return hashlib.sha256(_canonical(body if parsed else _jsonable(body)).encode()).hexdigest()
-
-
-def _canonical(obj: Any) -> str:
-    """Canonical JSON of plain JSON types: sorted keys, no spaces, NaN kept."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
-
-
-# -- histories -------------------------------------------------------------------------------
-def histories_payload(response: Any) -> dict[str, Any]:
-    """A picklable, plain form of a :class:`linval.response.Response` (for Dask transfer)."""
-    return {
-        "time": np.asarray(response.time, dtype=float),
-        "values": np.asarray(response.values, dtype=float),
-        "names": list(response.names),
-        "units": list(response.units),
-        "source": str(getattr(response, "source", "")),
-        "meta": _jsonable(dict(getattr(response, "meta", {}) or {})),
-    }
-
-
-def _float64_array(values: Any) -> pa.Array:
-    """A float64 Arrow array over ``values``' own buffer (zero-copy; NaN stays a value).
-
-    ``pa.array(ndarray)`` imports pandas to ask whether the input is a pandas object: 0.3 s
-    of every campaign worker's first case, for a library the workers never use.
-    """
-    a = np.ascontiguousarray(values, dtype=np.float64).ravel()
-    return pa.Array.from_buffers(pa.float64(), a.size, [None, pa.py_buffer(a)])
-
-
-def write_histories(path: Path, payload: Mapping[str, Any]) -> str:
-    """Write one case's time histories: column ``time`` [s] then one column per signal.
-
-    Returns
-    -------
-    str
-        SHA-256 of the file written (stored in the case record: ``histories_sha256``).
-    """
-    tmp, sha = stage_histories(path, payload)
-    commit([(tmp, Path(path))])
-    return sha
-
-
-def _histories_table(payload: Mapping[str, Any]) -> pa.Table:
-    names, units = payload["names"], payload["units"]
-    if len(names) != len(units) or len(names) != len(payload["values"]):
-        raise ValueError(
-            f"histories: {len(names)} names, {len(units)} units and {len(payload['values'])} rows"
-        )
-    schema = _histories_schema(
-        tuple(map(str, names)),
-        tuple(map(str, units)),
-        str(payload.get("source", "")),
-        json.dumps(payload.get("meta", {}), sort_keys=True, default=str),
-    )
-    arrays = [_float64_array(payload["time"])] + [_float64_array(row) for row in payload["values"]]
-    return pa.Table.from_arrays(arrays, schema=schema)
-
-
-@functools.lru_cache(maxsize=64)
-def _histories_schema(
-    names: tuple[str, ...], units: tuple[str, ...], source: str, meta: str
-) -> pa.Schema:
-    """The schema of a histories file (cached: a campaign's cases share a few; building it
-    was a sixth of a case's histories file).
-
-    The columns are declared non-nullable (Parquet "required"): a history has a value at
-    every sample (NaN is a value, not a null), and a nullable column makes the writer encode
-    a definition level for every value and copy each page once more — a quarter of the
-    file's write time (``benchmarks/store.py`` times both: 0.91 → 0.67 ms, CPU min, for a 20 s
-    A4 case).
-    """
-    fields = [pa.field("time", pa.float64(), nullable=False, metadata={"unit": "s"})]
-    fields += [
-        pa.field(n, pa.float64(), nullable=False, metadata={"unit": u})
-        for n, u in zip(names, units, strict=True)
-    ]
-    return pa.schema(fields, metadata={"linval.source": source, "linval.meta": meta})
-
-
-def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
-    """Write one case's histories (as :func:`write_histories`) to a temporary file beside
-    ``path``, neither fsynced nor renamed: (temporary path, SHA-256 of its bytes).
-
-    A campaign worker stages its histories so that the case's own time is not spent waiting
-    for the disk; the run's parent makes them durable and moves them into place before the
-    case's record (:class:`Committer`). A temporary file left by a killed worker or run is
-    removed by :meth:`ResultStore.prepare`.
-    """
-    # Every column is float64 time-history data: dictionary encoding never pays (pyarrow
-    # tries it, then falls back, and the file is bigger and 2.5x slower to write), while
-    # byte-stream-split lets the compressor find the slowly varying exponent bytes. LZ4 on
-    # byte-stream-split columns is as small as zstd here at half its cost (a 20 s A4 case,
-    # 21 columns x 2401 rows: zstd 1.44 ms and 237 kB, LZ4 0.69 ms and 242 kB; before either,
-    # 5.2 ms and 364 kB). Column statistics (min/max per page, for filtered reads) are not
-    # written: a histories file is read whole (0.11 ms less). The bytes are hashed in memory,
-    # not read back from the file.
-    data = _histories_file_bytes(payload)
-    return stage_bytes(path, data), hashlib.sha256(data).hexdigest()
-
-
-def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
-    """The bytes of a histories file (see :func:`stage_histories` for its encoding)."""
-    sink = pa.BufferOutputStream()
-    pq.write_table(
-        _histories_table(payload),
-        sink,
-        compression=HISTORIES_COMPRESSION,
-        use_dictionary=False,
-        column_encoding="BYTE_STREAM_SPLIT",
-        write_statistics=False,
-    )
-    return sink.getvalue()
-
-
-def read_histories(path: str | Path):
-    """Read a histories file back as a :class:`linval.response.Response`."""
-    from linval.response import Response
-
-    try:
-        table = pq.read_table(path)
-    except FileNotFoundError:
-        raise DamagedStoreError(Path(path), "missing") from None
-    except (OSError, pa.ArrowException) as exc:  # ArrowInvalid: truncated, not Parquet
-        raise DamagedStoreError(
-            Path(path), f"not a readable Parquet file ({_short(exc)})"
-        ) from None
-    names = [f.name for f in table.schema if f.name != "time"]
-    units = [(table.schema.field(n).metadata or {}).get(b"unit", b"").decode() for n in names]
-    meta = table.schema.metadata or {}
-    return Response(
-        table.column("time").to_numpy(),
-        np.array([table.column(n).to_numpy() for n in names]).reshape(len(names), -1),
-        tuple(names),
-        tuple(units),
-        meta.get(b"linval.source", b"").decode(),
-        json.loads(meta.get(b"linval.meta", b"{}").decode() or "{}"),
-    )
-
-
-# -- damage ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class DamagedFile:
-    """A file of a results store that cannot be trusted.
-
-    Parameters
-    ----------
-    path : Path
-        The file.
-    reason : str
-        What is wrong with it, in words.
-    case_id : str or None
-        The case it belongs to (``None`` for the manifest and the summary).
-    """
-
-    path: Path
-    reason: str
-    case_id: str | None = None
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.reason}"
-
-
-class DamagedStoreError(LinvalError):
-    """A file of a results store is damaged (truncated, emptied, edited)."""
-
-    def __init__(self, path: Path, reason: str, case_id: str | None = None):
-        path = Path(path)
-        if case_id is None and path.parent.name in ("cases", "histories"):
-            case_id = path.stem
-        self.damage = DamagedFile(path, reason, case_id)
-        super().__init__(f"damaged file {path}: {reason}")
 
 
 def check_record(rec: Any, case_id: str | None = None) -> str | None:
@@ -422,28 +97,6 @@ def check_record(rec: Any, case_id: str | None = None) -> str | None:
     if want is not None and want != record_checksum(rec, parsed=True):
         return "checksum mismatch (edited or damaged after it was written)"
     return None
-
-
-def _short(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return (text[0] if text else type(exc).__name__)[:120]
-
-
-def _lock_pid(text: str) -> int | None:
-    parts = text.split()
-    if len(parts) >= 2 and parts[0] == "pid" and parts[1].isdigit():
-        return int(parts[1])
-    return None
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 # -- the store -------------------------------------------------------------------------------
@@ -1116,153 +769,3 @@ def _batched(it: Iterable[Any], n: int) -> Iterator[list[Any]]:
             chunk = []
     if chunk:
         yield chunk
-
-
-_PLAIN = frozenset((str, float, int, bool, type(None)))
-
-
-def _sorted_copy(v: Any) -> Any:
-    """A copy of plain JSON data (:func:`_jsonable`'s) with every mapping's keys sorted, as
-    ``json.loads(_canonical(v))`` returns it."""
-    if type(v) is dict:
-        return {k: _sorted_copy(v[k]) for k in sorted(v)}
-    if type(v) is list:
-        return [_sorted_copy(x) for x in v]
-    return v
-
-
-def _jsonable(v: Any) -> Any:
-    """Plain JSON types: numpy scalars → Python, tuples → lists, unknown → str."""
-    if type(v) in _PLAIN:  # the leaves of almost every record: no isinstance chain
-        return v
-    if type(v) is dict:  # plain values taken as they are, without a call each
-        return {
-            k if type(k) is str else str(k): x if type(x) in _PLAIN else _jsonable(x)
-            for k, x in v.items()
-        }
-    if isinstance(v, Mapping):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.floating):
-        return float(v)
-    if isinstance(v, complex):
-        return {"real": v.real, "imag": v.imag}
-    if v is None or isinstance(v, bool | int | float | str):
-        return v
-    return str(v)
-
-
-# -- manifest --------------------------------------------------------------------------------
-def _version(dist: str) -> str | None:
-    try:
-        return metadata.version(dist)
-    except metadata.PackageNotFoundError:
-        return None
-
-
-def hash_directory(path: Path) -> dict[str, Any]:
-    """SHA-256 over the relative paths and contents of every file under ``path`` (sorted)."""
-    h = hashlib.sha256()
-    n = 0
-    for p in sorted(q for q in Path(path).rglob("*") if q.is_file()):
-        rel = p.relative_to(path).as_posix()
-        if "__pycache__" in rel:
-            continue
-        h.update(rel.encode() + b"\0")
-        h.update(hashlib.sha256(p.read_bytes()).digest())
-        n += 1
-    return {"sha256": h.hexdigest(), "files": n}
-
-
-def _user_aircraft_path() -> list[str]:
-    """The user's aircraft directories searched first (``--aircraft-path``, ``aircraft_path``
-    in the campaign, ``$LINVAL_AIRCRAFT_PATH``)."""
-    from linval.paths import aircraft_path
-
-    return [str(p) for p in aircraft_path()]
-
-
-def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
-    """Versions and aircraft content hashes a campaign runs with (no timestamps: reproducible).
-
-    Aircraft directories are found by :func:`linval.campaign.spec.find_aircraft`; the JSBSim
-    ``engine/`` directory bundled with the wheel is hashed too, since aircraft load their
-    engines from it.
-    """
-    from linval import __version__
-    from linval.campaign.spec import canonical_json
-    from linval.nonlinear.catalogue import aircraft_roots, find_aircraft
-
-    aircraft = {}
-    for name in campaign.aircraft:
-        dirs = find_aircraft(name, base_dir)
-        entry: dict[str, Any] = {"paths": [str(d) for d in dirs], "sha256": None, "files": 0}
-        if dirs:
-            h = hashlib.sha256()
-            for d in dirs:
-                one = hash_directory(d)
-                h.update(one["sha256"].encode())
-                entry["files"] += one["files"]
-            entry["sha256"] = h.hexdigest()
-        aircraft[name] = entry
-    shared = {}
-    for root in aircraft_roots(base_dir):
-        engine = root.parent / "engine"
-        if root.name == "aircraft" and engine.is_dir():
-            shared["jsbsim/engine"] = {"path": str(engine), **hash_directory(engine)}
-    # One search path (linval.nonlinear.catalogue), with or without jsbsim importable; the
-    # field keeps the name it had when a fallback existed (session re-exports resolve).
-    resolution = "linval.nonlinear.session.resolve"
-    return {
-        "linval": __version__,
-        "jsbsim": _version("jsbsim"),
-        "python": platform.python_version(),
-        "numpy": _version("numpy"),
-        "control": _version("control"),
-        "pyarrow": _version("pyarrow"),
-        "campaign": {
-            "name": campaign.name,
-            "cases": len(campaign.cases),
-            "case_ids_sha256": hashlib.sha256(
-                canonical_json(sorted(campaign.ids)).encode()
-            ).hexdigest(),
-            "runner": campaign.runner,
-        },
-        "source_dir": None if base_dir is None else str(Path(base_dir).resolve()),
-        "aircraft": aircraft,
-        "aircraft_path": _user_aircraft_path(),
-        "shared_files": shared,
-        "aircraft_resolution": resolution,
-    }
-
-
-def manifest_conflicts(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
-    """What differs between two manifests in a way that would make mixed results wrong."""
-    out = []
-    for key in ("linval", "jsbsim"):
-        if old.get(key) != new.get(key):
-            out.append(f"{key} {old.get(key)} → {new.get(key)}")
-    from linval.campaign.spec import canonical_runner
-
-    old_runner = canonical_runner(str(old.get("campaign", {}).get("runner")))
-    if old_runner != canonical_runner(str(new.get("campaign", {}).get("runner"))):
-        out.append(f"runner {old.get('campaign', {}).get('runner')} → {new['campaign']['runner']}")
-    for name, info in new.get("aircraft", {}).items():
-        before = old.get("aircraft", {}).get(name)
-        if before is not None and before.get("sha256") != info.get("sha256"):
-            out.append(
-                f"aircraft {name} files changed (sha256 {str(before.get('sha256'))[:12]}"
-                f" → {str(info.get('sha256'))[:12]})"
-            )
-    for name, info in new.get("shared_files", {}).items():
-        before = old.get("shared_files", {}).get(name)
-        if before is not None and before.get("sha256") != info.get("sha256"):
-            out.append(f"{name} files changed")
-    return out

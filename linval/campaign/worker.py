@@ -137,7 +137,7 @@ def execute_case(
         ``case_id, status, summary, error, histories`` (relative path or ``None``),
         ``elapsed_s`` (wall clock) [s], ``cpu_s`` (this process's CPU time) [s] and ``worker``.
     """
-    from linval.campaign import store
+    from linval.campaign import histories as hist
 
     t0, c0 = time.perf_counter(), time.process_time()
     rec: dict[str, Any] = {"case_id": case_id, "summary": {}, "histories": None}
@@ -147,12 +147,12 @@ def execute_case(
         status, summary, histories, error = _unpack(outcome)
         rec.update(status=status, summary=summary, error=error)
         if histories is not None:
-            payload = store.histories_payload(histories)
+            payload = hist.histories_payload(histories)
             if histories_dir is None:
                 rec["histories_payload"] = payload
             else:
                 # staged: the parent commits it before the record (store.Committer)
-                tmp, rec["histories_sha256"] = store.stage_histories(
+                tmp, rec["histories_sha256"] = hist.stage_histories(
                     Path(histories_dir) / f"{case_id}.parquet", payload
                 )
                 rec["histories_tmp"] = Path(tmp).name
@@ -177,7 +177,8 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
         outcome.get if isinstance(outcome, Mapping) else (lambda k, d=None: getattr(outcome, k, d))
     )
     status = get("status")
-    from linval.campaign.store import _PLAIN, RUNNER_STATUSES
+    from linval.campaign.histories import _PLAIN
+    from linval.campaign.store import RUNNER_STATUSES
 
     if status not in RUNNER_STATUSES:
         raise LinvalError(f"runner returned status {status!r}; valid: {', '.join(RUNNER_STATUSES)}")
@@ -200,3 +201,24 @@ def _scalar(key: str, v: Any) -> Any:
         f"runner summary {key!r} is not a scalar ({type(v).__name__}); summaries "
         "must be flat (bool, int, float, str)"
     )
+
+
+Task = tuple[str, Mapping[str, Any]]
+
+
+def default_workers() -> int:
+    """Cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class InfrastructureError(LinvalError):
+    """The machinery running a campaign went away (the Dask scheduler, every worker).
+
+    Finished cases are on disk; cases that were in flight are recorded as ``interrupted`` and
+    a plain ``--resume`` runs them. ``linval run`` exits with status 3.
+    """
+
+    exit_status = 3

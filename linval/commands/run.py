@@ -164,8 +164,8 @@ def list_examples() -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from linval.campaign import load_campaign, run_campaign
-    from linval.campaign.executor import InfrastructureError
     from linval.campaign.verdict import verdict_line
+    from linval.campaign.worker import InfrastructureError
 
     if args.list_examples:
         return list_examples()
@@ -246,7 +246,7 @@ def _status_ids(store, manifest) -> set[str] | None:
 
 def cmd_status(args: argparse.Namespace) -> int:
     from linval.campaign import ResultStore
-    from linval.campaign.store import DamagedStoreError
+    from linval.campaign.durable import DamagedStoreError
     from linval.campaign.verdict import case_verdict, count_verdicts, worst_channel
 
     store = ResultStore(args.dir)

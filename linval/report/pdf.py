@@ -124,7 +124,8 @@ def load_store(directory: str | Path, with_notes: bool = False):
     or a damaged file), the cases of the store's copy of its campaign file are built from
     their records. A damaged record or manifest is skipped and named, never a traceback.
     """
-    from linval.campaign.store import DamagedStoreError, ResultStore, rows_to_table, summary_row
+    from linval.campaign.durable import DamagedStoreError
+    from linval.campaign.store import ResultStore, rows_to_table, summary_row
 
     store = ResultStore(directory)
     if not store.root.is_dir() or not store.is_store():
@@ -195,7 +196,7 @@ def _read_histories(
 ):
     """A case's histories, or ``None`` (with a note) when the file is missing or damaged
     (checked against the SHA-256 its record carries)."""
-    from linval.campaign.store import read_histories
+    from linval.campaign.histories import read_histories
 
     rec = {
         "histories": row.get("histories"),
@@ -456,7 +457,7 @@ def _compare_rebuilt(cond: _Condition) -> list[str]:
 
 
 def _changed_aircraft(manifest: Mapping[str, Any]) -> dict[str, str]:
-    from linval.campaign.store import hash_directory
+    from linval.campaign.manifest import hash_directory
     from linval.nonlinear.catalogue import find_aircraft
 
     out = {}
@@ -1209,7 +1210,7 @@ def _frequency_pages(pages: _Pages, cond: _Condition, store, records) -> None:
     ]  # sweeps: no histories
     if not rows:
         return
-    from linval.campaign.store import read_histories
+    from linval.campaign.histories import read_histories
     from linval.validation.frequency import result_from_histories
 
     results: list[tuple[dict, Any]] = []
