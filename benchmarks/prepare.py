@@ -32,7 +32,7 @@ from fly import CONDITIONS
 
 def bench_aircraft(aircraft: str, repeats: int) -> dict:
     from linval.condition import FlightCondition
-    from linval.nonlinear.engine import identify_engine
+    from linval.nonlinear.engine.lag import identify_engine
     from linval.nonlinear.linearize import linearize
     from linval.nonlinear.session import Session
     from linval.nonlinear.trim import trim

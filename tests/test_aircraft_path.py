@@ -271,7 +271,7 @@ def test_lag_fit_recovers_a_known_lag_and_beats_or_equals_least_squares():
     import numpy as np
     from scipy.optimize import least_squares
 
-    from linval.nonlinear._lagfit import fit_lag
+    from linval.nonlinear.engine._lagfit import fit_lag
 
     t = np.arange(0, 60, 1 / 120)
     for k, T in ((8400.0, 0.35), (903.0, 1.48), (-250.0, 12.0)):
@@ -350,7 +350,7 @@ def test_lag_fit_grid_finds_the_point_by_point_minimum_to_the_bit(n):
 
     import numpy as np
 
-    from linval.nonlinear import _lagfit
+    from linval.nonlinear.engine import _lagfit
 
     rng = np.random.default_rng(n)
     t = np.arange(n) / 240

@@ -9,12 +9,7 @@ import pytest
 
 from linval.condition import FlightCondition
 from linval.errors import ConfigError
-from linval.nonlinear.engine import (
-    EngineFit,
-    engine_sweep,
-    fit_first_order,
-    identify_engine,
-)
+from linval.nonlinear.engine.lag import EngineFit, engine_sweep, fit_first_order, identify_engine
 from linval.nonlinear.linearize import thrust_derivatives
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import reset_to_trim, trim

@@ -90,7 +90,7 @@ def test_throttle_step_meets_the_bar_without_propeller_torque(cond, no_propeller
 @pytest.fixture
 def longitudinal_only(monkeypatch):
     """linval's validation with the longitudinal model alone (the torque coupling ignored)."""
-    from linval.nonlinear import engine
+    from linval.nonlinear.engine import model as engine
 
     monkeypatch.setattr(engine, "torque_couples_axes", lambda session, eng: False)
 

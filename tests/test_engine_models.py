@@ -19,14 +19,11 @@ from linval.condition import FlightCondition
 from linval.errors import LinvalError, ModelError
 from linval.linear.augment import add_engine_states, add_height
 from linval.linear.model import LinearModel
-from linval.nonlinear.engine import (
-    MODEL_PROPELLER,
-    MODEL_SPOOL,
-    EngineModelError,
-    identify_engine,
-    identify_engine_model,
-    propeller_info,
-)
+from linval.nonlinear.engine.frozen import EngineModelError
+from linval.nonlinear.engine.lag import identify_engine
+from linval.nonlinear.engine.model import identify_engine_model
+from linval.nonlinear.engine.propeller import MODEL_PROPELLER, propeller_info
+from linval.nonlinear.engine.spool import MODEL_SPOOL
 from linval.nonlinear.linearize import fg_linearization
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import trim
@@ -178,7 +175,7 @@ def test_propeller_model_roots_match_jsbsims_recorded_step(c172):
     """A recorded step sees the roots of JSBSim's frame map, which differ from the continuous
     ones by O(dt) (0.2 % at 1/240 s); two step sizes extrapolate that away (Richardson), and
     the identified continuous roots must then agree far more closely."""
-    from linval.nonlinear.engine import identify_propeller_speed
+    from linval.nonlinear.engine.propeller import identify_propeller_speed
 
     s, _op, em = c172
     est, ident = {}, {}
@@ -379,7 +376,7 @@ FIXED = ("c172p", "c172r", "c172x", "J3Cub")
 
 @pytest.mark.jsbsim
 def test_which_bundled_propeller_aircraft_are_refused():
-    from linval.nonlinear.engine import check_propeller_model
+    from linval.nonlinear.engine.propeller import check_propeller_model
 
     for name in GOVERNED:
         with pytest.raises(EngineModelError, match="constant-speed"):
@@ -400,7 +397,7 @@ def test_which_bundled_propeller_aircraft_are_refused():
 def test_rise_time_facts_match_the_recorded_steps(c172, a4):
     """The 10–90 % rise time the engine model gives (what a thrust verdict compares) against
     JSBSim's recorded throttle steps, airframe frozen."""
-    from linval.nonlinear.engine import _rise_time
+    from linval.nonlinear.engine.model import _rise_time
 
     s, op, em = c172
     rec = identify_engine(s, op, step=0.002)

@@ -275,7 +275,7 @@ def test_in_place_linearize_leaves_the_trimmed_airframe(trimmed):
 
 
 def test_augmented_model_rows_against_jsbsim_and_geometry(models, trimmed):
-    from linval.nonlinear.engine import EngineFit
+    from linval.nonlinear.engine.lag import EngineFit
 
     s, op = trimmed("A4")
     base = models("A4")

@@ -28,7 +28,7 @@ J3 = FlightCondition("J3Cub", 3000, ktas=65)
 def models():
     """Per aircraft: the coupled condition model, and the longitudinal-only and lateral-only
     condition models linval would use without the coupling."""
-    from linval.nonlinear import engine
+    from linval.nonlinear.engine import model as engine
     from linval.validation.validator import Validator
 
     out = {}
@@ -180,7 +180,7 @@ def test_lateral_validation_of_a_propeller_aircraft_uses_the_same_model(models):
 def test_jets_keep_the_longitudinal_model_and_uncoupled_axes():
     """No propeller: nothing couples at a symmetric trim, the longitudinal validation model
     has no lateral states and the lateral one is block-diagonal (exact zeros)."""
-    from linval.nonlinear import engine
+    from linval.nonlinear.engine import model as engine
     from linval.validation.validator import Validator
 
     cond = FlightCondition("A4", 15000, mach=0.7)

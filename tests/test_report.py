@@ -450,9 +450,7 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
         store.write_record(rec)
     bad = {**json.loads(json.dumps(case)), "aircraft": "no_such_aircraft"}
     ids.append("bad000000000000")
-    rec = execute_case(
-        ids[-1], bad, "linval.campaign.cases:run_case", str(store.histories_dir)
-    )
+    rec = execute_case(ids[-1], bad, "linval.campaign.cases:run_case", str(store.histories_dir))
     rec.update(case=bad, labels={"condition_name": "nowhere"})
     store.write_record(rec)
     store.compact(ids)

@@ -17,11 +17,11 @@ import os
 from linval.nonlinear.catalogue import _find_models, _missing_external, resolve
 
 for _module in (
-    "linval.nonlinear.engine",
+    "linval.nonlinear.engine.model",
     "linval.nonlinear.fly",
     "linval.nonlinear.linearize",
     "linval.nonlinear.trim",
-    "linval.nonlinear._lagfit",
+    "linval.nonlinear.engine._lagfit",
     "linval.nonlinear.probe",
     "linval.validation.decompose",
 ):

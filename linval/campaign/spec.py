@@ -39,6 +39,7 @@ def canonical_runner(path: str) -> str:
     """``path``, or the runner it is an older name of (:data:`RUNNER_ALIASES`)."""
     return RUNNER_ALIASES.get(path, path)
 
+
 #: Case kinds: one comparison at one amplitude, or an amplitude sweep → validity limits.
 KINDS = ("validate", "sweep")
 #: How the axes of a matrix combine.

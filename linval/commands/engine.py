@@ -40,7 +40,7 @@ def register(subparsers) -> None:
 
 def compute(args: argparse.Namespace) -> dict[str, Any]:
     """The engine model as plain Python (the ``--json`` form)."""
-    from linval.nonlinear.engine import identify_engine_model
+    from linval.nonlinear.engine.model import identify_engine_model
     from linval.nonlinear.session import DEFAULT_DT, Session
     from linval.nonlinear.trim import trim
     from linval.validation.validator import ENGINE_STEP

@@ -91,7 +91,7 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
 
         return compute_lateral(args)
     from linval.linear.solve import modes
-    from linval.nonlinear.engine import engine_sweep, identify_engine
+    from linval.nonlinear.engine.lag import engine_sweep, identify_engine
     from linval.nonlinear.linearize import (
         CONCISE_UNITS,
         augmented_model,
@@ -111,7 +111,7 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     # one-shot: work in this session (no scratch copy); see linearize(in_place=...)
     base = linearize(session, op, in_place=True)
     t2 = time.perf_counter()
-    from linval.nonlinear.engine import identify_engine_model, torque_couples_axes
+    from linval.nonlinear.engine.model import identify_engine_model, torque_couples_axes
     from linval.validation.model import validation_model
     from linval.validation.validator import ENGINE_STEP
 
@@ -134,7 +134,7 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
     if args.book and fit.propeller is None:
         aug = augmented_model(session, op, fit, model=base)
     elif args.book:
-        from linval.nonlinear.engine import augmented_propeller_model
+        from linval.nonlinear.engine.model import augmented_propeller_model
 
         aug = augmented_propeller_model(op, base, fit.propeller, height=False)
     else:

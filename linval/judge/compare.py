@@ -454,7 +454,7 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
     and, after a throttle step, JSBSim's thrust ramp in that flight.
 
     ``engine`` has ``k_tau`` [lbf], ``T_tau`` [s] and optionally ``dt`` [s], ``fit_percent``,
-    ``step`` (:class:`linval.nonlinear.engine.EngineFit`). ``flight_ramp`` is read off the
+    ``step`` (:class:`linval.nonlinear.engine.model.EngineFit`). ``flight_ramp`` is read off the
     thrust response, not identified: the mean 10-90 % rate [lbf/s], its direction, and the
     throttle step whose thrust change that rate covers within one frame ``dt``
     (rate · dt / k_tau) — steps below it look like a static gain. ``None`` when the flight
@@ -473,7 +473,7 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
         "flight_ramp": None,
     }
     if hasattr(engine, "describe") and hasattr(engine, "to_dict"):
-        # an EngineModel (linval.nonlinear.engine): its model, states, spool rate limits,
+        # an EngineModel (linval.nonlinear.engine.model): its model, states, spool rate limits,
         # T_tau(a), propeller-speed matrices, rise time; the keys above keep their meaning
         d = {**engine.to_dict(), **d}
         if getattr(engine, "propeller", None) is not None:  # not a lag: say what it is

@@ -33,7 +33,7 @@ class ConditionModel:
         The augmented model: states ``u, w, q, theta, h, tau``; inputs ``eta``, ``epsilon``;
         outputs :data:`CHANNELS`.
     engine : EngineModel
-        The engine model chosen (:func:`linval.nonlinear.engine.identify_engine_model`):
+        The engine model chosen (:func:`linval.nonlinear.engine.model.identify_engine_model`):
         ``model``, and the first-order fit's ``k_tau`` [lbf], ``T_tau`` [s] and quality.
     modes : tuple of Mode
         The augmented model's modes.
@@ -80,7 +80,7 @@ class ConditionModel:
             "engine_model": str(getattr(self.engine, "model", "first-order lag")),
             "engine_dt": float(getattr(self.engine, "dt", 0.0) or 0.0) or None,
             "engine_step": float(getattr(self.engine, "step", 0.0) or 0.0) or None,
-            # the 6-DoF model of a turning propeller (linval.nonlinear.engine.
+            # the 6-DoF model of a turning propeller (linval.nonlinear.engine.model.
             # torque_couples_axes): its name says so in reports
             "linear_model": self.model.name,
             "axes_coupled": bool(self.model.condition.get("axes_coupled", False)),
@@ -110,13 +110,13 @@ def validation_model(
 
     ``both_axes`` (a 6-DoF airframe, :func:`linval.nonlinear.lateral.linearize_axis` with
     ``axis="both", heading=True``) replaces ``airframe`` for a propeller-speed engine whose
-    torque couples the axes (:func:`linval.nonlinear.engine.torque_couples_axes`): the model
+    torque couples the axes (:func:`linval.nonlinear.engine.model.torque_couples_axes`): the model
     then also has the lateral states, inputs and outputs (:data:`LATERAL_OUTPUTS`).
     """
     from linval.nonlinear.linearize import augmented_model
 
     if getattr(engine, "propeller", None) is not None:  # the engine model of issue 14
-        from linval.nonlinear.engine import augmented_propeller_model
+        from linval.nonlinear.engine.model import augmented_propeller_model
 
         model = augmented_propeller_model(op, both_axes or airframe, engine.propeller)
     else:

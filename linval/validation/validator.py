@@ -261,7 +261,7 @@ class Validator:
             if key not in self._models:
                 self._models[key] = user_condition_model(self.prepare(condition), model)
             return self._models[key]
-        from linval.nonlinear.engine import identify_engine_model, torque_couples_axes
+        from linval.nonlinear.engine.model import identify_engine_model, torque_couples_axes
         from linval.nonlinear.linearize import linearize
 
         key = self._key(condition)

@@ -1,0 +1,140 @@
+"""linval.nonlinear.engine.frozen: TODO docstring."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from linval.errors import LinvalError
+from linval.nonlinear.session import Session
+
+#: Without a given duration, record until the thrust has changed by less than
+#: SETTLE_RTOL·|Δτ| over the last SETTLE_WINDOW seconds (at least MIN_DURATION, at most
+#: MAX_DURATION). 1e-4 of the change is far below any fit residual seen (≥ 0.1 %); the window
+#: is a third of the slowest lag seen (c172p, 1.5 s), whose change over it is then ~0.3 of
+#: what is left, so stopping leaves < 3e-4 of Δτ unrecorded.
+SETTLE_RTOL: float = 1e-4
+SETTLE_WINDOW: float = 0.5
+#: ... and at least TAIL_FACTOR times the time the thrust took to reach 63 % of its current
+#: change: a first-order lag seen for 10 T is within e⁻¹⁰ of its final value, and the fit
+#: then weighs rise and tail as for a lag (a shorter tail let the c172p's S-shaped response
+#: pull k_tau 9 % above the settled change; at 10·t63 it is within 2 %).
+TAIL_FACTOR: float = 10.0
+MIN_DURATION: float = 1.0
+MAX_DURATION: float = 60.0
+#: Settling tolerance when stepping back to the trim throttle: tighter, because what is left
+#: of the step stays in the trim (piston lag: ~1e-7 of Δτ costs ~20 s of simulated time,
+#: ~25 ms, and leaves u̇ within ~1e-8 ft/s² of the trim's).
+RESTORE_RTOL: float = 1e-7
+
+#: Frames run at the trim throttle, airframe frozen, before the step. Measured trap: in the
+#: first frame after a trim (or run_ic) JSBSim's turbines still jump straight to the N2 of the
+#: commanded throttle (their trim behaviour), so a step in that frame looks instantaneous
+#: (A4: Tτ = 0.0004 s instead of 0.1 s for a 10 % step). One frame clears it; 2 for margin.
+PRE_FRAMES: int = 2
+
+_FREEZE = "simulation/models/FGPropagate/enabled"
+_FUEL_FREEZE = "propulsion/fuel_freeze"
+
+
+def _engine_kind(session: Session) -> str:
+    kinds = sorted({e.kind for e in session.engines})
+    return "+".join(kinds) if kinds else "none"
+
+
+def _throttle_nodes(session: Session) -> list:
+    return [session.node(f"fcs/throttle-cmd-norm[{i}]") for i in range(session.n_engines)]
+
+
+def _thrust_props(session: Session) -> list[str]:
+    return [f"propulsion/engine[{i}]/thrust-lbs" for i in range(session.n_engines)]
+
+
+def _thrust_reader(session: Session):
+    nodes = [session.node(p) for p in _thrust_props(session)]
+    return lambda: sum(n.get_double_value() for n in nodes)
+
+
+def _fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
+    """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
+
+    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`),
+    not by a Python loop around ``run()`` and the reads: the same calls and values, and less a
+    frame (A4: 1.7 µs on the engine identification with the C loop since removed; 0.75 µs with
+    the generated Python loop, five reads a frame, measured after the removal).
+    """
+    from linval.nonlinear.fly import _stepper
+
+    if n <= 0:
+        return np.zeros((0, len(props)))
+    buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
+    _stepper(session, (), props, 1, True)(1, n + 1, buf)
+    return np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:]
+
+
+def _thrust_sum(reads: np.ndarray) -> np.ndarray:
+    """The engines' thrusts (columns, in engine order) summed as :func:`_thrust_reader`'s
+    ``sum()`` sums them: from the integer 0 (so -0.0 becomes 0.0), left to right."""
+    total = np.zeros(reads.shape[0])
+    for j in range(reads.shape[1]):
+        total = total + reads[:, j]
+    return total
+
+
+def _fly_frames(session: Session, n: int) -> np.ndarray:
+    """Run ``n`` frames: the total thrust after each [lbf], as :func:`_thrust_reader` sums it
+    (the same bits), flown by the recording loop (:func:`_fly_reads`; without engines the
+    frames still run, and the thrust is 0)."""
+    return _thrust_sum(_fly_reads(session, _thrust_props(session), n))
+
+
+def _run_until_settled(
+    session: Session,
+    thrust,
+    base: float,
+    duration: float | None,
+    scale: float = 0.0,
+    rtol: float = SETTLE_RTOL,
+    min_duration: float = MIN_DURATION,
+) -> np.ndarray:
+    """Run frames recording ``thrust() − base`` until settled (or for ``duration`` [s]).
+
+    Settled: the last :data:`SETTLE_WINDOW` changed it by at most
+    ``rtol · max(scale, max |thrust − base|)`` [lbf].
+    """
+    dt = session.dt
+    window = max(round(SETTLE_WINDOW / dt), 1)
+    if duration is not None:
+        n_max = n_min = round(duration / dt)
+    else:
+        n_min, n_max = round(min_duration / dt), round(MAX_DURATION / dt)
+    y = np.empty(n_max + 1)
+    y[0] = thrust() - base
+    peak = abs(float(y[0]))
+    k = 0
+    while k < n_max:
+        # the frames up to the next settling check (a whole number of windows) or the end
+        end = min(n_max, (k // window + 1) * window)
+        part = _fly_frames(session, end - k) - base
+        y[k + 1 : end + 1] = part
+        # the running maximum, NaN skipped as max(peak, nan) skips it
+        peak = max(peak, float(np.fmax.reduce(np.abs(part))))
+        k = end
+        if duration is None and k >= n_min and k % window == 0:
+            change = abs(y[k] - y[k - window])
+            if change <= rtol * max(scale, peak, 1e-9) and k >= TAIL_FACTOR * _k63(y[: k + 1]):
+                break
+    return y[: k + 1].copy()
+
+
+def _k63(y: list[float]) -> int:
+    """Frames the record took to first cover 63 % of its change so far."""
+    arr = np.abs(np.asarray(y) - y[0])
+    if arr[-1] == 0:
+        return 0
+    return int(np.argmax(arr >= (1 - math.exp(-1)) * arr[-1]))
+
+
+class EngineModelError(LinvalError):
+    """linval has no honest linear model of this engine (the reason says why)."""
