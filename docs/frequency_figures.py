@@ -22,7 +22,7 @@ OUTPUTS = ("q", "theta", "alpha", "az")
 
 def main(out_dir: str | Path | None = None) -> int:
     from linval.condition import FlightCondition
-    from linval.report.figures import amplitude_bode_figure, amplitude_cost_figure
+    from linval.report.figures.bode import amplitude_bode_figure, amplitude_cost_figure
     from linval.validation.frequency import amplitude_study
     from linval.validation.validator import Validator
 

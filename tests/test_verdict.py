@@ -507,7 +507,7 @@ def test_pdf_condition_page_prints_the_recorded_verdict():
 
 
 def test_stored_case_view_uses_the_recorded_rule_and_allowed_figure():
-    from linval.report.figures import case_view_from_store
+    from linval.report.figures.case import case_view_from_store
 
     t = np.arange(0.0, 5.0, 0.01)
     h = Response(

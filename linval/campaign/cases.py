@@ -17,7 +17,6 @@ from linval.manoeuvres import (
 )
 from linval.response import Response
 from linval.validation.frequency import (
-    _finite,
     _frequency_histories,
     amplitude_study,
     band_width_decades,
@@ -26,6 +25,7 @@ from linval.validation.frequency import (
 )
 from linval.validation.sweep import default_amplitudes
 from linval.validation.validator import ValidationResult, Validator, manoeuvre_from_spec
+from linval.values import finite_or_none
 
 
 # -- the campaign runner -----------------------------------------------------------------------
@@ -115,13 +115,13 @@ def _case_summary(r: ValidationResult) -> dict[str, Any]:
             "peak_value_error",
             "peak_time_error",
         ):
-            d[f"{m.name}.{key}"] = _f(getattr(m, key))
+            d[f"{m.name}.{key}"] = finite_or_none(getattr(m, key))
         d.update(ch.summary_fields())
         if ch.tolerance is not None and ch.margin is not None:
             if ch.margin > worst_margin:
                 worst, worst_margin = m.name, ch.margin
     d["worst_channel"] = worst
-    d["worst_margin"] = _f(worst_margin)
+    d["worst_margin"] = finite_or_none(worst_margin)
     d.update(r.condition_model.summary())
     if r.condition_model.source:
         d["model_file"] = r.condition_model.source
@@ -176,11 +176,11 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOut
     d: dict[str, Any] = {}
     for ch in res.channels:
         lim = res.limits[ch]
-        d[f"{ch}.validity_limit"] = _f(lim.limit)
+        d[f"{ch}.validity_limit"] = finite_or_none(lim.limit)
         d[f"{ch}.limit_bound"] = f"{lim.bound_positive}/{lim.bound_negative}"
-        d[f"{ch}.slope"] = _f(res.slope[ch])
-        d[f"{ch}.slope_relative"] = _f(res.slope_relative[ch])
-        d[f"{ch}.model_error_percent"] = _f(res.model_error_percent.get(ch))
+        d[f"{ch}.slope"] = finite_or_none(res.slope[ch])
+        d[f"{ch}.slope_relative"] = finite_or_none(res.slope_relative[ch])
+        d[f"{ch}.model_error_percent"] = finite_or_none(res.model_error_percent.get(ch))
         d[f"{ch}.model_error"] = res.model_error.get(ch)
     limits = [res.limits[c].limit for c in res.channels if res.limits[c].limit is not None]
     d["validity_limit"] = min(limits) if limits else None
@@ -188,13 +188,6 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOut
     d["flights"] = res.meta.get("flights")
     d.update(v.prepare(condition).summary())
     return CaseOutcome("ok", d, None, None)
-
-
-def _f(x):
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 def run_frequency_case(validator, condition, case: Mapping[str, Any]):
@@ -225,13 +218,13 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
     )
     d: dict[str, Any] = {"pass": bool(res.passed)}
     for r in res.responses:
-        d[f"{r.output}.cost"] = _finite(r.cost)
-        d[f"{r.output}.estimator_cost"] = _finite(r.estimator_cost)
+        d[f"{r.output}.cost"] = finite_or_none(r.cost)
+        d[f"{r.output}.estimator_cost"] = finite_or_none(r.estimator_cost)
         d[f"{r.output}.band_lo"] = r.band[0] if r.band else None
         d[f"{r.output}.band_hi"] = r.band[1] if r.band else None
         d[f"{r.output}.band_decades"] = band_width_decades(r.band)
         d[f"{r.output}.gain_error_sp_db"] = (
-            _finite(r.gain_error_at(res.short_period_wn)) if res.short_period_wn else None
+            finite_or_none(r.gain_error_at(res.short_period_wn)) if res.short_period_wn else None
         )
         d[f"{r.output}.pass"] = bool(r.passed)
     costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
@@ -280,8 +273,8 @@ def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str
     for o in outs:
         J = [r.response(o).cost for r in flown]  # the amplitudes that stayed in the envelope
         bands = [r.response(o).band for r in flown]
-        d[f"{o}.cost_smallest"] = _finite(J[0])
-        d[f"{o}.cost_largest"] = _finite(J[-1])
+        d[f"{o}.cost_smallest"] = finite_or_none(J[0])
+        d[f"{o}.cost_largest"] = finite_or_none(J[-1])
         d[f"{o}.band_decades_smallest"] = band_width_decades(bands[0])
         d[f"{o}.band_decades_largest"] = band_width_decades(bands[-1])
         lim = None

@@ -14,6 +14,8 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+from linval.values import finite_or_none
+
 #: Verdicts, in the order they are counted and printed.
 VERDICTS = ("pass", "fail", "not judged", "not completed")
 #: Statuses of cases that did not finish.
@@ -26,12 +28,6 @@ def _getter(case: Mapping[str, Any]):
     if isinstance(summary, Mapping):
         return summary.get
     return case.get
-
-
-def _num(v: Any) -> float | None:
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        return None
-    return float(v) if math.isfinite(v) else None
 
 
 def case_verdict(case: Mapping[str, Any]) -> tuple[str, str]:
@@ -81,7 +77,7 @@ def _failing_channels(case: Mapping[str, Any]) -> list[str]:
     summary = case.get("summary")
     flat = summary if isinstance(summary, Mapping) else case
     chans = [k[:-5] for k, v in flat.items() if k.endswith(".pass") and v is False]
-    return sorted(chans, key=lambda c: -(_num(flat.get(f"{c}.margin")) or 0.0))
+    return sorted(chans, key=lambda c: -(finite_or_none(flat.get(f"{c}.margin")) or 0.0))
 
 
 def _channel_words(get, ch: str) -> str | None:
@@ -103,7 +99,7 @@ def _channel_words(get, ch: str) -> str | None:
 
 def _reason(get, verdict: str, case: Mapping[str, Any]) -> str:
     worst = get("worst_channel")
-    margin = _num(get("worst_margin"))
+    margin = finite_or_none(get("worst_margin"))
     failing = _failing_channels(case)
     tol = (case.get("labels") or {}).get("tolerance_name") or case.get("tolerance_name") or "its"
     tol_txt = "its tolerance" if tol == "its" else f"the {tol} tolerance"

@@ -236,7 +236,7 @@ def run_freq(args) -> int:
         for a in amps
     ]
     if args.png:
-        from linval.report.figures import (
+        from linval.report.figures.bode import (
             amplitude_bode_figure,
             amplitude_cost_figure,
             bode_figure,

@@ -189,7 +189,7 @@ def run_validate(args) -> int:
     )
     figures = []
     if args.png:
-        from linval.report.figures import case_figure, decomposition_figure
+        from linval.report.figures.case import case_figure, decomposition_figure
 
         case_figure(result, args.png)
         figures.append(args.png)

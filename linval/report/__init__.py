@@ -8,20 +8,10 @@ Figures use :class:`matplotlib.figure.Figure` on the Agg canvas inside a fixed s
 no pyplot state, nothing global changed. See ``docs/reports.md``.
 """
 
-from linval.report.figures import (
-    AmplitudeSeries,
-    CaseView,
-    LimitEntry,
-    PoleSet,
-    amplitude_figure,
-    campaign_figure,
-    case_figure,
-    case_view,
-    case_view_from_store,
-    pole_map_figure,
-    pole_set,
-    series_from_sweep,
-)
+from linval.report.figures.campaign import LimitEntry, campaign_figure
+from linval.report.figures.case import CaseView, case_figure, case_view, case_view_from_store
+from linval.report.figures.poles import PoleSet, pole_map_figure, pole_set
+from linval.report.figures.sweep import AmplitudeSeries, amplitude_figure, series_from_sweep
 from linval.report.pdf import Report, write_report
 
 __all__ = [

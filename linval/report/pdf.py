@@ -50,6 +50,7 @@ from linval.report.style import (
     fmt_amplitude,
     style,
 )
+from linval.values import plain
 
 #: Monospace text pages: lines per A4 portrait page at :data:`TEXT_SIZE` points.
 LINES_PER_PAGE = 88
@@ -163,7 +164,7 @@ def load_store(directory: str | Path, with_notes: bool = False):
         df = rows_to_table([summary_row(r) for r in records.values()]).to_pandas()
     for d in damaged:
         notes.append(f"damaged file, left out of this report: {d}")
-    rows = [{k: F._clean(v) for k, v in r.items()} for r in df.to_dict("records")]
+    rows = [{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]
     rows.sort(key=lambda r: r["case_id"])
     if with_notes:
         return store, rows, records, manifest, notes
@@ -301,7 +302,7 @@ def _series(cond: _Condition, rows: Sequence[dict]) -> F.AmplitudeSeries:
     bands = {c: (tol.channels[c].peak if tol and c in tol.channels else None) for c in chans}
     for c in chans:  # the allowed figure the run recorded, where it is one number for all cases
         recorded = {
-            _num(r.get(f"{c}.allowed_value"), None) for r in rows if _clean(r.get(f"{c}.rule"))
+            _num(r.get(f"{c}.allowed_value"), None) for r in rows if plain(r.get(f"{c}.rule"))
         }
         if recorded:
             bands[c] = recorded.pop() if len(recorded) == 1 else None
@@ -333,7 +334,7 @@ def _tol_spec(spec: Any) -> Any:
 
 
 def _num(v: Any, default: float | None = math.nan) -> float | None:
-    v = F._clean(v)
+    v = plain(v)
     if v is None or isinstance(v, str | bool):
         return default
     return float(v)
@@ -977,10 +978,10 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
                 "      " + ln for ln in _wrap(str(r.get("error") or "no reason recorded"), WRAP - 6)
             ]
             continue
-        verdict = _clean(r.get("verdict")) or {True: "pass", False: "fail"}.get(
-            _clean(r.get("pass")), "not judged"
+        verdict = plain(r.get("verdict")) or {True: "pass", False: "fail"}.get(
+            plain(r.get("pass")), "not judged"
         )
-        test = _clean(r.get("test")) or _clean(r.get("tolerance_name")) or ""
+        test = plain(r.get("test")) or plain(r.get("tolerance_name")) or ""
         lines.append(
             (
                 f"{label}: {verdict.upper() if verdict == 'fail' else verdict} — {test}",
@@ -990,9 +991,9 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
         unjudged = []
         for c in (*F.CASE_CHANNELS, "w"):
             rule, measured, allowed, reason = (
-                _clean(r.get(f"{c}.{k}")) for k in ("rule", "measured", "allowed", "reason")
+                plain(r.get(f"{c}.{k}")) for k in ("rule", "measured", "allowed", "reason")
             )
-            passed = _clean(r.get(f"{c}.pass"))
+            passed = plain(r.get(f"{c}.pass"))
             if passed is None:
                 if rule or f"{c}.peak_error" in r:
                     unjudged.append(c)
@@ -1017,10 +1018,6 @@ def _verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
             lines.append(f"    not judged by this test: {', '.join(unjudged)}")
     lines.append("")
     return lines
-
-
-def _clean(v: Any) -> Any:
-    return F._clean(v)
 
 
 def _opt(v, width: int, spec: str) -> str:

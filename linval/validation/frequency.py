@@ -576,10 +576,6 @@ def sweep_amplitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
     return sorted({abs(float(a)) for a in spec})
 
 
-def _finite(x) -> float | None:
-    return float(x) if x is not None and math.isfinite(float(x)) else None
-
-
 def _frequency_histories(res: FrequencyResult, inp: str) -> Response | None:
     nl, lin = res.nonlinear, res.linear
     if nl is None or lin is None:

@@ -1,0 +1,55 @@
+"""Figures, one module a family; every function takes plain results or stored views and
+returns a :class:`matplotlib.figure.Figure` (written as PNG when given a path).
+
+* :mod:`.case` — one case: JSBSim against the linear model, channel by channel, and its
+  error decomposition; the views (:class:`CaseView`) built from a live result or a store;
+* :mod:`.sweep` — one condition over amplitude: errors, slopes and validity limits;
+* :mod:`.poles` — the linear model's modes and the ones estimated from JSBSim;
+* :mod:`.campaign` — validity limits over a campaign's conditions;
+* :mod:`.bode` — frequency-domain validation;
+* :mod:`.common` — the axes and tick helpers they share.
+
+A new figure family is a module here, drawn inside :func:`linval.report.style.style`.
+"""
+
+from linval.judge.limits import fit_slope, limit_from_margins
+from linval.report.figures.bode import amplitude_bode_figure, amplitude_cost_figure, bode_figure
+from linval.report.figures.campaign import LimitEntry, campaign_figure
+from linval.report.figures.case import (
+    CaseView,
+    ChannelView,
+    case_facts,
+    case_figure,
+    case_view,
+    case_view_from_store,
+    decomposition_figure,
+)
+from linval.report.figures.common import CASE_CHANNELS
+from linval.report.figures.poles import PoleSet, mode_table, pole, pole_map_figure, pole_set
+from linval.report.figures.sweep import AmplitudeSeries, amplitude_figure, series_from_sweep
+
+__all__ = [
+    "CASE_CHANNELS",
+    "AmplitudeSeries",
+    "CaseView",
+    "ChannelView",
+    "LimitEntry",
+    "PoleSet",
+    "amplitude_bode_figure",
+    "amplitude_cost_figure",
+    "amplitude_figure",
+    "bode_figure",
+    "campaign_figure",
+    "case_facts",
+    "case_figure",
+    "case_view",
+    "case_view_from_store",
+    "decomposition_figure",
+    "fit_slope",
+    "limit_from_margins",
+    "mode_table",
+    "pole",
+    "pole_map_figure",
+    "pole_set",
+    "series_from_sweep",
+]

@@ -1,0 +1,246 @@
+"""linval.report.figures.campaign: TODO docstring."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from linval.report.figures.common import (
+    _INPUTS,
+    _short,
+)
+from linval.report.style import (
+    A4_LANDSCAPE,
+    ANGLE_INPUTS,
+    FAIL,
+    INPUT_WORDS,
+    NEUTRAL,
+    NONLINEAR,
+    PASS,
+    style,
+)
+
+
+# -- campaign figures -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class LimitEntry:
+    """A validity limit of one aircraft, condition and input shape (campaign figure).
+
+    Parameters
+    ----------
+    aircraft, condition, manoeuvre : str
+        Labels.
+    input : str
+        ``"eta"`` or ``"epsilon"``.
+    limit : float or None
+        Amplitude [input unit].
+    bound : str
+        ``"within"``, ``"above"``, ``"below"`` or ``"none"`` (see :func:`limit_from_margins`).
+    channel : str or None
+        The channel that sets it.
+    altitude_ft, mach : float or None
+        For the envelope map.
+    """
+
+    aircraft: str
+    condition: str
+    manoeuvre: str
+    input: str
+    limit: float | None
+    bound: str
+    channel: str | None = None
+    altitude_ft: float | None = None
+    mach: float | None = None
+    note: str = ""
+
+
+def campaign_figure(
+    entries: Sequence[LimitEntry], path: str | Path | None = None, title: str = ""
+) -> Figure:
+    """Validity limit per aircraft and condition: bars per input (elevator in degrees, throttle
+    in percent), or a map over altitude × Mach where the campaign sweeps both for an aircraft.
+
+    A hatched bar is a bound, not a measurement: ``≥`` every amplitude flown passed, ``<`` even
+    the smallest failed.
+    """
+    inputs = [i for i in _INPUTS if any(e.input == i for e in entries)]
+    envelope = _envelope_aircraft(entries)
+    with style():
+        n = max(1, len(inputs)) + len(envelope)
+        fig = Figure(figsize=A4_LANDSCAPE)
+        fig.suptitle(
+            f"{title or 'campaign'}: validity limit (largest amplitude within tolerance)",
+            fontsize=9.5,
+            fontweight="bold",
+            y=0.975,
+        )
+        if not entries:
+            ax = fig.subplots()
+            ax.set_axis_off()
+            ax.text(
+                0.5,
+                0.5,
+                "no validity limits: no case has a judged result",
+                ha="center",
+                transform=ax.transAxes,
+            )
+        else:
+            longest = max(len(_bar_label(e)[0]) for e in entries)
+            axes = fig.subplots(
+                1,
+                n,
+                squeeze=False,
+                gridspec_kw={
+                    "left": min(0.3, 0.03 + 0.0075 * longest),
+                    "right": 0.97,
+                    "top": 0.88,
+                    "bottom": 0.14,
+                    "wspace": min(0.8, 0.08 + 0.02 * longest),
+                },
+            )[0]
+            for ax, inp in zip(axes, inputs, strict=False):
+                _draw_bars(ax, [e for e in entries if e.input == inp], inp)
+            _bar_legend(fig)
+            for ax, (ac, inp) in zip(axes[len(inputs) :], envelope, strict=True):
+                _draw_envelope(
+                    ax, [e for e in entries if e.aircraft == ac and e.input == inp], ac, inp
+                )
+        if path is not None:
+            fig.savefig(path)
+    return fig
+
+
+def _envelope_aircraft(entries: Sequence[LimitEntry]) -> list[tuple[str, str]]:
+    out = []
+    for ac in sorted({e.aircraft for e in entries}):
+        for inp in _INPUTS:
+            es = [e for e in entries if e.aircraft == ac and e.input == inp]
+            alts = {e.altitude_ft for e in es if e.altitude_ft is not None}
+            machs = {e.mach for e in es if e.mach is not None}
+            if len(alts) >= 2 and len(machs) >= 2 and len(es) >= 3:
+                out.append((ac, inp))
+    return out
+
+
+def _bar_label(e: LimitEntry) -> tuple[str, str]:
+    first = f"{e.aircraft} {e.condition}"
+    return (max(first, e.manoeuvre, key=len), f"{first}\n{e.manoeuvre}")
+
+
+_BOUND_STYLE = {
+    "within": (NONLINEAR, None, "limit within the amplitudes flown"),
+    "above": (PASS, None, "≥: every amplitude flown passed"),
+    "below": (FAIL, None, "<: even the smallest amplitude failed"),
+    "none": (NEUTRAL, None, "not judged"),
+}
+
+
+def _bar_legend(fig: Figure) -> None:
+    from matplotlib.patches import Patch
+
+    handles = [
+        Patch(facecolor=c, edgecolor=c, alpha=0.6, hatch=h, label=t)
+        for c, h, t in _BOUND_STYLE.values()
+    ]
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncols=4,
+        fontsize=7,
+        frameon=False,
+        bbox_to_anchor=(0.5, 0.025),
+    )
+
+
+def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
+    unit, k = ("deg", 1 / math.radians(1)) if inp in ANGLE_INPUTS else ("%", 100.0)
+    entries = sorted(entries, key=lambda e: (e.aircraft, e.condition, e.manoeuvre))
+    labels = [_bar_label(e)[1] for e in entries]
+    ys = np.arange(len(entries))[::-1]
+    vals = [e.limit * k if e.limit is not None else 0.0 for e in entries]
+    top = max([*vals, 1e-12])
+    for y, e, v in zip(ys, entries, vals, strict=True):
+        colour, hatch, _ = _BOUND_STYLE.get(e.bound, _BOUND_STYLE["none"])
+        ax.barh(
+            y,
+            v,
+            color=colour,
+            alpha=0.6,
+            hatch=hatch,
+            edgecolor=colour,
+            height=min(0.7, 0.35 + 0.05 * len(entries)),
+        )
+        words = {"within": "", "above": "≥ ", "below": "< ", "none": ""}[e.bound]
+        txt = (e.note or "not judged") if e.limit is None else f"{words}{v:.3g} {unit}"
+        if e.channel:
+            txt += f" ({_short(e.channel)})"
+        elif e.bound == "above":
+            txt += " (all channels pass)"
+        ax.text(v + 0.01 * top, y, txt, va="center", fontsize=7)
+    ax.set_yticks(ys, labels, fontsize=7)
+    ax.set_ylim(-0.8, len(entries) - 0.2)
+    ax.set_xlim(0, top * 1.4)
+    ax.set_xlabel(f"{INPUT_WORDS.get(inp, inp)} amplitude [{unit}]")
+    ax.set_title(f"{INPUT_WORDS.get(inp, inp)} inputs (limiting channel in brackets)", loc="left")
+    ax.grid(axis="y", visible=False)
+
+
+def _draw_envelope(ax, entries: Sequence[LimitEntry], aircraft: str, inp: str) -> None:
+    from matplotlib.colors import Normalize
+    from matplotlib.ticker import FuncFormatter
+
+    unit, k = ("deg", 1 / math.radians(1)) if inp in ANGLE_INPUTS else ("%", 100.0)
+    pts = [e for e in entries if e.mach is not None and e.altitude_ft is not None]
+    have = [e for e in pts if e.limit is not None]
+    none = [e for e in pts if e.limit is None]
+    vals = np.array([e.limit * k for e in have])
+    if have:
+        lo, hi = float(vals.min()), float(vals.max())
+        if hi < 1.1 * lo:  # (nearly) one value: a readable colour scale around it
+            lo, hi = 0.9 * lo, 1.1 * hi + 1e-12
+        norm = Normalize(lo, hi)
+        sc = ax.scatter(
+            [e.mach for e in have],
+            [e.altitude_ft for e in have],
+            c=vals,
+            s=130,
+            cmap="viridis",
+            norm=norm,
+            edgecolors="black",
+            zorder=3,
+        )
+        ax.figure.colorbar(
+            sc,
+            ax=ax,
+            label=f"validity limit [{unit}]",
+            format=FuncFormatter(lambda v, _pos: f"{v:.3g}"),
+        )
+    for e in have:
+        words = {"within": "", "above": "≥", "below": "<", "none": ""}[e.bound]
+        ax.annotate(
+            f"{words}{e.limit * k:.3g}",
+            (e.mach, e.altitude_ft),
+            textcoords="offset points",
+            xytext=(8, 5),
+            fontsize=7,
+        )
+    if none:
+        ax.scatter(
+            [e.mach for e in none],
+            [e.altitude_ft for e in none],
+            marker="x",
+            s=60,
+            color=FAIL,
+            zorder=3,
+            label="no limit (failed or not judged)",
+        )
+        ax.legend(loc="lower right", fontsize=7)
+    ax.margins(0.12)
+    ax.set_xlabel("Mach number [-]")
+    ax.set_ylabel("altitude [ft]")
+    ax.set_title(f"{aircraft}, {INPUT_WORDS.get(inp, inp)}: limit over the envelope", loc="left")
