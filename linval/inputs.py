@@ -621,3 +621,13 @@ __all__ = [
     "time_step",
     "timing",
 ]
+
+
+def parse_amplitude(text: str | float, input_name: str) -> float:
+    """Parse ``"0.5deg"``, ``"0.01rad"``, ``"2%"`` or a number into the input's unit.
+
+    Elevator amplitudes come out in radians and a string needs its unit (``"0.5"`` is an
+    error naming both); a float is taken as radians. Throttle amplitudes are fractions of the
+    lever travel (``"2%"`` → 0.02). The one parser is :func:`amplitude`.
+    """
+    return amplitude(text, input_name, unit_required=False)

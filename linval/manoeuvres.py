@@ -331,18 +331,6 @@ class Manoeuvre:
         )
 
 
-def parse_amplitude(text: str | float, input_name: str) -> float:
-    """Parse ``"0.5deg"``, ``"0.01rad"``, ``"2%"`` or a number into the input's unit.
-
-    Elevator amplitudes come out in radians and a string needs its unit (``"0.5"`` is an
-    error naming both); a float is taken as radians. Throttle amplitudes are fractions of the
-    lever travel (``"2%"`` → 0.02). The one parser is :func:`linval.inputs.amplitude`.
-    """
-    from linval.inputs import amplitude
-
-    return amplitude(text, input_name, unit_required=False)
-
-
 # -- frequency-rich inputs (frequency-domain validation, :mod:`linval.validation.frequency`) -------------
 def _fade(tau: np.ndarray, duration: float, fade: float) -> np.ndarray:
     """Raised-cosine fade-in over ``[0, fade]`` and fade-out over ``[duration - fade,

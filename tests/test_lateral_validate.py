@@ -17,7 +17,8 @@ import pytest
 from linval import axes
 from linval.cli import main
 from linval.condition import FlightCondition
-from linval.manoeuvres import Doublet, Manoeuvre, canonical_input, parse_amplitude
+from linval.inputs import parse_amplitude
+from linval.manoeuvres import Doublet, Manoeuvre, canonical_input
 from linval.nonlinear.fly import CHANNELS, LATERAL_CHANNELS, fly
 from linval.nonlinear.session import Session
 from linval.nonlinear.trim import trim

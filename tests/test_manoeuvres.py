@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.errors import ConfigError
+from linval.inputs import parse_amplitude
 from linval.manoeuvres import (
     Doublet,
     Manoeuvre,
@@ -16,7 +17,6 @@ from linval.manoeuvres import (
     ThreeTwoOneOne,
     TimeSeries,
     make_signal,
-    parse_amplitude,
 )
 
 DT = 0.01
