@@ -116,7 +116,7 @@ class LinvalCheckItem(pytest.Item):
 
     def repr_failure(self, excinfo, style=None):
         if isinstance(excinfo.value, LinvalCheckFailed):
-            from linval.testing import describe
+            from linval.report.text import describe
 
             return describe(excinfo.value.result)
         if isinstance(excinfo.value, LinvalError):

@@ -24,6 +24,7 @@ from typing import Any
 
 from linval.errors import ConfigError, unknown
 from linval.manoeuvres import Manoeuvre, canonical_input
+from linval.report.text import describe
 
 #: Keys a check may have (TOML or keyword arguments), with what they mean.
 CHECK_KEYS: dict[str, str] = {
@@ -63,7 +64,6 @@ CHECK_KEYS: dict[str, str] = {
 #: Keys only a frequency check takes.
 _FREQUENCY_KEYS = ("band", "max_cost", "require_band", "gain_tol", "phase_tol", "coherence")
 _VALIDATORS: dict[Any, Any] = {}
-_INPUT_WORDS = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}
 
 
 class LinearModelMismatch(AssertionError):
@@ -291,80 +291,6 @@ def check_frequency(c: Mapping[str, Any], *, file: str | None = None):
         criteria=crit,
         case=case,
     )
-
-
-def describe(result) -> str:
-    """Heading + per-channel table of a ValidationResult, for failure messages."""
-    from linval.validation.frequency import FrequencyResult
-
-    if isinstance(result, FrequencyResult):
-        from linval.commands.freq import format_result
-        from linval.condition import FlightCondition
-
-        c = result.case
-        cond = FlightCondition(
-            aircraft=str(c["aircraft"]),
-            altitude_ft=float(c["altitude"]),
-            mach=c.get("mach"),
-            kcas=c.get("kcas"),
-            ktas=c.get("ktas"),
-        )
-        return format_result(result, cond)
-    case = result.case
-    cm = result.condition_model
-    inp = canonical_input(str(case.get("input", "eta")))
-    head = (
-        f"linval check: {cm.op.label}, {_INPUT_WORDS[inp]} "
-        f"{case.get('shape', 'doublet')} {format_amplitude(case)} — tolerance "
-        f"{result.comparison.tolerance.name}: {_verdict_word(result)}"
-    )
-    from linval.judge.compare import engine_facts
-
-    e = cm.engine
-    engine = f"engine model: {engine_facts(e, result.comparison)['description']}"
-    if not getattr(e, "adequate", True) and getattr(e, "propeller", None) is None:
-        engine += (
-            "; WARNING: a first-order lag does not describe this engine (governed "
-            "propeller or non-minimum-phase response): throttle results are not "
-            "meaningful"
-        )
-    lines = [head, engine]
-    if cm.model.condition.get("axes_coupled") and not cm.source:
-        lines.append(
-            "linear model: 6-DoF with the engine states — the propeller's torque "
-            "reaction, gyroscopic moment and P-factor couple the axes"
-        )
-    elif cm.model.condition.get("axes_note") and not cm.source:
-        lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
-    if cm.source:
-        lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
-    lines.append(result.comparison.table())
-    if result.decomposition is not None:
-        lines.append(result.decomposition.text())
-    if result.event:
-        ev = result.event
-        lines.append(
-            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s ({ev.get('message', '')})"
-        )
-    return "\n".join(lines)
-
-
-def _verdict_word(result) -> str:
-    if result.event:
-        return "FAIL (left the envelope)"
-    return {"pass": "pass", "fail": "FAIL", "not judged": "not judged"}[result.comparison.verdict]
-
-
-def format_amplitude(case: Mapping[str, Any]) -> str:
-    """``0.05 deg`` for an elevator amplitude in radians, ``0.02`` for throttle, as given."""
-    import math
-
-    a = case.get("amplitude")
-    if not isinstance(a, int | float):
-        return str(a)
-    if canonical_input(str(case.get("input", "eta"))) in ("eta", "xi", "zeta"):
-        return f"{math.degrees(a):.4g} deg"
-    return f"{a:.4g}"
 
 
 def assert_linear_holds(aircraft: str, **check: Any):

@@ -201,7 +201,7 @@ def test_without_a_6dof_model_the_longitudinal_one_is_used_and_said(monkeypatch)
     the torque coupling is left out (before: the case failed with the surface's error)."""
     from linval.errors import LinvalError
     from linval.nonlinear import lateral
-    from linval.testing import describe
+    from linval.report.text import describe
     from linval.validation.validator import Validator, manoeuvre_from_spec
 
     def no_surfaces(*args, **kw):

@@ -267,7 +267,7 @@ def test_relative_bound_says_measured_against_allowed():
 @pytest.mark.jsbsim
 def test_a4_throttle_step_power_change_and_thrust(capsys):
     from linval.condition import FlightCondition
-    from linval.testing import describe
+    from linval.report.text import describe
     from linval.validation.validator import Validator, manoeuvre_from_spec
 
     v = Validator()
@@ -363,7 +363,8 @@ def test_quick_campaign_throttle_steps_as_docs_say():
 @pytest.mark.jsbsim
 def test_readme_validate_example():
     """README's `linval validate A4 ... --amplitude 0.5deg` output, line by line."""
-    from linval.testing import check_case, describe
+    from linval.report.text import describe
+    from linval.testing import check_case
 
     r = check_case(
         {
@@ -408,7 +409,8 @@ def test_a4_throttle_sweep_thrust_limit_under_linval():
 @pytest.mark.jsbsim
 def test_docs_fit99_failure_example():
     """The pytest-check failure docs/validation.md and README show (fit99, 3° doublet)."""
-    from linval.testing import check_case, describe
+    from linval.report.text import describe
+    from linval.testing import check_case
 
     r = check_case(
         {

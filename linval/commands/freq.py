@@ -14,6 +14,7 @@ import math
 
 from linval.commands._common import add_condition_args, condition_from_args, print_json
 from linval.errors import ConfigError
+from linval.report.text import format_result
 
 #: The frequency-rich shapes (linval.manoeuvres.FREQUENCY_SHAPES, a test keeps them equal):
 #: named here so that ``linval --help`` does not import numpy through linval.manoeuvres.
@@ -269,69 +270,6 @@ def cost_png(path: str) -> str:
 
     p = Path(path)
     return str(p.with_name(f"{p.stem}-cost{p.suffix or '.png'}"))
-
-
-def format_amplitude(amplitude: float, inp: str) -> str:
-    return (
-        f"{math.degrees(amplitude):.4g} deg" if inp in ("eta", "xi", "zeta") else f"{amplitude:.4g}"
-    )
-
-
-def format_result(result, condition) -> str:
-    """The text summary: per output the cost J, the validity band and the worst errors."""
-    c = result.case
-    from linval.manoeuvres import canonical_input
-
-    inp = canonical_input(str(c.get("input", "eta"))) if c else "eta"
-    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}[inp]
-    crit = result.criteria
-    lines = [
-        f"linval freq: {condition.label}, {word} {c.get('shape', 'chirp')} "
-        f"{format_amplitude(result.amplitude, inp)}, band "
-        f"{c.get('band', ['?', '?'])[0]:g}-{c.get('band', ['?', '?'])[1]:g} rad/s"
-    ]
-    if result.event:
-        ev = result.event
-        lines.append(
-            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s "
-            f"({ev.get('message', '')}); no frequency response estimated"
-        )
-        return "\n".join(lines)
-    lines.append(
-        f"validity band: |gain error| <= {crit.gain_db:g} dB, |phase error| <= "
-        f"{crit.phase_deg:g} deg, coherence >= {crit.coherence:g}; "
-        f"pass: J <= {crit.max_cost:g}"
-    )
-    lines.append(
-        "output   cost J  (estimator)  validity band [rad/s]   max|dG| dB  "
-        "max|dP| deg  min coh  pass"
-    )
-    for r in result.responses:
-        band = "none" if r.band is None else f"{r.band[0]:.3g} - {r.band[1]:.3g}"
-        lines.append(
-            f"{r.output:<8} {r.cost:7.2f}  ({r.estimator_cost:8.2f})  {band:<22} "
-            f"{abs(r.gain_error_db).max():10.2f}  {abs(r.phase_error_deg).max():11.2f}"
-            f"  {r.coherence.min():7.3f}  {'yes' if r.passed else 'NO'}"
-        )
-    lines.append(
-        "(estimator): J of the same estimate on the linear model's own simulation, "
-        "the estimator's share of J"
-    )
-    inside = [
-        r
-        for r in result.responses
-        if result.short_period_wn and math.isfinite(r.gain_error_at(result.short_period_wn))
-    ]
-    if inside:
-        g = ", ".join(
-            f"{r.output} {r.gain_error_at(result.short_period_wn):+.2f} dB" for r in inside
-        )
-        lines.append(
-            f"gain error at the {result.mode_name} frequency "
-            f"{result.short_period_wn:.3g} rad/s: {g}"
-        )
-    lines.append("PASS" if result.passed else "FAIL")
-    return "\n".join(lines)
 
 
 def _unit(inp: str) -> str:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 from linval.commands._common import add_condition_args, condition_from_args, print_json
 from linval.errors import ConfigError
+from linval.report.text import format_sweep
 
 #: linval.inputs.MAX_SWEEP_POINTS, repeated so that `linval --help` does not import numpy
 #: (tests/test_aircraft_path.py checks that the two agree).
@@ -160,7 +159,7 @@ def run_validate(args) -> int:
     from linval.errors import LinvalError
     from linval.inputs import CLI_KEYS, manoeuvre
     from linval.manoeuvres import canonical_input
-    from linval.testing import describe
+    from linval.report.text import describe
     from linval.validation.validator import Validator
 
     if args.png and not Path(args.png).resolve().parent.is_dir():  # say so before computing
@@ -275,71 +274,3 @@ def run_sweep(args) -> int:
         return 0
     print(format_sweep(res, cm.op.label))
     return 0
-
-
-def format_sweep(res, label: str) -> str:
-    """The sweep as a table: validity limit per channel and the small-amplitude slope."""
-    deg = res.input in ("eta", "xi", "zeta")
-    fmt = (lambda a: f"{math.degrees(a):.4g} deg") if deg else (lambda a: f"{a:.4g}")
-    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}.get(
-        res.input, res.input
-    )
-    flights = res.meta.get("flights")
-    lines = [
-        f"linval sweep: {label}, {word} — tolerance {res.tolerance}",
-        f"amplitudes flown: {len(res.points)}"
-        + (f" ({flights} JSBSim flights, baselines included)" if flights else ""),
-        "channel  validity limit (+ / −)              total slope  even slope  odd mismatch"
-        "  model error",
-    ]
-    for ch in res.channels:
-        lim = res.limits[ch]
-
-        def side(v, b):
-            if v is None:
-                return "not judged" if b == "none" else "< smallest"
-            return (">= " if b == "above" else "") + fmt(v)
-
-        odd = res.odd_mismatch.get(ch, math.nan)
-        model = res.model_error_percent.get(ch, math.nan)
-        flag = res.model_error.get(ch)
-        lines.append(
-            f"{ch:<8} {side(lim.positive, lim.bound_positive):>16} / "
-            f"{side(lim.negative, lim.bound_negative):<16} "
-            f"{res.slope[ch]:>11.2f}  {res.slope_even.get(ch, math.nan):>10.2f}  "
-            + ("           -" if math.isnan(odd) else f"{100 * odd:>10.2f} %")
-            + (
-                "            -"
-                if math.isnan(model)
-                else f"  {model:>8.2f} %" + (" MODEL ERROR" if flag else "")
-            )
-        )
-    flagged = [ch for ch in res.channels if res.model_error.get(ch)]
-    for ch in flagged:
-        lines.append(
-            f"{ch}: model error — the linear model is off by "
-            f"{res.model_error_percent[ch]:.3g} % of {ch}'s linear response at the "
-            f"smallest amplitude, JSBSim's integration error removed (threshold "
-            f"{100 * res.model_threshold:g} %, linval's); an absolute tolerance "
-            "does not show it"
-        )
-    if res.model_threshold is not None:
-        lines.append(
-            "Validity limits: where the nonlinear part of the error alone (the total "
-            "less the model and integration parts, which are linear in the amplitude) "
-            "breaks the tolerance."
-        )
-    rng = res.meta.get("slope_range")
-    lines += [
-        "Slopes of log(peak error) against log(amplitude) "
-        + (f"between {fmt(rng[0])} and {fmt(rng[1])}" if rng else "over the smallest amplitudes")
-        + (
-            " (adaptive: the smallest and largest amplitudes; --dense flies the whole grid)."
-            if res.meta.get("mode") == "adaptive"
-            else "."
-        ),
-        "even slope ≈ 2: the aircraft is smooth at the trim; the odd mismatch holds JSBSim's",
-        "integration error (first order in dt) and the model error, which the model-error",
-        "column gives alone (Richardson extrapolation from a flight at dt/2).",
-    ]
-    return "\n".join(lines)

@@ -11,13 +11,14 @@ Only :mod:`linval.nonlinear.session` imports :mod:`jsbsim`. The pipeline::
     response = fly(s, op, manoeuvre)          # perturbations from the trim
     drift = fly(s, op, manoeuvre, baseline=True)
 
-The classes are re-exported here; the function ``trim`` is not (it would shadow the module
-:mod:`linval.nonlinear.trim`): import it from there.
+The classes are re-exported here; the functions ``trim`` and ``fly`` are not (each would
+shadow its module, :mod:`linval.nonlinear.trim` and :mod:`linval.nonlinear.fly`): import them
+from there.
 """
 
 from linval.condition import FlightCondition, OperatingPoint
 from linval.nonlinear.catalogue import AircraftInfo, list_aircraft
-from linval.nonlinear.fly import CHANNELS, fly
+from linval.nonlinear.fly import CHANNELS
 from linval.nonlinear.session import DEFAULT_DT, Session
 from linval.nonlinear.trim import reset_to_trim, restore_trim
 
@@ -28,7 +29,6 @@ __all__ = [
     "FlightCondition",
     "OperatingPoint",
     "Session",
-    "fly",
     "list_aircraft",
     "reset_to_trim",
     "restore_trim",

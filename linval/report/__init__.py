@@ -6,27 +6,38 @@
 
 Figures use :class:`matplotlib.figure.Figure` on the Agg canvas inside a fixed style context:
 no pyplot state, nothing global changed. See ``docs/reports.md``.
+
+The names below are imported on first use, so that :mod:`linval.report.text` (console text,
+which every command imports) does not pull in matplotlib.
 """
 
-from linval.report.figures.campaign import LimitEntry, campaign_figure
-from linval.report.figures.case import CaseView, case_figure, case_view, case_view_from_store
-from linval.report.figures.poles import PoleSet, pole_map_figure, pole_set
-from linval.report.figures.sweep import AmplitudeSeries, amplitude_figure, series_from_sweep
-from linval.report.pdf import Report, write_report
+import importlib
 
-__all__ = [
-    "AmplitudeSeries",
-    "CaseView",
-    "LimitEntry",
-    "PoleSet",
-    "Report",
-    "amplitude_figure",
-    "campaign_figure",
-    "case_figure",
-    "case_view",
-    "case_view_from_store",
-    "pole_map_figure",
-    "pole_set",
-    "series_from_sweep",
-    "write_report",
-]
+_WHERE = {
+    "LimitEntry": "linval.report.figures.campaign",
+    "campaign_figure": "linval.report.figures.campaign",
+    "CaseView": "linval.report.figures.case",
+    "case_figure": "linval.report.figures.case",
+    "case_view": "linval.report.figures.case",
+    "case_view_from_store": "linval.report.figures.case",
+    "PoleSet": "linval.report.figures.poles",
+    "pole_map_figure": "linval.report.figures.poles",
+    "pole_set": "linval.report.figures.poles",
+    "AmplitudeSeries": "linval.report.figures.sweep",
+    "amplitude_figure": "linval.report.figures.sweep",
+    "series_from_sweep": "linval.report.figures.sweep",
+    "Report": "linval.report.pdf",
+    "write_report": "linval.report.pdf",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    raise AttributeError(f"module 'linval.report' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_WHERE])

@@ -1,0 +1,222 @@
+"""Console text: every rendering of a result that a command prints or a failure message shows.
+
+* :func:`describe` — one case (a :class:`~linval.validation.validator.ValidationResult` or a
+  frequency-domain result): the heading, the engine line and the per-channel table, as
+  ``linval validate`` prints it and pytest failure messages show it;
+* :func:`format_sweep` — an amplitude sweep (``linval sweep``);
+* :func:`format_result` — a frequency-domain case (``linval freq``).
+
+Renders the objects it is given; flies and computes nothing. Tables of a comparison alone stay
+with the comparison (:meth:`linval.judge.compare.Comparison.__str__`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from linval.manoeuvres import canonical_input
+
+#: The inputs in words, as the text names them.
+INPUT_WORDS = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}
+
+
+def verdict_word(result) -> str:
+    """``pass``, ``FAIL``, ``FAIL (left the envelope)`` or ``not judged`` for a case."""
+    if result.event:
+        return "FAIL (left the envelope)"
+    return {"pass": "pass", "fail": "FAIL", "not judged": "not judged"}[result.comparison.verdict]
+
+
+def format_amplitude(amplitude: float, inp: str) -> str:
+    """``0.05 deg`` for a surface amplitude in radians, ``0.02`` for throttle."""
+    return (
+        f"{math.degrees(amplitude):.4g} deg" if inp in ("eta", "xi", "zeta") else f"{amplitude:.4g}"
+    )
+
+
+def case_amplitude(case: Mapping[str, Any]) -> str:
+    """A case's amplitude as :func:`format_amplitude` writes it (as given where not a number)."""
+    a = case.get("amplitude")
+    if not isinstance(a, int | float):
+        return str(a)
+    return format_amplitude(a, canonical_input(str(case.get("input", "eta"))))
+
+
+def describe(result) -> str:
+    """Heading + per-channel table of a ValidationResult, for failure messages."""
+    if hasattr(result, "responses"):  # a frequency-domain case (FrequencyResult)
+        from linval.condition import FlightCondition
+
+        c = result.case
+        cond = FlightCondition(
+            aircraft=str(c["aircraft"]),
+            altitude_ft=float(c["altitude"]),
+            mach=c.get("mach"),
+            kcas=c.get("kcas"),
+            ktas=c.get("ktas"),
+        )
+        return format_result(result, cond)
+    case = result.case
+    cm = result.condition_model
+    inp = canonical_input(str(case.get("input", "eta")))
+    head = (
+        f"linval check: {cm.op.label}, {INPUT_WORDS[inp]} "
+        f"{case.get('shape', 'doublet')} {case_amplitude(case)} — tolerance "
+        f"{result.comparison.tolerance.name}: {verdict_word(result)}"
+    )
+    from linval.judge.compare import engine_facts
+
+    e = cm.engine
+    engine = f"engine model: {engine_facts(e, result.comparison)['description']}"
+    if not getattr(e, "adequate", True) and getattr(e, "propeller", None) is None:
+        engine += (
+            "; WARNING: a first-order lag does not describe this engine (governed "
+            "propeller or non-minimum-phase response): throttle results are not "
+            "meaningful"
+        )
+    lines = [head, engine]
+    if cm.model.condition.get("axes_coupled") and not cm.source:
+        lines.append(
+            "linear model: 6-DoF with the engine states — the propeller's torque "
+            "reaction, gyroscopic moment and P-factor couple the axes"
+        )
+    elif cm.model.condition.get("axes_note") and not cm.source:
+        lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
+    if cm.source:
+        lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
+    lines.append(result.comparison.table())
+    if result.decomposition is not None:
+        lines.append(result.decomposition.text())
+    if result.event:
+        ev = result.event
+        lines.append(
+            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s ({ev.get('message', '')})"
+        )
+    return "\n".join(lines)
+
+
+def format_result(result, condition) -> str:
+    """The text summary: per output the cost J, the validity band and the worst errors."""
+    c = result.case
+    from linval.manoeuvres import canonical_input
+
+    inp = canonical_input(str(c.get("input", "eta"))) if c else "eta"
+    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}[inp]
+    crit = result.criteria
+    lines = [
+        f"linval freq: {condition.label}, {word} {c.get('shape', 'chirp')} "
+        f"{format_amplitude(result.amplitude, inp)}, band "
+        f"{c.get('band', ['?', '?'])[0]:g}-{c.get('band', ['?', '?'])[1]:g} rad/s"
+    ]
+    if result.event:
+        ev = result.event
+        lines.append(
+            f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s "
+            f"({ev.get('message', '')}); no frequency response estimated"
+        )
+        return "\n".join(lines)
+    lines.append(
+        f"validity band: |gain error| <= {crit.gain_db:g} dB, |phase error| <= "
+        f"{crit.phase_deg:g} deg, coherence >= {crit.coherence:g}; "
+        f"pass: J <= {crit.max_cost:g}"
+    )
+    lines.append(
+        "output   cost J  (estimator)  validity band [rad/s]   max|dG| dB  "
+        "max|dP| deg  min coh  pass"
+    )
+    for r in result.responses:
+        band = "none" if r.band is None else f"{r.band[0]:.3g} - {r.band[1]:.3g}"
+        lines.append(
+            f"{r.output:<8} {r.cost:7.2f}  ({r.estimator_cost:8.2f})  {band:<22} "
+            f"{abs(r.gain_error_db).max():10.2f}  {abs(r.phase_error_deg).max():11.2f}"
+            f"  {r.coherence.min():7.3f}  {'yes' if r.passed else 'NO'}"
+        )
+    lines.append(
+        "(estimator): J of the same estimate on the linear model's own simulation, "
+        "the estimator's share of J"
+    )
+    inside = [
+        r
+        for r in result.responses
+        if result.short_period_wn and math.isfinite(r.gain_error_at(result.short_period_wn))
+    ]
+    if inside:
+        g = ", ".join(
+            f"{r.output} {r.gain_error_at(result.short_period_wn):+.2f} dB" for r in inside
+        )
+        lines.append(
+            f"gain error at the {result.mode_name} frequency "
+            f"{result.short_period_wn:.3g} rad/s: {g}"
+        )
+    lines.append("PASS" if result.passed else "FAIL")
+    return "\n".join(lines)
+
+
+def format_sweep(res, label: str) -> str:
+    """The sweep as a table: validity limit per channel and the small-amplitude slope."""
+    deg = res.input in ("eta", "xi", "zeta")
+    fmt = (lambda a: f"{math.degrees(a):.4g} deg") if deg else (lambda a: f"{a:.4g}")
+    word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}.get(
+        res.input, res.input
+    )
+    flights = res.meta.get("flights")
+    lines = [
+        f"linval sweep: {label}, {word} — tolerance {res.tolerance}",
+        f"amplitudes flown: {len(res.points)}"
+        + (f" ({flights} JSBSim flights, baselines included)" if flights else ""),
+        "channel  validity limit (+ / −)              total slope  even slope  odd mismatch"
+        "  model error",
+    ]
+    for ch in res.channels:
+        lim = res.limits[ch]
+
+        def side(v, b):
+            if v is None:
+                return "not judged" if b == "none" else "< smallest"
+            return (">= " if b == "above" else "") + fmt(v)
+
+        odd = res.odd_mismatch.get(ch, math.nan)
+        model = res.model_error_percent.get(ch, math.nan)
+        flag = res.model_error.get(ch)
+        lines.append(
+            f"{ch:<8} {side(lim.positive, lim.bound_positive):>16} / "
+            f"{side(lim.negative, lim.bound_negative):<16} "
+            f"{res.slope[ch]:>11.2f}  {res.slope_even.get(ch, math.nan):>10.2f}  "
+            + ("           -" if math.isnan(odd) else f"{100 * odd:>10.2f} %")
+            + (
+                "            -"
+                if math.isnan(model)
+                else f"  {model:>8.2f} %" + (" MODEL ERROR" if flag else "")
+            )
+        )
+    flagged = [ch for ch in res.channels if res.model_error.get(ch)]
+    for ch in flagged:
+        lines.append(
+            f"{ch}: model error — the linear model is off by "
+            f"{res.model_error_percent[ch]:.3g} % of {ch}'s linear response at the "
+            f"smallest amplitude, JSBSim's integration error removed (threshold "
+            f"{100 * res.model_threshold:g} %, linval's); an absolute tolerance "
+            "does not show it"
+        )
+    if res.model_threshold is not None:
+        lines.append(
+            "Validity limits: where the nonlinear part of the error alone (the total "
+            "less the model and integration parts, which are linear in the amplitude) "
+            "breaks the tolerance."
+        )
+    rng = res.meta.get("slope_range")
+    lines += [
+        "Slopes of log(peak error) against log(amplitude) "
+        + (f"between {fmt(rng[0])} and {fmt(rng[1])}" if rng else "over the smallest amplitudes")
+        + (
+            " (adaptive: the smallest and largest amplitudes; --dense flies the whole grid)."
+            if res.meta.get("mode") == "adaptive"
+            else "."
+        ),
+        "even slope ≈ 2: the aircraft is smooth at the trim; the odd mismatch holds JSBSim's",
+        "integration error (first order in dt) and the model error, which the model-error",
+        "column gives alone (Richardson extrapolation from a flight at dt/2).",
+    ]
+    return "\n".join(lines)
