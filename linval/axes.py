@@ -17,6 +17,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
+from linval.channels import COMPARED
+
 if TYPE_CHECKING:  # the model class imports python-control: only where a model is built
     pass
 
@@ -28,10 +30,7 @@ AXIS_OF_INPUT: dict[str, str] = {
     "zeta": "lateral",
 }
 #: Channels recorded on both sides and compared by default, per axis.
-CHANNELS: dict[str, tuple[str, ...]] = {
-    "longitudinal": ("u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az"),
-    "lateral": ("beta", "p", "r", "phi", "psi", "ay"),
-}
+CHANNELS: dict[str, tuple[str, ...]] = COMPARED
 #: Channels of the free response used to estimate the oscillatory modes, per axis.
 MODE_CHANNELS: dict[str, tuple[str, ...]] = {
     "longitudinal": ("u", "alpha", "q", "theta"),

@@ -15,58 +15,14 @@ from typing import Any
 
 import numpy as np
 
+from linval.channels import LABELS, UNITS
 from linval.errors import LinvalError, unknown
 
 #: Units of the standard channels [SI-free, as JSBSim and Cook's US data use them].
-CHANNEL_UNITS: dict[str, str] = {
-    "u": "ft/s",  # axial velocity perturbation (body x)
-    "w": "ft/s",  # normal velocity perturbation (body z, down positive)
-    "alpha": "rad",  # incidence perturbation
-    "q": "rad/s",  # pitch rate
-    "theta": "rad",  # pitch attitude perturbation
-    "h": "ft",  # height perturbation (up positive)
-    "gamma": "rad",  # flight-path angle perturbation
-    "tau": "lbf",  # thrust perturbation (all engines)
-    "az": "ft/s^2",  # normal acceleration at the c.g. (body z, down positive)
-    "V": "ft/s",  # true airspeed perturbation
-    "eta": "rad",  # elevator angle perturbation (trailing edge down positive)
-    "epsilon": "1",  # throttle lever perturbation (normalised, 0..1 full range)
-    # lateral-directional (docs/lateral.md)
-    "v": "ft/s",  # side velocity perturbation (body y, starboard positive)
-    "beta": "rad",  # sideslip angle perturbation
-    "p": "rad/s",  # roll rate
-    "r": "rad/s",  # yaw rate
-    "phi": "rad",  # bank angle perturbation
-    "psi": "rad",  # heading perturbation
-    "ay": "ft/s^2",  # lateral acceleration at the c.g. (body y)
-    "xi": "rad",  # aileron angle perturbation
-    "zeta": "rad",  # rudder angle perturbation
-}
+CHANNEL_UNITS: dict[str, str] = UNITS
 
 #: Human-readable descriptions, for tables and axis labels.
-CHANNEL_LABELS: dict[str, str] = {
-    "u": "axial velocity u",
-    "w": "normal velocity w",
-    "alpha": "incidence α",
-    "q": "pitch rate q",
-    "theta": "pitch attitude θ",
-    "h": "height h",
-    "gamma": "flight-path angle γ",
-    "tau": "thrust τ",
-    "az": "normal acceleration a_z",
-    "V": "airspeed V",
-    "eta": "elevator η",
-    "epsilon": "throttle ε",
-    "v": "side velocity v",
-    "beta": "sideslip β",
-    "p": "roll rate p",
-    "r": "yaw rate r",
-    "phi": "bank angle φ",
-    "psi": "heading ψ",
-    "ay": "lateral acceleration a_y",
-    "xi": "aileron ξ",
-    "zeta": "rudder ζ",
-}
+CHANNEL_LABELS: dict[str, str] = LABELS
 
 
 def within(a, b, atol: float) -> bool:

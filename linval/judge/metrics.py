@@ -9,27 +9,11 @@ from typing import Any
 
 import numpy as np
 
+from linval.channels import QUIET_FLOOR as _QUIET_FLOOR
+
 #: Below these reference RMS levels [channel unit] a channel counts as not excited: relative
 #: metrics are then dominated by round-off and drift and are reported as NaN.
-QUIET_FLOOR: dict[str, float] = {
-    "u": 1e-6,
-    "w": 1e-6,
-    "V": 1e-6,
-    "alpha": 1e-9,
-    "q": 1e-9,
-    "theta": 1e-9,
-    "gamma": 1e-9,
-    "h": 1e-6,
-    "tau": 1e-4,
-    "az": 1e-6,
-    "beta": 1e-9,
-    "p": 1e-9,
-    "r": 1e-9,
-    "phi": 1e-9,
-    "psi": 1e-9,
-    "ay": 1e-6,
-    "v": 1e-6,
-}
+QUIET_FLOOR: dict[str, float] = _QUIET_FLOOR
 
 
 @dataclass(frozen=True)

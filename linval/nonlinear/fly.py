@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from linval.channels import RECORDED
 from linval.condition import OperatingPoint
 from linval.errors import ConfigError, PropertyError
 from linval.manoeuvres import Manoeuvre
@@ -51,11 +52,11 @@ from linval.nonlinear.trim import restore_trim
 from linval.response import CHANNEL_UNITS, Response
 
 #: Recorded channels, in order (names and units as :data:`linval.response.CHANNEL_UNITS`).
-CHANNELS = ("u", "w", "alpha", "q", "theta", "h", "gamma", "tau", "az", "V", "eta", "epsilon")
+CHANNELS = RECORDED["longitudinal"]
 #: Recorded after :data:`CHANNELS` when a flight drives the aileron or rudder (or is asked to):
 #: longitudinal flights do not pay for reading them (docs/lateral.md). ``ay`` is the body-y
 #: specific force at the c.g., ``psi`` is unwrapped about the trim heading.
-LATERAL_CHANNELS = ("beta", "p", "r", "phi", "psi", "ay", "xi", "zeta")
+LATERAL_CHANNELS = RECORDED["lateral"]
 #: The lateral inputs: command property and surface property (the surface is what the
 #: aerodynamics read, see linval.nonlinear.lateral), and the trim command summed with it.
 _LATERAL_CONTROLS = {

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from linval import axes
+from linval.channels import COMPARED
 from linval.errors import LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.linear.augment import add_output
@@ -300,7 +300,7 @@ MODEL_STATES = (
 )
 MODEL_INPUTS = ("eta", "epsilon", "xi", "zeta")
 #: Outputs a user's model may have: every channel linval records, either axis.
-MODEL_OUTPUTS = axes.CHANNELS["longitudinal"] + axes.CHANNELS["lateral"]
+MODEL_OUTPUTS = COMPARED["longitudinal"] + COMPARED["lateral"]
 
 
 def user_condition_model(base: ConditionModel, model: str | LinearModel) -> ConditionModel:
@@ -390,7 +390,7 @@ def lateral_validation_model(session, op) -> LinearModel:
 
 
 #: The lateral outputs of linval's models, in order (:func:`lateral_outputs`).
-LATERAL_OUTPUTS: tuple[str, ...] = ("beta", "p", "r", "phi", "psi", "ay")
+LATERAL_OUTPUTS: tuple[str, ...] = COMPARED["lateral"]
 
 
 def lateral_outputs(m: LinearModel, op) -> tuple[list[str], np.ndarray, np.ndarray, dict]:

@@ -6,6 +6,7 @@ import math
 
 from matplotlib.figure import Figure
 
+from linval.channels import DRAWN, INPUT_CHANNELS
 from linval.report.style import (
     FAIL,
     NEUTRAL,
@@ -60,21 +61,6 @@ def _wrap(text: str, width: int) -> str:
 
 
 #: Channels drawn in a case figure, in this order (w is left out: α = w/V0 shows it).
-CASE_CHANNELS: tuple[str, ...] = (
-    "u",
-    "alpha",
-    "q",
-    "theta",
-    "h",
-    "gamma",
-    "tau",
-    "az",
-    "beta",
-    "p",
-    "r",
-    "phi",
-    "psi",
-    "ay",
-)
+CASE_CHANNELS: tuple[str, ...] = DRAWN
 #: Every input a case may drive, in the order panels show them.
-_INPUTS = ("eta", "epsilon", "xi", "zeta")
+_INPUTS = INPUT_CHANNELS
