@@ -17,7 +17,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.errors import ConfigError
-from linval.generate import AircraftSpec, aircraft_xml, load_spec, write_aircraft
+from linval.generate.spec import AircraftSpec, load_spec
+from linval.generate.writer import aircraft_xml, write_aircraft
 from linval.linear.derivatives import from_american
 
 ROOT = Path(__file__).resolve().parents[1]

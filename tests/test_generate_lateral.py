@@ -21,7 +21,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.errors import ConfigError
-from linval.generate import load_spec, write_aircraft
+from linval.generate.spec import load_spec
+from linval.generate.writer import write_aircraft
 from linval.linear.lateral import from_american_lateral
 from linval.linear.modelfile import load_model
 
