@@ -72,7 +72,7 @@ def bench_aircraft(aircraft: str, duration: float, repeats: int) -> dict:
     # the same flight as fly's: the doublet's elevator commands written where they change
     import numpy as np
 
-    from linval.nonlinear.fly import elevator_map
+    from linval.nonlinear.surfaces import elevator_map
 
     t_cmd = np.round(np.arange(1, n + 1) * s.dt, 12)
     e_cmd = elevator_map(s, op).command_for(op.controls["elevator_rad"] + man.sample(t_cmd)["eta"])

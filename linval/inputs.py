@@ -2,7 +2,8 @@
 
 ``linval validate`` and ``linval sweep``, campaign files (``linval run``), pytest check files
 and :func:`linval.testing.assert_linear_holds`, and the Python API
-(:func:`linval.validation.validator.manoeuvre_from_spec`, :meth:`linval.validation.validator.Validator.validate`,
+(:func:`linval.validation.validator.manoeuvre_from_spec`,
+:meth:`linval.validation.validator.Validator.validate`,
 :meth:`~linval.validation.validator.Validator.sweep`) all turn what the user wrote into a
 :class:`~linval.manoeuvres.Manoeuvre` here, or raise :class:`~linval.errors.InputError` (a
 :class:`~linval.errors.ConfigError`: exit status 2 on the command line, one line naming the
@@ -488,12 +489,12 @@ def check_at_trim(
         JSBSim time step [s].
     elevator_range : (float, float), optional
         Reachable surface positions [rad] at the trim
-        (:attr:`linval.nonlinear.fly.ElevatorMap.range_rad`); unchecked if ``None``.
+        (:attr:`linval.nonlinear.surfaces.ElevatorMap.range_rad`); unchecked if ``None``.
     note : str
         Why this manoeuvre is flown, put in the messages (e.g. the decomposition's −a).
     surfaces : mapping, optional
         For the aileron ``xi`` and rudder ``zeta``: ``(trim position, lowest, highest)``
-        reachable [rad] (:func:`linval.nonlinear.fly.lateral_map`); unchecked if absent.
+        reachable [rad] (:func:`linval.nonlinear.surfaces.lateral_map`); unchecked if absent.
 
     Raises
     ------

@@ -153,7 +153,7 @@ def check_case(check: Mapping[str, Any], *, file: str | None = None):
         gear=str(c.get("gear", "up")),
         flaps=float(c.get("flaps", 0.0)),
     )
-    from linval.judge.tolerance import get_tolerance
+    from linval.judge.sets import get_tolerance
 
     tol = get_tolerance(c.get("tolerance"), file=file)
     case = {k: c[k] for k in c if k not in ("tolerance", "aircraft_path")}

@@ -148,8 +148,9 @@ def test_bare_loop_flies_the_same_trajectory_as_fly():
     """
     from linval.condition import FlightCondition
     from linval.manoeuvres import Doublet, Manoeuvre, Step
-    from linval.nonlinear.fly import elevator_map, fly
+    from linval.nonlinear.fly import fly
     from linval.nonlinear.session import Session
+    from linval.nonlinear.surfaces import elevator_map
     from linval.nonlinear.trim import restore_trim, trim
 
     s = Session("A4")

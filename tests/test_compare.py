@@ -9,7 +9,8 @@ from numpy.testing import assert_allclose
 from linval.errors import ConfigError
 from linval.judge.compare import compare
 from linval.judge.modes import estimate_poles
-from linval.judge.tolerance import ChannelTolerance, get_tolerance
+from linval.judge.sets import get_tolerance
+from linval.judge.tolerance import ChannelTolerance
 from linval.response import Response
 from linval.units import DEG
 

@@ -10,8 +10,9 @@ import pytest
 from linval.condition import FlightCondition
 from linval.errors import ConfigError
 from linval.manoeuvres import Doublet, Manoeuvre, Step
-from linval.nonlinear.fly import CHANNELS, elevator_map, fly
+from linval.nonlinear.fly import CHANNELS, fly
 from linval.nonlinear.session import Session
+from linval.nonlinear.surfaces import elevator_map
 from linval.nonlinear.trim import trim
 from linval.response import CHANNEL_UNITS
 
@@ -205,7 +206,7 @@ def test_a_transient_excursion_mid_block_truncates_at_its_first_sample(a4):
     its first sample outside (here a pitch-rate limit below the doublet's peak)."""
     from dataclasses import replace
 
-    from linval.nonlinear.fly import envelope
+    from linval.nonlinear.envelope import envelope
 
     s, op = a4
     man = Manoeuvre({"eta": Doublet(math.radians(1.0), 1.1, 0.1)}, 3.0)  # inside block 2

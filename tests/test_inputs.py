@@ -463,7 +463,7 @@ def test_documented_amplitudes_parse_with_their_units():
 @pytest.fixture(scope="module")
 def a4():
     from linval.condition import FlightCondition
-    from linval.nonlinear.fly import elevator_map
+    from linval.nonlinear.surfaces import elevator_map
     from linval.validation.validator import Validator
 
     v = Validator()

@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose
 
 from linval.campaign import ResultStore
 from linval.judge.compare import compare
-from linval.judge.tolerance import TOLERANCE_SETS
+from linval.judge.sets import TOLERANCE_SETS
 from linval.report import figures as F
 from linval.report.pdf import load_store, write_report
 from linval.response import CHANNEL_UNITS, Response

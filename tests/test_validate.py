@@ -153,7 +153,7 @@ def test_resolved_tolerance_is_kept_per_set_inputs_and_timing_and_equals_a_fresh
     """The validator keeps a tolerance resolved for a manoeuvre; what it keeps is what a
     fresh resolution gives, for a shipped name, a set object and a table, and another
     manoeuvre timing or another table content resolves again."""
-    from linval.judge.tolerance import TOLERANCE_SETS, get_tolerance
+    from linval.judge.sets import TOLERANCE_SETS, get_tolerance
     from linval.validation.validator import effective_tolerance
 
     v = Validator()

@@ -8,7 +8,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.judge.compare import compare
-from linval.judge.tolerance import TOLERANCE_SETS, get_tolerance, resolve_tolerance, step_facts
+from linval.judge.sets import TOLERANCE_SETS, get_tolerance
+from linval.judge.tolerance import resolve_tolerance, step_facts
 from linval.response import Response
 from linval.units import DEG, G0, KT
 

@@ -191,7 +191,7 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOut
 
 
 def run_frequency_case(validator, condition, case: Mapping[str, Any]):
-    """Run one ``kind = "frequency"`` campaign case (from :func:`linval.validation.validator.run_case`).
+    """Run one ``kind = "frequency"`` campaign case (from :func:`run_case`).
 
     Store columns, per analysed output ``o``: ``o.cost`` (J), ``o.estimator_cost``,
     ``o.band_lo`` and ``o.band_hi`` [rad/s] (null without a band), ``o.band_decades``,

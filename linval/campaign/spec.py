@@ -538,7 +538,7 @@ class _Parser:
         if not isinstance(t, Mapping):
             raise self.fail(where, "must be a table (see docs: channels, modes, based_on)")
         try:
-            from linval.judge.tolerance import tolerance_from_mapping
+            from linval.judge.sets import tolerance_from_mapping
         except ImportError:  # compare not installed: pass it on unchecked
             return dict(t)
         try:
@@ -847,7 +847,7 @@ class _Parser:
 
 def _shipped_tolerances() -> set[str] | None:
     try:
-        from linval.judge.tolerance import TOLERANCE_SETS
+        from linval.judge.sets import TOLERANCE_SETS
     except ImportError:
         return None
     return set(TOLERANCE_SETS)

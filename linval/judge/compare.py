@@ -29,12 +29,12 @@ import numpy as np
 from linval.errors import LinvalError, unknown
 from linval.judge.metrics import ChannelMetrics, _jsonable, channels_metrics
 from linval.judge.modes import ModeEstimate, estimate_modes
+from linval.judge.sets import get_tolerance
 from linval.judge.tolerance import (
     QUANTITY,
     ChannelTolerance,
     ToleranceSet,
     _fmt_rate,
-    get_tolerance,
     input_timing,
     resolve_tolerance,
 )

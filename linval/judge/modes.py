@@ -10,11 +10,8 @@ from typing import Any
 import numpy as np
 
 from linval.judge.metrics import _jsonable
-from linval.judge.tolerance import (
-    OWN,
-    P60,
-    ToleranceSet,
-)
+from linval.judge.sets import OWN, P60
+from linval.judge.tolerance import ToleranceSet
 from linval.response import Response
 
 #: Samples of the free response used to estimate modes (after decimation).

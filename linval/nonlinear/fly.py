@@ -36,18 +36,24 @@ from __future__ import annotations
 import dataclasses
 import math
 import struct
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from itertools import pairwise
-from pathlib import Path
 
 import numpy as np
 
 from linval.channels import RECORDED
 from linval.condition import OperatingPoint
-from linval.errors import ConfigError, PropertyError
+from linval.errors import ConfigError
 from linval.manoeuvres import Manoeuvre
+from linval.nonlinear.envelope import (
+    CHECK_BLOCK_S,
+    Envelope,
+    _first_violation,
+    _last_sample_check,
+    _outside,
+    envelope,
+)
 from linval.nonlinear.session import Session
+from linval.nonlinear.surfaces import _LATERAL_CONTROLS, elevator_map, lateral_map
 from linval.nonlinear.trim import restore_trim
 from linval.response import CHANNEL_UNITS, Response
 
@@ -57,12 +63,6 @@ CHANNELS = RECORDED["longitudinal"]
 #: longitudinal flights do not pay for reading them (docs/lateral.md). ``ay`` is the body-y
 #: specific force at the c.g., ``psi`` is unwrapped about the trim heading.
 LATERAL_CHANNELS = RECORDED["lateral"]
-#: The lateral inputs: command property and surface property (the surface is what the
-#: aerodynamics read, see linval.nonlinear.lateral), and the trim command summed with it.
-_LATERAL_CONTROLS = {
-    "xi": ("fcs/aileron-cmd-norm", "fcs/left-aileron-pos-rad", "fcs/roll-trim-cmd-norm"),
-    "zeta": ("fcs/rudder-cmd-norm", "fcs/rudder-pos-rad", "fcs/yaw-trim-cmd-norm"),
-}
 
 #: JSBSim properties read for each channel (``tau`` sums the engines, ``az`` divides the body
 #: z force without gravity by the mass: the specific force at the c.g., down positive).
@@ -92,291 +92,6 @@ _READ = {
 #: applied throttle, is known and not read).
 _COL = {c: i for i, c in enumerate(CHANNELS)}
 _I_TAU, _I_AZ, _I_EPS = _COL["tau"], _COL["az"], _COL["epsilon"]
-
-#: The envelope is checked on the last sample of every block of this many seconds, and on the
-#: whole record, vectorised, at the end: a flight is truncated at its first sample outside the
-#: envelope whatever the block; the block bounds how far a diverging flight runs on.
-CHECK_BLOCK_S = 1.0
-#: Absolute stall limit [rad] when the aerodynamic tables reach further (or say nothing).
-STALL_ALPHA_MAX = math.radians(25.0)
-STALL_ALPHA_MIN = math.radians(-15.0)
-#: Height above the terrain counted as ground contact [ft].
-GROUND_MARGIN_FT = 50.0
-#: Divergence: speed perturbation beyond this fraction of V0, or pitch rate beyond [rad/s].
-DIVERGED_SPEED_FRACTION = 0.5
-DIVERGED_Q = 2.0
-#: Overspeed: Mach above the aerodynamic tables' range, or trim Mach + this margin if larger.
-OVERSPEED_MARGIN_MACH = 0.3
-#: Elevator probe: frames run per command (direct linkages settle in one) and the settling test.
-_PROBE_MAX_FRAMES = 480
-_PROBE_SETTLED = 1e-13
-
-
-@dataclass(frozen=True, eq=False)
-class ElevatorMap:
-    """Static map from ``fcs/elevator-cmd-norm`` to ``fcs/elevator-pos-rad`` at a trim.
-
-    Parameters
-    ----------
-    cmd : ndarray
-        Elevator commands probed, increasing [1].
-    rad : ndarray
-        Surface position reached for each [rad], strictly monotone.
-    """
-
-    cmd: np.ndarray
-    rad: np.ndarray
-
-    def command_for(self, eta_abs) -> np.ndarray:
-        """Commands that put the surface at ``eta_abs`` [rad], clipped to the reachable range."""
-        order = np.argsort(self.rad)
-        return np.interp(eta_abs, self.rad[order], self.cmd[order])
-
-    @property
-    def range_rad(self) -> tuple[float, float]:
-        """Reachable surface positions [rad]."""
-        return float(self.rad.min()), float(self.rad.max())
-
-
-def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
-    """Measure the elevator command → surface map at ``op`` (cached per condition).
-
-    The airframe is frozen (``FGPropagate`` disabled), every probe command is held until the
-    surface settles, and the session is restored to the trim afterwards. The probe grid holds
-    every kink of a piecewise-linear FCS scale: the command that zeroes the trim sum (the
-    asymmetric scale's corner) and those that reach ±1 (the clip).
-    """
-    if not session.has("fcs/elevator-pos-rad"):
-        raise PropertyError(
-            f"{session.name} has no fcs/elevator-pos-rad; linval can only fly "
-            "aircraft whose elevator is in radians (see `linval aircraft`)"
-        )
-    return _surface_map(
-        session,
-        op,
-        "fcs/elevator-cmd-norm",
-        "fcs/elevator-pos-rad",
-        op.controls["pitch_trim_cmd_norm"],
-    )
-
-
-def lateral_map(session: Session, op: OperatingPoint, which: str) -> ElevatorMap:
-    """The aileron (``which="xi"``) or rudder (``"zeta"``) command → surface map at ``op``,
-    measured as :func:`elevator_map` measures the elevator's (the same class of map)."""
-    cmd, pos, trim_prop = _LATERAL_CONTROLS[which]
-    for prop in (cmd, pos):
-        if not session.has(prop):
-            raise PropertyError(
-                f"{session.name} has no {prop}; linval cannot fly "
-                f"{'an aileron' if which == 'xi' else 'a rudder'} input in "
-                "radians on it"
-            )
-    cached = session.cache.get(("surface_map", cmd, op.condition, op.dt))
-    if cached is not None:
-        return cached
-    restore_trim(session, op)  # the trim's own roll/yaw trim command is the map's kink
-    trim_cmd = session.get(trim_prop) if session.has(trim_prop) else 0.0
-    return _surface_map(session, op, cmd, pos, trim_cmd)
-
-
-def lateral_surface_travel(
-    session: Session, op: OperatingPoint, which: str
-) -> tuple[float, float, float]:
-    """``(trim position, lowest, highest)`` of the aileron (``"xi"``) or rudder (``"zeta"``)
-    surface at ``op`` [rad] (the map's reachable range; cached with it)."""
-    smap = lateral_map(session, op, which)
-    key = ("surface_trim", which, op.condition, op.dt)
-    if key not in session.cache:
-        restore_trim(session, op)
-        session.cache[key] = session.get(_LATERAL_CONTROLS[which][1])
-    lo, hi = smap.range_rad
-    return session.cache[key], lo, hi
-
-
-def _surface_map(
-    session: Session, op: OperatingPoint, cmd_prop: str, pos_prop: str, trim_cmd: float
-) -> ElevatorMap:
-    """Probe ``cmd_prop`` → ``pos_prop`` with the airframe frozen (cached per condition)."""
-    key = ("surface_map", cmd_prop, op.condition, op.dt)
-    cached = session.cache.get(key)
-    if cached is not None:
-        return cached
-    grid = np.concatenate(
-        [np.linspace(-1.0, 1.0, 41), [0.0, -trim_cmd, 1 - trim_cmd, -1 - trim_cmd]]
-    )
-    grid = np.unique(np.clip(grid, -1.0, 1.0))
-    restore_trim(session, op)
-    cmd = session.node(cmd_prop)
-    pos = session.node(pos_prop)
-    propagate = "simulation/models/FGPropagate/enabled"
-    rad = np.empty_like(grid)
-    session.set(propagate, 0)
-    try:
-        for i, c in enumerate(grid):
-            cmd.set_double_value(float(c))
-            last = math.inf
-            for _ in range(_PROBE_MAX_FRAMES):
-                session.fdm.run()
-                now = pos.get_double_value()
-                if abs(now - last) <= _PROBE_SETTLED:
-                    break
-                last = now
-            rad[i] = now
-    finally:
-        cmd.set_double_value(0.0)
-        session.set(propagate, 1)
-        restore_trim(session, op)
-    # keep the strictly monotone part (flat saturated ends carry no information)
-    keep = np.concatenate([[True], np.abs(np.diff(rad)) > 1e-12])
-    if keep.sum() < 2 or np.ptp(rad) < 1e-6:
-        raise PropertyError(
-            f"{cmd_prop} does not move {pos_prop} on {session.name} "
-            f"(it stays at {rad[0]:.4g} rad over the whole command range): its FCS drives "
-            "another property, so linval cannot command the elevator in radians; pick an "
-            "aircraft with a direct pitch channel (`linval aircraft --direct`)"
-        )
-    emap = ElevatorMap(grid[keep], rad[keep])
-    session.cache[key] = emap
-    return emap
-
-
-@dataclass(frozen=True)
-class Envelope:
-    """Limits beyond which a flight stops being a small-perturbation experiment.
-
-    Parameters
-    ----------
-    alpha_min, alpha_max : float
-        Incidence limits [rad]: the aerodynamic tables' range capped at the sane limits.
-    h_min_ft : float
-        Lowest height above sea level allowed [ft] (terrain + margin).
-    mach_max : float
-        Highest Mach number allowed [1].
-    v_max : float
-        ``mach_max`` as a true airspeed with the trim's speed of sound [ft/s] (what is
-        checked: one property read less per step; the speed of sound hardly moves in a
-        small-perturbation flight).
-    v_dev_max : float
-        Largest |V − V0| before the flight counts as diverged [ft/s].
-    q_max : float
-        Largest |q| before the flight counts as diverged [rad/s].
-    """
-
-    alpha_min: float
-    alpha_max: float
-    h_min_ft: float
-    mach_max: float
-    v_dev_max: float
-    v_max: float = math.inf
-    q_max: float = DIVERGED_Q
-
-
-def _table_ranges(xml: Path) -> dict[str, tuple[float, float]]:
-    """Range of the row breakpoints of every aerodynamic table, by independent variable."""
-    out: dict[str, tuple[float, float]] = {}
-    try:
-        aero = ET.parse(xml).getroot().find("aerodynamics")
-    except (ET.ParseError, OSError):
-        return out
-    if aero is None:
-        return out
-    for table in aero.iter("table"):
-        row = [v for v in table.findall("independentVar") if v.get("lookup", "row") == "row"]
-        data = table.find("tableData")
-        if not row or data is None or not data.text:
-            continue
-        var = (row[0].text or "").strip()
-        lines = [ln.split() for ln in data.text.strip().splitlines() if ln.split()]
-        ncol = len(table.findall("independentVar"))
-        first = lines[1:] if ncol >= 2 and len(lines) > 1 else lines
-        try:
-            bps = [float(ln[0]) for ln in first]
-        except ValueError:
-            continue
-        lo, hi = out.get(var, (math.inf, -math.inf))
-        out[var] = (min(lo, min(bps)), max(hi, max(bps)))
-    return out
-
-
-def envelope(session: Session, op: OperatingPoint) -> Envelope:
-    """The :class:`Envelope` of ``session``'s aircraft about ``op`` (from its aero tables)."""
-    key = ("envelope", op.condition)
-    if key in session.cache:
-        return session.cache[key]
-    ranges = _table_ranges(Path(session.info.path))
-    a_lo, a_hi = ranges.get("aero/alpha-rad", (-math.inf, math.inf))
-    if "aero/alpha-deg" in ranges:
-        d_lo, d_hi = ranges["aero/alpha-deg"]
-        a_lo, a_hi = max(a_lo, math.radians(d_lo)), min(a_hi, math.radians(d_hi))
-    m_hi = ranges.get("velocities/mach", (0.0, 0.0))[1]
-    terrain = (
-        session.get("position/terrain-elevation-asl-ft")
-        if session.has("position/terrain-elevation-asl-ft")
-        else 0.0
-    )
-    mach_max = max(m_hi, op.states["mach"] + OVERSPEED_MARGIN_MACH)
-    env = Envelope(
-        alpha_min=max(a_lo, STALL_ALPHA_MIN),
-        alpha_max=min(a_hi, STALL_ALPHA_MAX),
-        h_min_ft=terrain + GROUND_MARGIN_FT,
-        mach_max=mach_max,
-        v_dev_max=DIVERGED_SPEED_FRACTION * op.V0,
-        v_max=mach_max * op.V0 / op.states["mach"],
-    )
-    session.cache[key] = env
-    return env
-
-
-def _outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float) -> bool:
-    """Fast test: does any sample of ``block`` leave ``env``? (two reductions, no copies)
-
-    A NaN anywhere makes its column's min and max NaN and an infinity makes one of them
-    infinite, so "every extreme is finite" is "every sample is finite".
-    """
-    lo, hi = block.min(axis=0), block.max(axis=0)
-    a, v, q = col["alpha"], col["V"], col["q"]
-    return bool(
-        not (np.isfinite(lo).all() and np.isfinite(hi).all())
-        or hi[a] > env.alpha_max
-        or lo[a] < env.alpha_min
-        or lo[col["h"]] < env.h_min_ft
-        or hi[v] > env.v_max
-        or max(hi[v] - trim_v, trim_v - lo[v]) > env.v_dev_max
-        or max(hi[q], -lo[q]) > env.q_max
-    )
-
-
-def _first_violation(
-    block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float, t: np.ndarray
-):
-    """(index, kind, message) of the first sample in ``block`` outside ``env``, or None."""
-    a, h = block[:, col["alpha"]], block[:, col["h"]]
-    checks = (
-        ("diverged", ~np.all(np.isfinite(block), axis=1), "non-finite state"),
-        (
-            "stall",
-            (a > env.alpha_max) | (a < env.alpha_min),
-            f"incidence left {math.degrees(env.alpha_min):.1f}..{math.degrees(env.alpha_max):.1f}"
-            " deg (stall or beyond the aerodynamic tables)",
-        ),
-        ("ground", h < env.h_min_ft, f"height fell below {env.h_min_ft:.0f} ft (ground)"),
-        ("overspeed", block[:, col["V"]] > env.v_max, f"Mach exceeded {env.mach_max:.2f}"),
-        (
-            "diverged",
-            (np.abs(block[:, col["V"]] - trim_v) > env.v_dev_max)
-            | (np.abs(block[:, col["q"]]) > env.q_max),
-            f"speed moved by more than {env.v_dev_max:.0f} ft/s or |q| > {env.q_max:g} rad/s",
-        ),
-    )
-    best = None
-    for kind, bad, msg in checks:
-        idx = np.flatnonzero(bad)
-        if idx.size and (best is None or idx[0] < best[0]):
-            best = (int(idx[0]), kind, msg)
-    if best is None:
-        return None
-    i, kind, msg = best
-    return i, kind, f"{kind} at t = {t[i]:.3f} s: {msg}"
 
 
 #: Write the commands only where they change when they change at fewer than this fraction of
@@ -838,23 +553,3 @@ def _record(
         i, kind, msg = _first_violation(samples, _COL, env, v_trim, rec_t)
         return data[:, : i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
     return data, None
-
-
-def _last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: int):
-    """``check(row) -> bool``: is this one sample (a sequence of reads, with α, h, V and q at
-    indices ``a, h, v, q``) outside ``env``, or not finite?"""
-    a_lo, a_hi, h_min, v_max = env.alpha_min, env.alpha_max, env.h_min_ft, env.v_max
-    v_lo, v_hi, q_max = v_trim - env.v_dev_max, v_trim + env.v_dev_max, env.q_max
-    isfinite, fsum = math.isfinite, math.fsum
-
-    def check(row) -> bool:
-        return not (
-            a_lo <= row[a] <= a_hi
-            and row[h] >= h_min
-            and row[v] <= v_max
-            and v_lo <= row[v] <= v_hi
-            and -q_max <= row[q] <= q_max
-            and isfinite(fsum(row))
-        )
-
-    return check

@@ -289,7 +289,7 @@ def _channels_of(rows: Sequence[Mapping[str, Any]]) -> list[str]:
 
 def _series(cond: _Condition, rows: Sequence[dict]) -> F.AmplitudeSeries:
     """Error against amplitude of the validate cases of one manoeuvre at one condition."""
-    from linval.judge.tolerance import get_tolerance
+    from linval.judge.sets import get_tolerance
 
     rows = [r for r in rows if r.get("status") == "ok" and r.get("manoeuvre.amplitude")]
     chans = _channels_of(rows)
@@ -483,7 +483,7 @@ def estimated_modes(cond: _Condition, store, records: Mapping[str, dict]) -> lis
     Returns ``(case label, ModeEstimate)`` pairs.
     """
     from linval.judge.modes import estimate_modes
-    from linval.judge.tolerance import get_tolerance
+    from linval.judge.sets import get_tolerance
     from linval.validation.validator import JUDGED_MODES, effective_tolerance, manoeuvre_from_spec
 
     poles = _linear_poles(cond)
@@ -757,7 +757,7 @@ def _failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[str | tuple[str, s
     with its verdict and the reason in words (:func:`linval.campaign.verdict.case_verdict`),
     then its failing channels against their tolerances."""
     from linval.campaign.verdict import case_verdict
-    from linval.judge.tolerance import get_tolerance
+    from linval.judge.sets import get_tolerance
 
     lines: list[str | tuple[str, str]] = []
     for r in sorted(rows, key=_summary_order):

@@ -29,10 +29,8 @@ import numpy as np
 from linval.errors import EnvelopeError, LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.judge.compare import Comparison
-from linval.judge.tolerance import (
-    ToleranceSet,
-    get_tolerance,
-)
+from linval.judge.sets import get_tolerance
+from linval.judge.tolerance import ToleranceSet
 from linval.manoeuvres import canonical_input
 
 #: Bisection stops when the bracket is this tight, relative to the amplitude [-].
@@ -287,8 +285,8 @@ def sweep(
       instead of 36.
 
     With ``refined`` (``refined(a)``: the flight at ``a`` with half the time step, recorded
-    on the same grid), the error is decomposed (:mod:`linval.validation.decompose`) from the smallest
-    magnitude flown at both signs and ``+a`` at dt/2: each channel's model error
+    on the same grid), the error is decomposed (:mod:`linval.validation.decompose`) from the
+    smallest magnitude flown at both signs and ``+a`` at dt/2: each channel's model error
     at the smallest amplitude is flagged above ``model_threshold`` of its linear peak, and the
     validity limits judge the nonlinear part alone — the limit of small-perturbation theory,
     whatever the model or the integrator add.

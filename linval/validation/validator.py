@@ -29,13 +29,8 @@ from linval import axes
 from linval.errors import EnvelopeError, LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
 from linval.judge.compare import Comparison, compare, engine_facts
-from linval.judge.tolerance import (
-    TOLERANCE_SETS,
-    ToleranceSet,
-    get_tolerance,
-    manoeuvre_timing,
-    resolve_tolerance,
-)
+from linval.judge.sets import TOLERANCE_SETS, get_tolerance
+from linval.judge.tolerance import ToleranceSet, manoeuvre_timing, resolve_tolerance
 from linval.linear.model import LinearModel
 from linval.linear.simulate import simulate
 from linval.linear.solve import modes
@@ -324,13 +319,13 @@ class Validator:
         op = self._flight_trim(condition)
         rng = None
         if "eta" in manoeuvre.inputs:
-            from linval.nonlinear.fly import elevator_map
+            from linval.nonlinear.surfaces import elevator_map
 
             rng = elevator_map(self.session(condition.aircraft), op).range_rad
         surfaces = {}
         for inp in ("xi", "zeta"):
             if inp in manoeuvre.inputs:
-                from linval.nonlinear.fly import lateral_surface_travel
+                from linval.nonlinear.surfaces import lateral_surface_travel
 
                 surfaces[inp] = lateral_surface_travel(self.session(condition.aircraft), op, inp)
         check_at_trim(manoeuvre, op, dt=self.dt, elevator_range=rng, note=note, surfaces=surfaces)
@@ -661,8 +656,8 @@ class Validator:
         """Amplitude sweep of one input shape: errors, validity limits, small-amplitude slope.
 
         With ``decompose`` (default) the error is split at the two smallest amplitudes
-        (:func:`linval.validation.sweep.sweep`): model errors are flagged and the validity limits judge
-        the nonlinear part alone. ``result.meta["flights"]`` counts the JSBSim flights flown
+        (:func:`linval.validation.sweep.sweep`): model errors are flagged and the validity limits
+        judge the nonlinear part alone. ``result.meta["flights"]`` counts the JSBSim flights flown
         (baselines included).
         """
         from linval.inputs import sweep_amplitudes

@@ -1,8 +1,10 @@
 """Figures: one case's time histories, a condition's error-versus-amplitude and pole map, and
 the campaign's validity limits.
 
-Every figure function takes plain results (a :class:`~linval.validation.validator.ValidationResult`, a
-:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store), returns a
+Every figure function takes plain results (a
+:class:`~linval.validation.validator.ValidationResult`, a
+:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store),
+returns a
 :class:`matplotlib.figure.Figure` and, given ``path``, also writes it as PNG. Figures are drawn
 on the Agg canvas without pyplot and inside :func:`linval.report.style.style`, so nothing global
 changes and the same results give the same pixels. Angles are shown in degrees, throttle in
@@ -220,7 +222,7 @@ def case_view_from_store(
         The case content (from its record); default: rebuilt from the row's columns.
     """
     from linval.judge.metrics import channel_metrics
-    from linval.judge.tolerance import get_tolerance
+    from linval.judge.sets import get_tolerance
 
     row = dict(row)
     if case is None:
@@ -307,8 +309,8 @@ def case_figure(result, path: str | Path | None = None) -> Figure:
     Parameters
     ----------
     result : ValidationResult or CaseView
-        A case from :meth:`linval.validation.validator.Validator.validate`, or a view of a stored case
-        (:func:`case_view_from_store`).
+        A case from :meth:`linval.validation.validator.Validator.validate`, or a view of a stored
+        case (:func:`case_view_from_store`).
     path : str or Path, optional
         Also write the figure here (PNG).
 

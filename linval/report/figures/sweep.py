@@ -81,7 +81,8 @@ class AmplitudeSeries:
 
 def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
     """An :class:`AmplitudeSeries` of a :class:`~linval.validation.sweep.SweepResult`."""
-    from linval.judge.tolerance import get_tolerance, resolve_tolerance
+    from linval.judge.sets import get_tolerance
+    from linval.judge.tolerance import resolve_tolerance
 
     try:  # the set's test for this input (its bounds, without the record times)
         tol = resolve_tolerance(get_tolerance(res.tolerance), {res.input})

@@ -1,0 +1,351 @@
+"""linval.judge.sets: TODO docstring."""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from linval.errors import ConfigError, unknown
+from linval.judge.metrics import QUIET_FLOOR
+from linval.judge.tolerance import ChannelTolerance, ManoeuvreTest, ToleranceSet
+from linval.units import DEG, G0, KT
+
+# -- the shipped sets --------------------------------------------------------------------------
+P60 = "part60"
+#: Part 60 row 2.c.10, short period dynamics: "±1.5° pitch angle or ±2°/s pitch rate, ±0.10 g
+#: acceleration" (14 CFR Part 60 App. A Table A2A); no record window is stated.
+SHORT_PERIOD = ManoeuvreTest(
+    "2.c.10",
+    "short period dynamics",
+    {
+        "theta": ChannelTolerance(peak=1.5 * DEG, source=f"{P60} 2.c.10", group="pitch"),
+        "q": ChannelTolerance(peak=2.0 * DEG, source=f"{P60} 2.c.10", group="pitch"),
+        "az": ChannelTolerance(peak=0.10 * G0, source=f"{P60} 2.c.10"),
+    },
+    frozenset({"phugoid"}),
+    "every elevator input; pitch angle or pitch rate, and normal "
+    "acceleration; the phugoid by 2.c.9 where the free response holds a period",
+)
+#: Part 60 row 2.c.1, power change dynamics: "±3 kt airspeed, ±100 ft altitude, ±20 % or ±1.5°
+#: pitch angle", recorded "from at least 5 seconds before the power change is initiated to 15
+#: seconds after the power change is completed".
+POWER_CHANGE = ManoeuvreTest(
+    "2.c.1",
+    "power change dynamics",
+    {
+        "u": ChannelTolerance(peak=3.0 * KT, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
+        "h": ChannelTolerance(peak=100.0, source=f"{P60} 2.c.1", window_rel=(5.0, 15.0)),
+        "theta": ChannelTolerance(
+            peak=1.5 * DEG,
+            relative=0.20,
+            either=True,
+            source=f"{P60} 2.c.1",
+            window_rel=(5.0, 15.0),
+        ),
+    },
+    frozenset({"phugoid"}),
+    "every throttle input; the record window from 5 s before the "
+    "power change to 15 s after the throttle input is complete",
+)
+
+#: Part 60's lateral-directional rows (Table A2A; the row numbers are not checked against the
+#: current text here, so the tests are named by the table): roll response "±10 % or ±2°/s
+#: roll rate" and spiral stability "±2° or ±10 % bank" for aileron inputs; Dutch roll
+#: "±0.5 s or ±10 % of period, ±10 % of time to ½ amplitude or ±0.02 damping ratio" (the
+#: mode tolerances, :data:`DUTCH_ROLL_PERIOD_S`) and small yaw inputs "±0.15°/s or ±20 % of
+#: peak rate" for rudder inputs. Each "or" is the less restrictive (``either``; the period:
+#: the larger of 0.5 s and 10 %). Numbers as issue 16 states them; not checked against the
+#: regulation's current text.
+ROLL_RESPONSE = ManoeuvreTest(
+    "A2A",
+    "roll response and spiral stability",
+    {
+        "p": ChannelTolerance(
+            peak=2.0 * DEG, relative=0.10, either=True, source=f"{P60} A2A roll response"
+        ),
+        "phi": ChannelTolerance(
+            peak=2.0 * DEG, relative=0.10, either=True, source=f"{P60} A2A spiral stability"
+        ),
+    },
+    frozenset({"dutch roll"}),
+    "every aileron input; roll rate and bank angle, each the "
+    "less restrictive of its two bounds; the Dutch roll where the free response holds a period",
+)
+DUTCH_ROLL = ManoeuvreTest(
+    "A2A",
+    "Dutch roll and small yaw inputs",
+    {
+        "r": ChannelTolerance(
+            peak=0.15 * DEG, relative=0.20, either=True, source=f"{P60} A2A small yaw inputs"
+        ),
+    },
+    frozenset({"dutch roll"}),
+    "every rudder input; the Dutch roll's period and damping, and yaw rate by the small-input row",
+)
+
+#: The Dutch roll's absolute period alternative [s]: "±0.5 s or ±10 % of period".
+DUTCH_ROLL_PERIOD_S = {"dutch roll": 0.5}
+
+OWN = "linval (own)"
+#: linval's own rules for what Part 60's tests leave unjudged, each with its reason.
+LINVAL_OWN: dict[str, dict[str, ChannelTolerance]] = {
+    "eta": {
+        "alpha": ChannelTolerance(
+            peak=1.5 * DEG,
+            source=OWN,
+            reason=("the short period's heave shows in α = w/V0; 2.c.10's pitch-angle bound"),
+        ),
+        "gamma": ChannelTolerance(
+            peak=1.5 * DEG,
+            source=OWN,
+            reason=("γ = θ − α: the flight-path change the pitch bound of 2.c.10 implies"),
+        ),
+        "u": ChannelTolerance(
+            peak=3.0 * KT,
+            source=OWN,
+            reason=("the slow speed change after an elevator input; 2.c.1's airspeed bound"),
+        ),
+        "h": ChannelTolerance(
+            peak=100.0,
+            source=OWN,
+            reason=("the slow height change after an elevator input; 2.c.1's altitude bound"),
+        ),
+    },
+    "epsilon": {
+        "tau": ChannelTolerance(
+            step=True,
+            steady_rel=0.05,
+            rise_rel=0.20,
+            source=OWN,
+            reason=(
+                "the engine model judged on what a lag predicts: its steady gain, and its rise "
+                "where the recording resolves one; Part 60 has no thrust row for 2.c.1"
+            ),
+        ),
+        "alpha": ChannelTolerance(
+            peak=1.5 * DEG, source=OWN, reason=("α after a power change; 2.c.1's pitch-angle bound")
+        ),
+        "gamma": ChannelTolerance(
+            peak=1.5 * DEG, source=OWN, reason=("γ after a power change; 2.c.1's pitch-angle bound")
+        ),
+        "q": ChannelTolerance(
+            peak=2.0 * DEG,
+            source=OWN,
+            reason=("pitch rate after a power change; 2.c.10's pitch-rate bound"),
+        ),
+        "az": ChannelTolerance(
+            peak=0.10 * G0,
+            source=OWN,
+            reason=("normal acceleration after a power change; 2.c.10's bound"),
+        ),
+    },
+}
+
+
+def _part60() -> ToleranceSet:
+    return ToleranceSet(
+        name=P60,
+        description="14 CFR Part 60 App. A Table A2A as written: 2.c.10 short period for "
+        "elevator inputs, 2.c.1 power change dynamics for throttle inputs, 2.c.9 "
+        "phugoid where the flight shows it",
+        channels=dict(SHORT_PERIOD.channels),
+        mode_period_rel=0.10,
+        mode_t_half_rel=0.10,
+        mode_zeta_abs=0.02,
+        mode_period_abs=DUTCH_ROLL_PERIOD_S,
+        tests={
+            "eta": SHORT_PERIOD,
+            "epsilon": POWER_CHANGE,
+            "xi": ROLL_RESPONSE,
+            "zeta": DUTCH_ROLL,
+        },
+    )
+
+
+def _linval() -> ToleranceSet:
+    tests = {}
+    for inp, base in (("eta", SHORT_PERIOD), ("epsilon", POWER_CHANGE)):
+        chans = {**LINVAL_OWN[inp], **base.channels}
+        tests[inp] = replace(
+            base,
+            channels=chans,
+            modes=frozenset({"phugoid", "short period"}),
+            code=f"{P60} {base.code}",
+            title=f"{base.title} plus linval's own rules",
+            note=base.note + "; plus linval's own rules for the other "
+            "channels, and the short period mode by 2.c.9's bounds",
+        )
+    tests["xi"], tests["zeta"] = ROLL_RESPONSE, DUTCH_ROLL  # no own lateral rules yet
+    return ToleranceSet(
+        name="linval",
+        description="Part 60's tests plus linval's own rules for the channels they leave "
+        "unjudged (thrust, α, γ, ...), each labelled 'linval (own)' with its reason",
+        channels=dict(tests["eta"].channels),
+        mode_period_rel=0.10,
+        mode_t_half_rel=0.10,
+        mode_zeta_abs=0.02,
+        tests=tests,
+        mode_period_abs=DUTCH_ROLL_PERIOD_S,
+    )
+
+
+def _fit(name: str, fit: float, tic: float) -> ToleranceSet:
+    chans = (
+        "u",
+        "alpha",
+        "q",
+        "theta",
+        "h",
+        "gamma",
+        "tau",
+        "az",
+        "beta",
+        "p",
+        "r",
+        "phi",
+        "psi",
+        "ay",
+    )
+    return ToleranceSet(
+        name=name,
+        description=f"relative: fit ≥ {fit:g} % and Theil coefficient ≤ {tic:g}",
+        channels={c: ChannelTolerance(fit_percent=fit, tic=tic) for c in chans},
+    )
+
+
+#: The tolerance sets shipped with linval, by name. ``part60`` is the default.
+TOLERANCE_SETS: dict[str, ToleranceSet] = {
+    "part60": _part60(),
+    "linval": _linval(),
+    "fit90": _fit("fit90", 90.0, 0.05),
+    "fit95": _fit("fit95", 95.0, 0.025),
+    "fit99": _fit("fit99", 99.0, 0.005),
+}
+DEFAULT_TOLERANCE = "part60"
+
+_TOL_KEYS = {"peak", "peak_deg", "relative", "fit_percent", "tic", "either"}
+
+
+def get_tolerance(
+    spec: str | ToleranceSet | Mapping[str, Any] | None, *, file: str | None = None
+) -> ToleranceSet:
+    """Resolve a tolerance set: a shipped name, a ``.toml`` file path, a mapping or a set.
+
+    A TOML file (or mapping) looks like::
+
+        name = "mine"                   # optional
+        based_on = "part60"             # optional: start from a shipped set
+        [channels.q]
+        peak_deg = 1.0                  # or peak = 0.01745 (channel unit), relative = 0.05
+        [channels.u]
+        fit_percent = 95
+        [modes]
+        period_rel = 0.10
+
+    Raises
+    ------
+    ConfigError
+        Unknown name (with the closest names), unknown key, non-numeric value.
+    """
+    if spec is None:
+        return TOLERANCE_SETS[DEFAULT_TOLERANCE]
+    if isinstance(spec, ToleranceSet):
+        return spec
+    if isinstance(spec, str):
+        if spec in TOLERANCE_SETS:
+            return TOLERANCE_SETS[spec]
+        path = Path(spec)
+        if path.suffix == ".toml":
+            if not path.is_file():
+                raise ConfigError(spec, None, "tolerance file not found")
+            try:
+                data = tomllib.loads(path.read_text())
+            except tomllib.TOMLDecodeError as exc:
+                raise ConfigError(spec, None, f"not valid TOML: {exc}") from None
+            return tolerance_from_mapping(data, file=spec, default_name=path.stem)
+        raise ConfigError(
+            file,
+            "tolerance",
+            unknown("tolerance set", spec, TOLERANCE_SETS) + "; or give a .toml file",
+        )
+    return tolerance_from_mapping(spec, file=file)
+
+
+def tolerance_from_mapping(
+    data: Mapping[str, Any], *, file: str | None = None, default_name: str = "custom"
+) -> ToleranceSet:
+    """Build a :class:`ToleranceSet` from its mapping form (see :func:`get_tolerance`)."""
+    allowed = {"name", "based_on", "description", "channels", "modes"}
+    for key in data:
+        if key not in allowed:
+            raise ConfigError(file, key, unknown("tolerance key", key, allowed))
+    base = get_tolerance(str(data["based_on"]), file=file) if "based_on" in data else None
+    channels = dict(base.channels) if base else {}
+    overrides: dict[str, ChannelTolerance] = {}
+    for ch, bounds in dict(data.get("channels", {})).items():
+        if ch not in QUIET_FLOOR:
+            raise ConfigError(file, f"channels.{ch}", unknown("channel", ch, QUIET_FLOOR))
+        if not isinstance(bounds, Mapping):
+            raise ConfigError(file, f"channels.{ch}", "must be a table of bounds")
+        kw: dict[str, Any] = {}
+        for key, value in bounds.items():
+            if key not in _TOL_KEYS:
+                raise ConfigError(file, f"channels.{ch}.{key}", unknown("bound", key, _TOL_KEYS))
+            if key == "either":
+                if not isinstance(value, bool):
+                    raise ConfigError(
+                        file, f"channels.{ch}.either", f"must be true or false, got {value!r}"
+                    )
+                kw["either"] = value
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
+                raise ConfigError(
+                    file, f"channels.{ch}.{key}", f"must be a non-negative number, got {value!r}"
+                )
+            if key == "peak_deg":
+                kw["peak"] = float(value) * DEG
+            else:
+                kw[key] = float(value)
+        channels[ch] = ChannelTolerance(**kw)
+        overrides[ch] = channels[ch]
+    # A channel given in the file is judged by that bound in every test of the base set; where
+    # the test judged it already, its record window and "or" pairing stay.
+    tests = {
+        k: replace(
+            t,
+            channels={
+                **t.channels,
+                **{
+                    ch: replace(
+                        ct, group=t.channels[ch].group, window_rel=t.channels[ch].window_rel
+                    )
+                    if ch in t.channels
+                    else ct
+                    for ch, ct in overrides.items()
+                },
+            },
+        )
+        for k, t in (base.tests.items() if base else ())
+    }
+    modes = dict(data.get("modes", {}))
+    mode_keys = {"period_rel", "t_half_rel", "zeta_abs"}
+    for key in modes:
+        if key not in mode_keys:
+            raise ConfigError(file, f"modes.{key}", unknown("mode bound", key, mode_keys))
+
+    def pick(k, attr):
+        return float(modes[k]) if k in modes else (getattr(base, attr) if base else None)
+
+    return ToleranceSet(
+        name=str(data.get("name", default_name)),
+        channels=channels,
+        description=str(data.get("description", "")),
+        mode_period_rel=pick("period_rel", "mode_period_rel"),
+        mode_t_half_rel=pick("t_half_rel", "mode_t_half_rel"),
+        mode_zeta_abs=pick("zeta_abs", "mode_zeta_abs"),
+        tests=tests,
+        mode_period_abs=dict(base.mode_period_abs) if base else {},
+    )
