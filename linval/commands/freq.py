@@ -14,7 +14,6 @@ import math
 
 from linval.commands._common import add_condition_args, condition_from_args, print_json
 from linval.errors import ConfigError
-from linval.report.text import format_result
 
 #: The frequency-rich shapes (linval.manoeuvres.FREQUENCY_SHAPES, a test keeps them equal):
 #: named here so that ``linval --help`` does not import numpy through linval.manoeuvres.
@@ -257,6 +256,8 @@ def run_freq(args) -> int:
                 {"amplitudes": amps, "results": [r.to_dict() for r in results], "pass": passed}
             )
     else:
+        from linval.report.text import format_result
+
         print("\n\n".join(format_result(r, cond) for r in results))
         if args.png:
             print(f"figure: {args.png}" + (f", {cost_png(args.png)}" if len(results) > 1 else ""))

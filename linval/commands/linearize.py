@@ -18,8 +18,6 @@ import math
 import time
 from typing import Any
 
-import numpy as np
-
 from linval.commands._common import add_condition_args, condition_from_args, print_json
 from linval.errors import ConfigError
 
@@ -400,6 +398,8 @@ def model_lines(out: dict[str, Any], d: int, title: str) -> list[str]:
 
 def compute_lateral(args: argparse.Namespace) -> dict[str, Any]:
     """Trim, linearise in ``args.axis`` and collect what the outputs print."""
+    import numpy as np
+
     from linval.linear.solve import modes
     from linval.nonlinear.lateral import (
         LATERAL_UNITS,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from linval.commands._common import add_condition_args, condition_from_args, print_json
 from linval.errors import ConfigError
-from linval.report.text import format_sweep
 
 #: linval.inputs.MAX_SWEEP_POINTS, repeated so that `linval --help` does not import numpy
 #: (tests/test_aircraft_path.py checks that the two agree).
@@ -272,5 +271,7 @@ def run_sweep(args) -> int:
             d["model_file"] = cm.source
         print_json(d)
         return 0
+    from linval.report.text import format_sweep
+
     print(format_sweep(res, cm.op.label))
     return 0

@@ -16,8 +16,6 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from linval.manoeuvres import canonical_input
-
 #: The inputs in words, as the text names them.
 INPUT_WORDS = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}
 
@@ -38,6 +36,8 @@ def format_amplitude(amplitude: float, inp: str) -> str:
 
 def case_amplitude(case: Mapping[str, Any]) -> str:
     """A case's amplitude as :func:`format_amplitude` writes it (as given where not a number)."""
+    from linval.manoeuvres import canonical_input
+
     a = case.get("amplitude")
     if not isinstance(a, int | float):
         return str(a)
@@ -60,6 +60,8 @@ def describe(result) -> str:
         return format_result(result, cond)
     case = result.case
     cm = result.condition_model
+    from linval.manoeuvres import canonical_input
+
     inp = canonical_input(str(case.get("input", "eta")))
     head = (
         f"linval check: {cm.op.label}, {INPUT_WORDS[inp]} "
