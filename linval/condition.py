@@ -20,7 +20,7 @@ MAX_GAMMA_DEG = 30.0
 
 GEAR = ("up", "down")
 
-_STATES = {
+STATE_PROPERTIES = {
     "u": "velocities/u-fps",
     "v": "velocities/v-fps",
     "w": "velocities/w-fps",

@@ -312,8 +312,8 @@ def test_commands_changing_inside_a_recorded_sample_match_a_plain_loop(a4, monke
     s, op = a4
     m = Manoeuvre({"eta": Doublet(math.radians(0.5), 1.0, 1.0)}, 4.0)
     used = []
-    made = flymod._stepper
-    monkeypatch.setattr(flymod, "_stepper", lambda *a: used.append(a[-1]) or made(*a))
+    made = flymod.stepper
+    monkeypatch.setattr(flymod, "stepper", lambda *a: used.append(a[-1]) or made(*a))
     r = fly(s, op, m, record_dt=every * s.dt)
     assert used == [True]  # the sparse loop, not every step
     e_cmd = _assert_plain_loop_bits(s, op, m, r, every)
@@ -331,7 +331,7 @@ def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypat
     s, op = a4
     m = Manoeuvre({"eta": Doublet(math.radians(0.5), 0.5, 0.5)}, 3.0)
     clean = fly(s, op, m, record_dt=2 * s.dt)
-    made = flymod._stepper
+    made = flymod.stepper
     calls = {"sparse": 0, "dense": 0}
 
     def meddling(session, setter_names, getter_names, every, sparse):
@@ -348,7 +348,7 @@ def test_a_command_written_by_the_model_makes_fly_write_every_step(a4, monkeypat
 
         return step_and_overwrite
 
-    monkeypatch.setattr(flymod, "_stepper", meddling)
+    monkeypatch.setattr(flymod, "stepper", meddling)
     again = fly(s, op, m, record_dt=2 * s.dt)
     assert calls["sparse"] >= 1  # first flown writing only where the commands change
     assert calls["dense"] == 1  # flown again, writing every step

@@ -49,12 +49,12 @@ def models():
 def _propeller_ixx(session) -> float:
     from pathlib import Path
 
-    from linval.nonlinear.catalogue import _find_file, _search_dirs
+    from linval.nonlinear.catalogue import find_file, search_dirs
 
     eng = session.engines[0]
-    path = _find_file(
+    path = find_file(
         eng.thruster,
-        _search_dirs(Path(session.info.path), session.info.based_on, "Engines", "engine"),
+        search_dirs(Path(session.info.path), session.info.based_on, "Engines", "engine"),
     )
     return float(ET.parse(path).getroot().findtext("ixx"))
 

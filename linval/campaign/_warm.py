@@ -14,7 +14,7 @@ import contextlib
 import importlib
 import os
 
-from linval.nonlinear.catalogue import _find_models, _missing_external, resolve
+from linval.nonlinear.catalogue import find_models, missing_external, resolve
 
 for _module in (
     "linval.nonlinear.engine.model",
@@ -50,11 +50,11 @@ with contextlib.suppress(Exception):
     )
 
 with contextlib.suppress(Exception):  # a failure here is met again, and said, by the case
-    _find_models()  # the name → model scan (the header of every aircraft XML, cached)
+    find_models()  # the name → model scan (the header of every aircraft XML, cached)
 for _name in filter(None, os.environ.get("LINVAL_WARM_AIRCRAFT", "").split(",")):
     # Whatever goes wrong here (a malformed XML raises xml.etree's ParseError) must not stop
     # the fork server, or no worker starts and the healthy cases do not run: the case will
     # say why when it loads the aircraft itself.
     with contextlib.suppress(Exception):
         _info = resolve(_name)
-        _missing_external(_info.path, _info.based_on)
+        missing_external(_info.path, _info.based_on)

@@ -19,7 +19,7 @@ from linval.campaign.worker import (
 from linval.errors import LinvalError
 
 
-def _need_dask() -> None:
+def need_dask() -> None:
     try:
         import distributed  # noqa: F401
     except ImportError:
@@ -135,7 +135,7 @@ class DaskExecutor:
     def open(self) -> None:
         """Connect now (to a remote scheduler: so that a bad address is refused before the
         results directory is touched); :meth:`run` uses this connection."""
-        _need_dask()
+        need_dask()
         if self._conn is None:
             self._conn = self._connect()
 
@@ -150,7 +150,7 @@ class DaskExecutor:
                     conn[0].close(timeout=10)
 
     def run(self, tasks: Iterable[Task]) -> Iterator[dict[str, Any]]:
-        _need_dask()
+        need_dask()
         import logging
 
         # distributed logs every lost connection and dead worker at ERROR level to stderr;

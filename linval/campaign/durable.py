@@ -20,7 +20,7 @@ _TMP_SUFFIX = ".tmp"
 
 
 # -- atomic writes ---------------------------------------------------------------------------
-def _umask() -> int:
+def umask() -> int:
     """The process umask (read by setting and restoring it: there is no getter)."""
     mask = os.umask(0o022)
     os.umask(mask)
@@ -30,7 +30,7 @@ def _umask() -> int:
 def _finish_tmp(tmp: str | Path) -> None:
     """Give a temporary file the mode a plain ``open`` would (``mkstemp`` makes it 0600,
     whatever the umask) and push its bytes to the disk before it is renamed."""
-    os.chmod(tmp, 0o666 & ~_umask())
+    os.chmod(tmp, 0o666 & ~umask())
     fd = os.open(tmp, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -81,7 +81,7 @@ def _replace(tmp: str, path: Path, synced: bool = False) -> None:
     """Move a temporary file into place, its bytes on the disk first (``synced``: they are
     already, by :func:`_syncfs`; only its mode is set)."""
     if synced:
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~umask())
     else:
         _finish_tmp(tmp)
     os.replace(tmp, path)

@@ -153,11 +153,11 @@ class _Slot:
 
     def __init__(self, ctx, runner: str, histories_dir: str | None):
         self.conn, child = ctx.Pipe(duplex=True)
-        from linval.campaign.durable import _umask
+        from linval.campaign.durable import umask
 
         self.proc = ctx.Process(
             target=_worker_main,
-            args=(child, runner, histories_dir, _aircraft_path_env(), _umask()),
+            args=(child, runner, histories_dir, _aircraft_path_env(), umask()),
             daemon=True,
         )
         with _single_threaded_children():  # the first start also launches the fork server

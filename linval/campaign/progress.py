@@ -102,7 +102,7 @@ class Progress:
         eta = self.eta()
         done = self.already + self.ran
         return f"{done}/{self.total} done ({self.failed} failed, {self.remaining} remaining)" + (
-            "" if eta is None else f", ETA {_fmt_time(eta)}"
+            "" if eta is None else f", ETA {fmt_time(eta)}"
         )
 
     def close(self) -> None:
@@ -117,7 +117,7 @@ class Progress:
         print(f"linval run: {text}", file=self.stream, flush=True)
 
 
-def _fmt_time(seconds: float) -> str:
+def fmt_time(seconds: float) -> str:
     seconds = round(seconds)
     if seconds < 60:
         return f"{seconds} s"

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from linval.campaign.dask import DaskExecutor, _need_dask, check_scheduler_address
+from linval.campaign.dask import DaskExecutor, check_scheduler_address, need_dask
 from linval.campaign.local import LocalExecutor, affinity_key
 from linval.campaign.manifest import build_manifest, manifest_conflicts
 from linval.campaign.progress import Progress
@@ -146,13 +146,9 @@ class Estimate:
     free_bytes: float | None
 
     def line(self) -> str:
-        from linval.campaign.progress import _fmt_time
+        from linval.campaign.progress import fmt_time
 
-        t = (
-            "unknown (custom runner)"
-            if self.seconds is None
-            else f"about {_fmt_time(self.seconds)}"
-        )
+        t = "unknown (custom runner)" if self.seconds is None else f"about {fmt_time(self.seconds)}"
         free = "" if self.free_bytes is None else f" of {_fmt_bytes(self.free_bytes)} free"
         return (
             f"{self.cases} cases to run, estimated time {t}, disk about "
@@ -269,7 +265,7 @@ def run_campaign(
         raise LinvalError(f"--workers must be at least 1, got {workers}")
     if scheduler is not None:
         check_scheduler_address(scheduler)
-        _need_dask()
+        need_dask()
     if store.root.exists() and not store.root.is_dir():
         raise LinvalError(f"--out {store.root} is a file, not a directory: choose a directory")
     try:  # a runner that cannot be imported would fail every case: say so once, up front

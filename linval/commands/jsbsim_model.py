@@ -36,11 +36,11 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from linval.commands.tf import _model_file
+    from linval.commands.tf import model_file
     from linval.generate.spec import load_spec
     from linval.generate.writer import write_aircraft
 
-    spec = load_spec(Path(_model_file(args.table)))
+    spec = load_spec(Path(model_file(args.table)))
     out = args.out if args.out is not None else Path("jsbsim_models") / spec.name
     if out.exists() and not out.is_dir():
         from linval.errors import LinvalError

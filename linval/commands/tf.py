@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from linval.linear.modelfile import load_model
     from linval.linear.solve import format_solution, solution_to_json, solve
 
-    model = load_model(_model_file(args.model))
+    model = load_model(model_file(args.model))
     if args.alpha and "w" in model.states:
         model = augment.alpha_for_w(model)
     if args.height and "h" not in model.states:
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _model_file(name: str) -> str:
+def model_file(name: str) -> str:
     """``name`` itself when it is a file; else the shipped example of that name."""
     from pathlib import Path
 

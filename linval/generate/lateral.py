@@ -13,12 +13,12 @@ from linval.generate.table import (
     G_STANDARD,
     LATERAL_KEYS,
     LATERAL_TABLE_KEYS,
-    _number,
-    _read_toml,
+    number,
+    read_toml,
 )
 
 
-def _lateral_table(
+def lateral_table(
     data: Mapping[str, Any],
     js: Mapping[str, Any],
     path: Path,
@@ -60,7 +60,7 @@ def _lateral_table(
             )
         lpath = path.parent / ref
         lf, prefix, source = str(lpath), "derivatives", Path(ref).name
-        t = _read_toml(lpath, referenced_by=(f, "jsbsim.lateral")).get("derivatives")
+        t = read_toml(lpath, referenced_by=(f, "jsbsim.lateral")).get("derivatives")
         if not isinstance(t, dict):
             raise ConfigError(
                 lf,
@@ -92,14 +92,14 @@ def _lateral_table(
                 f"{prefix}.{key}",
                 unknown("lateral derivative", key, (*valid, *LATERAL_TABLE_KEYS)),
             )
-    got = {k: _number(lf, f"{prefix}.{k}", t[k]) for k in valid if k in t}
+    got = {k: number(lf, f"{prefix}.{k}", t[k]) for k in valid if k in t}
     # the lateral table must describe the longitudinal table's flight condition (a missing
     # key: a linval tf file's default, or, inline, the longitudinal table's own value)
     file_defaults = {"theta_e": 0.0, "gamma_e": 0.0, "g": G_STANDARD}
     for key, want in condition.items():
         deg = key in ("theta_e", "gamma_e")
         if key in t:
-            have = _number(lf, f"{prefix}.{key}", t[key])
+            have = number(lf, f"{prefix}.{key}", t[key])
             have = math.radians(have) if deg else have
         elif ref is None:
             continue
@@ -119,7 +119,7 @@ def _lateral_table(
             )
     for key, jkey in (("Ix", "Ixx"), ("Iz", "Izz"), ("Ixz", "Ixz")):
         if key in t:
-            have = _number(lf, f"{prefix}.{key}", t[key])
+            have = number(lf, f"{prefix}.{key}", t[key])
             if jkey in js and not math.isclose(have, inertia[jkey], rel_tol=CONDITION_RTOL):
                 raise ConfigError(
                     lf,

@@ -49,7 +49,7 @@ from pathlib import Path
 from typing import Any
 
 from linval.errors import ConfigError, unknown
-from linval.generate.lateral import _lateral_table
+from linval.generate.lateral import lateral_table
 from linval.generate.table import (
     CONDITION_KEYS,
     DEFAULT_AILERON_GAIN,
@@ -64,10 +64,10 @@ from linval.generate.table import (
     LATERAL_KEYS,
     PLANET_RADIUS_FT,
     WDOT_SOURCES,
-    _aircraft_name,
-    _number,
-    _positive,
-    _read_toml,
+    aircraft_name,
+    number,
+    positive,
+    read_toml,
 )
 
 
@@ -196,11 +196,11 @@ class AircraftSpec:
             lat = {k: float(self.lateral.get(k, 0.0)) for k in LATERAL_KEYS}
             object.__setattr__(self, "lateral", lat)
             self._check_lateral(f)
-        _positive(f, "derivatives.V0", self.V0)
-        _positive(f, "jsbsim.mass_slug", self.mass_slug)
-        _positive(f, "jsbsim.Iyy", self.Iyy)
-        _positive(f, "jsbsim.engine.k_tau", self.engine.k_tau)
-        _positive(f, "jsbsim.engine.T_tau", self.engine.T_tau)
+        positive(f, "derivatives.V0", self.V0)
+        positive(f, "jsbsim.mass_slug", self.mass_slug)
+        positive(f, "jsbsim.Iyy", self.Iyy)
+        positive(f, "jsbsim.engine.k_tau", self.engine.k_tau)
+        positive(f, "jsbsim.engine.T_tau", self.engine.T_tau)
         if not 0.0 < self.engine.trim_throttle < 1.0:
             raise ConfigError(
                 f,
@@ -329,8 +329,8 @@ class AircraftSpec:
         )
 
     def _check_lateral(self, f: str | None) -> None:
-        _positive(f, "jsbsim.Ixx", self.Ixx)
-        _positive(f, "jsbsim.Izz", self.Izz)
+        positive(f, "jsbsim.Ixx", self.Ixx)
+        positive(f, "jsbsim.Izz", self.Izz)
         if not self.Ixz * self.Ixz < self.Ixx * self.Izz:
             raise ConfigError(
                 f,
@@ -343,7 +343,7 @@ class AircraftSpec:
                     f, f"jsbsim.{key}", f"must be 1 or -1, got {getattr(self, key)!r}"
                 )
         for key in ("aileron_gain_rad", "rudder_gain_rad"):
-            _positive(f, f"jsbsim.{key}", getattr(self, key))
+            positive(f, f"jsbsim.{key}", getattr(self, key))
         # JSBSim's (and linval's) signs: positive ξ rolls right, positive ζ yaws nose left
         # (rudder trailing edge left), judged on the primed (acceleration) derivatives
         from linval.linear.lateral import primed
@@ -455,7 +455,7 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
     """
     path = Path(path)
     f = str(path)
-    data = _read_toml(path)
+    data = read_toml(path)
     der = data.get("derivatives")
     if not isinstance(der, dict):
         raise ConfigError(
@@ -484,7 +484,7 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
             raise ConfigError(
                 f, f"derivatives.{key}", unknown("key", key, (*DERIVATIVE_KEYS, *CONDITION_KEYS))
             )
-    derivs = {k: _number(f, f"derivatives.{k}", der[k]) for k in DERIVATIVE_KEYS if k in der}
+    derivs = {k: number(f, f"derivatives.{k}", der[k]) for k in DERIVATIVE_KEYS if k in der}
     js = data.get("jsbsim")
     if not isinstance(js, dict):
         raise ConfigError(
@@ -508,7 +508,7 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
             if default is None:
                 raise ConfigError(f, f"{prefix}.{key}", "missing")
             return float(default)
-        return _number(f, f"{prefix}.{key}", table[key])
+        return number(f, f"{prefix}.{key}", table[key])
 
     V0 = num(der, "derivatives", "V0")
     theta_e = math.radians(num(der, "derivatives", "theta_e"))
@@ -535,12 +535,12 @@ def load_spec(path: str | Path, *, name: str | None = None) -> AircraftSpec:
         z_T_ft=num(eng, "jsbsim.engine", "z_T_ft", 0.0),
     )
     inertia = {k: num(js, "jsbsim", k, 0.0) for k in ("Ixx", "Izz", "Ixz")}
-    lateral, source = _lateral_table(
+    lateral, source = lateral_table(
         data, js, path, {"V0": V0, "theta_e": theta_e, "gamma_e": gamma_e, "g": g}, inertia
     )
     label = name or js.get("name") or der.get("name") or path.stem
     return AircraftSpec(
-        name=_aircraft_name(f, str(label)),
+        name=aircraft_name(f, str(label)),
         description=str(js.get("description", der.get("name", ""))),
         source=str(js.get("source", "")),
         derivatives=derivs,

@@ -123,7 +123,7 @@ WDOT_SOURCES: dict[str, tuple[str, str]] = {
 }
 
 
-def _read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict[str, Any]:
+def read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict[str, Any]:
     """The TOML file ``path``; a missing one is reported against ``referenced_by`` (the file
     and key naming it) when given."""
     try:
@@ -137,7 +137,7 @@ def _read_toml(path: Path, referenced_by: tuple[str, str] | None = None) -> dict
         raise ConfigError(str(path), None, f"not valid TOML ({exc})") from None
 
 
-def _aircraft_name(file: str | None, name: str) -> str:
+def aircraft_name(file: str | None, name: str) -> str:
     ok = name.replace("_", "").replace("-", "").isalnum() and name[:1].isalpha()
     if not ok:
         raise ConfigError(
@@ -150,12 +150,12 @@ def _aircraft_name(file: str | None, name: str) -> str:
     return name
 
 
-def _number(file: str, key: str, value: Any) -> float:
+def number(file: str, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise ConfigError(file, key, f"must be a finite number, got {value!r}")
     return float(value)
 
 
-def _positive(file: str | None, key: str, value: float) -> None:
+def positive(file: str | None, key: str, value: float) -> None:
     if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
         raise ConfigError(file, key, f"must be a positive number, got {value!r}")

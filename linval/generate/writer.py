@@ -15,7 +15,7 @@ from linval.generate.table import (
     LATERAL_KEYS,
     PLANET_RADIUS_FT,
     WDOT_SOURCES,
-    _aircraft_name,
+    aircraft_name,
 )
 
 
@@ -38,7 +38,7 @@ def write_aircraft(spec: AircraftSpec, out: str | Path) -> GeneratedAircraft:
     GeneratedAircraft
     """
     out = Path(out)
-    name = _aircraft_name(None, out.name)
+    name = aircraft_name(None, out.name)
     if name != spec.name:
         spec = AircraftSpec(**{**_fields(spec), "name": name})
     out.mkdir(parents=True, exist_ok=True)

@@ -27,14 +27,14 @@ from typing import Any
 import numpy as np
 
 from linval.errors import LinvalError, unknown
-from linval.judge.metrics import ChannelMetrics, _jsonable, channels_metrics
+from linval.judge.metrics import ChannelMetrics, channels_metrics, jsonable
 from linval.judge.modes import ModeEstimate, estimate_modes
 from linval.judge.sets import get_tolerance
 from linval.judge.tolerance import (
     QUANTITY,
     ChannelTolerance,
     ToleranceSet,
-    _fmt_rate,
+    fmt_rate,
     input_timing,
     resolve_tolerance,
 )
@@ -100,11 +100,11 @@ class ChannelResult:
         d["reasons"] = list(self.reasons)
         d.update(
             rule=self.rule,
-            measured=_jsonable(self.measured),
-            allowed=_jsonable(self.allowed),
+            measured=jsonable(self.measured),
+            allowed=jsonable(self.allowed),
             measured_text=self.measured_text,
             allowed_text=self.allowed_text,
-            margin=_jsonable(self.margin),
+            margin=jsonable(self.margin),
             reason=self.reason or None,
         )
         if self.details:
@@ -116,12 +116,12 @@ class ChannelResult:
         n = self.name
         return {
             f"{n}.pass": self.passed,
-            f"{n}.margin": _jsonable(self.margin),
+            f"{n}.margin": jsonable(self.margin),
             f"{n}.rule": self.rule,
             f"{n}.measured": self.measured_text or None,
             f"{n}.allowed": self.allowed_text or None,
             f"{n}.reason": self.reason or None,
-            f"{n}.allowed_value": _jsonable(self.allowed)
+            f"{n}.allowed_value": jsonable(self.allowed)
             if self.tolerance is not None and not self.tolerance.step
             else None,
         }
@@ -445,7 +445,7 @@ def describe_engine(
             "( ", "("
         ).replace("()", "")
     if max_rate:
-        text += f"; largest thrust rate seen {_fmt_rate(max_rate, 'lbf')}"
+        text += f"; largest thrust rate seen {fmt_rate(max_rate, 'lbf')}"
     return text
 
 

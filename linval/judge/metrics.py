@@ -35,7 +35,7 @@ class ChannelMetrics:
     excited: bool
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: _jsonable(v) for k, v in self.__dict__.items()}
+        return {k: jsonable(v) for k, v in self.__dict__.items()}
 
 
 def channel_metrics(
@@ -95,9 +95,9 @@ def channels_metrics(
     return out
 
 
-def _jsonable(v: Any) -> Any:
+def jsonable(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, np.floating | np.integer):
-        return _jsonable(v.item())
+        return jsonable(v.item())
     return v

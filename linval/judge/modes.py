@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from linval.judge.metrics import _jsonable
+from linval.judge.metrics import jsonable
 from linval.judge.sets import OWN, P60
 from linval.judge.tolerance import ToleranceSet
 from linval.response import Response
@@ -35,7 +35,7 @@ class ModeEstimate:
     rule: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: _jsonable(v) for k, v in self.__dict__.items()}
+        return {k: jsonable(v) for k, v in self.__dict__.items()}
 
 
 def estimate_poles(y: np.ndarray, dt: float, order: int) -> np.ndarray:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from linval.judge.metrics import ChannelMetrics, _jsonable
+from linval.judge.metrics import ChannelMetrics, jsonable
 from linval.response import Response
 from linval.units import G0, KT, format_value
 
@@ -425,13 +425,13 @@ def _judge_step(
             if who == "JSBSim":  # data, not a model: say what the samples show
                 return (
                     f"JSBSim's 10-90 % rise falls within {steps} of dt = {f.dt:.4g} s, "
-                    f"not resolved (mean rate about {_fmt_rate(abs(f.rate), u)})"
+                    f"not resolved (mean rate about {fmt_rate(abs(f.rate), u)})"
                 )
             return (
                 f"{who}: static gain — lag not resolved at dt = {f.dt:.4g} s "
                 f"(its 10-90 % rise falls within {steps})"
             )
-        return f"{who} rises in {f.rise:.3g} s (10-90 %, mean rate {_fmt_rate(f.rate, u)})"
+        return f"{who} rises in {f.rise:.3g} s (10-90 %, mean rate {fmt_rate(f.rate, u)})"
 
     rise_text = f"{rise_words(ref, 'JSBSim')}; {rise_words(lin, 'linear model')}"
     rise_judged = ct.rise_rel is not None and lin.resolved and math.isfinite(ref.rise)
@@ -475,11 +475,11 @@ def _judge_step(
         measured_text,
         allowed_text,
         max(ratios),
-        {k: _jsonable(v) for k, v in details.items()},
+        {k: jsonable(v) for k, v in details.items()},
     )
 
 
-def _fmt_rate(rate: float, unit: str) -> str:
+def fmt_rate(rate: float, unit: str) -> str:
     if not math.isfinite(rate):
         return "∞"
     if unit == "lbf" and abs(rate) >= 1000:

@@ -158,7 +158,7 @@ def from_american(
         For an unknown derivative or output, or a singular mass matrix M (for example
         ``Zwdot = 1``).
     """
-    given = _numbers(derivs, AMERICAN_KEYS, "American derivative")
+    given = numbers_of(derivs, AMERICAN_KEYS, "American derivative")
     x = {k: given.get(k, 0.0) for k in AMERICAN_KEYS}
     for out in outputs:
         if out not in AMERICAN_OUTPUTS:
@@ -245,7 +245,7 @@ def concise_matrices(
     ``{row}_{input}`` (rows ``"xzm"`` or ``"yln"``); the fourth row, the kinematic one, is left
     zero for the caller. Unknown or non-finite entries raise :class:`ModelError`."""
     valid = [*state_keys, *(f"{r}_{i}" for i in inputs for r in rows)]
-    d = _numbers(derivs, valid, kind)
+    d = numbers_of(derivs, valid, kind)
     A = np.zeros((4, 4))
     B = np.zeros((4, len(inputs)))
     for r, row in enumerate(rows):
@@ -256,7 +256,7 @@ def concise_matrices(
     return A, B
 
 
-def _numbers(derivs: Mapping[str, Any], valid: Sequence[str], kind: str) -> dict[str, float]:
+def numbers_of(derivs: Mapping[str, Any], valid: Sequence[str], kind: str) -> dict[str, float]:
     """Check keys against ``valid`` and values for finite numbers."""
     out = {}
     for key, value in derivs.items():

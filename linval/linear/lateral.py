@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from linval.errors import ModelError
-from linval.linear.derivatives import G_FT_S2, SINGULAR_M_RCOND, _numbers, concise_matrices
+from linval.linear.derivatives import G_FT_S2, SINGULAR_M_RCOND, concise_matrices, numbers_of
 from linval.linear.model import LinearModel
 
 #: Lateral inputs: aileron ξ and rudder ζ [rad].
@@ -212,7 +212,7 @@ def from_american_lateral(
         singular mass matrix (``Ixz² ≥ Ix Iz``).
     """
     inputs = list(inputs)
-    x = _numbers(derivs, american_lateral_keys(inputs), "American lateral derivative")
+    x = numbers_of(derivs, american_lateral_keys(inputs), "American lateral derivative")
     V0, theta_e, gamma_e = float(V0), float(theta_e), float(gamma_e)
     if not V0 > 0:
         raise ModelError(None, "V0", f"trim airspeed must be positive, got {V0}")

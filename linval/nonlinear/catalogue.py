@@ -57,7 +57,7 @@ _ENGINE_KINDS = {
     "rocket_engine": "rocket",
     "electric_engine": "electric",
 }
-_PROPELLER_KINDS = ("piston", "turboprop", "electric")
+PROPELLER_KINDS = ("piston", "turboprop", "electric")
 
 
 def models_dir() -> Path:
@@ -221,7 +221,7 @@ def _catalogue() -> dict[str, tuple[SearchRoot, Path, list[Path]]]:
     return found
 
 
-def _find_models() -> dict[str, tuple[str, Path]]:
+def find_models() -> dict[str, tuple[str, Path]]:
     """name -> (source, xml path), first match on the search path; only directories holding
     <name>.xml whose root element is <fdm_config>."""
     return {name: (root.source, xml) for name, (root, xml, _) in _catalogue().items()}
@@ -293,7 +293,7 @@ def resolve(aircraft: str) -> AircraftInfo:
 
 
 # -- reading the XML: engines and the pitch channel ------------------------------------------------
-def _search_dirs(xml: Path, based_on: str, sub: str, generic: str, shared: str = "") -> list[Path]:
+def search_dirs(xml: Path, based_on: str, sub: str, generic: str, shared: str = "") -> list[Path]:
     """Where JSBSim finds a file the model names: its folder's ``sub`` (Systems, Engines), the
     folder itself, the bundled original's for a fixed copy, then the root's shared directory
     (``shared``, or JSBSim's bundled ``generic``)."""
@@ -306,7 +306,7 @@ def _search_dirs(xml: Path, based_on: str, sub: str, generic: str, shared: str =
     return dirs
 
 
-def _find_file(name: str, dirs: list[Path]) -> Path | None:
+def find_file(name: str, dirs: list[Path]) -> Path | None:
     for d in dirs:
         for cand in (d / name, d / f"{name}.xml"):
             if cand.is_file():
@@ -317,13 +317,13 @@ def _find_file(name: str, dirs: list[Path]) -> Path | None:
 def _fcs_components(xml: Path, based_on: str, systems_dir: str = "") -> list[ET.Element]:
     """All FCS components of the model: its <flight_control>, <autopilot> and <system> files."""
     root = ET.parse(xml).getroot()
-    dirs = _search_dirs(xml, based_on, "Systems", "systems", systems_dir)
+    dirs = search_dirs(xml, based_on, "Systems", "systems", systems_dir)
     blocks = []
     for tag in ("flight_control", "autopilot", "system"):
         for el in root.findall(tag):
             f = el.get("file")
             if f:
-                path = _find_file(f, dirs)
+                path = find_file(f, dirs)
                 if path is None:
                     continue
                 try:
@@ -442,7 +442,7 @@ _ABS_PROPERTY = re.compile(
 
 
 @functools.lru_cache(maxsize=256)
-def _missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[str, ...]:
+def missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[str, ...]:
     """Absolute (FlightGear) properties the model reads but nothing in it declares.
 
     JSBSim alone does not provide ``/controls/...`` or ``/sim/...``; reading one that does not
@@ -451,11 +451,11 @@ def _missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[s
     """
     path = Path(xml)
     roots = [ET.parse(path).getroot()]
-    dirs = _search_dirs(path, based_on, "Systems", "systems", systems_dir)
+    dirs = search_dirs(path, based_on, "Systems", "systems", systems_dir)
     for tag in ("flight_control", "autopilot", "system"):
         for el in roots[0].findall(tag):
             f = el.get("file")
-            found = _find_file(f, dirs) if f else None
+            found = find_file(f, dirs) if f else None
             if found is not None:
                 roots.append(ET.parse(found).getroot())
     # Declarations: <property> directly under a system block, component <output>s and names.
@@ -482,7 +482,7 @@ def _missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[s
 
 
 @functools.lru_cache(maxsize=256)
-def _retractable_gear(xml: str) -> bool:
+def retractable_gear(xml: str) -> bool:
     """Any retractable BOGEY contact in the model file (parsed once per file and process:
     4 ms on the A4, which every fresh session of a condition used to pay twice)."""
     root = ET.parse(xml).getroot()
@@ -527,7 +527,7 @@ class EngineInfo:
     yaw_rad: float
 
 
-def _xml_engines(
+def xml_engines(
     xml: Path, based_on: str, engine_dir: str = ""
 ) -> tuple[tuple[str, str, str, bool], ...]:
     # parsed once per file and modification time: every clone() asks again (the engine
@@ -555,12 +555,12 @@ def _xml_engines_cached(
     for eng in prop.findall("engine"):
         efile = eng.get("file", "")
         kind = "unknown"
-        path = _find_file(efile, edirs)
+        path = find_file(efile, edirs)
         if path is not None:
             kind = _ENGINE_KINDS.get(ET.parse(path).getroot().tag, "unknown")
         thr = eng.find("thruster")
         tfile = "" if thr is None else thr.get("file", "")
-        tpath = _find_file(tfile, edirs) if tfile else None
+        tpath = find_file(tfile, edirs) if tfile else None
         is_prop = tpath is not None and ET.parse(tpath).getroot().tag == "propeller"
         out.append((efile, kind, tfile, is_prop))
     return tuple(out)

@@ -115,7 +115,7 @@ def envelope(session: Session, op: OperatingPoint) -> Envelope:
     return env
 
 
-def _outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float) -> bool:
+def outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float) -> bool:
     """Fast test: does any sample of ``block`` leave ``env``? (two reductions, no copies)
 
     A NaN anywhere makes its column's min and max NaN and an infinity makes one of them
@@ -134,7 +134,7 @@ def _outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: floa
     )
 
 
-def _first_violation(
+def first_violation(
     block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float, t: np.ndarray
 ):
     """(index, kind, message) of the first sample in ``block`` outside ``env``, or None."""
@@ -167,7 +167,7 @@ def _first_violation(
     return i, kind, f"{kind} at t = {t[i]:.3f} s: {msg}"
 
 
-def _last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: int):
+def last_sample_check(env: Envelope, v_trim: float, a: int, h: int, v: int, q: int):
     """``check(row) -> bool``: is this one sample (a sequence of reads, with α, h, V and q at
     indices ``a, h, v, q``) outside ``env``, or not finite?"""
     a_lo, a_hi, h_min, v_max = env.alpha_min, env.alpha_max, env.h_min_ft, env.v_max

@@ -47,13 +47,12 @@ from linval.manoeuvres import Manoeuvre
 from linval.nonlinear.envelope import (
     CHECK_BLOCK_S,
     Envelope,
-    _first_violation,
-    _last_sample_check,
-    _outside,
     envelope,
+    first_violation,
+    last_sample_check,
 )
 from linval.nonlinear.session import Session
-from linval.nonlinear.surfaces import _LATERAL_CONTROLS, elevator_map, lateral_map
+from linval.nonlinear.surfaces import LATERAL_CONTROLS, elevator_map, lateral_map
 from linval.nonlinear.trim import restore_trim
 from linval.response import CHANNEL_UNITS, Response
 
@@ -147,7 +146,7 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     return ns["step"]
 
 
-def _stepper(session: Session, setter_names, getter_names, every: int, sparse: bool):
+def stepper(session: Session, setter_names, getter_names, every: int, sparse: bool):
     """:func:`_make_stepper` for these properties, generated once per session and executive."""
     key = ("stepper", tuple(setter_names), tuple(getter_names), every, sparse)
     hit = session.cache.get(key)
@@ -238,7 +237,7 @@ def fly(
         )
     every = max(1, round(step))
     if lateral is None:
-        lateral = any(k in _LATERAL_CONTROLS for k in manoeuvre.inputs)
+        lateral = any(k in LATERAL_CONTROLS for k in manoeuvre.inputs)
     channels = CHANNELS + LATERAL_CHANNELS if lateral else CHANNELS
     n_steps = max(1, round(manoeuvre.duration / dt))
     n_steps -= n_steps % every  # end on a recorded sample
@@ -323,7 +322,7 @@ def _fly(
     for which in ("xi", "zeta"):
         if not baseline and which in manoeuvre.inputs and sampled[which].any():
             smap = lateral_map(session, op, which)  # restores the trim afterwards
-            cmd_prop, pos_prop, _ = _LATERAL_CONTROLS[which]
+            cmd_prop, pos_prop, _ = LATERAL_CONTROLS[which]
             lateral_cmds[cmd_prop] = session.get(cmd_prop)
             lo, hi = smap.range_rad
             target = session.get(pos_prop) + sampled[which]
@@ -484,7 +483,7 @@ def _record(
     """
     props, runs, n_rows = _layout(session, channels)
     sparse = changes is not None
-    step = _stepper(session, () if sparse else cmd_names, props, every, sparse)
+    step = stepper(session, () if sparse else cmd_names, props, every, sparse)
     cols = () if sparse else tuple(c.tolist() for c in columns)
     getters = [session.node(p).get_double_value for p in props]
     ncol = len(getters)
@@ -494,7 +493,7 @@ def _record(
     reads[0] = first
     at = {c: j for j, c in enumerate(props)}
     v_trim = first[at[_READ["V"]]]
-    check = _last_sample_check(env, v_trim, *(at[_READ[c]] for c in ("alpha", "h", "V", "q")))
+    check = last_sample_check(env, v_trim, *(at[_READ[c]] for c in ("alpha", "h", "V", "q")))
     block = max(1, round(CHECK_BLOCK_S / (every * session.dt)))  # samples per check
     if sparse:
         setters = [session.node(c).set_double_value for c in cmd_names]
@@ -548,8 +547,8 @@ def _record(
     for row0, row1, col0, col1 in runs:
         data[row0:row1] = reads[:r, col0:col1].T
     samples = data[: len(CHANNELS)].T  # (n, channels) view
-    if _outside(samples, _COL, env, v_trim):
+    if outside(samples, _COL, env, v_trim):
         rec_t = np.arange(r) * (every * session.dt)
-        i, kind, msg = _first_violation(samples, _COL, env, v_trim, rec_t)
+        i, kind, msg = first_violation(samples, _COL, env, v_trim, rec_t)
         return data[:, : i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
     return data, None

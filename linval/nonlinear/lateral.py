@@ -45,7 +45,7 @@ from linval.nonlinear.linearize import (
     THETA_STEP,
     VELOCITY_STEP_REL,
     TrimSnapshot,
-    _elevator_column,
+    elevator_column,
     ensure_at_trim,
     model_condition,
     scratch_session,
@@ -60,7 +60,7 @@ LATERAL_INPUTS: tuple[str, ...] = ("xi", "zeta")
 LONGITUDINAL_STATES: tuple[str, ...] = ("u", "w", "q", "theta")
 
 #: Every acceleration a 6-DoF column reads, in row order u̇ v̇ ẇ ṗ q̇ ṙ.
-_ACC6 = (
+ACCELERATIONS_6DOF = (
     "accelerations/udot-ft_sec2",
     "accelerations/vdot-ft_sec2",
     "accelerations/wdot-ft_sec2",
@@ -68,7 +68,7 @@ _ACC6 = (
     "accelerations/qdot-rad_sec2",
     "accelerations/rdot-rad_sec2",
 )
-_ROW = {"u": 0, "v": 1, "w": 2, "p": 3, "q": 4, "r": 5}
+ACCEL_ROW = {"u": 0, "v": 1, "w": 2, "p": 3, "q": 4, "r": 5}
 _STATE_IC = {
     "u": "ic/u-fps",
     "w": "ic/w-fps",
@@ -262,12 +262,12 @@ def linearize_axis(
         work = scratch_session(session, op)
     states = [*(LONGITUDINAL_STATES if axis == "both" else ()), *LATERAL_STATES]
     inputs = [*(("eta", "tau") if axis == "both" else ()), *LATERAL_INPUTS]
-    rows = [_ROW[s] for s in states if s in _ROW]  # dynamic rows, in state order
-    snap = TrimSnapshot(work, _ACC6)
+    rows = [ACCEL_ROW[s] for s in states if s in ACCEL_ROW]  # dynamic rows, in state order
+    snap = TrimSnapshot(work, ACCELERATIONS_6DOF)
     n = len(states) + (1 if heading else 0)
     A = np.zeros((n, n))
     B = np.zeros((n, len(inputs)))
-    dyn = [states.index(s) for s in states if s in _ROW]
+    dyn = [states.index(s) for s in states if s in ACCEL_ROW]
     try:
         for j, name in enumerate(states):
             h = _step(name, op.V0, step_scale)
@@ -283,7 +283,7 @@ def linearize_axis(
         for k, inp in enumerate(inputs):
             if inp == "eta":
                 # six accelerations per radian of elevator (the longitudinal checks apply)
-                col = _elevator_column(work, snap, ELEVATOR_CMD_STEP * step_scale)
+                col = elevator_column(work, snap, ELEVATOR_CMD_STEP * step_scale)
             elif inp == "tau":
                 continue
             else:

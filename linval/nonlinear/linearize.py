@@ -68,7 +68,11 @@ ELEVATOR_CMD_STEP: float = 1e-3
 MAX_FIXED_POINT_PASSES: int = 20
 FIXED_POINT_RTOL: float = 1e-13
 
-_ACC = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2", "accelerations/qdot-rad_sec2")
+ACCELERATIONS = (
+    "accelerations/udot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/qdot-rad_sec2",
+)
 #: Initial-condition property written for each trimmed-state property (set in this order:
 #: attitude before body velocities, since ic setters rotate velocities with the attitude).
 _IC = (
@@ -161,7 +165,7 @@ class TrimSnapshot:
     scratch session unless told ``in_place=True``.
     """
 
-    def __init__(self, session: Session, accelerations: tuple[str, ...] = _ACC):
+    def __init__(self, session: Session, accelerations: tuple[str, ...] = ACCELERATIONS):
         self.session = session
         self._ic = [(session.node(ic), session.get(src)) for ic, src in _IC]
         # which accelerations evaluate() returns (the lateral and 6-DoF models read six)
@@ -366,7 +370,7 @@ def linearize(
             key = _STATE_IC[name]
             A[:3, j] = (snap.evaluate({key: h}) - snap.evaluate({key: -h})) / (2 * h)
         A[3, 2] = 1.0  # θ̇ = q (wings level)
-        B[:3, 0] = _elevator_column(work, snap, st.elevator_cmd)
+        B[:3, 0] = elevator_column(work, snap, st.elevator_cmd)
     finally:
         snap.restore()
     td = thrust_derivatives(work, op)
@@ -379,7 +383,7 @@ def linearize(
     )
 
 
-def _elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.ndarray:
+def elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.ndarray:
     """∂[u̇ ẇ q̇]/∂η per radian of surface, commanding ±dcmd about the trim command."""
     cmd = session.node("fcs/elevator-cmd-norm")
     pos = session.node("fcs/elevator-pos-rad")

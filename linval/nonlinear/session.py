@@ -25,21 +25,21 @@ import numpy as np
 
 from linval.errors import AircraftError, PropertyError
 from linval.nonlinear.catalogue import (
-    _PROPELLER_KINDS,
     BUNDLED_ROOT,
     MODELS_ENV,
+    PROPELLER_KINDS,
     AircraftInfo,
     EngineInfo,
     SearchRoot,
-    _missing_external,
-    _retractable_gear,
-    _xml_engines,
     list_aircraft,
     load_paths,
+    missing_external,
     models_dir,
     pitch_channel,
     resolve,
+    retractable_gear,
     search_roots,
+    xml_engines,
 )
 from linval.paths import AIRCRAFT_PATH_ENV, add_aircraft_path, aircraft_path, aircraft_path_added
 
@@ -166,7 +166,7 @@ class Session:
         self._load(xml)
         self.integrators = dict(INTEGRATORS)
         self.apply_integrators()
-        self._xml_engines = _xml_engines(xml, self.info.based_on, self.info.engine_dir)
+        self._xml_engines = xml_engines(xml, self.info.based_on, self.info.engine_dir)
 
     def _load(self, xml: Path) -> None:
         key = (self.info, xml.stat().st_mtime_ns if xml.exists() else 0)
@@ -196,7 +196,7 @@ class Session:
         pm = fdm.get_property_manager()
         missing = [
             q
-            for q in _missing_external(str(xml), self.info.based_on, self.info.systems_dir)
+            for q in missing_external(str(xml), self.info.based_on, self.info.systems_dir)
             if not pm.hasNode(q)
         ]
         if missing:
@@ -328,12 +328,12 @@ class Session:
         Fixed-gear models still have ``gear/gear-pos-norm`` (some, e.g. pa28, scale their gear
         drag by it), so the trim keeps their gear down whatever the condition says.
         """
-        return _retractable_gear(self.info.path)
+        return retractable_gear(self.info.path)
 
     @property
     def propeller(self) -> bool:
         """True when any thruster is a propeller (its torque needs a full trim)."""
-        return any(e.propeller or e.kind in _PROPELLER_KINDS for e in self.engines)
+        return any(e.propeller or e.kind in PROPELLER_KINDS for e in self.engines)
 
     def engine_arm_ft(self, index: int) -> tuple[float, float, float]:
         """Thruster position relative to the c.g. in body axes [ft] (x fwd, y right, z down).

@@ -68,7 +68,7 @@ def elevator_map(session: Session, op: OperatingPoint) -> ElevatorMap:
 def lateral_map(session: Session, op: OperatingPoint, which: str) -> ElevatorMap:
     """The aileron (``which="xi"``) or rudder (``"zeta"``) command → surface map at ``op``,
     measured as :func:`elevator_map` measures the elevator's (the same class of map)."""
-    cmd, pos, trim_prop = _LATERAL_CONTROLS[which]
+    cmd, pos, trim_prop = LATERAL_CONTROLS[which]
     for prop in (cmd, pos):
         if not session.has(prop):
             raise PropertyError(
@@ -93,7 +93,7 @@ def lateral_surface_travel(
     key = ("surface_trim", which, op.condition, op.dt)
     if key not in session.cache:
         restore_trim(session, op)
-        session.cache[key] = session.get(_LATERAL_CONTROLS[which][1])
+        session.cache[key] = session.get(LATERAL_CONTROLS[which][1])
     lo, hi = smap.range_rad
     return session.cache[key], lo, hi
 
@@ -147,7 +147,7 @@ def _surface_map(
 
 #: The lateral inputs: command property and surface property (the surface is what the
 #: aerodynamics read, see linval.nonlinear.lateral), and the trim command summed with it.
-_LATERAL_CONTROLS = {
+LATERAL_CONTROLS = {
     "xi": ("fcs/aileron-cmd-norm", "fcs/left-aileron-pos-rad", "fcs/roll-trim-cmd-norm"),
     "zeta": ("fcs/rudder-cmd-norm", "fcs/rudder-pos-rad", "fcs/yaw-trim-cmd-norm"),
 }

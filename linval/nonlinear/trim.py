@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from linval.condition import _STATES, FlightCondition, OperatingPoint
+from linval.condition import STATE_PROPERTIES, FlightCondition, OperatingPoint
 from linval.errors import ConditionError, TrimError
 from linval.nonlinear.session import Session, TrimFailure
 
@@ -231,7 +231,7 @@ def _run_trim(session: Session, cond: FlightCondition, mode: int) -> None:
 
 def _operating_point(session: Session, cond: FlightCondition, mode: int) -> OperatingPoint:
     g = session.get
-    states = {k: g(p) for k, p in _STATES.items()}
+    states = {k: g(p) for k, p in STATE_PROPERTIES.items()}
     n = session.n_engines
     controls = {
         "elevator_rad": g("fcs/elevator-pos-rad")
@@ -305,10 +305,10 @@ def reset_to_trim(session: Session, op: OperatingPoint) -> None:
         )
     _run_trim(session, op.condition, op.trim_mode)
     for k in ("u", "w", "q", "theta", "h"):
-        if session.get(_STATES[k]) != op.states[k]:
+        if session.get(STATE_PROPERTIES[k]) != op.states[k]:
             raise TrimError(
                 f"re-trim of {op.label} did not reproduce the trim exactly "
-                f"({k}: {session.get(_STATES[k])!r} vs {op.states[k]!r}); "
+                f"({k}: {session.get(STATE_PROPERTIES[k])!r} vs {op.states[k]!r}); "
                 "trim again in a fresh session",
                 op.residuals,
             )
@@ -453,7 +453,7 @@ def _restore_mismatch(session: Session, op: OperatingPoint) -> str:
         ("theta", 1.0, tol["angle"]),
         ("h", 1.0, tol["h"]),
     ):
-        d = session.get(_STATES[k]) - op.states[k]
+        d = session.get(STATE_PROPERTIES[k]) - op.states[k]
         if not abs(d) <= lim * scale:
             out.append(f"{k} {d:+.2e}")
     for i, t0 in enumerate(op.controls.get("thrust_lbf", ())):

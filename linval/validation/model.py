@@ -209,14 +209,14 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
     * with ``lateral``: ``y_h, l_h, n_h`` too, ∂(v̇, ṗ, ṙ)/∂h (a propeller's torque thins
       with the air).
     """
-    from linval.nonlinear.lateral import _ACC6, _ROW
-    from linval.nonlinear.linearize import _ACC, TrimSnapshot, ensure_at_trim
+    from linval.nonlinear.lateral import ACCEL_ROW, ACCELERATIONS_6DOF
+    from linval.nonlinear.linearize import ACCELERATIONS, TrimSnapshot, ensure_at_trim
 
     ensure_at_trim(session, op)
-    snap = TrimSnapshot(session, _ACC6 if lateral else _ACC)
+    snap = TrimSnapshot(session, ACCELERATIONS_6DOF if lateral else ACCELERATIONS)
     rows = (
         {
-            k: _ROW[s]
+            k: ACCEL_ROW[s]
             for k, s in (
                 ("x_h", "u"),
                 ("z_h", "w"),

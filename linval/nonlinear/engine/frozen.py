@@ -34,47 +34,47 @@ RESTORE_RTOL: float = 1e-7
 #: (A4: Tτ = 0.0004 s instead of 0.1 s for a 10 % step). One frame clears it; 2 for margin.
 PRE_FRAMES: int = 2
 
-_FREEZE = "simulation/models/FGPropagate/enabled"
-_FUEL_FREEZE = "propulsion/fuel_freeze"
+FREEZE = "simulation/models/FGPropagate/enabled"
+FUEL_FREEZE = "propulsion/fuel_freeze"
 
 
-def _engine_kind(session: Session) -> str:
+def engine_kind(session: Session) -> str:
     kinds = sorted({e.kind for e in session.engines})
     return "+".join(kinds) if kinds else "none"
 
 
-def _throttle_nodes(session: Session) -> list:
+def throttle_nodes(session: Session) -> list:
     return [session.node(f"fcs/throttle-cmd-norm[{i}]") for i in range(session.n_engines)]
 
 
-def _thrust_props(session: Session) -> list[str]:
+def thrust_props(session: Session) -> list[str]:
     return [f"propulsion/engine[{i}]/thrust-lbs" for i in range(session.n_engines)]
 
 
-def _thrust_reader(session: Session):
-    nodes = [session.node(p) for p in _thrust_props(session)]
+def thrust_reader(session: Session):
+    nodes = [session.node(p) for p in thrust_props(session)]
     return lambda: sum(n.get_double_value() for n in nodes)
 
 
-def _fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
+def fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
     """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
 
-    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly._stepper`),
+    The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly.stepper`),
     not by a Python loop around ``run()`` and the reads: the same calls and values, and less a
     frame (A4: 1.7 µs on the engine identification with the C loop since removed; 0.75 µs with
     the generated Python loop, five reads a frame, measured after the removal).
     """
-    from linval.nonlinear.fly import _stepper
+    from linval.nonlinear.fly import stepper
 
     if n <= 0:
         return np.zeros((0, len(props)))
     buf = bytearray(8 * len(props) * (n + 1))  # sample r (after r frames) at row r
-    _stepper(session, (), props, 1, True)(1, n + 1, buf)
+    stepper(session, (), props, 1, True)(1, n + 1, buf)
     return np.frombuffer(buf, dtype=np.float64).reshape(n + 1, len(props))[1:]
 
 
-def _thrust_sum(reads: np.ndarray) -> np.ndarray:
-    """The engines' thrusts (columns, in engine order) summed as :func:`_thrust_reader`'s
+def thrust_sum(reads: np.ndarray) -> np.ndarray:
+    """The engines' thrusts (columns, in engine order) summed as :func:`thrust_reader`'s
     ``sum()`` sums them: from the integer 0 (so -0.0 becomes 0.0), left to right."""
     total = np.zeros(reads.shape[0])
     for j in range(reads.shape[1]):
@@ -82,14 +82,14 @@ def _thrust_sum(reads: np.ndarray) -> np.ndarray:
     return total
 
 
-def _fly_frames(session: Session, n: int) -> np.ndarray:
-    """Run ``n`` frames: the total thrust after each [lbf], as :func:`_thrust_reader` sums it
-    (the same bits), flown by the recording loop (:func:`_fly_reads`; without engines the
+def fly_frames(session: Session, n: int) -> np.ndarray:
+    """Run ``n`` frames: the total thrust after each [lbf], as :func:`thrust_reader` sums it
+    (the same bits), flown by the recording loop (:func:`fly_reads`; without engines the
     frames still run, and the thrust is 0)."""
-    return _thrust_sum(_fly_reads(session, _thrust_props(session), n))
+    return thrust_sum(fly_reads(session, thrust_props(session), n))
 
 
-def _run_until_settled(
+def run_until_settled(
     session: Session,
     thrust,
     base: float,
@@ -116,7 +116,7 @@ def _run_until_settled(
     while k < n_max:
         # the frames up to the next settling check (a whole number of windows) or the end
         end = min(n_max, (k // window + 1) * window)
-        part = _fly_frames(session, end - k) - base
+        part = fly_frames(session, end - k) - base
         y[k + 1 : end + 1] = part
         # the running maximum, NaN skipped as max(peak, nan) skips it
         peak = max(peak, float(np.fmax.reduce(np.abs(part))))

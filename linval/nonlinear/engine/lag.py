@@ -10,17 +10,17 @@ import numpy as np
 from linval.condition import OperatingPoint
 from linval.errors import ConfigError, LinvalError
 from linval.nonlinear.engine.frozen import (
-    _FREEZE,
-    _FUEL_FREEZE,
+    FREEZE,
+    FUEL_FREEZE,
     PRE_FRAMES,
     RESTORE_RTOL,
     SETTLE_WINDOW,
-    _engine_kind,
-    _run_until_settled,
-    _throttle_nodes,
-    _thrust_reader,
+    engine_kind,
+    run_until_settled,
+    throttle_nodes,
+    thrust_reader,
 )
-from linval.nonlinear.linearize import _ACC, ensure_at_trim, scratch_session
+from linval.nonlinear.linearize import ACCELERATIONS, ensure_at_trim, scratch_session
 from linval.nonlinear.session import Session
 from linval.response import Response
 
@@ -279,15 +279,15 @@ def identify_engine(
         ensure_at_trim(session, op)
     else:
         session = scratch_session(session, op)
-    throttles = _throttle_nodes(session)
-    thrust = _thrust_reader(session)
-    acc_nodes = [session.node(p) for p in _ACC]
+    throttles = throttle_nodes(session)
+    thrust = thrust_reader(session)
+    acc_nodes = [session.node(p) for p in ACCELERATIONS]
     # propulsion/fuel_freeze always reads 0 (JSBSim ties only its setter), so what to restore
     # comes from the condition, which the trim wrote
-    fuel = (1.0 if op.condition.fuel_freeze else 0.0) if session.has(_FUEL_FREEZE) else None
+    fuel = (1.0 if op.condition.fuel_freeze else 0.0) if session.has(FUEL_FREEZE) else None
     T_e = thrust()
-    session.set(_FREEZE, 0.0)
-    session.set_if_present(_FUEL_FREEZE, 1.0)  # mass, c.g. and inertia stay at the trim's
+    session.set(FREEZE, 0.0)
+    session.set_if_present(FUEL_FREEZE, 1.0)  # mass, c.g. and inertia stay at the trim's
     y = np.zeros(1)
     try:
         session.run_frames(PRE_FRAMES)
@@ -295,14 +295,14 @@ def identify_engine(
         a0 = np.array([n.get_double_value() for n in acc_nodes])
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v + step)
-        y = _run_until_settled(session, thrust, T_e, duration)
+        y = run_until_settled(session, thrust, T_e, duration)
         a1 = np.array([n.get_double_value() for n in acc_nodes])
     finally:
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v)
         try:
             if in_place:
-                _run_until_settled(
+                run_until_settled(
                     session,
                     thrust,
                     T_e,
@@ -312,9 +312,9 @@ def identify_engine(
                     min_duration=SETTLE_WINDOW,
                 )
         finally:
-            session.set(_FREEZE, 1.0)
+            session.set(FREEZE, 1.0)
             if fuel is not None:
-                session.set(_FUEL_FREEZE, fuel)
+                session.set(FUEL_FREEZE, fuel)
     t = np.arange(y.size) * session.dt
     k, T, d, rms, fit = fit_first_order(t, y, step, delay=delay)
     dT = y[-1]
@@ -326,7 +326,7 @@ def identify_engine(
         rms_residual=rms,
         fit_percent=fit,
         step=step,
-        kind=_engine_kind(session),
+        kind=engine_kind(session),
         time=t,
         thrust=y,
         thrust_e=T_e,

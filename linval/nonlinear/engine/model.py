@@ -32,7 +32,9 @@ from linval.nonlinear.engine.propeller import (
     identify_propeller_speed,
 )
 from linval.nonlinear.engine.spool import MODEL_SPOOL, SPOOL_STEPS, SpoolFacts, identify_spool
-from linval.nonlinear.lateral import _ROW as _ROW6  # the row of each acceleration in _ACC6
+from linval.nonlinear.lateral import (
+    ACCEL_ROW as _ROW6,  # the row of each acceleration in ACCELERATIONS_6DOF
+)
 from linval.nonlinear.session import Session
 
 

@@ -9,17 +9,19 @@ import numpy as np
 
 from linval.condition import OperatingPoint
 from linval.nonlinear.engine.frozen import (
-    _FREEZE,
-    _FUEL_FREEZE,
+    FREEZE,
+    FUEL_FREEZE,
     EngineModelError,
-    _fly_reads,
-    _throttle_nodes,
-    _thrust_props,
-    _thrust_reader,
-    _thrust_sum,
+    fly_reads,
+    throttle_nodes,
+    thrust_props,
+    thrust_reader,
+    thrust_sum,
 )
-from linval.nonlinear.lateral import _ACC6
-from linval.nonlinear.lateral import _ROW as _ROW6  # the row of each acceleration in _ACC6
+from linval.nonlinear.lateral import (
+    ACCEL_ROW as _ROW6,  # the row of each acceleration in ACCELERATIONS_6DOF
+)
+from linval.nonlinear.lateral import ACCELERATIONS_6DOF
 from linval.nonlinear.linearize import scratch_session
 from linval.nonlinear.session import Session
 
@@ -81,15 +83,13 @@ def propeller_info(session: Session, index: int) -> PropellerInfo | None:
     import xml.etree.ElementTree as ET
     from pathlib import Path
 
-    from linval.nonlinear.catalogue import _find_file, _search_dirs
+    from linval.nonlinear.catalogue import find_file, search_dirs
 
     eng = session.engines[index]
     if not eng.propeller:
         return None
     info = session.info
-    path = _find_file(
-        eng.thruster, _search_dirs(Path(info.path), info.based_on, "Engines", "engine")
-    )
+    path = find_file(eng.thruster, search_dirs(Path(info.path), info.based_on, "Engines", "engine"))
     if path is None:
         return None
     root = ET.parse(path).getroot()
@@ -318,18 +318,20 @@ def identify_propeller_speed(
         w = scratch_session(session, op)
         xnodes = [w.node(_RPM.format(i=0))] + ([w.node(_MAP.format(i=0))] if piston else [])
         x_e.update({s: float(x.get_double_value()) for s, x in zip(states, xnodes, strict=True)})
-        thrust = _thrust_reader(w)
-        acc_nodes = [w.node(p) for p in _ACC6]  # u̇ v̇ ẇ ṗ q̇ ṙ: the torque rolls and yaws
-        w.set_if_present(_FUEL_FREEZE, 1.0)
+        thrust = thrust_reader(w)
+        acc_nodes = [
+            w.node(p) for p in ACCELERATIONS_6DOF
+        ]  # u̇ v̇ ẇ ṗ q̇ ṙ: the torque rolls and yaws
+        w.set_if_present(FUEL_FREEZE, 1.0)
         snap = TrimSnapshot(w)
         total = frames * len(amps)
-        rows = np.empty((total + 1, len(states) + 1 + len(_ACC6)))
+        rows = np.empty((total + 1, len(states) + 1 + len(ACCELERATIONS_6DOF)))
         v = np.zeros((total + 1, len(amps)))
         props = (
             [_RPM.format(i=0)]
             + ([_MAP.format(i=0)] if piston else [])
-            + _thrust_props(w)
-            + list(_ACC6)
+            + thrust_props(w)
+            + list(ACCELERATIONS_6DOF)
         )
         n_thrust = w.n_engines
         offsets: dict[str, float] = {}
@@ -345,18 +347,18 @@ def identify_propeller_speed(
             k = 0
             for j, (name, a) in enumerate(amps.items()):
                 if name == "epsilon":
-                    for node, th in zip(_throttle_nodes(w), th0, strict=True):
+                    for node, th in zip(throttle_nodes(w), th0, strict=True):
                         node.set_double_value(th + sign * a)
                 else:
                     offsets[ics[name]] = sign * a
-                    w.set(_FREEZE, 1.0)
+                    w.set(FREEZE, 1.0)
                     snap.evaluate(offsets)
-                w.set(_FREEZE, 0.0)
+                w.set(FREEZE, 0.0)
                 # the frames flown by the flights' recording loop, each read after its run()
                 # as read() reads (the thrust summed from 0 in engine order, as thrust() sums)
-                got = _fly_reads(w, props, frames)
+                got = fly_reads(w, props, frames)
                 rows[k + 1 : k + frames + 1, : len(states)] = got[:, : len(states)]
-                rows[k + 1 : k + frames + 1, len(states)] = _thrust_sum(
+                rows[k + 1 : k + frames + 1, len(states)] = thrust_sum(
                     got[:, len(states) : len(states) + n_thrust]
                 )
                 rows[k + 1 : k + frames + 1, len(states) + 1 :] = got[:, len(states) + n_thrust :]
@@ -364,9 +366,9 @@ def identify_propeller_speed(
                 v[k + 1 : k + frames + 1, j] = sign * a
                 k += frames
         finally:
-            for node, th in zip(_throttle_nodes(w), th0, strict=True):
+            for node, th in zip(throttle_nodes(w), th0, strict=True):
                 node.set_double_value(th)
-            w.set(_FREEZE, 1.0)
+            w.set(FREEZE, 1.0)
         return rows, v
 
     (rp, vp), (rm, _) = record(1.0), record(-1.0)

@@ -9,15 +9,15 @@ import numpy as np
 
 from linval.condition import OperatingPoint
 from linval.nonlinear.engine.frozen import (
-    _FREEZE,
-    _FUEL_FREEZE,
+    FREEZE,
+    FUEL_FREEZE,
     PRE_FRAMES,
     RESTORE_RTOL,
     SETTLE_WINDOW,
-    _fly_frames,
-    _run_until_settled,
-    _throttle_nodes,
-    _thrust_reader,
+    fly_frames,
+    run_until_settled,
+    throttle_nodes,
+    thrust_reader,
 )
 from linval.nonlinear.engine.lag import EngineFit, identify_engine
 from linval.nonlinear.linearize import ensure_at_trim, scratch_session
@@ -155,12 +155,12 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
     airframe frozen, in ``session`` (at ``op``'s trim): the step and the way back, without
     the first-order fit :func:`identify_engine` would add."""
     ensure_at_trim(session, op)
-    throttles = _throttle_nodes(session)
+    throttles = throttle_nodes(session)
     th0 = [float(v) for v in op.controls["throttle"]]
-    thrust = _thrust_reader(session)
-    fuel = (1.0 if op.condition.fuel_freeze else 0.0) if session.has(_FUEL_FREEZE) else None
-    session.set(_FREEZE, 0.0)
-    session.set_if_present(_FUEL_FREEZE, 1.0)
+    thrust = thrust_reader(session)
+    fuel = (1.0 if op.condition.fuel_freeze else 0.0) if session.has(FUEL_FREEZE) else None
+    session.set(FREEZE, 0.0)
+    session.set_if_present(FUEL_FREEZE, 1.0)
     dt = session.dt
     rate = 0.0
     try:
@@ -168,7 +168,7 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
         T_e = last = thrust()
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v + step)
-        seq = _fly_frames(session, round(SPOOL_RATE_DURATION / dt))
+        seq = fly_frames(session, round(SPOOL_RATE_DURATION / dt))
         if seq.size:
             steps = np.abs(seq - np.concatenate(([T_e], seq[:-1]))) / dt
             rate = max(rate, float(np.fmax.reduce(steps)))  # NaN skipped, as max() skips it
@@ -177,7 +177,7 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
         for n, v in zip(throttles, th0, strict=True):
             n.set_double_value(v)
         try:  # back: a turbine returns exactly (a ramp); anything else to RESTORE_RTOL
-            _run_until_settled(
+            run_until_settled(
                 session,
                 thrust,
                 T_e,
@@ -187,7 +187,7 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
                 min_duration=SETTLE_WINDOW,
             )
         finally:
-            session.set(_FREEZE, 1.0)
+            session.set(FREEZE, 1.0)
             if fuel is not None:
-                session.set(_FUEL_FREEZE, fuel)
+                session.set(FUEL_FREEZE, fuel)
     return rate

@@ -10,9 +10,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from linval.report.figures.common import (
-    _log_ticks,
-    _verdict,
-    _wrap,
+    log_ticks,
+    verdict_style,
+    wrap,
 )
 from linval.report.style import (
     A4_LANDSCAPE,
@@ -76,7 +76,7 @@ def bode_figure(result, path: str | Path | None = None) -> Figure:
             hspace=0.12,
             wspace=0.28,
         )
-        fig.suptitle(_wrap(_freq_title(result), 140), fontsize=9.5, fontweight="bold")
+        fig.suptitle(wrap(_freq_title(result), 140), fontsize=9.5, fontweight="bold")
         if result.event:
             fig.text(
                 0.5,
@@ -90,7 +90,7 @@ def bode_figure(result, path: str | Path | None = None) -> Figure:
             ag = fig.add_subplot(gs[0, i])
             ap = fig.add_subplot(gs[1, i], sharex=ag)
             ac = fig.add_subplot(gs[2, i], sharex=ag)
-            verdict, colour = _verdict(r.passed)
+            verdict, colour = verdict_style(r.passed)
             ag.set_title(
                 f"{CHANNEL_LABELS.get(r.output, r.output)} / "
                 f"{CHANNEL_LABELS.get(r.input, r.input)}\nJ = {r.cost:.2f} ({verdict})",
@@ -160,7 +160,7 @@ def amplitude_bode_figure(
         )
         if flown:
             fig.suptitle(
-                _wrap(
+                wrap(
                     _freq_title(flown[0]).split(":")[0]
                     + ": Bode plots of JSBSim at several amplitudes against the "
                     "linear model",
@@ -221,7 +221,7 @@ def amplitude_cost_figure(
                 math.degrees(1) if inp == "eta" else 100.0
             )
             fig.suptitle(
-                _wrap(
+                wrap(
                     _freq_title(flown[0]).split(":")[0]
                     + ": frequency-domain mismatch against amplitude",
                     120,
@@ -245,16 +245,16 @@ def amplitude_cost_figure(
                 ab.plot([], [], "-", color=col, lw=3, label=o)
             aj.set_xscale("log")
             aj.set_yscale("log")
-            _log_ticks(aj.xaxis)
-            _log_ticks(aj.yaxis)
+            log_ticks(aj.xaxis)
+            log_ticks(aj.yaxis)
             aj.set_xlabel(f"amplitude [{unit}]")
             aj.set_ylabel("cost J")
             aj.axhline(flown[0].criteria.max_cost, color=NEUTRAL, ls=":", lw=0.8)
             aj.legend(loc="best")
             ab.set_xscale("log")
             ab.set_yscale("log")
-            _log_ticks(ab.xaxis)
-            _log_ticks(ab.yaxis)
+            log_ticks(ab.xaxis)
+            log_ticks(ab.yaxis)
             ab.set_xlabel(f"amplitude [{unit}]")
             ab.set_ylabel("validity band [rad/s]")
             ab.legend(loc="lower left", fontsize=6)

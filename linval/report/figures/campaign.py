@@ -11,8 +11,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from linval.report.figures.common import (
-    _INPUTS,
-    _short,
+    INPUTS_DRAWN,
+    short_name,
 )
 from linval.report.style import (
     A4_LANDSCAPE,
@@ -68,7 +68,7 @@ def campaign_figure(
     A hatched bar is a bound, not a measurement: ``≥`` every amplitude flown passed, ``<`` even
     the smallest failed.
     """
-    inputs = [i for i in _INPUTS if any(e.input == i for e in entries)]
+    inputs = [i for i in INPUTS_DRAWN if any(e.input == i for e in entries)]
     envelope = _envelope_aircraft(entries)
     with style():
         n = max(1, len(inputs)) + len(envelope)
@@ -118,7 +118,7 @@ def campaign_figure(
 def _envelope_aircraft(entries: Sequence[LimitEntry]) -> list[tuple[str, str]]:
     out = []
     for ac in sorted({e.aircraft for e in entries}):
-        for inp in _INPUTS:
+        for inp in INPUTS_DRAWN:
             es = [e for e in entries if e.aircraft == ac and e.input == inp]
             alts = {e.altitude_ft for e in es if e.altitude_ft is not None}
             machs = {e.mach for e in es if e.mach is not None}
@@ -178,7 +178,7 @@ def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
         words = {"within": "", "above": "≥ ", "below": "< ", "none": ""}[e.bound]
         txt = (e.note or "not judged") if e.limit is None else f"{words}{v:.3g} {unit}"
         if e.channel:
-            txt += f" ({_short(e.channel)})"
+            txt += f" ({short_name(e.channel)})"
         elif e.bound == "above":
             txt += " (all channels pass)"
         ax.text(v + 0.01 * top, y, txt, va="center", fontsize=7)

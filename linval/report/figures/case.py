@@ -25,13 +25,13 @@ from matplotlib.figure import Figure
 from matplotlib.gridspec import GridSpecFromSubplotSpec
 
 from linval.report.figures.common import (
-    _INPUTS,
     CASE_CHANNELS,
-    _channel_axes,
-    _plain_ticks,
-    _short,
-    _verdict,
-    _wrap,
+    INPUTS_DRAWN,
+    channel_axes,
+    plain_ticks,
+    short_name,
+    verdict_style,
+    wrap,
 )
 from linval.report.style import (
     A4_LANDSCAPE,
@@ -191,7 +191,9 @@ def case_view(result) -> CaseView:
         )
     chans.sort(key=lambda v: CASE_CHANNELS.index(v.name))
     inputs = tuple(
-        (n, result.nonlinear.unit(n), result.nonlinear[n]) for n in _INPUTS if n in result.nonlinear
+        (n, result.nonlinear.unit(n), result.nonlinear[n])
+        for n in INPUTS_DRAWN
+        if n in result.nonlinear
     )
     note = ""
     if result.event:
@@ -279,7 +281,7 @@ def case_view_from_store(
         )
     inputs = tuple(
         (n, histories.unit(f"input.{n}"), histories[f"input.{n}"])
-        for n in _INPUTS
+        for n in INPUTS_DRAWN
         if f"input.{n}" in histories
     )
     status = row.get("status")
@@ -355,7 +357,7 @@ def decomposition_figure(
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
         fig.suptitle(
-            _wrap(
+            wrap(
                 f"{result.condition_model.op.label}: where the error comes from "
                 f"— case diagnosis: {d.diagnosis}",
                 150,
@@ -364,7 +366,7 @@ def decomposition_figure(
             fontweight="bold",
             y=0.98,
         )
-        panels = _channel_axes(
+        panels = channel_axes(
             fig,
             len(chans),
             3,
@@ -392,8 +394,8 @@ def decomposition_figure(
                     t, d.signals[ch][part] * k, color=color, ls=ls, lw=0.9, label=f"{part} part"
                 )
             ax.set_title(
-                _wrap(
-                    f"{_short(ch)}: {cp.diagnosis} — nonlinear "
+                wrap(
+                    f"{short_name(ch)}: {cp.diagnosis} — nonlinear "
                     f"{cp.percent('nonlinear'):.2g} %, model "
                     f"{cp.percent('model'):.2g} %, integration "
                     f"{cp.percent('integration'):.2g} % of peak",
@@ -404,7 +406,7 @@ def decomposition_figure(
             )
             ax.set_xlabel("t [s]")
             ax.set_ylabel(f"error [{du}]")
-            _plain_ticks(ax)
+            plain_ticks(ax)
             if i == 0:
                 ax.legend(loc="best", fontsize=6.5)
         if path is not None:
@@ -428,8 +430,8 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         wspace=0.22,
     )
     t = view.time
-    verdict, colour = _verdict(view.passed)
-    fig.suptitle(_wrap(view.title, 110), fontsize=9.5, fontweight="bold", y=0.985)
+    verdict, colour = verdict_style(view.passed)
+    fig.suptitle(wrap(view.title, 110), fontsize=9.5, fontweight="bold", y=0.985)
     first_resp = None
     for i, ch in enumerate(chans):
         cell = GridSpecFromSubplotSpec(
@@ -441,8 +443,8 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         du, k = display(ch.unit)
         ax.plot(t, ch.nonlinear * k, color=NONLINEAR, label="JSBSim")
         ax.plot(t, ch.linear * k, color=LINEAR, ls="--", label="linear model")
-        ax.set_ylabel(f"{_short(ch.name)} [{du}]")
-        v, c = _verdict(ch.passed)
+        ax.set_ylabel(f"{short_name(ch.name)} [{du}]")
+        v, c = verdict_style(ch.passed)
         margin = "" if ch.margin is None else f", margin {ch.margin:.2g}"
         ax.set_title(
             f"{CHANNEL_LABELS.get(ch.name, ch.name)}: {v}{margin}",
@@ -452,12 +454,12 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
             pad=3,
         )
         ax.tick_params(labelbottom=False)
-        _plain_ticks(ax)
+        plain_ticks(ax)
         err = (ch.linear - ch.nonlinear) * k
         emax = float(np.max(np.abs(err))) if err.size else 0.0
         ae.plot(t, err, color=ERROR, lw=0.9)
         ae.set_ylabel(f"error [{du}]")
-        _plain_ticks(ae, 3)
+        plain_ticks(ae, 3)
         if ch.band is not None and ch.band > 0:
             b = ch.band * k
             if b <= BAND_OFF_SCALE * max(emax, 1e-300):
@@ -471,7 +473,7 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
                 txt = (ch.rule or f"tolerance {ch.tolerance}") + " (band off scale)"
         else:
             txt = ch.rule or f"tolerance: {ch.tolerance}"
-        txt = _wrap(txt.replace("^2", "²"), 70)
+        txt = wrap(txt.replace("^2", "²"), 70)
         if emax == 0:
             ae.set_ylim(-1, 1)
         # Put the note in the corner the error trace leaves free at the right-hand end.
@@ -512,7 +514,7 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
     if len(lines) > 4:  # the figure has room for three reasons; the text report has them all
         lines = [*lines[:4], f"(and {len(lines) - 4} more reasons: see the text report)"]
     ax_in.set_title(
-        "\n".join(_wrap(ln, 150) for ln in lines),
+        "\n".join(wrap(ln, 150) for ln in lines),
         color=colour,
         loc="left",
         y=1.0,

@@ -15,11 +15,11 @@ from linval.report.style import (
 
 
 # -- per-case figure --------------------------------------------------------------------------
-def _verdict(passed: bool | None) -> tuple[str, str]:
+def verdict_style(passed: bool | None) -> tuple[str, str]:
     return {True: ("pass", PASS), False: ("FAIL", FAIL), None: ("not judged", NEUTRAL)}[passed]
 
 
-def _channel_axes(fig: Figure, n: int, max_cols: int, gridspec: dict) -> list:
+def channel_axes(fig: Figure, n: int, max_cols: int, gridspec: dict) -> list:
     """One panel per channel, ``max_cols`` to a row, in reading order; the cells of the last
     row left over are blanked."""
     ncol = min(max_cols, max(1, n))
@@ -30,7 +30,7 @@ def _channel_axes(fig: Figure, n: int, max_cols: int, gridspec: dict) -> list:
     return [axes[i // ncol][i % ncol] for i in range(n)]
 
 
-def _plain_ticks(ax, nbins: int = 4) -> None:
+def plain_ticks(ax, nbins: int = 4) -> None:
     """Few y ticks labelled as plain numbers (no offset text that could collide with a title).
 
     Ticks are most of matplotlib's drawing time; four per panel are plenty to read a value.
@@ -41,7 +41,7 @@ def _plain_ticks(ax, nbins: int = 4) -> None:
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:.3g}"))
 
 
-def _log_ticks(axis) -> None:
+def log_ticks(axis) -> None:
     """Log axis ticks at 1, 2, 5 × 10^k labelled as plain numbers; no minor labels."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
@@ -50,11 +50,11 @@ def _log_ticks(axis) -> None:
     axis.set_minor_locator(NullLocator())  # 1-2-5 majors carry the grid; minors cost time
 
 
-def _short(name: str) -> str:
+def short_name(name: str) -> str:
     return {"alpha": "α", "theta": "θ", "gamma": "γ", "tau": "τ", "az": "a_z"}.get(name, name)
 
 
-def _wrap(text: str, width: int) -> str:
+def wrap(text: str, width: int) -> str:
     import textwrap
 
     return "\n".join(textwrap.wrap(text, width)) or text
@@ -63,4 +63,4 @@ def _wrap(text: str, width: int) -> str:
 #: Channels drawn in a case figure, in this order (w is left out: α = w/V0 shows it).
 CASE_CHANNELS: tuple[str, ...] = DRAWN
 #: Every input a case may drive, in the order panels show them.
-_INPUTS = INPUT_CHANNELS
+INPUTS_DRAWN = INPUT_CHANNELS

@@ -10,7 +10,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from linval.report.figures.common import (
-    _wrap,
+    wrap,
 )
 from linval.report.style import (
     A4_LANDSCAPE,
@@ -82,7 +82,7 @@ def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
         fig.suptitle(
-            _wrap(f"{poles.title}: poles and modes", 150), fontsize=9.5, fontweight="bold", y=0.975
+            wrap(f"{poles.title}: poles and modes", 150), fontsize=9.5, fontweight="bold", y=0.975
         )
         gs = fig.add_gridspec(
             2,

@@ -13,10 +13,10 @@ from matplotlib.figure import Figure
 
 from linval.report.figures.common import (
     CASE_CHANNELS,
-    _channel_axes,
-    _log_ticks,
-    _short,
-    _wrap,
+    channel_axes,
+    log_ticks,
+    short_name,
+    wrap,
 )
 from linval.report.style import (
     A4_LANDSCAPE,
@@ -157,12 +157,12 @@ def amplitude_figure(
     with style():
         fig = Figure(figsize=A4_LANDSCAPE)
         fig.suptitle(
-            _wrap(f"{series.title}: peak error against amplitude", 150),
+            wrap(f"{series.title}: peak error against amplitude", 150),
             fontsize=9.5,
             fontweight="bold",
             y=0.98,
         )
-        panels = _channel_axes(
+        panels = channel_axes(
             fig,
             len(chans),
             4,
@@ -255,7 +255,7 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
             fontsize=7,
             fontweight="bold",
         )
-    ax.set_title(f"{_short(ch)}: {lim_txt}{slope_txt}", loc="left", y=1.0, pad=3)
+    ax.set_title(f"{short_name(ch)}: {lim_txt}{slope_txt}", loc="left", y=1.0, pad=3)
     if ok.any():  # room either side, so a limit at the largest amplitude is not on the frame
         mags = np.abs(a[ok]) * amp_k
         ax.set_xlim(mags.min() / 1.4, mags.max() * 1.4)
@@ -266,7 +266,7 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
             mid = math.sqrt(hi * lo)
             lo, hi = mid / math.sqrt(5.0), mid * math.sqrt(5.0)
         ax.set_ylim(lo, hi)
-    _log_ticks(ax.xaxis)
-    _log_ticks(ax.yaxis)
+    log_ticks(ax.xaxis)
+    log_ticks(ax.yaxis)
     if not ok.any():
         ax.text(0.5, 0.5, "no error above zero", transform=ax.transAxes, ha="center", color=NEUTRAL)
