@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import numbers
 from typing import Any
@@ -33,3 +34,11 @@ def plain(v: Any) -> Any:
     if isinstance(v, float) and math.isnan(v):
         return None
     return v
+
+
+# -- canonical form and ids ------------------------------------------------------------------
+def canonical_json(obj: Any) -> str:
+    """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN."""
+    return json.dumps(
+        obj, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True
+    )

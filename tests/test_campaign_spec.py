@@ -10,8 +10,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from linval.campaign import campaign_from_mapping, case_id, load_campaign
-from linval.campaign.spec import canonical_json
 from linval.errors import ConfigError
+from linval.values import canonical_json
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "campaigns"
 

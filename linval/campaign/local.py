@@ -14,13 +14,13 @@ from multiprocessing.connection import wait as mp_wait
 from pathlib import Path
 from typing import Any
 
-from linval.campaign.spec import canonical_json
 from linval.campaign.worker import (
     Task,
     default_workers,
     execute_case,
 )
 from linval.errors import LinvalError
+from linval.values import canonical_json
 
 
 def _mp_context(runner: str | None = None):

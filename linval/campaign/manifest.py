@@ -48,8 +48,8 @@ def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
     engines from it.
     """
     from linval import __version__
-    from linval.campaign.spec import canonical_json
     from linval.nonlinear.catalogue import aircraft_roots, find_aircraft
+    from linval.values import canonical_json
 
     aircraft = {}
     for name in campaign.aircraft:
