@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from linval.channels import INPUT_CHANNELS
 from linval.errors import LinvalError, unknown
 from linval.judge.metrics import ChannelMetrics, channels_metrics, jsonable
 from linval.judge.modes import ModeEstimate, estimate_modes
@@ -227,11 +228,7 @@ def compare(
         if driven:
             tol = resolve_tolerance(tol, driven, t_on, t_done)
     if channels is None:
-        channels = [
-            n
-            for n in reference.names
-            if n in prediction.names and n not in ("eta", "epsilon", "xi", "zeta")
-        ]
+        channels = [n for n in reference.names if n in prediction.names and n not in INPUT_CHANNELS]
     results = []
     channels = list(channels)
     units = [reference.unit(name) for name in channels]

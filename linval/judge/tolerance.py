@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from linval.channels import INPUT_CHANNELS
 from linval.judge.metrics import ChannelMetrics, jsonable
 from linval.response import Response
 from linval.units import G0, KT, format_value
@@ -631,7 +632,7 @@ def _timed(ct: ChannelTolerance, t_on: float | None, t_done: float | None) -> Ch
 def input_timing(r: Response) -> tuple[set[str], float | None, float | None]:
     """Which inputs a response records as moving, when the first starts and the last settles."""
     driven, starts, dones = set(), [], []
-    for inp in ("eta", "epsilon", "xi", "zeta"):
+    for inp in INPUT_CHANNELS:
         if inp not in r:
             continue
         v = r[inp]

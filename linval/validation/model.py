@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from linval.channels import COMPARED
+from linval.channels import COMPARED, INPUT_CHANNELS
 from linval.errors import LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.linear.augment import add_output
@@ -298,7 +298,7 @@ MODEL_STATES = (
     "phi_dot",
     "psi_dot",
 )
-MODEL_INPUTS = ("eta", "epsilon", "xi", "zeta")
+MODEL_INPUTS = INPUT_CHANNELS
 #: Outputs a user's model may have: every channel linval records, either axis.
 MODEL_OUTPUTS = COMPARED["longitudinal"] + COMPARED["lateral"]
 
