@@ -1,10 +1,17 @@
 """linval: how far does a linear small-perturbation aircraft model hold against JSBSim?
 
-The package has two halves that meet in :mod:`linval.judge.compare`:
+The package has two halves that meet in :mod:`linval.validation`, which flies both and hands
+the two responses to :mod:`linval.judge` to compare:
 
 * :mod:`linval.linear` — the textbook side (Cook, *Flight Dynamics Principles* §5.7): build,
   augment and solve linear state-space models. Never imports JSBSim.
-* :mod:`linval.nonlinear` — the JSBSim side: trim, linearise, identify the engine lag, fly.
+* :mod:`linval.nonlinear` — the JSBSim side: trim, linearise, identify the engine, fly.
+
+Below both, pure data (:mod:`linval.units`, :mod:`linval.channels`, :mod:`linval.condition`,
+:mod:`linval.response`, :mod:`linval.manoeuvres`, :mod:`linval.inputs`, ...); above them,
+:mod:`linval.campaign` (many cases, stored), :mod:`linval.report` (figures, the PDF and all
+console text), :mod:`linval.generate` (aircraft from derivative tables) and the command line.
+docs/architecture.md draws the layers and says where a new piece goes.
 """
 
 from linval.errors import (

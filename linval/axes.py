@@ -1,15 +1,22 @@
-"""The axis as data: which channels, modes and linear model belong to which inputs.
+"""The axis as data: which channels and modes belong to which inputs.
 
 Longitudinal inputs (elevator ``eta``, throttle ``epsilon``) and lateral-directional ones
 (aileron ``xi``, rudder ``zeta``) go through the same validation pipeline
-(:mod:`linval.validation.validator`); what differs is looked up here by axis, never written twice:
+(:mod:`linval.validation.validator`); what differs is looked up here by axis, never written
+twice:
 
 * :data:`AXIS_OF_INPUT` and :func:`axis_of` — the axis a manoeuvre drives;
-* :data:`CHANNELS` — the channels compared by default per axis;
-* :data:`MODE_CHANNELS` — the channels whose free response the mode estimate reads;
-* :func:`lateral_validation_model` and :func:`with_lateral` — the lateral model of a trim and
-  the block-diagonal model that carries both axes (states of either axis never feed the other,
-  so the longitudinal transfer functions are unchanged).
+* :data:`CHANNELS` and :func:`channels_for` — the channels compared by default per axis (from
+  :mod:`linval.channels`);
+* :data:`MODE_CHANNELS` and :func:`mode_channels` — the channels whose free response the mode
+  estimate reads;
+* :data:`MODE_AXIS` and :func:`poles_for` — the linear poles a flight of that axis looks for.
+
+The models of an axis are built in :mod:`linval.validation.model`
+(:func:`~linval.validation.model.lateral_validation_model`, and
+:func:`~linval.validation.model.with_lateral`, the block-diagonal model that carries both axes:
+states of either axis never feed the other, so the longitudinal transfer functions are
+unchanged).
 """
 
 from __future__ import annotations

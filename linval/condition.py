@@ -1,4 +1,15 @@
-"""linval.condition: TODO docstring."""
+"""Flight conditions and operating points: pure data, below everything that flies JSBSim.
+
+A :class:`FlightCondition` names an aircraft, an altitude, exactly one speed (Mach, KCAS or
+KTAS), a flight-path angle, gear, flaps and fuel freeze, and refuses values outside the limits
+defined here (:data:`MAX_ALTITUDE_FT`, :data:`MAX_MACH`, ...: beyond them a value is a typo,
+not a flight condition). An :class:`OperatingPoint` is a trimmed condition — the states, the
+controls in physical units and the residual accelerations — as
+:func:`linval.nonlinear.trim.trim` returns it; :data:`STATE_PROPERTIES` names the JSBSim
+property each state is read from.
+
+No :mod:`jsbsim` import: campaign files, the judge and the report hold conditions without it.
+"""
 
 from __future__ import annotations
 
@@ -87,7 +98,7 @@ class FlightCondition:
     Parameters
     ----------
     aircraft : str
-        Aircraft name (see :func:`linval.nonlinear.session.list_aircraft`).
+        Aircraft name (see :func:`linval.nonlinear.catalogue.list_aircraft`).
     altitude_ft : float
         Altitude above sea level [ft], 0 to 100 000.
     mach, kcas, ktas : float, optional
@@ -219,9 +230,10 @@ class OperatingPoint:
     dt : float
         Simulation time step of the session that trimmed it [s].
     restore_point : dict
-        What :func:`restore_trim` writes back: the trimmed incidence (and sideslip and bank
-        for a full trim) as initial conditions, and every command the trim moved or
-        :func:`trim` set (JSBSim property → value). Not part of :meth:`to_dict` or equality.
+        What :func:`~linval.nonlinear.trim.restore_trim` writes back: the trimmed incidence
+        (and sideslip and bank for a full trim) as initial conditions, and every command the
+        trim moved or :func:`~linval.nonlinear.trim.trim` set (JSBSim property → value). Not
+        part of :meth:`to_dict` or equality.
     """
 
     condition: FlightCondition

@@ -7,14 +7,16 @@ and :func:`linval.testing.assert_linear_holds`, and the Python API
 :meth:`~linval.validation.validator.Validator.sweep`) all turn what the user wrote into a
 :class:`~linval.manoeuvres.Manoeuvre` here, or raise :class:`~linval.errors.InputError` (a
 :class:`~linval.errors.ConfigError`: exit status 2 on the command line, one line naming the
-problem and the valid choices).
+problem and the valid choices). The defaults of a manoeuvre (:data:`DEFAULT_START`,
+:data:`DEFAULT_DURATION`, :data:`DEFAULT_WIDTH`) are defined here too.
 
 Two stages, because the second needs the trim:
 
-1. :func:`manoeuvre` (before anything flies): the input and shape names; the amplitude and its
-   unit (an elevator amplitude needs ``deg`` or ``rad``; a throttle amplitude is a fraction of
-   the lever travel, bare or in ``%``); a zero amplitude; width, start and duration against each
-   other; :func:`time_step` and :func:`sweep_points` for dt and sweep grids.
+1. :func:`manoeuvre` and :func:`manoeuvre_from_spec` (before anything flies): the input and
+   shape names; the amplitude and its unit (:func:`amplitude`, the one parser; an elevator
+   amplitude needs ``deg`` or ``rad``; a throttle amplitude is a fraction of the lever travel,
+   bare or in ``%``); a zero amplitude; width, start and duration against each other;
+   :func:`time_step` and :func:`sweep_points` for dt and sweep grids.
 2. :func:`check_at_trim` (once the trim is known, before the flight): the input must move
    something within the flight, and stay within the throttle lever travel left at the trim
    (0..1) and the elevator surface travel at the trim, both ways where the shape goes both ways
@@ -22,8 +24,9 @@ Two stages, because the second needs the trim:
    model flies it unclipped: the comparison would judge the clip, not the linear model.
 
 Only the Python API takes a bare number for an elevator amplitude, in radians, as its
-docstrings always said; strings with units (``"0.5deg"``) are accepted there too and preferred.
-The command line, campaign files and pytest check files require the unit.
+docstrings always said (:func:`parse_amplitude`); strings with units (``"0.5deg"``) are
+accepted there too and preferred. The command line, campaign files and pytest check files
+require the unit.
 """
 
 from __future__ import annotations

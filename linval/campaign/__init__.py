@@ -4,6 +4,13 @@
     result = run_campaign(campaign, "reports/quick", workers=2)
     ResultStore("reports/quick").read_summary()     # a pandas DataFrame, one row per case
 
+A case has one writer and one reader: :mod:`.spec` turns the campaign file into cases,
+:mod:`.cases` (the default runner, ``linval.campaign.cases:run_case``) runs them. Between them:
+:mod:`.run` (:func:`run_campaign`), :mod:`.local` and :mod:`.dask` (where cases run),
+:mod:`.worker` (what a worker does with one case); and the results: :mod:`.store` (the results
+store), :mod:`.durable` (atomic writes), :mod:`.histories` (the time-history files),
+:mod:`.manifest`, :mod:`.verdict`, :mod:`.progress`.
+
 See ``docs/campaigns.md`` for the file format and the results layout.
 """
 

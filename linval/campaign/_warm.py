@@ -2,10 +2,10 @@
 
 The fork server imports this once (``set_forkserver_preload``); the workers forked from it
 inherit the imported modules, the aircraft scan and the XML checks of the campaign's aircraft
-(``LINVAL_WARM_AIRCRAFT``, set by the executor while the fork server starts), so a worker's
-first case — and the first case of a worker restarted after a crash — does not pay them
-(measured on the A4: 0.2 s of the first case, re-compiling modules where bytecode is not
-cached, parsing 60 aircraft XML headers and the A4's own files).
+(``LINVAL_WARM_AIRCRAFT``, set by the local pool, :mod:`linval.campaign.local`, while the
+fork server starts), so a worker's first case — and the first case of a worker restarted after
+a crash — does not pay them (measured on the A4: 0.2 s of the first case, re-compiling modules
+where bytecode is not cached, parsing 60 aircraft XML headers and the A4's own files).
 """
 
 from __future__ import annotations

@@ -1,4 +1,13 @@
-"""linval.campaign.dask: TODO docstring."""
+"""Cases on a Dask distributed cluster (an optional extra: ``pip install 'linval[dask]'``).
+
+:class:`DaskExecutor` submits cases to a scheduler, or to a :class:`~distributed.LocalCluster`
+kept on the loopback interface with ``address="local"``; ``dask.distributed`` is imported only
+when used (:func:`need_dask` says how to install it). At most two cases per worker thread are
+submitted at a time. The cluster's health is watched while cases run: a scheduler lost for
+:data:`DASK_LOST_S` or no worker for :data:`DASK_NO_WORKERS_S` ends the run with
+:class:`~linval.campaign.worker.InfrastructureError`; a case whose worker died is run again
+alone, so that a crashing case cannot take innocent co-scheduled cases with it.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,16 @@
-"""linval.campaign.durable: TODO docstring."""
+"""Durable files: atomic writes, commits of staged files, and the damage a store can show.
+
+Every file of a results store is written to a temporary name in the same directory and moved
+into place with :func:`os.replace`, its bytes fsynced first, so a killed run leaves complete
+files or none: :func:`atomic_write_bytes`, :func:`atomic_write_batches` (a Parquet file, one
+row group per table), or :func:`stage_bytes` now and :func:`commit` later, several files in
+order (the store's committer makes a run's cases durable in batches). Directory syncs are
+throttled (:data:`DIR_SYNC_INTERVAL_S`): a rename lost to a power cut loses that case's file,
+which ``--resume`` runs again, never a corrupt one.
+
+A file that cannot be trusted (truncated, emptied, edited) is a :class:`DamagedFile`, raised as
+:class:`DamagedStoreError`.
+"""
 
 from __future__ import annotations
 

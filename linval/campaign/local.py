@@ -1,4 +1,15 @@
-"""linval.campaign.local: TODO docstring."""
+"""Cases on local worker processes: the default executor of ``linval run``.
+
+:class:`LocalExecutor` starts worker processes from a ``forkserver`` (POSIX; so they never
+inherit the parent's threads, and start in milliseconds once the runner module is preloaded,
+with :mod:`linval.campaign._warm` warming the campaign's aircraft), each with one-thread BLAS
+(:data:`SINGLE_THREAD_ENV`) and running one case at a time while keeping its cache (JSBSim
+sessions, linear models) across cases. Cases of an aircraft and condition a worker has already
+prepared go to that worker (:func:`affinity_key`; an idle worker helps with another's condition
+only when :data:`STEAL_MIN` cases of it wait). A worker that dies inside a case (``os._exit``, a
+segfault in native code, the OOM killer) is replaced, and that case alone is recorded as failed
+with the exit status.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,13 @@
-"""linval.campaign.manifest: TODO docstring."""
+"""The manifest: what a campaign ran with, so results of different setups are never mixed.
+
+:func:`build_manifest` records the versions of linval, JSBSim, Python and the numerical
+libraries, the campaign's name, case ids and runner, and a content hash of each aircraft's
+directories (:func:`hash_directory`; JSBSim's shared ``engine/`` directory too), with no
+timestamp, so the same setup gives the same manifest. :func:`manifest_conflicts` says what
+differs between two manifests in a way that would make mixed results wrong; a resumed run
+refuses them (:func:`linval.campaign.run.run_campaign`). Written as ``manifest.json`` of the
+results store.
+"""
 
 from __future__ import annotations
 
@@ -43,7 +52,7 @@ def _user_aircraft_path() -> list[str]:
 def build_manifest(campaign, base_dir: Path | None = None) -> dict[str, Any]:
     """Versions and aircraft content hashes a campaign runs with (no timestamps: reproducible).
 
-    Aircraft directories are found by :func:`linval.campaign.spec.find_aircraft`; the JSBSim
+    Aircraft directories are found by :func:`linval.nonlinear.catalogue.find_aircraft`; the JSBSim
     ``engine/`` directory bundled with the wheel is hashed too, since aircraft load their
     engines from it.
     """

@@ -1,22 +1,18 @@
-"""Running a campaign's cases: a local process pool, or a Dask cluster; resume and isolation.
+"""Running a campaign: ``linval run`` from campaign to results directory; resume and isolation.
 
 :func:`run_campaign` is the whole of ``linval run``: it prepares the results directory (refusing
-to overwrite results unless asked), skips cases already recorded, streams every finished case
-to disk as it arrives, and compacts ``summary.parquet`` at the end.
+to overwrite results unless asked, or to mix results of another linval, JSBSim or aircraft:
+:mod:`linval.campaign.manifest`), skips cases already recorded, streams every finished case to
+disk as it arrives (:class:`~linval.campaign.store.ResultStore`), and compacts
+``summary.parquet`` at the end (:class:`RunResult`). :func:`estimate` says beforehand what the
+remaining cases will take, :func:`default_timeout` a case's time limit.
 
-Executors yield one record per case, in completion order, and the caller writes it to disk at
-once; histories go straight from the workers to disk, so the parent holds only the case list
-and memory stays flat however many cases there are.
-
-* :class:`LocalExecutor` — worker processes started by a ``forkserver`` (POSIX; so they never
-  inherit the parent's threads, and start in milliseconds once the runner module is preloaded),
-  each running one case at a time and keeping its cache (JSBSim sessions, linear models) across
-  cases. Cases of an aircraft and condition a worker has already prepared go to that worker. A
-  worker that dies inside a case (``os._exit``, a segfault in native code) is replaced, and that
-  case alone is recorded as failed with the exit status.
-* :class:`DaskExecutor` — ``dask.distributed`` (an optional extra, imported only when used);
-  ``address="local"`` starts a :class:`~distributed.LocalCluster`. At most two cases per worker
-  thread are submitted at a time.
+The executors yield one record per case, in completion order, and the caller writes it to disk
+at once; histories go straight from the workers to disk, so the parent holds only the case list
+and memory stays flat however many cases there are. They live in their own modules: the local
+process pool in :mod:`linval.campaign.local` (:class:`~linval.campaign.local.LocalExecutor`),
+the Dask cluster in :mod:`linval.campaign.dask` (:class:`~linval.campaign.dask.DaskExecutor`),
+and what a worker does with one case in :mod:`linval.campaign.worker`.
 """
 
 from __future__ import annotations

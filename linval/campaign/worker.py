@@ -1,13 +1,17 @@
 """What a worker process (or Dask worker thread) does with one case.
 
-:func:`execute_case` resolves the runner (``"module:function"``), calls it with the case and the
-worker's cache, turns whatever happens — an outcome, a raised error — into a plain record, and
-writes the case's time histories itself when it is given a directory (the local pool; Dask
-workers may not share a file system, so they send histories back instead).
+:func:`execute_case` resolves the runner (``"module:function"``, :func:`resolve_runner`; only
+linval's own or one an installed distribution declares, :func:`check_runner`), calls it with
+the case and the worker's cache, turns whatever happens — an outcome, a raised error — into a
+plain record, and writes the case's time histories itself when it is given a directory (the
+local pool; Dask workers may not share a file system, so they send histories back instead).
 
-The cache is one dict per worker *thread*: a process-pool worker has one thread, so it keeps its
-JSBSim sessions across all its cases; Dask workers running several threads get one each, since
-a JSBSim instance must not be shared between threads.
+The cache is one dict per worker *thread* (:func:`worker_cache`): a process-pool worker has one
+thread, so it keeps its JSBSim sessions across all its cases; Dask workers running several
+threads get one each, since a JSBSim instance must not be shared between threads.
+
+Beside it, what both executors share: :data:`Task` (a case id and its case),
+:func:`default_workers` and :class:`InfrastructureError`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,9 @@
-"""linval.generate.lateral: TODO docstring."""
+"""A derivative table's lateral part: from a ``linval tf`` lateral file or an inline ``[lateral]``.
+
+:func:`lateral_table` returns the lateral derivatives (unprimed, per ft/s of v) and where they
+came from, after checking that their flight condition is the longitudinal table's and their
+inertia ``[jsbsim]``'s. Called by :func:`linval.generate.spec.load_spec`.
+"""
 
 from __future__ import annotations
 

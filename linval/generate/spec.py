@@ -1,8 +1,8 @@
-"""Generate a JSBSim aircraft whose aerodynamics *are* a table of linear derivatives.
+"""A derivative table read and checked: the aircraft it describes, before any XML is written.
 
-The aircraft flies JSBSim's full nonlinear six-degree-of-freedom equations of motion, but its
-body-axis aerodynamic force and moment are exactly linear in the perturbations about one trim
-point (American-notation dimensional derivatives, docs/theory.md §1)::
+The generated aircraft flies JSBSim's full nonlinear six-degree-of-freedom equations of motion,
+but its body-axis aerodynamic force and moment are exactly linear in the perturbations about
+one trim point (American-notation dimensional derivatives, docs/theory.md §1)::
 
     X = m (X_u Δu + X_w Δw + X_q q + X_u̇ u̇ + X_ẇ ẇ + X_η η) + X_e
     Z = m (Z_u Δu + Z_w Δw + Z_q q + Z_u̇ u̇ + Z_ẇ ẇ + Z_η η) + Z_e
@@ -10,11 +10,12 @@ point (American-notation dimensional derivatives, docs/theory.md §1)::
 
 with ``Δu = u − Ue`` and ``Δw = w − We`` (body axes, relative to the air) and the constants
 ``X_e, Z_e, M_e`` chosen so that the design point is a trim: they balance gravity and the trim
-thrust. Comparing this aircraft with its own linear model isolates the kinematic and
-gravitational nonlinearity of the equations of motion: nothing else differs.
+thrust (:class:`TrimLoads`). Comparing this aircraft with its own linear model isolates the
+kinematic and gravitational nonlinearity of the equations of motion: nothing else differs.
 
 A table may carry lateral derivatives too (``[jsbsim] lateral = "FILE"``, a ``linval tf``
-lateral table at the same flight condition, or an inline ``[lateral]`` table); then::
+lateral table at the same flight condition, or an inline ``[lateral]`` table, read by
+:mod:`linval.generate.lateral`); then::
 
     Y = m  (Y_v v + Y_p p + Y_r r + Y_ξ ξ + Y_ζ ζ)
     L = Ix (L_v v + L_p p + L_r r + L_ξ ξ + L_ζ ζ)
@@ -22,22 +23,9 @@ lateral table at the same flight condition, or an inline ``[lateral]`` table); t
 
 (unprimed, per ft/s of v, with aileron and rudder channels in JSBSim's signs; docs/generate.md).
 
-Other parts of the aircraft:
-
-* **Engine**: thrust follows ``τ/ε = k_τ/(1 + sT_τ)`` exactly. An FCS channel holds the lag
-  state in a property and advances it with the exact zero-order-hold update
-  ``x ← x + (1 − e^(−dt/T_τ)) (ε − x)``; when the integration is suspended (``dt = 0``: trim,
-  ``run_ic``, linearisation) the gain is 1 and the state *is* the throttle command, which is what
-  JSBSim's trim expects from an engine in steady state, and why there is no jump when the
-  flight starts from the trim. The state drives ``fcs/throttle-pos-norm`` of an electric engine
-  with a direct thruster, whose thrust is proportional to the throttle position (no dynamics
-  of its own).
-* **Elevator**: direct linkage ``fcs/elevator-pos-rad = G (elevator-cmd + pitch-trim-cmd)``
-  (symmetric gain, no actuator); the design trim is at ``η = 0``.
-* **Planet**: spherical and not rotating, with ``GM`` chosen so that gravity at the design
-  altitude equals the table's ``g``: the trim lands on the design point.
-
-This module writes XML only; it never imports :mod:`jsbsim`.
+:func:`load_spec` reads a table into an :class:`AircraftSpec` (its :class:`EngineSpec`; keys
+and defaults in :mod:`linval.generate.table`); :mod:`linval.generate.writer` writes the
+aircraft (:class:`GeneratedAircraft`).
 """
 
 from __future__ import annotations
@@ -407,7 +395,7 @@ class TrimLoads:
 
 @dataclass(frozen=True)
 class GeneratedAircraft:
-    """What :func:`write_aircraft` wrote.
+    """What :func:`~linval.generate.writer.write_aircraft` wrote.
 
     Parameters
     ----------

@@ -1,4 +1,13 @@
-"""linval.generate.table: TODO docstring."""
+"""The derivative table's format: its keys, the constants of the generated aircraft, the defaults.
+
+The keys a table may hold (:data:`DERIVATIVE_KEYS`, :data:`CONDITION_KEYS`,
+:data:`LATERAL_KEYS`, :data:`LATERAL_TABLE_KEYS`, :data:`JSBSIM_KEYS`, :data:`ENGINE_KEYS`), the
+constants the generated aircraft is built around (JSBSim's pound-to-slug factor, the planet's
+radius, the c.g. station) and the defaults of what a table may leave out (surface gains, the
+engine lag); and the small readers the spec and its lateral part share (:func:`read_toml`,
+:func:`number`, :func:`positive`, :func:`aircraft_name`). Data and checks only: reading a whole
+table is :mod:`linval.generate.spec`.
+"""
 
 from __future__ import annotations
 

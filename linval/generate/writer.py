@@ -1,4 +1,23 @@
-"""linval.generate.writer: TODO docstring."""
+"""The JSBSim aircraft of a derivative table, written as one self-contained XML file.
+
+:func:`aircraft_xml` renders an :class:`~linval.generate.spec.AircraftSpec` as text and
+:func:`write_aircraft` writes it into an aircraft directory. The aerodynamics are the table's
+linear derivatives (:mod:`linval.generate.spec`); the other parts of the aircraft:
+
+* **Engine**: thrust follows ``τ/ε = k_τ/(1 + sT_τ)`` exactly. An FCS channel holds the lag
+  state in a property and advances it with the exact zero-order-hold update
+  ``x ← x + (1 − e^(−dt/T_τ)) (ε − x)``; when the integration is suspended (``dt = 0``: trim,
+  ``run_ic``, linearisation) the gain is 1 and the state *is* the throttle command, which is what
+  JSBSim's trim expects from an engine in steady state, and why there is no jump when the
+  flight starts from the trim. The state drives ``fcs/throttle-pos-norm`` of an electric engine
+  with a direct thruster, whose thrust is proportional to the throttle position (no dynamics
+  of its own).
+* **Elevator** (and aileron, rudder): direct linkage
+  ``fcs/elevator-pos-rad = G (elevator-cmd + pitch-trim-cmd)`` (symmetric gain, no actuator);
+  the design trim is at ``η = 0``.
+* **Planet**: spherical and not rotating, with ``GM`` chosen so that gravity at the design
+  altitude equals the table's ``g``: the trim lands on the design point.
+"""
 
 from __future__ import annotations
 

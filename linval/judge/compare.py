@@ -1,20 +1,17 @@
-"""Nonlinear against linear: metrics per channel, tolerance sets, pass/fail with reasons.
+"""Nonlinear against linear: the comparison of two responses, channel by channel, with reasons.
 
-`compare` sees two :class:`~linval.response.Response` objects and nothing else: the reference
-(JSBSim, the "truth") and the prediction (the linear model). Both are perturbations from the
-trim on the same time grid.
+:func:`compare` sees two :class:`~linval.response.Response` objects and nothing else: the
+reference (JSBSim, the "truth") and the prediction (the linear model), both perturbations from
+the trim on the same time grid. It resolves the tolerance set for the inputs the reference
+records, computes every channel's metrics at once, judges each channel and the modes of the
+free response, and returns a :class:`Comparison` (its :class:`ChannelResult` per channel: the
+rule applied, measured, allowed, why; :attr:`Comparison.verdict` ``"pass"``, ``"fail"`` or
+``"not judged"``). :func:`format_table` is the comparison's own table; :func:`describe_engine`
+and :func:`engine_facts` put the engine model beside it in words and in JSON.
 
-Metrics per channel (``y`` reference, ``ŷ`` prediction, ``e = ŷ − y``):
-
-* ``peak_error``  max |e| [channel unit], and ``t_peak_error`` when it happens [s];
-* ``rms_error``   sqrt(mean e²) [channel unit];
-* ``nrmse``       ||e|| / ||y − mean(y)||; ``fit_percent`` = 100 (1 − nrmse) (MATLAB ``compare``);
-* ``tic``         Theil's inequality coefficient rms(e) / (rms(y) + rms(ŷ)), 0 (perfect) … 1;
-* ``peak_value_error`` and ``peak_time_error``: the signed extreme of ŷ minus that of y, and the
-  difference of their times.
-
-Relative metrics are undefined (NaN) for a channel the input hardly excites (its reference is
-below :data:`QUIET_FLOOR`); such a channel is judged on its absolute error only.
+The parts live beside it: the metrics in :mod:`linval.judge.metrics`, the rules in
+:mod:`linval.judge.tolerance`, the shipped sets in :mod:`linval.judge.sets`, the modes in
+:mod:`linval.judge.modes`.
 """
 
 from __future__ import annotations
@@ -454,7 +451,7 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
     and, after a throttle step, JSBSim's thrust ramp in that flight.
 
     ``engine`` has ``k_tau`` [lbf], ``T_tau`` [s] and optionally ``dt`` [s], ``fit_percent``,
-    ``step`` (:class:`linval.nonlinear.engine.model.EngineFit`). ``flight_ramp`` is read off the
+    ``step`` (:class:`linval.nonlinear.engine.lag.EngineFit`). ``flight_ramp`` is read off the
     thrust response, not identified: the mean 10-90 % rate [lbf/s], its direction, and the
     throttle step whose thrust change that rate covers within one frame ``dt``
     (rate · dt / k_tau) — steps below it look like a static gain. ``None`` when the flight

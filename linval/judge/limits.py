@@ -1,4 +1,16 @@
-"""linval.judge.limits: TODO docstring."""
+"""A validity limit and a small-amplitude slope, read off per-amplitude results (pure numpy).
+
+* :func:`limit_from_margins` — the largest amplitude whose margin (measured over allowed) is
+  still ≤ 1, interpolated in log-log between the last passing and the first failing magnitude,
+  and how it is bounded (``"within"``, ``"above"``, ``"below"``, ``"none"``);
+* :func:`fit_slope` — the log-log slope of peak error against amplitude over the smallest
+  magnitudes: about 2 when the linear model is the nonlinear one's tangent, about 1 when they
+  disagree even in the limit.
+
+For results that can no longer fly: the report draws limits and slopes from a store's margins
+with these, so it needs no validation import. A live sweep refines its limits by bisection,
+flying more amplitudes (:mod:`linval.validation.sweep`).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,19 @@
-"""linval.judge.metrics: TODO docstring."""
+"""Error metrics of one channel: the reference (JSBSim) against the prediction (linear model).
+
+Metrics per channel (``y`` reference, ``ŷ`` prediction, ``e = ŷ − y``), in
+:class:`ChannelMetrics` (:func:`channel_metrics`, or :func:`channels_metrics` for many at once):
+
+* ``peak_error``  max |e| [channel unit], and ``t_peak_error`` when it happens [s];
+* ``rms_error``   sqrt(mean e²) [channel unit];
+* ``nrmse``       ||e|| / ||y − mean(y)||; ``fit_percent`` = 100 (1 − nrmse) (MATLAB ``compare``);
+* ``tic``         Theil's inequality coefficient rms(e) / (rms(y) + rms(ŷ)), 0 (perfect) … 1;
+* ``peak_value_error`` and ``peak_time_error``: the signed extreme of ŷ minus that of y, and the
+  difference of their times.
+
+Relative metrics are undefined (NaN) for a channel the input hardly excites (its reference is
+below :data:`QUIET_FLOOR`, from :mod:`linval.channels`); such a channel is judged on its
+absolute error only. Which bounds apply is :mod:`linval.judge.tolerance`'s business.
+"""
 
 from __future__ import annotations
 

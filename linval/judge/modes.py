@@ -1,4 +1,12 @@
-"""linval.judge.modes: TODO docstring."""
+"""Modes from a free response, next to the linear model's eigenvalues, and their judgement.
+
+:func:`estimate_poles` finds the continuous-time poles of the free response after the input
+(the matrix-pencil method, several channels sharing the poles, decimated to
+:data:`MODE_SAMPLES`); :func:`estimate_modes` matches them to the named linear poles and judges
+the oscillatory ones against a :class:`~linval.judge.tolerance.ToleranceSet`'s mode tolerances
+(period, and time to half amplitude or damping ratio, as Part 60 allows); real modes (roll,
+spiral) are matched and reported only. Each result is a :class:`ModeEstimate`.
+"""
 
 from __future__ import annotations
 
@@ -169,7 +177,7 @@ REAL_MODE_MATCH_REL = 0.5
 def _real_mode(name: str, p: complex, poles: np.ndarray, span: float) -> ModeEstimate | None:
     """The estimated real pole nearest the linear real pole ``p``, if the window holds one of
     its time constants. ``wn`` is |λ| and ``zeta`` is +1 for a decaying root, −1 for a
-    diverging one (so that :func:`linval.report.figures.pole` gives the root back)."""
+    diverging one (so that :func:`linval.report.figures.poles.pole` gives the root back)."""
     if p.real == 0 or 1.0 / abs(p.real) > span or poles.size == 0:
         return None
     real = poles[np.abs(poles.imag) <= 1e-6 * np.abs(poles) + 1e-12].real

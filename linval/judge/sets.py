@@ -1,4 +1,17 @@
-"""linval.judge.sets: TODO docstring."""
+"""The tolerance sets linval ships, and user sets read from TOML or a mapping.
+
+* ``part60`` (the default, :data:`DEFAULT_TOLERANCE`) — 14 CFR Part 60's rows as named tests,
+  each quoting its source: :data:`SHORT_PERIOD` for elevator inputs, :data:`POWER_CHANGE` for
+  throttle inputs, :data:`ROLL_RESPONSE` and :data:`DUTCH_ROLL` for the lateral axis;
+* ``linval`` — the same tests plus :data:`LINVAL_OWN`, linval's own rules (each with its
+  reason) for the channels Part 60 leaves unjudged;
+* ``fit90``, ``fit95``, ``fit99`` — fit % and Theil bounds on every channel.
+
+:data:`TOLERANCE_SETS` holds them by name; :func:`get_tolerance` resolves a name, a TOML file
+path, a mapping (:func:`tolerance_from_mapping`, optionally ``based_on`` a shipped set) or a
+set. A new shipped set is a builder here and its row in :data:`TOLERANCE_SETS`; the rule
+machinery the sets are made of is :mod:`linval.judge.tolerance`.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,20 @@
-"""linval.judge.tolerance: TODO docstring."""
+"""Tolerance rules: what a channel, a manoeuvre's test and a set allow, and how they judge.
+
+* :class:`ChannelTolerance` — one channel's bounds (peak, relative, fit %, Theil coefficient,
+  the Part 60 "or" of two bounds, a record window, or the step rule: steady change and 10-90 %
+  rise time against the linear model's, for thrust on throttle steps), and its judgement of
+  one channel's :class:`~linval.judge.metrics.ChannelMetrics` (:class:`Judgement`, with the
+  measured and allowed figures in words);
+* :class:`ManoeuvreTest` — one named test of a set (Part 60's 2.c.10 short period, ...): the
+  channels and modes it judges;
+* :class:`ToleranceSet` — named per-channel tolerances, the tests by driven input and the mode
+  tolerances; :func:`resolve_tolerance` picks the test a manoeuvre's inputs call for and fixes
+  its record windows (:func:`input_timing`, :func:`manoeuvre_timing` say when the input starts
+  and is complete).
+
+The rules only; the sets linval ships, and sets read from TOML, are :mod:`linval.judge.sets`.
+A new kind of rule is a field and its check on :class:`ChannelTolerance` here.
+"""
 
 from __future__ import annotations
 
@@ -173,7 +189,8 @@ class ChannelTolerance:
         """Worst ratio of measured to allowed over the whole record (≤ 1 passes).
 
         The whole-record figure for peak and fit bounds; a rule with a record window or a step
-        rule has its margin in :attr:`ChannelResult.margin`, which is what the verdict used.
+        rule has its margin in :attr:`linval.judge.compare.ChannelResult.margin`, which is what
+        the verdict used.
         """
         ratios = []
         bound = self._allowed(abs(m.peak_reference), True)

@@ -1,9 +1,23 @@
-"""The JSBSim side of linval: session, trim, linearisation, engine lag, flying manoeuvres.
+"""The JSBSim side of linval: session, trim, linearisation, the engine, flying manoeuvres.
 
-Only :mod:`linval.nonlinear.session` imports :mod:`jsbsim`. The pipeline::
+Only :mod:`linval.nonlinear.session` imports :mod:`jsbsim` (the abort probe,
+:mod:`linval.nonlinear.probe`, runs its own in a child process). The modules, bottom to top:
 
+* :mod:`.catalogue` — the aircraft search path and the facts read from a model's XML, found
+  without importing jsbsim;
+* :mod:`.session` — :class:`Session`, one loaded aircraft, and its guarded property access;
+* :mod:`.trim` — trim a :class:`~linval.condition.FlightCondition`, and restore the trim;
+* :mod:`.linearize`, :mod:`.lateral` — the airframe's linear model from JSBSim's accelerations;
+* :mod:`.engine` — the engine model at a trim (lag, propeller speed, spool);
+* :mod:`.surfaces`, :mod:`.envelope` — the control surfaces' maps and travel at a trim, and
+  the limits a flight must stay within;
+* :mod:`.fly` — a manoeuvre flown from the trim, recorded as perturbations.
+
+The pipeline::
+
+    from linval.condition import FlightCondition
     from linval.nonlinear.session import Session
-    from linval.nonlinear.trim import FlightCondition, trim
+    from linval.nonlinear.trim import trim
     from linval.nonlinear.fly import fly
 
     s = Session("A4")

@@ -1,4 +1,22 @@
-"""linval.nonlinear.catalogue: TODO docstring."""
+"""Which aircraft can be flown, and what their XML says: the search path and the model facts.
+
+The search path (:func:`search_roots`, first match wins): the user's directories
+(``--aircraft-path``, ``$LINVAL_AIRCRAFT_PATH``), then ``jsbsim_models/`` (linval's fixed copies
+of bundled aircraft that fail to load, and its generated aircraft; ``$LINVAL_MODELS`` replaces
+it), then the aircraft bundled with the ``jsbsim`` wheel. :func:`resolve` turns a name into an
+:class:`AircraftInfo` (exact, then case-insensitive; unknown names raise with the closest
+ones), :func:`list_aircraft` lists them all.
+
+Facts read from the files, each parsed once per file: the pitch channel's class
+(:func:`pitch_channel`), properties the model reads but nothing declares
+(:func:`missing_external`), retractable gear, the engines and thrusters
+(:func:`xml_engines`, :class:`EngineInfo`).
+
+Campaign files and stores name aircraft through :func:`resolve_aircraft`,
+:func:`find_aircraft` and :func:`available_aircraft`: the same search path, one definition.
+This module itself imports no :mod:`jsbsim` (it reads the wheel's files and metadata);
+:class:`~linval.nonlinear.session.Session` loads what it finds.
+"""
 
 from __future__ import annotations
 
@@ -146,7 +164,7 @@ class AircraftInfo:
     Parameters
     ----------
     name : str
-        The name to pass to :class:`Session` (the model file's stem).
+        The name to pass to :class:`~linval.nonlinear.session.Session` (the model file's stem).
     source : str
         ``"user"`` (the user's aircraft path), ``"jsbsim_models"`` (linval's own models) or
         ``"bundled"`` (shipped with jsbsim).
@@ -265,7 +283,8 @@ def _info(name: str, root: SearchRoot, xml: Path, shadows: list[Path]) -> Aircra
 
 
 def list_aircraft() -> list[AircraftInfo]:
-    """Every aircraft that can be named to :class:`Session`, sorted by name (case-insensitive).
+    """Every aircraft that can be named to :class:`~linval.nonlinear.session.Session`, sorted
+    by name (case-insensitive).
 
     The pitch-channel class comes from reading the model's flight-control XML (see
     :func:`pitch_channel`), not from a hard-coded list.

@@ -1,4 +1,14 @@
-"""linval.nonlinear.envelope: TODO docstring."""
+"""The flight envelope: limits beyond which a flight stops being a small-perturbation experiment.
+
+:func:`envelope` builds the :class:`Envelope` of an aircraft about a trim: the incidence range
+of its aerodynamic tables capped at sane stall limits (:data:`STALL_ALPHA_MAX`,
+:data:`STALL_ALPHA_MIN`), a height above the terrain (:data:`GROUND_MARGIN_FT`), an overspeed
+Mach, and the divergence bounds on speed and pitch rate. :func:`linval.nonlinear.fly.fly`
+checks the last sample of every block of :data:`CHECK_BLOCK_S` as it flies
+(:func:`last_sample_check`: a diverging flight stops soon) and the whole record, vectorised, at
+the end (:func:`outside`, and :func:`first_violation` to say where and why): the flight is cut
+at its first sample outside, whatever the block.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,11 @@
 """Fly a manoeuvre in JSBSim from the trim and record the response as perturbations.
 
+:func:`fly` restores the trim (:func:`linval.nonlinear.trim.restore_trim`), writes the inputs
+a step ahead, records the channels of :mod:`linval.channels` through a generated stepping loop
+(:func:`stepper`) and stops at the first sample outside the envelope
+(:mod:`linval.nonlinear.envelope`). The surface maps it inverts are
+:mod:`linval.nonlinear.surfaces`.
+
 Time convention (the one the validation step aligns a zero-order-hold linear simulation to):
 
 * Sample 0 is the trim, at ``t = 0``. Sample ``n`` is the state after ``n`` calls of
@@ -23,12 +29,10 @@ Time convention (the one the validation step aligns a zero-order-hold linear sim
   with dt; a linear model stepped with the recurrence above matches to ~0.1 % with no shift
   (docs/jsbsim.md).
 
-Elevator: the manoeuvre gives radians. The FCS maps the normalised command to the surface
-through an asymmetric scale (positive side × max deflection, negative side × |min|), so
-:func:`elevator_map` measures the static command → surface map at the trim by probing the FCS
-with the airframe frozen, at every kink, and :func:`fly` inverts it: the surface moves by the
-requested radians exactly (to round-off) for direct-linkage aircraft. Throttle: the normalised
-perturbation is added to every engine's trimmed throttle and clipped to 0..1.
+Elevator: the manoeuvre gives radians, which :func:`fly` turns into the command that puts the
+surface there through the measured map (:func:`~linval.nonlinear.surfaces.elevator_map`).
+Throttle: the normalised perturbation is added to every engine's trimmed throttle and clipped
+to 0..1.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ every model once at ``dt = 0``. The result is Cook's concise model (eq. 4.67, do
 
 in body axes, with the thrust column ``τ`` [lbf] from the engines' geometry
 (:func:`thrust_derivatives`). :func:`augmented_model` adds height, the engine lag of
-:mod:`linval.nonlinear.engine.model` and the outputs ``α, γ`` (eq. 5.133).
+:mod:`linval.nonlinear.engine.lag` and the outputs ``α, γ`` (eq. 5.133).
 
 Facts this relies on (measured on jsbsim 1.3.3, see docs/linearize.md):
 
@@ -468,7 +468,7 @@ def thrust_derivatives(
     Notes
     -----
     Aerodynamic thrust effects (propeller slipstream over the tail, as in the c172p) are not
-    geometry and are not included; :class:`linval.nonlinear.engine.model.EngineFit` carries the
+    geometry and are not included; :class:`linval.nonlinear.engine.lag.EngineFit` carries the
     measured values for comparison.
     """
     n = session.n_engines
@@ -541,7 +541,7 @@ def augmented_model(
         The session of ``op`` (see :func:`linearize` for ``in_place``).
     op : OperatingPoint
     engine_fit : EngineFit
-        From :func:`linval.nonlinear.engine.model.identify_engine`: supplies ``k_tau`` [lbf] and
+        From :func:`linval.nonlinear.engine.lag.identify_engine`: supplies ``k_tau`` [lbf] and
         ``T_tau`` [s].
     model : LinearModel, optional
         The airframe model of :func:`linearize`, if already computed.

@@ -143,7 +143,7 @@ _memory: dict[str, Verdict] = {}
 
 
 def probe(info) -> Verdict:
-    """The verdict on ``info`` (an :class:`~linval.nonlinear.session.AircraftInfo`): cached in
+    """The verdict on ``info`` (an :class:`~linval.nonlinear.catalogue.AircraftInfo`): cached in
     this process and on disk by :func:`model_key`, else found by a child process."""
     key = model_key(info)
     if key in _memory:

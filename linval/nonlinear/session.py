@@ -1,13 +1,13 @@
 """The JSBSim session: the only module of linval that imports :mod:`jsbsim`.
 
-A :class:`Session` owns one ``jsbsim.FGFDMExec`` loaded with one aircraft. It resolves the
-aircraft name along the search path (:func:`search_roots`): the user's directories
-(``--aircraft-path``, ``$LINVAL_AIRCRAFT_PATH``), then ``jsbsim_models/`` (linval's fixed copies
-of bundled aircraft that fail to load, and its generated aircraft), then the aircraft bundled
-with the ``jsbsim`` wheel. Before loading, a child process checks that JSBSim will not abort on
-the model (:mod:`linval.nonlinear.probe`). It loads quietly and guards every property
-access: JSBSim silently *creates* a property when a misspelled name is
-written, so :meth:`Session.set` refuses names that do not exist.
+A :class:`Session` owns one ``jsbsim.FGFDMExec`` loaded with one aircraft, found along the
+search path of :mod:`linval.nonlinear.catalogue` (whose names this module re-exports). Before
+loading, a child process checks that JSBSim will not abort on the model
+(:mod:`linval.nonlinear.probe`). It loads quietly, sets linval's integrators
+(:data:`INTEGRATORS`) after every reset, and guards every property access: JSBSim silently
+*creates* a property when a misspelled name is written, so :meth:`Session.set` refuses names
+that do not exist. :meth:`Session.fg_linearization` runs JSBSim's own ``FGLinearization``
+(:class:`FGLinearizationResult`), the yardstick of linval's linearisation.
 
 Hot loops use :meth:`Session.node`, a cached ``FGPropertyNode`` whose ``get_double_value`` /
 ``set_double_value`` cost about 0.03 µs, against 0.3 µs for ``get_property_value``.
@@ -134,7 +134,8 @@ class Session:
     Parameters
     ----------
     aircraft : str or AircraftInfo
-        Aircraft name (see :func:`list_aircraft`), looked up along :func:`search_roots`.
+        Aircraft name (see :func:`~linval.nonlinear.catalogue.list_aircraft`), looked up along
+        :func:`~linval.nonlinear.catalogue.search_roots`.
         Matching is exact, then case-insensitive. An :class:`AircraftInfo` (from
         :func:`resolve`) is taken as it is.
     dt : float
@@ -382,10 +383,11 @@ class Session:
         ``propulsion/set-running = -1``, which also sets every throttle and mixture to 1 and
         iterates the engines to their steady state there. With ``steady=False`` each engine
         is only started (``FGEngine::InitRunning``), for a caller that writes its own
-        commands and finds the engines' steady state itself (:func:`restore_trim`): the
-        full-throttle iteration is then wasted, and on a governed turboprop it is the largest
-        part of a flight's start (DHC6: 1.87 of 1.99 ms; the flights are bit-identical
-        either way on the A4, 737, c172p and DHC6, tests/test_restore.py).
+        commands and finds the engines' steady state itself
+        (:func:`~linval.nonlinear.trim.restore_trim`): the full-throttle iteration is then
+        wasted, and on a governed turboprop it is the largest part of a flight's start (DHC6:
+        1.87 of 1.99 ms; the flights are bit-identical either way on the A4, 737, c172p and
+        DHC6, tests/test_restore.py).
         """
         self.fdm.set_dt(self.dt)
         self.fdm.reset_to_initial_conditions(0)

@@ -1,4 +1,14 @@
-"""linval.nonlinear.surfaces: TODO docstring."""
+"""The control surfaces at a trim: command → surface maps, and the travel left either way.
+
+The FCS maps a normalised command to the surface through an asymmetric scale (positive side ×
+max deflection, negative side × |min|), so :func:`elevator_map` measures the static command →
+surface map at the trim by probing the FCS with the airframe frozen, at every kink
+(:class:`ElevatorMap`, cached per condition); :func:`linval.nonlinear.fly.fly` inverts it, so
+the surface moves by the requested radians exactly (to round-off) for direct-linkage aircraft.
+:func:`lateral_map` does the same for the aileron and the rudder (:data:`LATERAL_CONTROLS`),
+and :func:`lateral_surface_travel` gives a surface's trim position and its limits, which the
+input checks (:func:`linval.inputs.check_at_trim`) hold a manoeuvre within.
+"""
 
 from __future__ import annotations
 

@@ -1,12 +1,12 @@
-"""Flight conditions and trim: where the linear model and the nonlinear flight both start.
+"""Trim: where the linear model and the nonlinear flight both start.
 
-A :class:`FlightCondition` names an aircraft, an altitude, exactly one speed (Mach, KCAS or
-KTAS), a flight-path angle, gear, flaps and fuel freeze. :func:`trim` asks JSBSim to trim it and
-returns an :class:`OperatingPoint` with the trimmed states, the controls in physical units and
-the residual accelerations. The session is left at the trimmed state;
-:func:`reset_to_trim` brings it back there, bit-identically, in a few milliseconds (a re-trim);
-:func:`restore_trim` brings it to where every flight starts — the same state on every call,
-the trim to round-off — in a tenth of that (docs/jsbsim.md).
+:func:`trim` asks JSBSim to trim a :class:`~linval.condition.FlightCondition` and returns an
+:class:`~linval.condition.OperatingPoint` with the trimmed states, the controls in physical
+units and the residual accelerations (the two classes are pure data, in
+:mod:`linval.condition`). The session is left at the trimmed state; :func:`reset_to_trim`
+brings it back there, bit-identically, in a few milliseconds (a re-trim); :func:`restore_trim`
+brings it to where every flight starts — the same state on every call, the trim to round-off —
+in a tenth of that (docs/jsbsim.md).
 """
 
 from __future__ import annotations

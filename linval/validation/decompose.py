@@ -19,8 +19,9 @@ measurable from a handful of flights:
 * **nonlinear**: the even part ``(y(a) + y(−a))/2`` plus the cubic term — what small-
   perturbation theory neglects, and the only part whose growth defines a validity limit.
 
-The three parts add up to the total error signal. :func:`decompose` flies ``±a``, ``±a/2`` and
-``+a`` at ``dt/2`` (five flights and one extra baseline at ``dt/2``); a sweep uses its two
+The three parts add up to the total error signal. ``Validator.validate(..., decompose=True)``
+(:meth:`linval.validation.validator.Validator.validate`) flies ``±a``, ``±a/2`` and ``+a`` at
+``dt/2`` (five flights and one extra baseline at ``dt/2``); a sweep uses its two
 smallest grid amplitudes instead of ``a/2`` and ``a`` (:func:`error_model`).
 """
 

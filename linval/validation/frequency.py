@@ -5,28 +5,12 @@
     linear model ──python-control, ZOH at JSBSim's dt──▶ H_lin(jω)
           ──compare──▶ gain error [dB], phase error [deg], cost J, validity band
 
-**Estimate.** For each input → output pair, the H1 estimate ``H = G_uy / G_uu`` and the
-coherence ``γ² = |G_uy|² / (G_uu G_yy)`` from Welch-averaged cross- and auto-spectra
-(``scipy.signal.csd``, ``scipy.signal.welch``; Hann windows, 75 % overlap). The input ``u`` is
-the surface (or throttle) JSBSim actually applied, as recorded. Each window is half the record
-long, so that it resolves the band's low end (a Hann window's main lobe is ±2 bins wide: a
-short window smears a lightly damped resonance) while five overlapping windows still average
-into a meaningful coherence. A *composite* of windows (CIFER's way: the shortest window holding
-:data:`WINDOW_PERIODS` periods of each frequency) is available with ``composite=True``; on the
-sweeps linval flies it did not help — on a linear model's own flight its error was larger,
-because the short windows hold the slow responses' transients — so it is off by default
-(``test_single_window_beats_composite``).
-The spectra are interpolated linearly between the Welch bins to the analysis frequencies.
-A multisine is analysed at its own component frequencies, each whole period after the first
-one averaging segment (:func:`estimate_multisine`). A sinestream is analysed per frequency: a
-least-squares sine fit over each frequency's settled periods, and as "coherence" the fraction
-of the output's power that the fitted sinusoid explains (1 for a linear system in steady
-state).
-
-**Reference.** The linear model's frequency response from python-control, of the model
-discretised with a zero-order hold at JSBSim's time step: that is what the recorded input
-sequence drives (see :mod:`linval.nonlinear.fly`), and it keeps the half-step delay of the hold
-(ω dt / 2, 1.2° at 10 rad/s and 1/240 s) out of the comparison.
+The estimates on both sides (H1 and coherence, multisine and sinestream analysis, the linear
+model's discretised frequency response) are :mod:`linval.validation.spectra`. This module flies
+a case (:func:`frequency_manoeuvre`, :func:`run_frequency` → :class:`FrequencyResult`), compares
+the two responses (:func:`compare_response`, :func:`compare_frequency`), studies the drift with
+amplitude (:func:`amplitude_study`) and rebuilds a stored case's comparison for the report
+(:func:`result_from_histories`).
 
 **Cost.** Tischler & Remple's coherence-weighted mismatch, over ``n_ω`` log-spaced frequencies::
 

@@ -1,4 +1,22 @@
-"""linval.validation.model: TODO docstring."""
+"""The linear model linval validates with, built once per flight condition.
+
+:class:`ConditionModel` is everything derived once per condition: the trim, the airframe model,
+the engine model, the augmented model and its discretisation, the modes. The pieces:
+
+* :func:`validation_model` — the augmented model from the airframe model and the engine fit:
+  the measured thrust column (:func:`with_measured_thrust_derivatives`), the normal
+  acceleration output (:func:`with_normal_acceleration`) and JSBSim's height and speed
+  coupling (:func:`atmosphere_coupling`, :func:`with_atmosphere_coupling`) on top of Cook's
+  model; states, inputs and outputs named as :data:`MODEL_STATES`, :data:`MODEL_INPUTS`,
+  :data:`MODEL_OUTPUTS` (from :mod:`linval.channels`);
+* :func:`lateral_validation_model`, :func:`with_lateral_outputs` and :func:`with_lateral` — the
+  lateral block of a trim and the block-diagonal model of both axes;
+* :func:`user_condition_model` — the user's own linear model at linval's trim, and
+  :func:`check_model_inputs`, which refuses a manoeuvre driving an input it does not have.
+
+A new compared channel needs its output row here (and its row in :mod:`linval.channels`, and
+its JSBSim property in :mod:`linval.nonlinear.fly`).
+"""
 
 from __future__ import annotations
 
@@ -31,7 +49,7 @@ class ConditionModel:
         States ``u, w, q, theta``; inputs ``eta`` [rad], ``tau`` [lbf].
     model : LinearModel
         The augmented model: states ``u, w, q, theta, h, tau``; inputs ``eta``, ``epsilon``;
-        outputs :data:`CHANNELS`.
+        outputs :data:`linval.axes.CHANNELS` ``["longitudinal"]``.
     engine : EngineModel
         The engine model chosen (:func:`linval.nonlinear.engine.model.identify_engine_model`):
         ``model``, and the first-order fit's ``k_tau`` [lbf], ``T_tau`` [s] and quality.
@@ -106,7 +124,8 @@ def validation_model(
     Cook's eq. 5.133 plus height (:func:`linval.nonlinear.linearize.augmented_model`) with
     the measured thrust derivatives, the output ``az`` and, with ``coupling``, JSBSim's height
     coupling and total-thrust output (:func:`atmosphere_coupling`). States ``u, w, q, theta,
-    h, tau``; inputs ``eta, epsilon``; outputs :data:`CHANNELS`.
+    h, tau``; inputs ``eta, epsilon``; outputs :data:`linval.axes.CHANNELS`
+    ``["longitudinal"]``.
 
     ``both_axes`` (a 6-DoF airframe, :func:`linval.nonlinear.lateral.linearize_axis` with
     ``axis="both", heading=True``) replaces ``airframe`` for a propeller-speed engine whose

@@ -1,4 +1,31 @@
-"""linval.validation.spectra: TODO docstring."""
+"""Frequency responses from time histories: the estimates of frequency-domain validation.
+
+**Estimate.** For each input → output pair, :func:`estimate` gives the H1 estimate
+``H = G_uy / G_uu`` and the coherence ``γ² = |G_uy|² / (G_uu G_yy)`` from Welch-averaged cross-
+and auto-spectra (``scipy.signal.csd``, ``scipy.signal.welch``; Hann windows, 75 % overlap). The
+input ``u`` is the surface (or throttle) JSBSim actually applied, as recorded. Each window is
+half the record long, so that it resolves the band's low end (a Hann window's main lobe is ±2
+bins wide: a short window smears a lightly damped resonance) while five overlapping windows
+still average into a meaningful coherence. A *composite* of windows (CIFER's way: the shortest
+window holding :data:`WINDOW_PERIODS` periods of each frequency, :func:`window_lengths`) is
+available with ``composite=True``; on the sweeps linval flies it did not help — on a linear
+model's own flight its error was larger, because the short windows hold the slow responses'
+transients — so it is off by default (``test_single_window_beats_composite``). The spectra are
+interpolated linearly between the Welch bins to the analysis frequencies
+(:func:`analysis_grid`). A multisine is analysed at its own component frequencies, each whole
+period after the first one averaging segment (:func:`estimate_multisine`). A sinestream is
+analysed per frequency: a least-squares sine fit over each frequency's settled periods, and as
+"coherence" the fraction of the output's power that the fitted sinusoid explains (1 for a
+linear system in steady state; :func:`estimate_sinestream`). Each gives a
+:class:`FrequencyEstimate`.
+
+**Reference.** :func:`linear_frequency_response` is the linear model's frequency response from
+python-control, of the model discretised with a zero-order hold at JSBSim's time step: that is
+what the recorded input sequence drives (see :mod:`linval.nonlinear.fly`), and it keeps the
+half-step delay of the hold (ω dt / 2, 1.2° at 10 rad/s and 1/240 s) out of the comparison.
+
+Comparing the two, the cost and the validity band are :mod:`linval.validation.frequency`.
+"""
 
 from __future__ import annotations
 

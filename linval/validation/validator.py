@@ -5,8 +5,12 @@
                                      reference, prediction ──compare──▶ Comparison
 
 A :class:`Validator` keeps one JSBSim :class:`~linval.nonlinear.session.Session` per aircraft,
-and per flight condition the trim, the augmented model, its discretisation and the unforced
-baseline, so that a campaign or a sweep pays for them once.
+and per flight condition the trim, the augmented model (:meth:`Validator.prepare`, built by
+:mod:`linval.validation.model`), its discretisation and the unforced baseline, so that a
+campaign or a sweep pays for them once. :meth:`Validator.validate` runs one case
+(:class:`ValidationResult`), :meth:`Validator.check_flight` checks its input against the trim
+first, :meth:`Validator.sweep` an amplitude sweep (:mod:`linval.validation.sweep`); the error
+decomposition is :mod:`linval.validation.decompose`, the judging :mod:`linval.judge`.
 
 Alignment (see :func:`linval.nonlinear.fly.fly` for JSBSim's side): both sides are
 perturbations from the same trim on the same time grid; the unforced baseline from that trim is
@@ -245,7 +249,7 @@ class Validator:
         With ``model`` (a model file path or a :class:`LinearModel`), that model replaces
         linval's linearisation; the trim and the engine fit stay linval's (see
         :func:`user_condition_model`). For a lateral ``axis`` (or ``"both"``) linval's model
-        also carries the lateral block (:mod:`linval.axes`).
+        also carries the lateral block (:func:`~linval.validation.model.with_lateral`).
         """
         if self._parent is not None:
             return self._parent.prepare(condition, model, axis=axis)
@@ -765,7 +769,7 @@ def effective_tolerance(
 
     A set with named tests (``part60``, ``linval``) applies the test of the manoeuvre's kind,
     with its record windows and step times taken from ``manoeuvre``; a set without judges
-    thrust for throttle inputs only (:func:`linval.judge.compare.resolve_tolerance`).
+    thrust for throttle inputs only (:func:`linval.judge.tolerance.resolve_tolerance`).
     """
     return resolve_tolerance(tol, driven, *manoeuvre_timing(manoeuvre))
 

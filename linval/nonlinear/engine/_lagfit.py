@@ -2,7 +2,7 @@
 
 ``τ(t) = k ε (1 − exp(−t/T))`` is linear in ``k``: for a given ``T`` the best ``k`` is a
 projection, so the fit is a one-dimensional search over ``T`` (variable projection). This is
-what :func:`linval.nonlinear.engine.model.fit_first_order` does without a dead time, instead of
+what :func:`linval.nonlinear.engine.lag.fit_first_order` does without a dead time, instead of
 ``scipy.optimize.least_squares``, whose import (about 0.4 s: it pulls in scipy.fft, special,
 spatial for linprog and shgo) was most of one ``linval validate``'s start-up.
 """

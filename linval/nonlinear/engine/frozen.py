@@ -1,4 +1,18 @@
-"""linval.nonlinear.engine.frozen: TODO docstring."""
+"""Flights of the engine alone: the airframe frozen at the trim, so thrust answers the throttle.
+
+:data:`FREEZE` (``simulation/models/FGPropagate/enabled = 0``) stops the states moving while
+every other model still runs, so the engines keep seeing the trim airspeed and altitude
+(``forces/hold-down`` would zero the airspeed); :data:`FUEL_FREEZE` keeps the mass. What the
+engine models (:mod:`.lag`, :mod:`.propeller`, :mod:`.spool`) share:
+
+* the throttles and the thrust read (:func:`throttle_nodes`, :func:`thrust_reader`,
+  :func:`thrust_props`), and frames flown through the flights' own recording loop
+  (:func:`fly_reads`, :func:`fly_frames`);
+* :func:`run_until_settled` — record a thrust change until it has settled
+  (:data:`SETTLE_RTOL` over :data:`SETTLE_WINDOW`, at least :data:`TAIL_FACTOR` rise times),
+  or back to the trim throttle (:data:`RESTORE_RTOL`);
+* :class:`EngineModelError` — linval has no honest linear model of this engine.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,16 @@
-"""linval.nonlinear.engine.lag: TODO docstring."""
+"""Engine thrust lag identification: ``τ(s)/ε(s) = kτ / (1 + s Tτ)`` from JSBSim itself.
+
+:func:`identify_engine` freezes the airframe at the trim (:mod:`.frozen`), steps every throttle
+by the same amount, records the total thrust change and fits a first-order lag (optionally
+with a dead time) by least squares (:func:`fit_first_order`, :class:`EngineFit`). It then steps
+the throttle back, waits for the engine to return, and restores the trimmed airframe.
+
+JSBSim's turbines move N2 towards its target at a constant *rate* (a ramp, faster down than
+up), so ``kτ`` and ``Tτ`` depend on the step's size and sign: :func:`engine_sweep` measures
+that dependence rather than hiding it (docs/linearize.md has the numbers; the spool's own
+model is :mod:`.spool`). Piston engines with propellers respond as a genuine lag (manifold
+pressure and propeller inertia), which :mod:`.propeller` models as states.
+"""
 
 from __future__ import annotations
 
@@ -236,7 +248,8 @@ def identify_engine(
         Throttle step applied to every engine [normalised]; the trim throttle plus the step
         must stay within 0..1.
     duration : float, optional
-        Record this long [s]; default until the thrust settles (see :data:`SETTLE_RTOL`).
+        Record this long [s]; default until the thrust settles (see
+        :data:`~linval.nonlinear.engine.frozen.SETTLE_RTOL`).
     delay : bool
         Fit a dead time as well (piston engines: first-order + ~0.4 s delay fits better).
     in_place : bool

@@ -1,16 +1,21 @@
-"""Engine thrust lag identification: ``τ(s)/ε(s) = kτ / (1 + s Tτ)`` from JSBSim itself.
+"""Which engine model the linear model gets, and the augmented model with the propeller's states.
 
-:func:`identify_engine` freezes the airframe at the trim (``simulation/models/FGPropagate/
-enabled = 0``: the states stop moving but every other model still runs, so the engines keep
-seeing the trim airspeed and altitude; ``forces/hold-down`` would zero the airspeed), steps
-every throttle by the same amount, records the total thrust change and fits a first-order lag
-(optionally with a dead time) by least squares. It then steps the throttle back, waits for the
-engine to return, and restores the trimmed airframe.
+:func:`identify_engine_model` chooses by the engines' kind and identifies it
+(:class:`EngineModel`, with the reason in one line):
 
-JSBSim's turbines move N2 towards its target at a constant *rate* (a ramp, faster down than
-up), so ``kτ`` and ``Tτ`` depend on the step's size and sign: :func:`engine_sweep` measures
-that dependence rather than hiding it (docs/linearize.md has the numbers). Piston engines with
-propellers respond as a genuine lag (manifold pressure and propeller inertia).
+* piston or electric engines with fixed-pitch propellers: the propeller-speed model
+  (:mod:`.propeller`);
+* governed (constant-speed) propellers, turboprops: refused
+  (:class:`~.frozen.EngineModelError`);
+* turbines: the small-signal lag (:mod:`.lag`) plus the spool's rate limits and T_τ(a)
+  (:mod:`.spool`);
+* anything else (rockets, mixed): the first-order lag.
+
+The first-order fit is kept for every engine: its ``k_tau, T_tau`` remain the book's view and
+the summary columns. :func:`augmented_propeller_model` builds the augmented model with the
+propeller's states (and, on a 6-DoF airframe, the torque's lateral rows;
+:func:`torque_couples_axes` says when they matter). A new engine model is a module of this
+package plus a branch in :func:`identify_engine_model`.
 """
 
 from __future__ import annotations
@@ -59,7 +64,7 @@ class EngineModel:
 
     The first-order fit (``lag``) is kept for every engine: its ``k_tau, T_tau`` remain the
     book's view and the summary columns. ``model`` says which component
-    :func:`linval.validation.validator.validation_model` realises.
+    :func:`linval.validation.model.validation_model` realises.
 
     Parameters
     ----------
@@ -210,7 +215,8 @@ def identify_engine_model(
     """Choose and identify the engine model of ``op`` (see :class:`EngineModel`).
 
     * piston or electric engines with fixed-pitch propellers: the propeller-speed model;
-    * governed (constant-speed) propellers, turboprops: refused (:class:`EngineModelError`);
+    * governed (constant-speed) propellers, turboprops: refused
+      (:class:`~.frozen.EngineModelError`);
     * turbines: the small-signal lag plus (``spool``) the spool rate limits and T_τ(a);
     * anything else (rockets, mixed): the first-order lag.
 

@@ -1,4 +1,18 @@
-"""linval.nonlinear.engine.propeller: TODO docstring."""
+"""The propeller-speed engine model of a fixed-pitch propeller: engine states and their coupling.
+
+A piston (or electric) engine turning a fixed-pitch propeller makes thrust from the propeller's
+speed, which has its own torque-balance dynamics: the states are ``rpm`` (and the manifold
+pressure ``map`` of a piston). :func:`identify_propeller_speed` linearises them from JSBSim
+with the airframe frozen (:mod:`.frozen`): the throttle stepped and the airspeed, pitch rate
+and height the engine sees offset, one at a time, both signs, the odd parts regressed frame by
+frame in JSBSim's own order within a frame, so the coefficients are those of the continuous
+model (:class:`PropellerSpeedFit`: ``ẋ_e = A x_e + b ε + E [u, w, q, h]ᵀ``, the airframe's
+accelerations ``K x_e``, thrust ``c_τ · x_e``).
+
+:func:`check_propeller_model` refuses what it does not describe — a governed (constant-speed)
+propeller, a turboprop — with the reason; :func:`propeller_info` reads the propeller's pitch
+and speed range from its XML (:class:`PropellerInfo`).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,13 @@
-"""linval.nonlinear.engine.spool: TODO docstring."""
+"""A turbine's spool: its rate limits and amplitude-dependent lag, beside the small-signal fit.
+
+JSBSim's turbines move N2 towards its target at a fixed rate, so thrust follows a throttle step
+as a ramp: a small step is a fast lag (the small-signal tangent of :mod:`.lag`), a large one a
+slow ramp. :func:`identify_spool` measures, with the airframe frozen (:mod:`.frozen`), the
+largest thrust rates up and down (:data:`SPOOL_RATE_STEP`) and, optionally, the curve T_τ(a) of
+fitted lags over :data:`SPOOL_STEPS` against the describing-function estimate ``k_τ|a| / (2R)``
+(:class:`SpoolFacts`). The validator measures the rate limits per condition; ``linval engine``
+shows the curve too.
+"""
 
 from __future__ import annotations
 

@@ -9,6 +9,11 @@ returns a :class:`matplotlib.figure.Figure` (written as PNG when given a path).
 * :mod:`.bode` — frequency-domain validation;
 * :mod:`.common` — the axes and tick helpers they share.
 
+Figures are drawn on the Agg canvas without pyplot and inside
+:func:`linval.report.style.style`, so nothing global changes and the same results give the same
+pixels. Angles are shown in degrees, throttle in percent; every axis has its unit. The validity
+limits and slopes drawn from stored results are :mod:`linval.judge.limits`'s, re-exported here.
+
 A new figure family is a module here, drawn inside :func:`linval.report.style.style`.
 """
 

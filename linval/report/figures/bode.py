@@ -1,4 +1,13 @@
-"""linval.report.figures.bode: TODO docstring."""
+"""Frequency-domain figures: Bode overlays of JSBSim against the linear model, and their drift.
+
+* :func:`bode_figure` — one frequency case, one column per output: gain, phase (the validity
+  band shaded) and coherence, the cost J in each column's title;
+* :func:`amplitude_bode_figure` — the same at several amplitudes over the linear model;
+* :func:`amplitude_cost_figure` — cost J and validity band against amplitude.
+
+Each draws a :class:`~linval.validation.frequency.FrequencyResult` (or an amplitude study of
+them), live or rebuilt from a store.
+"""
 
 from __future__ import annotations
 

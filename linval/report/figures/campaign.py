@@ -1,4 +1,10 @@
-"""linval.report.figures.campaign: TODO docstring."""
+"""A campaign's validity limits: one bar per aircraft, condition and input shape, or a map.
+
+:func:`campaign_figure` draws :class:`LimitEntry` rows: bars per input (elevator in degrees,
+throttle in percent), or a map over altitude × Mach where the campaign covers both for an
+aircraft. A hatched bar is a bound, not a measurement: ``≥`` every amplitude flown passed,
+``<`` even the smallest failed.
+"""
 
 from __future__ import annotations
 
@@ -40,7 +46,8 @@ class LimitEntry:
     limit : float or None
         Amplitude [input unit].
     bound : str
-        ``"within"``, ``"above"``, ``"below"`` or ``"none"`` (see :func:`limit_from_margins`).
+        ``"within"``, ``"above"``, ``"below"`` or ``"none"`` (see
+        :func:`~linval.judge.limits.limit_from_margins`).
     channel : str or None
         The channel that sets it.
     altitude_ft, mach : float or None

@@ -1,14 +1,12 @@
-"""Figures: one case's time histories, a condition's error-versus-amplitude and pole map, and
-the campaign's validity limits.
+"""One case's figures: JSBSim against the linear model channel by channel, and the error's parts.
 
-Every figure function takes plain results (a
-:class:`~linval.validation.validator.ValidationResult`, a
-:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store),
-returns a
-:class:`matplotlib.figure.Figure` and, given ``path``, also writes it as PNG. Figures are drawn
-on the Agg canvas without pyplot and inside :func:`linval.report.style.style`, so nothing global
-changes and the same results give the same pixels. Angles are shown in degrees, throttle in
-percent; every axis has its unit.
+:func:`case_figure` draws each channel's two time histories, their difference and the
+tolerance band, with the inputs below; :func:`decomposition_figure` draws a decomposed case's
+error and its nonlinear, model and integration parts (:mod:`linval.validation.decompose`).
+Both draw a :class:`CaseView` (its :class:`ChannelView` per channel): :func:`case_view` builds
+one from a live :class:`~linval.validation.validator.ValidationResult`,
+:func:`case_view_from_store` from a stored case's histories and summary row, so the report
+draws what was stored. :func:`case_facts` and :func:`case_title` word a case dict.
 """
 
 from __future__ import annotations

@@ -1,4 +1,12 @@
-"""linval.report.figures.common: TODO docstring."""
+"""What the figure families share: panel grids, ticks, verdict colours, names that fit.
+
+* :func:`channel_axes` — one panel per channel, a given number to a row, in reading order;
+* :func:`plain_ticks` and :func:`log_ticks` — ticks as plain numbers (no offset text, no minor
+  labels);
+* :func:`verdict_style` — a verdict's word and colour; :func:`short_name`, :func:`wrap`;
+* :data:`CASE_CHANNELS` and :data:`INPUTS_DRAWN` — the channels and inputs drawn, from
+  :mod:`linval.channels`.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,11 @@
-"""linval.report.figures.poles: TODO docstring."""
+"""The s-plane of one condition: the linear model's modes and the modes estimated from JSBSim.
+
+:func:`pole_map_figure` draws a :class:`PoleSet` — every linear eigenvalue named by mode (×)
+and JSBSim's estimated modes (○) — in two panels (the oscillatory modes, and a zoom on the
+slowest, the phugoid near the origin) above the mode table (:func:`mode_table`).
+:func:`pole_set` builds the set from a condition's model and its mode estimates; :func:`pole`
+gives the pole of a natural frequency and damping ratio.
+"""
 
 from __future__ import annotations
 
@@ -47,8 +54,8 @@ def pole(wn: float, zeta: float | None) -> complex:
 
 
 def pole_set(condition_model, estimated: Iterable = (), title: str = "") -> PoleSet:
-    """A :class:`PoleSet` from a :class:`~linval.validation.validator.ConditionModel` and
-    :class:`~linval.compare.ModeEstimate` objects (or ``(label, pole)`` pairs)."""
+    """A :class:`PoleSet` from a :class:`~linval.validation.model.ConditionModel` and
+    :class:`~linval.judge.modes.ModeEstimate` objects (or ``(label, pole)`` pairs)."""
     lin = tuple((m.name, complex(p)) for m in condition_model.modes for p in m.eigenvalues)
     est = []
     for e in estimated:

@@ -1,4 +1,11 @@
-"""linval.report.figures.sweep: TODO docstring."""
+"""One condition over amplitude: peak error against amplitude, validity limits and slopes.
+
+:func:`amplitude_figure` draws, per channel and log-log, the peak error at each amplitude flown
+(both signs), the absolute tolerance, the validity limit and the fitted small-amplitude slope
+(about 2 when the linearisation is consistent). It draws an :class:`AmplitudeSeries`, built from
+a live :class:`~linval.validation.sweep.SweepResult` (:func:`series_from_sweep`) or by the report
+from a store's rows.
+"""
 
 from __future__ import annotations
 
