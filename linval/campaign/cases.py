@@ -1,4 +1,14 @@
-"""linval.campaign.cases: TODO docstring."""
+"""A campaign case's one reader: the default runner, ``linval.campaign.cases:run_case``.
+
+:mod:`linval.campaign.spec` writes every case (a canonical dict: kind, aircraft, condition,
+manoeuvre or band, tolerance, ...); this module is the only code that reads one back and runs
+it. :func:`run_case` builds the flight condition (:func:`condition_from_case`) and, by the
+case's ``kind``, validates one manoeuvre, sweeps the amplitude or runs a frequency-domain case
+(:func:`run_frequency_case`) through :mod:`linval.validation`, with the worker's
+:class:`~linval.validation.validator.Validator` kept in its cache; it returns a
+:class:`CaseOutcome` (status, summary, histories, error) and never raises for a case's own
+failure. A new case kind is written in :mod:`linval.campaign.spec` and run here.
+"""
 
 from __future__ import annotations
 

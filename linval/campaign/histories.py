@@ -1,4 +1,14 @@
-"""linval.campaign.histories: TODO docstring."""
+"""A case's time histories on disk, and the plain encoding of its record.
+
+* :func:`write_histories`, :func:`stage_histories` and :func:`read_histories` — one Parquet
+  file a case: column ``time`` [s], then one column per signal, the units in the field
+  metadata and the source in the file's, LZ4-compressed (:data:`HISTORIES_COMPRESSION`);
+  written through :mod:`linval.campaign.durable`, read back as a
+  :class:`~linval.response.Response`;
+  :func:`histories_payload` is the picklable form a Dask worker sends instead of a file;
+* the record encoding the store shares: plain JSON values, canonical JSON (sorted keys, NaN
+  kept) and a sorted copy of what was encoded.
+"""
 
 from __future__ import annotations
 

@@ -9,10 +9,12 @@ Layout of ``DIR``::
     summary.parquet            one row per case, compacted from cases/ (sorted by case_id)
     timing.parquet             wall-clock seconds per case (kept apart: not reproducible)
 
-Every file is written to a temporary name in the same directory and moved into place with
-:func:`os.replace`, so a killed run leaves complete files or none. A case counts as done when its
-record exists; histories are written before the record, so a record never points at a missing
-history file.
+Every file is written atomically (:mod:`linval.campaign.durable`), so a killed run leaves
+complete files or none. A case counts as done when its record exists; histories are written
+before the record, so a record never points at a missing history file. :class:`ResultStore`
+reads and writes the directory, its :class:`Committer` makes a run's records durable in
+batches, and :func:`summary_row` flattens a record into its summary row. The histories files
+are :mod:`linval.campaign.histories`, the manifest :mod:`linval.campaign.manifest`.
 """
 
 from __future__ import annotations
