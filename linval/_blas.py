@@ -1,9 +1,9 @@
 """One BLAS thread for linval's small matrices, whatever the process was started with.
 
 linval's linear algebra is small (a mode estimate's SVD is about 8000 × 24, a model 6 × 6), and
-a multi-threaded OpenBLAS spins its threads for it: on this project's 2-core machine, with
-other work running, that SVD took 0.9-1.0 s instead of 0.02 s, and one ``linval validate``
-0.54 s instead of 0.13 s. Campaign workers already start with ``OPENBLAS_NUM_THREADS=1``; this
+a multi-threaded OpenBLAS spins its threads for it: on a 2-core machine with other work running
+that made the SVD many times slower, and a whole ``linval validate`` several times
+(docs/performance.md). Campaign workers already start with ``OPENBLAS_NUM_THREADS=1``; this
 limits the threads around linval's own calls only (threadpoolctl), so that a user's process
 keeps its own setting elsewhere.
 """

@@ -4,8 +4,8 @@ The fork server imports this once (``set_forkserver_preload``); the workers fork
 inherit the imported modules, the aircraft scan and the XML checks of the campaign's aircraft
 (``LINVAL_WARM_AIRCRAFT``, set by the local pool, :mod:`linval.campaign.local`, while the
 fork server starts), so a worker's first case — and the first case of a worker restarted after
-a crash — does not pay them (measured on the A4: 0.2 s of the first case, re-compiling modules
-where bytecode is not cached, parsing 60 aircraft XML headers and the A4's own files).
+a crash — does not pay them: re-compiling modules where bytecode is not cached, parsing every
+aircraft's XML header and the campaign aircraft's own files, a good part of a first case.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ for _module in (
     importlib.import_module(_module)
 
 # the BLAS thread controller every validation enters: threadpoolctl's scan of the loaded
-# libraries is 6-8 ms of a worker's first case otherwise; and Parquet's writer and codec,
-# whose first histories file took 9 ms instead of 1
+# libraries, which a worker's first case pays otherwise; and Parquet's writer and codec, whose
+# first histories file is several times slower than the next ones
 with contextlib.suppress(Exception):
     import numpy as _np
 

@@ -51,7 +51,7 @@ def _finish_tmp(tmp: str | Path) -> None:
 
 
 #: Least time between two fsyncs of one directory of case files [s]. A directory fsync costs
-#: 5-15 ms here (2 shared cores), several times a cheap case: the renames of ``cases/`` and
+#: several times a cheap case: the renames of ``cases/`` and
 #: ``histories/`` are made durable at most once a second and at the end of the run (a rename
 #: lost to a power cut loses that case's file, which ``--resume`` runs again: never a corrupt
 #: one, since every file is fsynced before its rename).
@@ -60,9 +60,9 @@ _dir_synced: dict[str, float] = {}
 #: Least time between two commits of a run's finished cases [s]
 #: (:class:`~linval.campaign.store.Committer`): the
 #: cases that finish meanwhile share one sync, and the run's loop hands a case over without
-#: waking the committer's thread each time (on 2 busy cores, a sync and a wake-up per case were
-#: a quarter of the parent's CPU). A run killed outright loses at most this much of its last
-#: results, which ``--resume`` runs again.
+#: waking the committer's thread each time (a sync and a wake-up per case took a large share of
+#: the parent's CPU, which on busy cores is taken from the workers). A run killed outright loses
+#: at most this much of its last results, which ``--resume`` runs again.
 COMMIT_INTERVAL_S = 0.2
 
 
@@ -169,11 +169,10 @@ def atomic_write_batches(path: Path, schema: pa.Schema, tables: Iterable[pa.Tabl
     os.close(fd)
     try:
         # dictionaries for the text columns (names, statuses: a few values many times) but
-        # not for the numbers, where pyarrow's try and fall back made the 160-case summary
-        # both slower to write (9.4 -> 6.1 ms) and larger (132 -> 119 kB). Snappy, pyarrow's
-        # default codec, which every Parquet reader has: each of a summary's ~180 column chunks
-        # paid zstd's set-up (benchmarks/store.py, 160 A4 records: zstd 7.5 ms, snappy 3.0 ms
-        # and 4 % larger)
+        # not for the numbers, where pyarrow's try and fall back made the summary both slower
+        # to write and larger. Snappy, pyarrow's default codec, which every Parquet reader
+        # has: each of a summary's ~180 column chunks paid zstd's set-up, for a file only a
+        # few per cent smaller (benchmarks/store.py; docs/performance.md)
         text = [f.name for f in schema if pa.types.is_string(f.type)]
         with pq.ParquetWriter(tmp, schema, compression="snappy", use_dictionary=text) as writer:
             for table in tables:

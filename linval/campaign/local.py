@@ -41,21 +41,20 @@ def _mp_context(runner: str | None = None):
     # Import the worker side (and the runner's module: jsbsim, control, ...) once in the fork
     # server, so that each worker, including those restarted after a crash, starts in
     # milliseconds. This only takes effect when the fork server starts (first pool).
-    preload = ["linval.campaign.worker", "linval.campaign.store"]  # store: pyarrow, 0.15 s
+    preload = ["linval.campaign.worker", "linval.campaign.store"]  # store: pyarrow, slow to import
     if runner:
         preload.append(runner.partition(":")[0])
         if runner.startswith("linval."):
             # linval's own runner imports the JSBSim side lazily and scans the aircraft on
-            # first use: 0.15 s of every worker's first case, warmed here once instead
+            # first use, which every worker's first case would pay: warmed here once instead
             preload.append("linval.campaign._warm")
     ctx.set_forkserver_preload(preload)
     return ctx
 
 
 #: Thread pools of numerical libraries, limited to one thread per worker process: N workers
-#: each running an OpenBLAS pool as large as the machine oversubscribe it (measured on 2
-#: shared cores, 16 A4/c172p cases on 2 workers: 13.8-15.3 s with default BLAS threads,
-#: 3.4-5.5 s with one thread each).
+#: each running an OpenBLAS pool as large as the machine oversubscribe it, and a campaign then
+#: runs several times slower than with one thread each (docs/performance.md).
 SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -152,8 +151,8 @@ def _describe_exit(code: int | None) -> str:
 
 
 #: Least number of pending cases of a condition another worker is prepared for that makes an
-#: idle worker prepare it too. Preparing (trim, linearise, fit the engine) costs 0.4-1.5 s and
-#: a case 0.05-0.3 s (A4, c172p, 2 cores): helping with the last one or two cases does not pay.
+#: idle worker prepare it too. Preparing (trim, linearise, fit the engine) costs as much as
+#: several cases: helping with the last one or two cases does not pay.
 STEAL_MIN = 4
 #: Cases sent ahead to each local worker: the one it runs and the next.
 PIPELINE = 2
@@ -336,7 +335,7 @@ class LocalExecutor:
     ) -> None:
         """Keep :data:`PIPELINE` cases sent to ``slot``: the worker finds its next case in
         its pipe when it finishes one, without waiting for the parent to wake, read the
-        record and answer (1-3 ms a case on 2 busy cores)."""
+        record and answer."""
         while len(slot.queue) < PIPELINE and groups and not slot.broken:
             if not cls._give(slot, groups, slots, STEAL_MIN):
                 return

@@ -89,9 +89,9 @@ class RunResult:
 MAX_CASES = 10_000
 #: Least default time limit of a case [s].
 MIN_TIMEOUT_S = 60.0
-#: Default time limit per simulated second of flight [s/s]. A 20 s A4 or c172p case takes
-#: 0.05-0.3 s here (10-20 s with its condition's first trim on a loaded machine): 20 s of wall
-#: clock per simulated second is more than 60 times the slowest first case.
+#: Default time limit per simulated second of flight [s/s]: far beyond what the slowest first
+#: case (its condition's first trim included, on a loaded machine) takes, so that only a case
+#: that hangs reaches it (docs/performance.md).
 TIMEOUT_PER_FLIGHT_S = 20.0
 #: Estimates for linval's own runner: preparing a condition (trim, linearise, engine fit) and
 #: flying a 20 s case [s], measured on 2 shared cores (docs/campaigns.md).

@@ -189,7 +189,7 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     summary = {}
     for key, value in dict(get("summary", {}) or {}).items():
         # the plain types as they are (all of linval's own summary): hasattr(float, "item")
-        # in _scalar raises and catches an AttributeError, 0.3 us a value, ~150 values a case
+        # in _scalar raises and catches an AttributeError, for every value of every case
         summary[str(key)] = value if type(value) in _PLAIN else _scalar(key, value)
     error = get("error")
     return status, summary, get("histories"), None if error is None else str(error)

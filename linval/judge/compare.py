@@ -211,7 +211,7 @@ def compare(
         Also estimate the modes that are reported but not judged (default). Without, only
         the judged modes are estimated, and nothing when none is (a campaign case: its
         record keeps the verdict, and the report estimates every mode from the stored
-        histories; the estimate is 4 % of an A4 case).
+        histories, and the estimate is a noticeable part of a case).
     """
     if reference.n != prediction.n or not within(reference.time, prediction.time, 1e-9):
         raise LinvalError(

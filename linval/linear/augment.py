@@ -629,7 +629,7 @@ def _is_state_row(model: LinearModel, output: str, state: str) -> bool:
 
 
 def _siso(component, what: str):
-    import control  # only here: python-control costs ~1 s to import
+    import control  # only here: python-control is slow to import
 
     if isinstance(component, control.TransferFunction):
         component = control.tf2ss(component)

@@ -1,8 +1,8 @@
 """`LinearModel`: a named state-space system with units and its operating point.
 
 The matrices and names are held as plain arrays; the python-control ``StateSpace`` view
-(:attr:`LinearModel.ss`) is built on first use, because importing python-control costs about a
-second (it imports scipy.signal and matplotlib) and validation never needs it.
+(:attr:`LinearModel.ss`) is built on first use, because importing python-control is slow (it
+imports scipy.signal and matplotlib) and validation never needs it.
 """
 
 from __future__ import annotations

@@ -28,8 +28,8 @@ from linval.response import Response, within
 MODAL_COND_MAX = 1e8
 #: Inputs that change value at most this many times (steps, pulses, doublets, 3-2-1-1s) are
 #: simulated by superposing shifted step responses, computed once per input and reused:
-#: a few vector additions instead of a recursion over every sample (a 20 s doublet at
-#: 1/240 s: 0.25 ms instead of 9 ms). Denser inputs (sweeps, multisines) take the recursion.
+#: a few vector additions instead of a recursion over every sample, many times cheaper.
+#: Denser inputs (sweeps, multisines) take the recursion.
 MAX_SUPERPOSED_CHANGES = 32
 
 
@@ -105,8 +105,7 @@ class DiscreteSimulator:
         ``every`` steps. A few-change input (:data:`MAX_SUPERPOSED_CHANGES`) superposes its
         shifted step responses at the kept samples alone, with the same additions in the same
         order as :meth:`run` makes at those samples: the values are the same bits, without the
-        states and the samples that are thrown away (0.5 → 0.1 ms for a 20 s doublet at
-        1/240 s recorded at 120 Hz).
+        states and the samples that are thrown away.
         """
         u = np.atleast_2d(np.asarray(u, dtype=float))
         n = u.shape[1]
@@ -157,8 +156,7 @@ class DiscreteSimulator:
         x0 = np.zeros(nx) if x0 is None else np.asarray(x0, dtype=float)
         if self._modal:
             # Products with these small matrices are written as broadcasts: BLAS's complex
-            # kernels cost ~5 ms for a 5×5 by 5×14 400 product on this machine, 20× the
-            # filtering itself.
+            # kernels, for a 5×5 by 5×n product, cost many times the filtering itself.
             drive = _small_matmul(self._Vinv @ self.Bd, u)  # (nx, n) complex
             z0 = self._Vinv @ x0
             x = np.zeros((nx, n))
@@ -223,8 +221,8 @@ def first_order_recursion(lam: complex, drive: np.ndarray) -> np.ndarray:
 def _changes(u: np.ndarray) -> tuple[np.ndarray, tuple[list[int], list[int]]]:
     """The steps of the inputs ``u`` (nu, n) from zero — ``np.diff(u, axis=1, prepend=0)``,
     the same bits — and where they are non-zero, as (input, sample) lists in ``np.nonzero``'s
-    order. (``np.nonzero`` of a 2-D array was 34 µs of a 20 s case's 0.2 ms linear response;
-    the flat indices of the non-zero mask, 4 µs.)"""
+    order, from the flat indices of the non-zero mask (``np.nonzero`` of a 2-D array is several
+    times slower, a large share of a case's linear response)."""
     changes = u.copy()
     changes[:, 1:] -= u[:, :-1]
     rows, cols = divmod(np.flatnonzero(changes != 0.0), u.shape[1])

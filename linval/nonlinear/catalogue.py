@@ -199,8 +199,8 @@ class AircraftInfo:
 
     @property
     def pitch_channel(self) -> str:
-        # read on demand (cached per file): parsing the FCS files is 50 ms a model, which a
-        # session that only flies does not need
+        # read on demand (cached per file): parsing the FCS files is slow, and a session that
+        # only flies does not need it
         return pitch_channel(self.path, self.based_on, self.systems_dir)
 
     @property
@@ -503,7 +503,7 @@ def missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[st
 @functools.lru_cache(maxsize=256)
 def retractable_gear(xml: str) -> bool:
     """Any retractable BOGEY contact in the model file (parsed once per file and process:
-    4 ms on the A4, which every fresh session of a condition used to pay twice)."""
+    every fresh session of a condition asks for it)."""
     root = ET.parse(xml).getroot()
     flags = [
         (c.findtext("retractable") or "0").strip()
@@ -550,7 +550,7 @@ def xml_engines(
     xml: Path, based_on: str, engine_dir: str = ""
 ) -> tuple[tuple[str, str, str, bool], ...]:
     # parsed once per file and modification time: every clone() asks again (the engine
-    # identification clones a session per record), and the parse is 30 ms on the c172p
+    # identification clones a session per record), and a parse is not cheap
     p = Path(xml)
     return _xml_engines_cached(str(p), based_on, p.stat().st_mtime_ns, engine_dir)
 

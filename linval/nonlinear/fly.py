@@ -110,8 +110,8 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     read and packed as doubles into ``buf`` (a writable buffer of ``len(getters)`` doubles a
     sample: sample ``r`` at byte ``r · 8 · len(getters)``), so the reads become floats in
     place, with no tuple per sample and no conversion pass afterwards. Without a Python loop or
-    call frame per node this costs ~0.3 µs a step over a bare ``run()`` (~5 µs) with 11
-    channels recorded every second step, against ~2 µs for loops over node lists (measured).
+    call frame per node this adds little to a bare ``run()``, several times less than loops
+    over node lists (docs/performance.md, ``benchmarks/fly.py``).
     With ``sparse`` the loop writes nothing (and takes no columns): the commands are constant
     over the call and the caller writes them where they change.
     """
@@ -397,7 +397,7 @@ def _fly(
 
 def _as_dict(session: Session, obj) -> dict:
     """``obj.to_dict()`` or ``dataclasses.asdict(obj)`` of a frozen dataclass, cached per
-    session (0.1 ms a flight otherwise); callers copy it."""
+    session (converted again at every flight otherwise); callers copy it."""
     key = ("as_dict", obj)
     hit = session.cache.get(key)
     if hit is None:
@@ -412,8 +412,8 @@ def _thrust_reads(session: Session) -> list[str]:
 
     JSBSim sums the thrusters' body forces into ``fbx-prop-lbs`` in engine order, so with zero
     thrust pitch and yaw it is the thrusts' sum to the last bit (checked once per model at the
-    current state; measured equal over throttle steps on the B747, 737, A320 and DHC6). One
-    read instead of four is 0.1 µs a step on the B747.
+    current state; measured equal over throttle steps on the B747, 737, A320 and DHC6): one
+    read a step instead of one per engine.
     """
     n = session.n_engines
     each = [f"propulsion/engine[{i}]/thrust-lbs" for i in range(n)]

@@ -251,7 +251,7 @@ def ensure_at_trim(session: Session, op: OperatingPoint) -> None:
 def scratch_session(session: Session, op: OperatingPoint) -> Session:
     """A new session of the same aircraft and dt, trimmed at ``op`` (bit-identically).
 
-    Costs one load and one trim (5-20 ms) and leaves ``session`` untouched.
+    Costs one load and one trim, and leaves ``session`` untouched.
 
     Raises
     ------
@@ -329,7 +329,7 @@ def linearize(
     ----------
     session : Session
         A session of ``op``'s aircraft. By default it is not touched: the differences are
-        taken in a scratch session trimmed at ``op`` (:func:`scratch_session`, 5-20 ms).
+        taken in a scratch session trimmed at ``op`` (:func:`scratch_session`).
     op : OperatingPoint
         The trim to linearise about.
     steps : Steps, mapping, float or None

@@ -10,7 +10,7 @@ that do not exist. :meth:`Session.fg_linearization` runs JSBSim's own ``FGLinear
 (:class:`FGLinearizationResult`), the yardstick of linval's linearisation.
 
 Hot loops use :meth:`Session.node`, a cached ``FGPropertyNode`` whose ``get_double_value`` /
-``set_double_value`` cost about 0.03 µs, against 0.3 µs for ``get_property_value``.
+``set_double_value`` cost about a tenth of a ``get_property_value`` call.
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ jsbsim.set_logger(jsbsim.DefaultLogger(jsbsim.LogLevel.FATAL))  # silence trim-f
 #: nonlinearity is negligible): worst-sample pitch-rate error 1.25 %, RMS 0.36 % of peak at
 #: 1/240 s (JSBSim's default integrators: 1.67 %, 0.67 %); the worst samples sit at the input's
 #: discontinuities and halve with dt. 1/480 s halves them again for twice the cost; 1/240 s
-#: keeps a 60 s flight at 14 400 steps (~75 ms). Measurements: docs/jsbsim.md.
+#: keeps a 60 s flight at 14 400 steps. Measurements: docs/jsbsim.md.
 DEFAULT_DT: float = 1.0 / 240.0
 
 #: Integrators written after every reset (``reset_to_initial_conditions`` restores JSBSim's
@@ -276,7 +276,8 @@ class Session:
     def node(self, name: str):
         """Cached ``FGPropertyNode`` of ``name`` (``get_double_value``/``set_double_value``).
 
-        For hot loops (~0.03 µs a call). Unknown names raise :class:`PropertyError`; a node
+        For hot loops (a tenth of ``get_property_value``'s cost). Unknown names raise
+        :class:`PropertyError`; a node
         never creates a property.
         """
         node = self._nodes.get(name)
@@ -385,9 +386,9 @@ class Session:
         is only started (``FGEngine::InitRunning``), for a caller that writes its own
         commands and finds the engines' steady state itself
         (:func:`~linval.nonlinear.trim.restore_trim`): the full-throttle iteration is then
-        wasted, and on a governed turboprop it is the largest part of a flight's start (DHC6:
-        1.87 of 1.99 ms; the flights are bit-identical either way on the A4, 737, c172p and
-        DHC6, tests/test_restore.py).
+        wasted, and on a governed turboprop it is the largest part of a flight's start (the
+        flights are bit-identical either way on the A4, 737, c172p and DHC6,
+        tests/test_restore.py).
         """
         self.fdm.set_dt(self.dt)
         self.fdm.reset_to_initial_conditions(0)
@@ -429,7 +430,7 @@ class Session:
         wind, ψ = 2π). dt and output are restored here; the initial conditions cannot be, so
         after an in-place run :func:`linval.nonlinear.trim.reset_to_trim` refuses to claim a
         bit-identical trim. :func:`linval.nonlinear.linearize.fg_linearization` with a
-        condition avoids all of this (costs one load + trim, 5-40 ms, against 70-600 ms for
+        condition avoids all of this (it costs one load and one trim, a fraction of
         ``FGLinearization`` itself).
         """
         dt = self.fdm.get_delta_t()

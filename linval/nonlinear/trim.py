@@ -331,7 +331,7 @@ def _restore_key(op: OperatingPoint) -> tuple:
 
 
 def restore_trim(session: Session, op: OperatingPoint) -> str:
-    """Bring ``session`` to the trim ``op`` for a flight: 0.1-0.25 ms instead of a re-trim.
+    """Bring ``session`` to the trim ``op`` for a flight, at a tenth of a re-trim's cost.
 
     The first call for ``op`` in a session re-trims exactly (:func:`reset_to_trim`, reloading
     the model if another trim's restore owned the initial conditions), then writes the trimmed

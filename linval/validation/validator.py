@@ -75,7 +75,8 @@ ENGINE_STEP = 0.001
 #: JSBSim integrates at dt (1/240 s by default, for accuracy: its integration error is first
 #: order in dt) and linval records every RECORD_EVERY-th step (120 Hz): ample for responses
 #: whose fastest mode is a few rad/s, and reading the channels through the Python binding
-#: costs ~1 µs a step next to a 5 µs run(), so recording every step alone would cost 18 %.
+#: costs a sizeable fraction of a run() a step, which recording every step would add to every
+#: flight (docs/performance.md).
 RECORD_EVERY = 2
 
 
@@ -277,7 +278,7 @@ class Validator:
             th = float(np.max(op.controls["throttle"])) if op.controls["throttle"] else 0.0
             if th + step > 1.0:  # at full throttle identify with a step down
                 step = -step
-            # turbines: rate limits yes, the T_τ(a) curve (0.5 s) only in `linval engine`
+            # turbines: rate limits yes, the T_τ(a) curve (fourteen steps) only in `linval engine`
             engine = identify_engine_model(s, op, step=step, curve=False, in_place=True)
             both, uncoupled = None, None
             if torque_couples_axes(s, engine):  # a propeller's torque: the 6-DoF model
@@ -535,8 +536,8 @@ class Validator:
     def _tolerance(self, tolerance, driven: set[str], manoeuvre: Manoeuvre) -> ToleranceSet:
         """``effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)``, kept per set
         (a shipped name, a set object, a table's content), driven inputs and manoeuvre timing:
-        a campaign's cases share a few, and resolving the set again was 50 µs (warm) of every
-        case. A tolerance file is read again each time (it may have changed)."""
+        a campaign's cases share a few, and resolving the set again for every case is wasted
+        work. A tolerance file is read again each time (it may have changed)."""
         if (
             tolerance is None
             or isinstance(tolerance, ToleranceSet)
@@ -786,7 +787,7 @@ def _input_end(manoeuvre: Manoeuvre) -> float | None:
 @functools.lru_cache(maxsize=1024)
 def _condition_key(condition) -> str:
     """The cache key of a (frozen, hashable) flight condition: its canonical JSON, computed
-    once per condition (five times a case otherwise: 0.4 ms of an A4 case)."""
+    once per condition (five times a case otherwise)."""
     import json
 
     return json.dumps(condition.to_dict(), sort_keys=True)

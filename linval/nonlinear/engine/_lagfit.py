@@ -3,8 +3,8 @@
 ``τ(t) = k ε (1 − exp(−t/T))`` is linear in ``k``: for a given ``T`` the best ``k`` is a
 projection, so the fit is a one-dimensional search over ``T`` (variable projection). This is
 what :func:`linval.nonlinear.engine.lag.fit_first_order` does without a dead time, instead of
-``scipy.optimize.least_squares``, whose import (about 0.4 s: it pulls in scipy.fft, special,
-spatial for linprog and shgo) was most of one ``linval validate``'s start-up.
+``scipy.optimize.least_squares``, whose import (it pulls in scipy.fft, special, spatial for
+linprog and shgo) was most of one ``linval validate``'s start-up.
 """
 
 from __future__ import annotations
@@ -44,8 +44,9 @@ def _grid_min(t: np.ndarray, y: np.ndarray, step: float, logs: np.ndarray) -> tu
     """``(i, sse)``: the first grid point of least :func:`_sse` and that SSE, exactly as
     ``np.argmin([_sse(t, y, step, exp(v))[0] for v in logs])`` finds it.
 
-    The grid's SSEs are computed at once, as matrix rows (one call per grid point was 2 ms
-    of a condition's preparation), to find the few points within rounding of the least;
+    The grid's SSEs are computed at once, as matrix rows (one call per grid point would
+    be a visible share of a condition's preparation), to find the few points within rounding of
+    the least;
     only those are evaluated again by :func:`_sse`, whose values decide, so the point and the
     value are the same bits as the point-by-point search.
     """

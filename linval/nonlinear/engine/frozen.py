@@ -38,8 +38,8 @@ TAIL_FACTOR: float = 10.0
 MIN_DURATION: float = 1.0
 MAX_DURATION: float = 60.0
 #: Settling tolerance when stepping back to the trim throttle: tighter, because what is left
-#: of the step stays in the trim (piston lag: ~1e-7 of Δτ costs ~20 s of simulated time,
-#: ~25 ms, and leaves u̇ within ~1e-8 ft/s² of the trim's).
+#: of the step stays in the trim (piston lag: ~1e-7 of Δτ costs ~20 s of simulated time and
+#: leaves u̇ within ~1e-8 ft/s² of the trim's).
 RESTORE_RTOL: float = 1e-7
 
 #: Frames run at the trim throttle, airframe frozen, before the step. Measured trap: in the
@@ -74,9 +74,8 @@ def fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
     """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
 
     The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly.stepper`),
-    not by a Python loop around ``run()`` and the reads: the same calls and values, and less a
-    frame (A4: 1.7 µs on the engine identification with the C loop since removed; 0.75 µs with
-    the generated Python loop, five reads a frame, measured after the removal).
+    not by a Python loop around ``run()`` and the reads: the same calls and values, in less
+    time a frame.
     """
     from linval.nonlinear.fly import stepper
 

@@ -205,7 +205,7 @@ def fit_first_order(
         return _first_order(t, k * step, T, d) - y
 
     if delay:
-        from scipy.optimize import least_squares  # here: scipy.optimize costs ~0.4 s to import
+        from scipy.optimize import least_squares  # here: scipy.optimize is slow to import
 
         p0 = [k0, T0, 0.0]
         sol = least_squares(
@@ -242,7 +242,7 @@ def identify_engine(
     ----------
     session : Session
         A session of ``op``'s aircraft; not touched unless ``in_place``: the step is flown in
-        a scratch session trimmed at ``op`` (5-20 ms).
+        a scratch session trimmed at ``op`` (a model load and a trim).
     op : OperatingPoint
     step : float
         Throttle step applied to every engine [normalised]; the trim throttle plus the step

@@ -425,7 +425,7 @@ def identify_propeller_speed(
 
     from linval._blas import single_thread
 
-    with single_thread():  # small least squares: a multi-threaded BLAS only spins (36 ms each)
+    with single_thread():  # small least squares: a multi-threaded BLAS only spins
         c_rpm = lsq(reg_rpm, d_rpm)
         c_out = lsq(reg_out, out)  # (1 + 5, 4): rows rpm, eps, u, w, q, h; cols T, u̇, ẇ, q̇
         # not judged: without propeller sense (or torque) these rows are round-off;

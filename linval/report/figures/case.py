@@ -320,8 +320,8 @@ def case_figure(result, path: str | Path | None = None) -> Figure:
     """
     view = result if isinstance(result, CaseView) else case_view(result)
     with style():
-        # Fixed margins, not constrained layout: a case page draws 5x faster and the layout
-        # cannot shift with the data.
+        # Fixed margins, not constrained layout: a case page draws several times faster and
+        # the layout cannot shift with the data.
         fig = Figure(figsize=A4_PORTRAIT)
         _draw_case(fig, view)
         if path is not None:
