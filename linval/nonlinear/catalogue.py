@@ -1,4 +1,22 @@
-"""linval.nonlinear.catalogue: TODO docstring."""
+"""Which aircraft can be flown, and what their XML says: the search path and the model facts.
+
+The search path (:func:`search_roots`, first match wins): the user's directories
+(``--aircraft-path``, ``$LINVAL_AIRCRAFT_PATH``), then ``jsbsim_models/`` (linval's fixed copies
+of bundled aircraft that fail to load, and its generated aircraft; ``$LINVAL_MODELS`` replaces
+it), then the aircraft bundled with the ``jsbsim`` wheel. :func:`resolve` turns a name into an
+:class:`AircraftInfo` (exact, then case-insensitive; unknown names raise with the closest
+ones), :func:`list_aircraft` lists them all.
+
+Facts read from the files, each parsed once per file: the pitch channel's class
+(:func:`pitch_channel`), properties the model reads but nothing declares
+(:func:`missing_external`), retractable gear, the engines and thrusters
+(:func:`xml_engines`, :class:`EngineInfo`).
+
+Campaign files and stores name aircraft through :func:`resolve_aircraft`,
+:func:`find_aircraft` and :func:`available_aircraft`: the same search path, one definition.
+This module itself imports no :mod:`jsbsim` (it reads the wheel's files and metadata);
+:class:`~linval.nonlinear.session.Session` loads what it finds.
+"""
 
 from __future__ import annotations
 
@@ -146,7 +164,7 @@ class AircraftInfo:
     Parameters
     ----------
     name : str
-        The name to pass to :class:`Session` (the model file's stem).
+        The name to pass to :class:`~linval.nonlinear.session.Session` (the model file's stem).
     source : str
         ``"user"`` (the user's aircraft path), ``"jsbsim_models"`` (linval's own models) or
         ``"bundled"`` (shipped with jsbsim).
@@ -181,8 +199,8 @@ class AircraftInfo:
 
     @property
     def pitch_channel(self) -> str:
-        # read on demand (cached per file): parsing the FCS files is 50 ms a model, which a
-        # session that only flies does not need
+        # read on demand (cached per file): parsing the FCS files is slow, and a session that
+        # only flies does not need it
         return pitch_channel(self.path, self.based_on, self.systems_dir)
 
     @property
@@ -265,7 +283,8 @@ def _info(name: str, root: SearchRoot, xml: Path, shadows: list[Path]) -> Aircra
 
 
 def list_aircraft() -> list[AircraftInfo]:
-    """Every aircraft that can be named to :class:`Session`, sorted by name (case-insensitive).
+    """Every aircraft that can be named to :class:`~linval.nonlinear.session.Session`, sorted
+    by name (case-insensitive).
 
     The pitch-channel class comes from reading the model's flight-control XML (see
     :func:`pitch_channel`), not from a hard-coded list.
@@ -484,7 +503,7 @@ def missing_external(xml: str, based_on: str, systems_dir: str = "") -> tuple[st
 @functools.lru_cache(maxsize=256)
 def retractable_gear(xml: str) -> bool:
     """Any retractable BOGEY contact in the model file (parsed once per file and process:
-    4 ms on the A4, which every fresh session of a condition used to pay twice)."""
+    every fresh session of a condition asks for it)."""
     root = ET.parse(xml).getroot()
     flags = [
         (c.findtext("retractable") or "0").strip()
@@ -531,7 +550,7 @@ def xml_engines(
     xml: Path, based_on: str, engine_dir: str = ""
 ) -> tuple[tuple[str, str, str, bool], ...]:
     # parsed once per file and modification time: every clone() asks again (the engine
-    # identification clones a session per record), and the parse is 30 ms on the c172p
+    # identification clones a session per record), and a parse is not cheap
     p = Path(xml)
     return _xml_engines_cached(str(p), based_on, p.stat().st_mtime_ns, engine_dir)
 

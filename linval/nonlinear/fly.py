@@ -1,5 +1,11 @@
 """Fly a manoeuvre in JSBSim from the trim and record the response as perturbations.
 
+:func:`fly` restores the trim (:func:`linval.nonlinear.trim.restore_trim`), writes the inputs
+a step ahead, records the channels of :mod:`linval.channels` through a generated stepping loop
+(:func:`stepper`) and stops at the first sample outside the envelope
+(:mod:`linval.nonlinear.envelope`). The surface maps it inverts are
+:mod:`linval.nonlinear.surfaces`.
+
 Time convention (the one the validation step aligns a zero-order-hold linear simulation to):
 
 * Sample 0 is the trim, at ``t = 0``. Sample ``n`` is the state after ``n`` calls of
@@ -23,12 +29,10 @@ Time convention (the one the validation step aligns a zero-order-hold linear sim
   with dt; a linear model stepped with the recurrence above matches to ~0.1 % with no shift
   (docs/jsbsim.md).
 
-Elevator: the manoeuvre gives radians. The FCS maps the normalised command to the surface
-through an asymmetric scale (positive side × max deflection, negative side × |min|), so
-:func:`elevator_map` measures the static command → surface map at the trim by probing the FCS
-with the airframe frozen, at every kink, and :func:`fly` inverts it: the surface moves by the
-requested radians exactly (to round-off) for direct-linkage aircraft. Throttle: the normalised
-perturbation is added to every engine's trimmed throttle and clipped to 0..1.
+Elevator: the manoeuvre gives radians, which :func:`fly` turns into the command that puts the
+surface there through the measured map (:func:`~linval.nonlinear.surfaces.elevator_map`).
+Throttle: the normalised perturbation is added to every engine's trimmed throttle and clipped
+to 0..1.
 """
 
 from __future__ import annotations
@@ -106,8 +110,8 @@ def _make_stepper(setters, getters, run, every: int, *, sparse: bool = False):
     read and packed as doubles into ``buf`` (a writable buffer of ``len(getters)`` doubles a
     sample: sample ``r`` at byte ``r · 8 · len(getters)``), so the reads become floats in
     place, with no tuple per sample and no conversion pass afterwards. Without a Python loop or
-    call frame per node this costs ~0.3 µs a step over a bare ``run()`` (~5 µs) with 11
-    channels recorded every second step, against ~2 µs for loops over node lists (measured).
+    call frame per node this adds little to a bare ``run()``, several times less than loops
+    over node lists (docs/performance.md, ``benchmarks/fly.py``).
     With ``sparse`` the loop writes nothing (and takes no columns): the commands are constant
     over the call and the caller writes them where they change.
     """
@@ -393,7 +397,7 @@ def _fly(
 
 def _as_dict(session: Session, obj) -> dict:
     """``obj.to_dict()`` or ``dataclasses.asdict(obj)`` of a frozen dataclass, cached per
-    session (0.1 ms a flight otherwise); callers copy it."""
+    session (converted again at every flight otherwise); callers copy it."""
     key = ("as_dict", obj)
     hit = session.cache.get(key)
     if hit is None:
@@ -408,8 +412,8 @@ def _thrust_reads(session: Session) -> list[str]:
 
     JSBSim sums the thrusters' body forces into ``fbx-prop-lbs`` in engine order, so with zero
     thrust pitch and yaw it is the thrusts' sum to the last bit (checked once per model at the
-    current state; measured equal over throttle steps on the B747, 737, A320 and DHC6). One
-    read instead of four is 0.1 µs a step on the B747.
+    current state; measured equal over throttle steps on the B747, 737, A320 and DHC6): one
+    read a step instead of one per engine.
     """
     n = session.n_engines
     each = [f"propulsion/engine[{i}]/thrust-lbs" for i in range(n)]

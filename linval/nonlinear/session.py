@@ -1,16 +1,16 @@
 """The JSBSim session: the only module of linval that imports :mod:`jsbsim`.
 
-A :class:`Session` owns one ``jsbsim.FGFDMExec`` loaded with one aircraft. It resolves the
-aircraft name along the search path (:func:`search_roots`): the user's directories
-(``--aircraft-path``, ``$LINVAL_AIRCRAFT_PATH``), then ``jsbsim_models/`` (linval's fixed copies
-of bundled aircraft that fail to load, and its generated aircraft), then the aircraft bundled
-with the ``jsbsim`` wheel. Before loading, a child process checks that JSBSim will not abort on
-the model (:mod:`linval.nonlinear.probe`). It loads quietly and guards every property
-access: JSBSim silently *creates* a property when a misspelled name is
-written, so :meth:`Session.set` refuses names that do not exist.
+A :class:`Session` owns one ``jsbsim.FGFDMExec`` loaded with one aircraft, found along the
+search path of :mod:`linval.nonlinear.catalogue` (whose names this module re-exports). Before
+loading, a child process checks that JSBSim will not abort on the model
+(:mod:`linval.nonlinear.probe`). It loads quietly, sets linval's integrators
+(:data:`INTEGRATORS`) after every reset, and guards every property access: JSBSim silently
+*creates* a property when a misspelled name is written, so :meth:`Session.set` refuses names
+that do not exist. :meth:`Session.fg_linearization` runs JSBSim's own ``FGLinearization``
+(:class:`FGLinearizationResult`), the yardstick of linval's linearisation.
 
 Hot loops use :meth:`Session.node`, a cached ``FGPropertyNode`` whose ``get_double_value`` /
-``set_double_value`` cost about 0.03 µs, against 0.3 µs for ``get_property_value``.
+``set_double_value`` cost about a tenth of a ``get_property_value`` call.
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ jsbsim.set_logger(jsbsim.DefaultLogger(jsbsim.LogLevel.FATAL))  # silence trim-f
 #: nonlinearity is negligible): worst-sample pitch-rate error 1.25 %, RMS 0.36 % of peak at
 #: 1/240 s (JSBSim's default integrators: 1.67 %, 0.67 %); the worst samples sit at the input's
 #: discontinuities and halve with dt. 1/480 s halves them again for twice the cost; 1/240 s
-#: keeps a 60 s flight at 14 400 steps (~75 ms). Measurements: docs/jsbsim.md.
+#: keeps a 60 s flight at 14 400 steps. Measurements: docs/jsbsim.md.
 DEFAULT_DT: float = 1.0 / 240.0
 
 #: Integrators written after every reset (``reset_to_initial_conditions`` restores JSBSim's
@@ -134,7 +134,8 @@ class Session:
     Parameters
     ----------
     aircraft : str or AircraftInfo
-        Aircraft name (see :func:`list_aircraft`), looked up along :func:`search_roots`.
+        Aircraft name (see :func:`~linval.nonlinear.catalogue.list_aircraft`), looked up along
+        :func:`~linval.nonlinear.catalogue.search_roots`.
         Matching is exact, then case-insensitive. An :class:`AircraftInfo` (from
         :func:`resolve`) is taken as it is.
     dt : float
@@ -275,7 +276,8 @@ class Session:
     def node(self, name: str):
         """Cached ``FGPropertyNode`` of ``name`` (``get_double_value``/``set_double_value``).
 
-        For hot loops (~0.03 µs a call). Unknown names raise :class:`PropertyError`; a node
+        For hot loops (a tenth of ``get_property_value``'s cost). Unknown names raise
+        :class:`PropertyError`; a node
         never creates a property.
         """
         node = self._nodes.get(name)
@@ -382,10 +384,11 @@ class Session:
         ``propulsion/set-running = -1``, which also sets every throttle and mixture to 1 and
         iterates the engines to their steady state there. With ``steady=False`` each engine
         is only started (``FGEngine::InitRunning``), for a caller that writes its own
-        commands and finds the engines' steady state itself (:func:`restore_trim`): the
-        full-throttle iteration is then wasted, and on a governed turboprop it is the largest
-        part of a flight's start (DHC6: 1.87 of 1.99 ms; the flights are bit-identical
-        either way on the A4, 737, c172p and DHC6, tests/test_restore.py).
+        commands and finds the engines' steady state itself
+        (:func:`~linval.nonlinear.trim.restore_trim`): the full-throttle iteration is then
+        wasted, and on a governed turboprop it is the largest part of a flight's start (the
+        flights are bit-identical either way on the A4, 737, c172p and DHC6,
+        tests/test_restore.py).
         """
         self.fdm.set_dt(self.dt)
         self.fdm.reset_to_initial_conditions(0)
@@ -427,7 +430,7 @@ class Session:
         wind, ψ = 2π). dt and output are restored here; the initial conditions cannot be, so
         after an in-place run :func:`linval.nonlinear.trim.reset_to_trim` refuses to claim a
         bit-identical trim. :func:`linval.nonlinear.linearize.fg_linearization` with a
-        condition avoids all of this (costs one load + trim, 5-40 ms, against 70-600 ms for
+        condition avoids all of this (it costs one load and one trim, a fraction of
         ``FGLinearization`` itself).
         """
         dt = self.fdm.get_delta_t()

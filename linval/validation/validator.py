@@ -5,8 +5,12 @@
                                      reference, prediction ──compare──▶ Comparison
 
 A :class:`Validator` keeps one JSBSim :class:`~linval.nonlinear.session.Session` per aircraft,
-and per flight condition the trim, the augmented model, its discretisation and the unforced
-baseline, so that a campaign or a sweep pays for them once.
+and per flight condition the trim, the augmented model (:meth:`Validator.prepare`, built by
+:mod:`linval.validation.model`), its discretisation and the unforced baseline, so that a
+campaign or a sweep pays for them once. :meth:`Validator.validate` runs one case
+(:class:`ValidationResult`), :meth:`Validator.check_flight` checks its input against the trim
+first, :meth:`Validator.sweep` an amplitude sweep (:mod:`linval.validation.sweep`); the error
+decomposition is :mod:`linval.validation.decompose`, the judging :mod:`linval.judge`.
 
 Alignment (see :func:`linval.nonlinear.fly.fly` for JSBSim's side): both sides are
 perturbations from the same trim on the same time grid; the unforced baseline from that trim is
@@ -71,7 +75,8 @@ ENGINE_STEP = 0.001
 #: JSBSim integrates at dt (1/240 s by default, for accuracy: its integration error is first
 #: order in dt) and linval records every RECORD_EVERY-th step (120 Hz): ample for responses
 #: whose fastest mode is a few rad/s, and reading the channels through the Python binding
-#: costs ~1 µs a step next to a 5 µs run(), so recording every step alone would cost 18 %.
+#: costs a sizeable fraction of a run() a step, which recording every step would add to every
+#: flight (docs/performance.md).
 RECORD_EVERY = 2
 
 
@@ -245,7 +250,7 @@ class Validator:
         With ``model`` (a model file path or a :class:`LinearModel`), that model replaces
         linval's linearisation; the trim and the engine fit stay linval's (see
         :func:`user_condition_model`). For a lateral ``axis`` (or ``"both"``) linval's model
-        also carries the lateral block (:mod:`linval.axes`).
+        also carries the lateral block (:func:`~linval.validation.model.with_lateral`).
         """
         if self._parent is not None:
             return self._parent.prepare(condition, model, axis=axis)
@@ -273,7 +278,7 @@ class Validator:
             th = float(np.max(op.controls["throttle"])) if op.controls["throttle"] else 0.0
             if th + step > 1.0:  # at full throttle identify with a step down
                 step = -step
-            # turbines: rate limits yes, the T_τ(a) curve (0.5 s) only in `linval engine`
+            # turbines: rate limits yes, the T_τ(a) curve (fourteen steps) only in `linval engine`
             engine = identify_engine_model(s, op, step=step, curve=False, in_place=True)
             both, uncoupled = None, None
             if torque_couples_axes(s, engine):  # a propeller's torque: the 6-DoF model
@@ -531,8 +536,8 @@ class Validator:
     def _tolerance(self, tolerance, driven: set[str], manoeuvre: Manoeuvre) -> ToleranceSet:
         """``effective_tolerance(get_tolerance(tolerance), driven, manoeuvre)``, kept per set
         (a shipped name, a set object, a table's content), driven inputs and manoeuvre timing:
-        a campaign's cases share a few, and resolving the set again was 50 µs (warm) of every
-        case. A tolerance file is read again each time (it may have changed)."""
+        a campaign's cases share a few, and resolving the set again for every case is wasted
+        work. A tolerance file is read again each time (it may have changed)."""
         if (
             tolerance is None
             or isinstance(tolerance, ToleranceSet)
@@ -765,7 +770,7 @@ def effective_tolerance(
 
     A set with named tests (``part60``, ``linval``) applies the test of the manoeuvre's kind,
     with its record windows and step times taken from ``manoeuvre``; a set without judges
-    thrust for throttle inputs only (:func:`linval.judge.compare.resolve_tolerance`).
+    thrust for throttle inputs only (:func:`linval.judge.tolerance.resolve_tolerance`).
     """
     return resolve_tolerance(tol, driven, *manoeuvre_timing(manoeuvre))
 
@@ -782,7 +787,7 @@ def _input_end(manoeuvre: Manoeuvre) -> float | None:
 @functools.lru_cache(maxsize=1024)
 def _condition_key(condition) -> str:
     """The cache key of a (frozen, hashable) flight condition: its canonical JSON, computed
-    once per condition (five times a case otherwise: 0.4 ms of an A4 case)."""
+    once per condition (five times a case otherwise)."""
     import json
 
     return json.dumps(condition.to_dict(), sort_keys=True)

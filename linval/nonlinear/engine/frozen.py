@@ -1,4 +1,18 @@
-"""linval.nonlinear.engine.frozen: TODO docstring."""
+"""Flights of the engine alone: the airframe frozen at the trim, so thrust answers the throttle.
+
+:data:`FREEZE` (``simulation/models/FGPropagate/enabled = 0``) stops the states moving while
+every other model still runs, so the engines keep seeing the trim airspeed and altitude
+(``forces/hold-down`` would zero the airspeed); :data:`FUEL_FREEZE` keeps the mass. What the
+engine models (:mod:`.lag`, :mod:`.propeller`, :mod:`.spool`) share:
+
+* the throttles and the thrust read (:func:`throttle_nodes`, :func:`thrust_reader`,
+  :func:`thrust_props`), and frames flown through the flights' own recording loop
+  (:func:`fly_reads`, :func:`fly_frames`);
+* :func:`run_until_settled` — record a thrust change until it has settled
+  (:data:`SETTLE_RTOL` over :data:`SETTLE_WINDOW`, at least :data:`TAIL_FACTOR` rise times),
+  or back to the trim throttle (:data:`RESTORE_RTOL`);
+* :class:`EngineModelError` — linval has no honest linear model of this engine.
+"""
 
 from __future__ import annotations
 
@@ -24,8 +38,8 @@ TAIL_FACTOR: float = 10.0
 MIN_DURATION: float = 1.0
 MAX_DURATION: float = 60.0
 #: Settling tolerance when stepping back to the trim throttle: tighter, because what is left
-#: of the step stays in the trim (piston lag: ~1e-7 of Δτ costs ~20 s of simulated time,
-#: ~25 ms, and leaves u̇ within ~1e-8 ft/s² of the trim's).
+#: of the step stays in the trim (piston lag: ~1e-7 of Δτ costs ~20 s of simulated time and
+#: leaves u̇ within ~1e-8 ft/s² of the trim's).
 RESTORE_RTOL: float = 1e-7
 
 #: Frames run at the trim throttle, airframe frozen, before the step. Measured trap: in the
@@ -60,9 +74,8 @@ def fly_reads(session: Session, props: list[str], n: int) -> np.ndarray:
     """Run ``n`` frames and read ``props`` after each: an array ``(n, len(props))``.
 
     The frames are flown by the flights' recording loop (:func:`linval.nonlinear.fly.stepper`),
-    not by a Python loop around ``run()`` and the reads: the same calls and values, and less a
-    frame (A4: 1.7 µs on the engine identification with the C loop since removed; 0.75 µs with
-    the generated Python loop, five reads a frame, measured after the removal).
+    not by a Python loop around ``run()`` and the reads: the same calls and values, in less
+    time a frame.
     """
     from linval.nonlinear.fly import stepper
 
