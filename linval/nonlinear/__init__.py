@@ -30,20 +30,30 @@ shadow its module, :mod:`linval.nonlinear.trim` and :mod:`linval.nonlinear.fly`)
 from there.
 """
 
-from linval.condition import FlightCondition, OperatingPoint
-from linval.nonlinear.catalogue import AircraftInfo, list_aircraft
-from linval.nonlinear.fly import CHANNELS
-from linval.nonlinear.session import DEFAULT_DT, Session
-from linval.nonlinear.trim import reset_to_trim, restore_trim
+import importlib
 
-__all__ = [
-    "CHANNELS",
-    "DEFAULT_DT",
-    "AircraftInfo",
-    "FlightCondition",
-    "OperatingPoint",
-    "Session",
-    "list_aircraft",
-    "reset_to_trim",
-    "restore_trim",
-]
+_WHERE = {
+    "CHANNELS": "linval.nonlinear.fly",
+    "DEFAULT_DT": "linval.nonlinear.session",
+    "AircraftInfo": "linval.nonlinear.catalogue",
+    "FlightCondition": "linval.condition",
+    "OperatingPoint": "linval.condition",
+    "Session": "linval.nonlinear.session",
+    "list_aircraft": "linval.nonlinear.catalogue",
+    "reset_to_trim": "linval.nonlinear.trim",
+    "restore_trim": "linval.nonlinear.trim",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    # imported on first use: linval.nonlinear.catalogue (the search path, which campaign files
+    # and reports use) must not load jsbsim by importing its package
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    raise AttributeError(f"module 'linval.nonlinear' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_WHERE])

@@ -29,7 +29,6 @@ import numpy as np
 
 from linval.channels import COMPARED, INPUT_CHANNELS
 from linval.errors import LinvalError
-from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.linear.augment import add_output
 from linval.linear.model import LinearModel
 from linval.linear.simulate import DiscreteSimulator

@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from linval.errors import EnvelopeError, LinvalError
-from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.judge.compare import Comparison
 from linval.judge.sets import get_tolerance
 from linval.judge.tolerance import ToleranceSet

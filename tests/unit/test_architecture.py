@@ -181,3 +181,19 @@ def test_no_module_is_over_800_lines():
         if (n := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES
     }
     assert long == {}
+
+
+def test_campaign_files_judging_and_console_text_do_not_load_jsbsim():
+    """The catalogue, campaign files, judging and console text work where jsbsim cannot be
+    imported (a report machine, the no-JSBSim core of the tests): importing them loads none."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import linval.campaign, linval.campaign.spec, linval.nonlinear.catalogue\n"
+        "import linval.judge.compare, linval.judge.sets, linval.report.text, linval.linear\n"
+        "print(sorted(m for m in ('jsbsim', 'linval.nonlinear.session') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
