@@ -6,7 +6,7 @@ of its aerodynamic tables capped at sane stall limits (:data:`STALL_ALPHA_MAX`,
 Mach, and the divergence bounds on speed and pitch rate. :func:`linval.nonlinear.fly.fly`
 checks the last sample of every block of :data:`CHECK_BLOCK_S` as it flies
 (:func:`last_sample_check`: a diverging flight stops soon) and the whole record, vectorised, at
-the end (:func:`outside`, and :func:`first_violation` to say where and why): the flight is cut
+the end (:func:`outside_envelope`, and :func:`first_violation` to say where and why): the flight is cut
 at its first sample outside, whatever the block.
 """
 
@@ -125,7 +125,7 @@ def envelope(session: Session, op: OperatingPoint) -> Envelope:
     return env
 
 
-def outside(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float) -> bool:
+def outside_envelope(block: np.ndarray, col: dict[str, int], env: Envelope, trim_v: float) -> bool:
     """Fast test: does any sample of ``block`` leave ``env``? (two reductions, no copies)
 
     A NaN anywhere makes its column's min and max NaN and an infinity makes one of them

@@ -54,6 +54,7 @@ from linval.nonlinear.envelope import (
     envelope,
     first_violation,
     last_sample_check,
+    outside_envelope,
 )
 from linval.nonlinear.session import Session
 from linval.nonlinear.surfaces import LATERAL_CONTROLS, elevator_map, lateral_map
@@ -551,7 +552,7 @@ def _record(
     for row0, row1, col0, col1 in runs:
         data[row0:row1] = reads[:r, col0:col1].T
     samples = data[: len(CHANNELS)].T  # (n, channels) view
-    if outside(samples, _COL, env, v_trim):
+    if outside_envelope(samples, _COL, env, v_trim):
         rec_t = np.arange(r) * (every * session.dt)
         i, kind, msg = first_violation(samples, _COL, env, v_trim, rec_t)
         return data[:, : i + 1], {"kind": kind, "time": float(rec_t[i]), "message": msg}
