@@ -6,8 +6,8 @@ of its aerodynamic tables capped at sane stall limits (:data:`STALL_ALPHA_MAX`,
 Mach, and the divergence bounds on speed and pitch rate. :func:`linval.nonlinear.fly.fly`
 checks the last sample of every block of :data:`CHECK_BLOCK_S` as it flies
 (:func:`last_sample_check`: a diverging flight stops soon) and the whole record, vectorised, at
-the end (:func:`outside_envelope`, and :func:`first_violation` to say where and why): the flight is cut
-at its first sample outside, whatever the block.
+the end (:func:`outside_envelope`, and :func:`first_violation` to say where and why): the flight is
+cut at its first sample outside, whatever the block.
 """
 
 from __future__ import annotations
