@@ -406,12 +406,12 @@ def test_read_only_store_is_refused_in_one_line(store, tmp_path, capsys, monkeyp
     """As root nothing is read-only: the kernel's answer is simulated (EROFS on every write)."""
     import errno
 
-    from linval.campaign import store as store_mod
+    from linval.campaign import durable
 
     def refuse(*a, **k):
         raise OSError(errno.EROFS, "Read-only file system", str(store / "x"))
 
-    monkeypatch.setattr(store_mod.tempfile, "mkstemp", refuse)
+    monkeypatch.setattr(durable.tempfile, "mkstemp", refuse)
     path = _write(tmp_path, VALID)
     files = {p: p.stat().st_size for p in store.rglob("*") if p.is_file()}
     line = refused(
