@@ -1,0 +1,79 @@
+"""The local process pool (linval.campaign.local): workers keep their cache and get
+the cases they are warm for, get their next case before the parent has stored the last, and a
+SIGKILLed worker's case is interrupted, not failed.
+
+These use the fake runners of tests/helpers/campaign_fakes.py (python-control models, no
+JSBSim), so they test the batch machinery itself; tests/jsbsim/campaign/ runs the real one.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from linval.campaign import ResultStore, load_campaign, run_campaign
+from linval.campaign.local import STEAL_MIN
+from tests.helpers.campaign_fakes import campaign_file, run
+
+pytestmark = pytest.mark.usefixtures("fakes_on_pythonpath")
+
+
+def test_workers_keep_their_cache_and_get_cases_they_are_warm_for(tmp_path):
+    # 4 (aircraft, condition) groups of 3 cases on 2 workers. A first-come pool would have both
+    # workers prepare nearly every group (~8); affinity prepares each group once (groups of
+    # fewer than STEAL_MIN pending cases are not shared at the end).
+    camp = load_campaign(campaign_file(tmp_path, "counting"))
+    result = run_campaign(camp, tmp_path / "out", workers=2, progress=False, allow_runner=True)
+    df = pd.read_parquet(result.summary_path)
+    assert len(df) == 12 and df["pid"].nunique() <= 2
+    total_builds = df.groupby("pid")["builds"].max().sum()
+    assert STEAL_MIN > 3
+    assert total_builds == 4
+
+
+def test_a_worker_gets_its_next_case_before_the_parent_has_stored_the_last(tmp_path):
+    # The parent stores each record (and fsyncs it) after handing the worker its next case:
+    # with a store that takes 0.3 s a record, every case after the first starts before the
+    # parent is done with the one before it (before: only after, so the worker waited).
+    camp = load_campaign(campaign_file(tmp_path, "stamped", aircraft=("A4",)))
+    done_at: dict[str, float] = {}
+    real = ResultStore.stage_record
+
+    def slow_stage(self, record, stored=None):
+        time.sleep(0.3)
+        out = real(self, record, stored)
+        done_at[record["case_id"]] = time.time()
+        return out
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(ResultStore, "stage_record", slow_stage)
+        res = run_campaign(camp, tmp_path / "out", workers=1, progress=False, allow_runner=True)
+    df = pd.read_parquet(res.summary_path).sort_values("started")
+    assert len(df) == 6 and df["pid"].nunique() == 1
+    ids, started = list(df["case_id"]), list(df["started"])
+    for prev, nxt in zip(ids, started[1:], strict=False):
+        assert nxt < done_at[prev], (prev, nxt - done_at[prev])
+
+
+# -- infrastructure failures are not results ----------------------------------------------------
+def test_a_sigkilled_worker_is_interrupted_and_a_plain_resume_runs_it(tmp_path):
+    from tests.helpers.campaign_fakes import sigkill_mark
+
+    camp = load_campaign(
+        campaign_file(tmp_path, "sigkill_once", throttle=("2%", "9%"), aircraft=("A4",))
+    )
+    marks = [sigkill_mark(dict(c.content)) for c in camp.cases]
+    for m in marks:
+        Path(m).unlink(missing_ok=True)
+    res = run(camp, tmp_path / "out")
+    assert res.counts == {"ok": 6, "interrupted": 2}  # the 9 % case of each condition
+    assert res.verdicts["not completed"] == 2
+    df = pd.read_parquet(res.summary_path)
+    assert df.loc[df.status == "interrupted", "error"].str.contains("SIGKILL").all()
+    again = run(camp, tmp_path / "out", resume=True)  # no --retry-failed needed
+    assert again.ran == 2 and again.counts == {"ok": 8}
+    for m in marks:
+        Path(m).unlink(missing_ok=True)

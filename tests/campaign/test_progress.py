@@ -1,0 +1,34 @@
+"""Progress of a run (linval.campaign.progress): lines off a terminal, a bar on one."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+
+from linval.campaign.progress import Progress
+
+pytestmark = pytest.mark.usefixtures("fakes_on_pythonpath")
+
+
+class _Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_lines_off_a_terminal_and_a_bar_on_one():
+    s = io.StringIO()
+    p = Progress(4, already=1, stream=s, interval=0.0)
+    p.update("a", "ok")
+    p.update("b", "failed", "TrimError: no")
+    p.update("c", "out-of-envelope")
+    p.close()
+    text = s.getvalue()
+    assert "4 cases, 1 already done, 3 to run" in text
+    assert "failed b: TrimError: no" in text
+    assert "4/4 done (1 failed, 0 remaining)" in text and "ETA" in text
+    t = _Tty()
+    bar = Progress(3, stream=t)
+    bar.update("a", "failed", "x")
+    bar.close()
+    assert "failed=1 remaining=2" in t.getvalue() and "1/3" in t.getvalue()
