@@ -72,6 +72,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_dask_cluster_without_workers_is_said_once_then_ends(reference, tmp_path, monkeypatch):
     pytest.importorskip("distributed")
     import threading
@@ -233,6 +234,7 @@ def test_a_case_that_kills_dask_workers_does_not_take_innocent_cases_with_it(tmp
     pd.testing.assert_frame_equal(a.drop(columns="error"), b.drop(columns="error"))
 
 
+@pytest.mark.slow
 def test_dask_case_over_its_time_limit_is_recorded_as_timeout(tmp_path):
     """The clock of a case starts when a worker thread executes it: the cases queued behind a
     stuck one (its thread cannot be stopped) are not timed out with it."""

@@ -34,6 +34,7 @@ def test_workers_keep_their_cache_and_get_cases_they_are_warm_for(tmp_path):
     assert total_builds == 4
 
 
+@pytest.mark.slow
 def test_a_worker_gets_its_next_case_before_the_parent_has_stored_the_last(tmp_path):
     # The parent stores each record (and fsyncs it) after handing the worker its next case:
     # with a store that takes 0.3 s a record, every case after the first starts before the

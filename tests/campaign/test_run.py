@@ -164,6 +164,7 @@ def test_failures_and_crashes_are_recorded_and_do_not_stop_the_rest(tmp_path, wo
     assert pd.read_parquet(result.summary_path)["case_id"].is_unique
 
 
+@pytest.mark.slow
 def test_kill_minus_9_then_resume_has_every_case_exactly_once(reference, tmp_path):
     """SIGKILL the whole run (parent and workers) part-way, resume, compare with a clean run."""
     camp_ref, result = reference
@@ -277,6 +278,7 @@ def test_unimportable_runner_fails_before_anything_runs(tmp_path, capsys):
 
 
 # -- per-case timeout --------------------------------------------------------------------------
+@pytest.mark.slow
 def test_a_stuck_case_is_stopped_recorded_as_timeout_and_the_rest_run(tmp_path):
     # before: no time limit, the 5 % case blocked the campaign forever
     camp = load_campaign(
@@ -337,6 +339,7 @@ def test_case_timeout_must_be_positive(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_a_killed_resume_leaves_no_stale_summary(reference, tmp_path):
     out = tmp_path / "out"
     run(load_campaign(campaign_file(tmp_path, "slow")), out)

@@ -214,6 +214,7 @@ def test_sweep_benchmark_compares_the_modes(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_frequency_benchmark_ratio_is_flight_over_floor(tmp_path):
     stdout, data = _run("frequency.py", tmp_path)
     assert "sweep flight:" in stdout
@@ -244,6 +245,7 @@ def test_store_benchmark_times_every_encoding_and_both_compactions(tmp_path):
             assert all(math.isfinite(v) and v > 0 for v in t.values()), (name, t)
 
 
+@pytest.mark.slow
 @pytest.mark.usefixtures("no_user_aircraft")
 def test_startup_benchmark_prints_the_three_figures(tmp_path):
     out = tmp_path / "startup.json"

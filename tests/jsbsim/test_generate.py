@@ -157,6 +157,7 @@ def test_even_part_is_second_order_once_the_symmetry_is_broken(tmp_path, monkeyp
         assert 1.98 <= rot["slope_even"][ch] <= 2.02, (ch, rot["slope_even"][ch])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("inp", ["aileron", "rudder"])
 def test_cli_lateral_json_channels_on_the_generated_aircraft(capsys, inp):
     """The contract as a new user meets it: validate, sweep and freq --input aileron|rudder

@@ -253,6 +253,7 @@ def report(tmp_path_factory):
     return store, ids, rep, before, after
 
 
+@pytest.mark.slow
 def test_pdf_has_title_summary_failures_and_condition_pages(report):
     _store, ids, rep, *_ = report
     pages = _pages_text(rep.pdf)
@@ -276,11 +277,13 @@ def test_pdf_has_title_summary_failures_and_condition_pages(report):
     assert "Modes estimated from JSBSim" in pages[cond_pages[0]]
 
 
+@pytest.mark.slow
 def test_rc_params_are_left_as_they_were(report):
     *_, before, after = report
     assert before == after
 
 
+@pytest.mark.slow
 def test_every_png_is_not_blank(report):
     _store, _ids, rep, *_ = report
     names = sorted(p.name for p in rep.pngs)
@@ -292,6 +295,7 @@ def test_every_png_is_not_blank(report):
         assert_not_blank(p)
 
 
+@pytest.mark.slow
 def test_interpolated_limit_matches_the_quadratic_error_law(report):
     from linval.report.pdf import _group, limit_entries
 
@@ -306,6 +310,7 @@ def test_interpolated_limit_matches_the_quadratic_error_law(report):
     assert entries["a4_edge"].limit is None
 
 
+@pytest.mark.slow
 def test_same_results_give_the_same_pdf(tmp_path):
     synthetic_store(
         tmp_path / "s",
@@ -473,6 +478,7 @@ def test_failed_cases_page_says_why_never_a_red_ok():
     assert "dddddddddddddddd" not in text  # a pass is not a failure
 
 
+@pytest.mark.slow
 def test_report_command_on_a_damaged_store_is_not_a_traceback(reference, tmp_path, capsys):
     camp, _ = reference
     out = tmp_path / "out"

@@ -17,6 +17,7 @@ pypdf = pytest.importorskip("pypdf")
 COND = {"altitude_ft": 30000, "mach": 0.78}
 
 
+@pytest.mark.slow
 def test_report_of_aileron_and_rudder_cases(tmp_path, capsys):
     from linval.campaign.worker import execute_case
     from linval.cli import main
@@ -74,6 +75,7 @@ A4 = {
 }
 
 
+@pytest.mark.slow
 def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys):
     """Two real A4 cases and one that cannot trim, through the campaign's worker and store;
     ``linval report`` then rebuilds the model and finds it equal to the stored run."""

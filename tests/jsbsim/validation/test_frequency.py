@@ -370,6 +370,7 @@ def test_other_shapes_agree_with_the_linear_bode(validator, shape):
         assert x.band is not None and x.band[1] == pytest.approx(x.omega[-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("inp", ["aileron", "rudder"])
 def test_lateral_inputs_match_the_linear_bode(inp):
     """The axis is data: a 0.2° aileron or rudder chirp on the 737 is estimated against the

@@ -34,7 +34,7 @@ def test_lag_fit_recovers_a_known_lag_and_beats_or_equals_least_squares():
 
 
 @pytest.mark.usefixtures("no_user_aircraft")
-@pytest.mark.parametrize("n", [3, 300, 14401])
+@pytest.mark.parametrize("n", [3, 300, pytest.param(14401, marks=pytest.mark.slow)])
 def test_lag_fit_grid_finds_the_point_by_point_minimum_to_the_bit(n):
     """The grid of the lag fit, evaluated as matrix rows to choose its candidates, ends on the
     same grid point and the same SSE bits as evaluating every point with ``_sse``: on clean,

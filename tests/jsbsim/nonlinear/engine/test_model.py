@@ -272,6 +272,7 @@ GOVERNED = ("B17", "Boeing314", "C130", "c182", "c310", "DHC6", "L410", "p51d", 
 FIXED = ("c172p", "c172r", "c172x", "J3Cub")
 
 
+@pytest.mark.slow
 def test_which_bundled_propeller_aircraft_are_refused():
     from linval.nonlinear.engine.propeller import check_propeller_model
 
