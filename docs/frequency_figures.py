@@ -4,7 +4,7 @@
 
 Prints the cost J and the validity band per output and amplitude, the numbers the page quotes
 (reproduced by ``test_large_amplitude_raises_j_and_shrinks_the_band`` in
-``tests/test_frequency_jsbsim.py``).
+``tests/jsbsim/validation/test_frequency.py``).
 """
 
 from __future__ import annotations
