@@ -351,7 +351,7 @@ def test_user_lateral_model_file(tmp_path, validator):
     m = manoeuvre_from_spec({"input": "zeta", "shape": "doublet", "amplitude": math.radians(0.2)})
     own = validator.validate(COND["737"], m)
     user = validator.validate(COND["737"], m, model=str(f))
-    assert [c.name for c in user.comparison.channels] == list(ax.CHANNELS["lateral"])
+    assert [c.name for c in user.comparison.channels] == list(axes.CHANNELS["lateral"])
     for a, b in zip(own.comparison.channels, user.comparison.channels, strict=True):
         assert b.metrics.fit_percent == pytest.approx(a.metrics.fit_percent, abs=1e-6)
 
