@@ -317,6 +317,7 @@ def test_frequency_sweep_campaign_gives_the_amplitude_limit(tmp_path):
     assert row["q.cost_largest"] > row["q.cost_smallest"]
 
 
+@pytest.mark.slow
 def test_pytest_frequency_check_kind(pytester):
     pytester.makefile(
         ".toml",
