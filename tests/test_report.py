@@ -258,15 +258,15 @@ def assert_not_blank(path):
 
 
 # -- pure numbers ----------------------------------------------------------------------------
-def test_limit_interpolation_is_exact_for_a_power_law():
+def test_limit_is_read_off_the_amplitudes_flown_per_sign():
+    """The sweep's definition (linval.judge.limits): per sign the largest amplitude below the
+    first failing one, then the smaller side; no value when even the smallest fails."""
     a_lim = 0.0123
     amps = [0.002, -0.004, 0.008, 0.016, -0.032]
     margins = [(abs(a) / a_lim) ** 2 for a in amps]
-    lim, bound = F.limit_from_margins(amps, margins)
-    assert bound == "within"
-    assert_allclose(lim, a_lim, rtol=1e-12)
-    assert F.limit_from_margins(amps, [0.5] * 5) == (0.032, "above")
-    assert F.limit_from_margins(amps, [2.0] * 5) == (0.002, "below")
+    assert F.limit_from_margins(amps, margins) == (0.004, "within")  # + 0.008, - 0.004
+    assert F.limit_from_margins(amps, [0.5] * 5) == (0.016, "above")  # + flown to 0.016 only
+    assert F.limit_from_margins(amps, [2.0] * 5) == (None, "below")
     assert F.limit_from_margins(amps, [None] * 5) == (None, "none")
 
 

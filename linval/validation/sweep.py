@@ -29,6 +29,7 @@ import numpy as np
 from linval.errors import EnvelopeError, LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH  # noqa: F401
 from linval.judge.compare import Comparison
+from linval.judge.limits import grid_bracket, side_limit
 from linval.judge.tolerance import (
     ToleranceSet,
     get_tolerance,
@@ -477,12 +478,12 @@ def _adaptive_limits(
 
     def bracket(ch):
         pts = side_points()
-        if not pts or math.isnan(pts[0][1].margin[ch]):
+        bound, fail = grid_bracket([p.margin[ch] for _, p in pts])  # the one definition
+        if bound == "none":
             return None
-        fail = next((i for i, (_, p) in enumerate(pts) if not p.margin[ch] <= 1.0), None)
-        if fail is None:
+        if bound == "above":
             return ("above", pts[-1][0], None)
-        if fail == 0:
+        if bound == "below":
             return ("below", None, pts[0][0])
         return ("within", pts[fail - 1], pts[fail])
 
@@ -557,16 +558,11 @@ def _predict_crossing(samples: Sequence[tuple[float, float]], lo: float, hi: flo
 def _limit(
     evaluate, ch, sign, mags, points, tol, refine, channels, em=None
 ) -> tuple[float | None, str]:
-    if not mags:
-        return None, "none"
-    ok = [points[sign * m].margin[ch] <= 1.0 for m in mags]
-    if math.isnan(points[sign * mags[0]].margin[ch]):
-        return None, "none"  # channel not judged by this tolerance set
-    if all(ok):
-        return mags[-1], "above"
-    first_fail = ok.index(False)
-    if first_fail == 0:
-        return None, "below"
+    # read off the grid (linval.judge.limits, the report's too); NaN at the smallest: the
+    # channel is not judged by this tolerance set
+    bound, first_fail = grid_bracket([points[sign * m].margin[ch] for m in mags])
+    if bound != "within":
+        return side_limit(mags, [points[sign * m].margin[ch] for m in mags])
     lo, hi = mags[first_fail - 1], mags[first_fail]
     while refine and hi - lo > LIMIT_RTOL * lo:
         mid = math.sqrt(lo * hi)

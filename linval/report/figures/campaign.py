@@ -185,6 +185,8 @@ def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
     ax.set_yticks(ys, labels, fontsize=7)
     ax.set_ylim(-0.8, len(entries) - 0.2)
     ax.set_xlim(0, top * 1.4)
+    if not any(vals):  # no limit has a value (failed, not judged): no scale to read
+        ax.set_xticks([])
     ax.set_xlabel(f"{INPUT_WORDS.get(inp, inp)} amplitude [{unit}]")
     ax.set_title(f"{INPUT_WORDS.get(inp, inp)} inputs (limiting channel in brackets)", loc="left")
     ax.grid(axis="y", visible=False)

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from linval.judge.limits import limit_bound
 from linval.report.figures.common import (
     CASE_CHANNELS,
     _channel_axes,
@@ -91,13 +92,7 @@ def series_from_sweep(res, title: str = "") -> AmplitudeSeries:
     limits = {}
     for c in chans:
         lim = res.limits[c]
-        bounds = {lim.bound_positive, lim.bound_negative}
-        bound = (
-            "below"
-            if "below" in bounds and lim.limit is None
-            else ("above" if bounds == {"above"} else ("none" if lim.limit is None else "within"))
-        )
-        limits[c] = (lim.limit, bound)
+        limits[c] = (lim.limit, limit_bound((lim.bound_positive, lim.bound_negative), lim.limit))
     bands = {}
     for c in chans:
         ct = tol.channels.get(c) if tol is not None else None
@@ -209,6 +204,8 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
     if limit is not None and bound != "none":
         ax.axvline(limit * amp_k, color="black", lw=1.0)
         lim_txt = f"limit {words.get(bound, '')}{limit * amp_k:.3g}{amp_unit}"
+    elif bound == "below" and (a != 0).any():  # no value: less than the smallest flown
+        lim_txt = f"limit < {np.abs(a[a != 0]).min() * amp_k:.3g}{amp_unit}"
     else:
         lim_txt = "limit: not judged"
     slope = series.slopes.get(ch, math.nan)
