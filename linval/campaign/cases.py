@@ -1,4 +1,12 @@
-"""linval.campaign.cases: TODO docstring."""
+"""The default campaign runner, :func:`run_case`: one case through the :class:`Validator`.
+
+Besides its verdict (``summary``) and time histories, a case's outcome carries ``condition``:
+what the report shows of its flight condition's linear model, as canonical JSON text
+(:func:`condition_payload`: the matrices with their state, input and output names, the
+modes, the trim and the engine fit), made once per condition in a worker. The store puts it
+in the case record (``condition_model``) and compacts it into ``conditions.parquet``; the
+report renders it without flying or trimming anything (docs/campaigns.md, docs/reports.md).
+"""
 
 from __future__ import annotations
 
@@ -37,6 +45,9 @@ class CaseOutcome:
     summary: dict[str, Any]
     histories: Response | None
     error: str | None
+    #: The condition's linear model as the report shows it (:func:`condition_payload`,
+    #: canonical JSON text), or ``None``.
+    condition: str | None = None
 
 
 def condition_from_case(case: Mapping[str, Any]):
@@ -59,20 +70,17 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
         condition = condition_from_case(case)
         kind = case.get("kind", "validate")
         if kind == "sweep":
-            return _run_sweep_case(v, condition, case)
+            return _run_sweep_case(v, condition, case, cache)
         if kind == "frequency":
-            pass
-
-            return run_frequency_case(v, condition, case)
+            return run_frequency_case(v, condition, case, cache)
         m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
-        # the record keeps the verdict; the report estimates every mode from the histories
+        # every mode estimate, judged or reported only: the record keeps them for the report
         r = v.validate(
             condition,
             m,
             tolerance=case.get("tolerance"),
             case=case,
             model=_case_model(case),
-            report_modes=False,
         )
     except LinvalError as exc:
         return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
@@ -83,14 +91,115 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
         )
     summary = _case_summary(r)
     hist = _histories(r)
+    stored = condition_text(cache, v, condition, set(m.inputs))
     if r.event:
         return CaseOutcome(
             "out-of-envelope",
             summary,
             hist,
             f"{r.event['kind']} at t = {r.event['time']:.2f} s: {r.event.get('message', '')}",
+            stored,
         )
-    return CaseOutcome("ok", summary, hist, None)
+    return CaseOutcome("ok", summary, hist, None, stored)
+
+
+def condition_payload(cm, dt: float, axis: str) -> dict[str, Any]:
+    """What the report shows of a condition's linear model, as plain JSON data.
+
+    Parameters
+    ----------
+    cm : ConditionModel
+        linval's own model of the condition (:meth:`Validator.prepare`).
+    dt : float
+        JSBSim's time step the cases flew at [s] (a frequency case's model is discretised
+        at it).
+    axis : str
+        The axis the model was built for (``"longitudinal"``, ``"lateral"``, ``"both"``).
+
+    Returns
+    -------
+    dict
+        ``axis, dt``; ``model_name, states, inputs, outputs, units, A, B, C, D`` (nested
+        lists, row by row), ``axes_coupled, axes_note``; ``trim.*`` (``V0`` [ft/s],
+        ``alpha_e, theta_e, gamma_e, elevator`` [rad], ``throttle`` and ``thrust_lbf`` per
+        engine, ``mass_slug, iyy_slugft2, mach, qbar``); ``engine.*`` (``model, k_tau,
+        T_tau, dt, fit_percent, step, adequate, description``); ``modes``, one dict a mode
+        (``name, wn, zeta, period, t_half, t_double, eigenvalues_real, eigenvalues_imag``).
+        The columns of ``conditions.parquet`` (docs/campaigns.md).
+    """
+    from linval.judge.compare import engine_facts
+
+    m, op, eng = cm.model, cm.op, cm.engine
+    facts = engine_facts(eng)
+    names = [*m.states, *m.inputs, *m.outputs]
+    return {
+        "axis": axis,
+        "dt": float(dt),
+        "model_name": m.name,
+        "states": list(m.states),
+        "inputs": list(m.inputs),
+        "outputs": list(m.outputs),
+        "units": {n: str(m.units[n]) for n in names if n in m.units},
+        "A": m.A.tolist(),
+        "B": m.B.tolist(),
+        "C": m.C.tolist(),
+        "D": m.D.tolist(),
+        "axes_coupled": bool(m.condition.get("axes_coupled", False)),
+        "axes_note": m.condition.get("axes_note") or None,
+        "trim.V0": float(op.V0),
+        "trim.alpha_e": float(op.alpha_e),
+        "trim.theta_e": float(op.theta_e),
+        "trim.gamma_e": float(op.gamma_e),
+        "trim.elevator": float(op.controls["elevator_rad"]),
+        "trim.throttle": [float(t) for t in op.controls["throttle"]],
+        "trim.thrust_lbf": [float(t) for t in op.controls["thrust_lbf"]],
+        "trim.mass_slug": float(op.mass_slug),
+        "trim.iyy_slugft2": float(op.iyy_slugft2),
+        "trim.mach": finite_or_none(op.states.get("mach", math.nan)),
+        "trim.qbar": finite_or_none(op.states.get("qbar", math.nan)),
+        "engine.model": str(getattr(eng, "model", "first-order lag")),
+        "engine.k_tau": finite_or_none(facts["k_tau"]),
+        "engine.T_tau": finite_or_none(facts["T_tau"]),
+        "engine.dt": facts["dt"],
+        "engine.fit_percent": finite_or_none(facts["fit_percent"]),
+        "engine.step": finite_or_none(facts["step"]),
+        "engine.adequate": bool(getattr(eng, "adequate", True)),
+        "engine.description": str(facts["description"]),
+        "modes": [
+            {
+                "name": mo.name,
+                "wn": finite_or_none(mo.wn),
+                "zeta": finite_or_none(mo.zeta),
+                "period": finite_or_none(mo.period),
+                "t_half": finite_or_none(mo.t_half),
+                "t_double": finite_or_none(mo.t_double),
+                "eigenvalues_real": [float(complex(p).real) for p in mo.eigenvalues],
+                "eigenvalues_imag": [float(complex(p).imag) for p in mo.eigenvalues],
+            }
+            for mo in cm.modes
+        ],
+    }
+
+
+def condition_text(cache: dict, v: Validator, condition, inputs) -> str | None:
+    """:func:`condition_payload` of linval's own model of ``condition`` for the axis of
+    ``inputs``, as canonical JSON text, made once per condition model in this worker
+    (``cache``); ``None`` when the model cannot be built (the case's own outcome says why)."""
+    import json
+
+    from linval.axes import axis_of
+
+    axis = axis_of(inputs)
+    try:
+        cm = v.prepare(condition, axis=axis)
+    except Exception:  # a user's model of an axis linval cannot linearise: nothing to show
+        return None
+    made = cache.setdefault("condition_payloads", {})
+    key = (id(v), id(cm), axis)
+    if key not in made:  # the model is kept with its text: its id cannot be reused meanwhile
+        text = json.dumps(condition_payload(cm, v.dt, axis), sort_keys=True, separators=(",", ":"))
+        made[key] = (cm, text)
+    return made[key][1]
 
 
 def _case_model(case: Mapping[str, Any]) -> str | None:
@@ -122,9 +231,30 @@ def _case_summary(r: ValidationResult) -> dict[str, Any]:
                 worst, worst_margin = m.name, ch.margin
     d["worst_channel"] = worst
     d["worst_margin"] = finite_or_none(worst_margin)
+    d.update(estimate_fields(r.comparison.modes))
     d.update(r.condition_model.summary())
     if r.condition_model.source:
         d["model_file"] = r.condition_model.source
+    return d
+
+
+def estimate_fields(estimates) -> dict[str, Any]:
+    """Summary columns of the modes estimated from JSBSim's free response, judged or
+    reported only (:class:`~linval.judge.modes.ModeEstimate`): ``estimated_modes`` (their
+    names, comma-separated, in the order estimated) and per mode ``estimate.<mode>.wn``,
+    ``.zeta``, ``.period`` (JSBSim's), ``.wn_linear``, ``.zeta_linear`` and ``.pass``
+    (``None``: reported, not judged); ``<mode>`` with ``_`` for spaces, as ``mode.*``."""
+    if not estimates:
+        return {}
+    d: dict[str, Any] = {"estimated_modes": ",".join(e.name for e in estimates)}
+    for e in estimates:
+        k = f"estimate.{e.name.replace(' ', '_')}"
+        d[f"{k}.wn"] = finite_or_none(e.wn_nonlinear)
+        d[f"{k}.zeta"] = finite_or_none(e.zeta_nonlinear)
+        d[f"{k}.period"] = finite_or_none(e.period_nonlinear)
+        d[f"{k}.wn_linear"] = finite_or_none(e.wn_linear)
+        d[f"{k}.zeta_linear"] = finite_or_none(e.zeta_linear)
+        d[f"{k}.pass"] = e.passed
     return d
 
 
@@ -146,7 +276,7 @@ def _histories(r: ValidationResult) -> Response:
     return Response(nl.time, np.array(rows), tuple(names), tuple(units), "case")
 
 
-def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOutcome:
+def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any], cache: dict) -> CaseOutcome:
     from linval.validation.sweep import geometric_grid
 
     man = dict(case["manoeuvre"])
@@ -187,11 +317,13 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any]) -> CaseOut
     d["model_error_channels"] = ",".join(c for c in res.channels if res.model_error.get(c))
     d["flights"] = res.meta.get("flights")
     d.update(v.prepare(condition).summary())
-    return CaseOutcome("ok", d, None, None)
+    inputs = {canonical_input(man.get("input", "eta"))}
+    return CaseOutcome("ok", d, None, None, condition_text(cache, v, condition, inputs))
 
 
-def run_frequency_case(validator, condition, case: Mapping[str, Any]):
-    """Run one ``kind = "frequency"`` campaign case (from :func:`linval.validation.validator.run_case`).
+def run_frequency_case(validator, condition, case: Mapping[str, Any], cache: dict | None = None):
+    """Run one ``kind = "frequency"`` campaign case (from :func:`run_case`; ``cache``: the
+    worker's, where the condition's stored model text is kept).
 
     Store columns, per analysed output ``o``: ``o.cost`` (J), ``o.estimator_cost``,
     ``o.band_lo`` and ``o.band_hi`` [rad/s] (null without a band), ``o.band_decades``,
@@ -204,7 +336,7 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
     m = dict(case["manoeuvre"])
     inp = canonical_input(str(m.get("input", "eta")))
     if case.get("sweep"):
-        return _run_frequency_sweep(validator, condition, case, inp)
+        return _run_frequency_sweep(validator, condition, case, inp, {} if cache is None else cache)
     amp = m.get("amplitude")
     res = run_frequency(
         validator,
@@ -231,6 +363,7 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
     d["worst_cost"] = max(costs) if costs else None
     d.update(validator.prepare(condition).summary())
     hist = _frequency_histories(res, inp)
+    stored = condition_text({} if cache is None else cache, validator, condition, {inp})
     if res.event:
         ev = res.event
         return CaseOutcome(
@@ -238,11 +371,14 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any]):
             d,
             hist,
             f"{ev['kind']} at t = {ev['time']:.2f} s: {ev.get('message', '')}",
+            stored,
         )
-    return CaseOutcome("ok", d, hist, None)
+    return CaseOutcome("ok", d, hist, None, stored)
 
 
-def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str):
+def _run_frequency_sweep(
+    validator, condition, case: Mapping[str, Any], inp: str, cache: dict
+) -> CaseOutcome:
     """A sweep campaign's frequency case: every magnitude of the grid, smallest first.
 
     Store columns per output ``o``: ``o.cost_smallest`` and ``o.cost_largest`` (J at the
@@ -286,4 +422,4 @@ def _run_frequency_sweep(validator, condition, case: Mapping[str, Any], inp: str
         limits.append(lim)
     d["validity_limit"] = None if not limits or None in limits else min(limits)
     d.update(validator.prepare(condition).summary())
-    return CaseOutcome("ok", d, None, None)
+    return CaseOutcome("ok", d, None, None, condition_text(cache, validator, condition, {inp}))

@@ -7,6 +7,8 @@ Layout of ``DIR``::
     cases/<case_id>.json       one record per finished case (the source of truth, streamed)
     histories/<case_id>.parquet  time + every signal of the case (units in field metadata)
     summary.parquet            one row per case, compacted from cases/ (sorted by case_id)
+    conditions.parquet         one row per flight condition: the linear model the report shows
+                               (matrices, modes, trim, engine fit), compacted from cases/
     timing.parquet             wall-clock seconds per case (kept apart: not reproducible)
 
 Every file is written to a temporary name in the same directory and moved into place with
@@ -68,6 +70,125 @@ BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name
 RESULT_COLUMNS = ("status", "error", "histories")
 #: Rows of summary.parquet built and written at a time (memory stays flat past this).
 ROWS_PER_GROUP = 1000
+#: The columns of conditions.parquet: who the row is (``condition_key`` as in the summary,
+#: ``aircraft``, ``condition_name``, ``case_id`` of the case whose model it holds, the
+#: ``condition`` as canonical JSON), then :func:`linval.campaign.cases.condition_payload`'s
+#: fields, in this order and with these types whatever the rows hold (docs/campaigns.md).
+_MODE = pa.struct(
+    [
+        ("name", pa.string()),
+        ("wn", pa.float64()),
+        ("zeta", pa.float64()),
+        ("period", pa.float64()),
+        ("t_half", pa.float64()),
+        ("t_double", pa.float64()),
+        ("eigenvalues_real", pa.list_(pa.float64())),
+        ("eigenvalues_imag", pa.list_(pa.float64())),
+    ]
+)
+_MATRIX = pa.list_(pa.list_(pa.float64()))
+CONDITION_SCHEMA = pa.schema(
+    [
+        ("condition_key", pa.string()),
+        ("aircraft", pa.string()),
+        ("condition_name", pa.string()),
+        ("case_id", pa.string()),
+        ("condition", pa.string()),
+        ("axis", pa.string()),
+        ("dt", pa.float64()),
+        ("model_name", pa.string()),
+        ("states", pa.list_(pa.string())),
+        ("inputs", pa.list_(pa.string())),
+        ("outputs", pa.list_(pa.string())),
+        ("units", pa.string()),
+        ("A", _MATRIX),
+        ("B", _MATRIX),
+        ("C", _MATRIX),
+        ("D", _MATRIX),
+        ("axes_coupled", pa.bool_()),
+        ("axes_note", pa.string()),
+        ("trim.V0", pa.float64()),
+        ("trim.alpha_e", pa.float64()),
+        ("trim.theta_e", pa.float64()),
+        ("trim.gamma_e", pa.float64()),
+        ("trim.elevator", pa.float64()),
+        ("trim.throttle", pa.list_(pa.float64())),
+        ("trim.thrust_lbf", pa.list_(pa.float64())),
+        ("trim.mass_slug", pa.float64()),
+        ("trim.iyy_slugft2", pa.float64()),
+        ("trim.mach", pa.float64()),
+        ("trim.qbar", pa.float64()),
+        ("engine.model", pa.string()),
+        ("engine.k_tau", pa.float64()),
+        ("engine.T_tau", pa.float64()),
+        ("engine.dt", pa.float64()),
+        ("engine.fit_percent", pa.float64()),
+        ("engine.step", pa.float64()),
+        ("engine.adequate", pa.bool_()),
+        ("engine.description", pa.string()),
+        ("modes", pa.list_(_MODE)),
+    ]
+)
+
+
+def condition_key(aircraft: Any, condition: Mapping[str, Any]) -> str:
+    """The key of a flight condition of an aircraft (``condition_key`` in summary.parquet
+    and conditions.parquet): 16 hex digits of the SHA-256 of its canonical JSON."""
+    text = json.dumps([aircraft, dict(condition)], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class ConditionModels:
+    """The stored condition models of a pass over records (:meth:`add` each, in case-id
+    order), one per condition key: the model of the most states among its cases (a
+    condition flown on both axes shows the model with the lateral block), the first case's
+    on a tie. Each distinct JSON text is kept once."""
+
+    def __init__(self) -> None:
+        self._texts: dict[str, dict[str, tuple[str, Mapping[str, Any]]]] = {}
+
+    def add(self, record: Mapping[str, Any]) -> None:
+        text = record.get("condition_model")
+        if not isinstance(text, str):
+            return
+        case = record["case"]
+        key = condition_key(case["aircraft"], case["condition"])
+        self._texts.setdefault(key, {}).setdefault(text, (record["case_id"], record))
+
+    def rows(self) -> list[dict[str, Any]]:
+        """conditions.parquet's rows (:data:`CONDITION_SCHEMA`), sorted by condition key."""
+        out = []
+        for key in sorted(self._texts):
+            best = None
+            for text, (cid, rec) in self._texts[key].items():
+                try:
+                    payload = json.loads(text)
+                except ValueError:  # not from linval's runner: nothing the report can show
+                    continue
+                if not isinstance(payload, dict):
+                    continue
+                size = len(payload.get("states") or ())
+                if best is None or size > best[0] or (size == best[0] and cid < best[1]):
+                    best = (size, cid, rec, payload)
+            if best is None:
+                continue
+            _, cid, rec, payload = best
+            case = rec["case"]
+            row: dict[str, Any] = {
+                "condition_key": key,
+                "aircraft": str(case["aircraft"]),
+                "condition_name": (rec.get("labels") or {}).get("condition_name"),
+                "case_id": cid,
+                "condition": json.dumps(dict(case["condition"]), sort_keys=True, default=str),
+            }
+            for f in CONDITION_SCHEMA.names[5:]:
+                v = payload.get(f)
+                row[f] = json.dumps(v, sort_keys=True) if f == "units" and v is not None else v
+            out.append(row)
+        return out
+
+    def table(self) -> pa.Table:
+        return pa.Table.from_pylist(self.rows(), schema=CONDITION_SCHEMA)
 
 
 def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
@@ -226,6 +347,10 @@ class ResultStore:
         return self.root / "summary.parquet"
 
     @property
+    def conditions_path(self) -> Path:
+        return self.root / "conditions.parquet"
+
+    @property
     def manifest_path(self) -> Path:
         return self.root / "manifest.json"
 
@@ -332,14 +457,15 @@ class ResultStore:
         return damaged
 
     def check_files(self) -> list[DamagedFile]:
-        """Damage of the store-wide files: manifest.json, summary.parquet, timing.parquet."""
+        """Damage of the store-wide files: manifest.json, summary.parquet, conditions.parquet,
+        timing.parquet."""
         out = []
         if self.manifest_path.exists():
             try:
                 self.read_manifest()
             except DamagedStoreError as exc:
                 out.append(exc.damage)
-        for path in (self.summary_path, self.root / "timing.parquet"):
+        for path in (self.summary_path, self.conditions_path, self.root / "timing.parquet"):
             if path.exists():
                 try:
                     pq.read_metadata(path)
@@ -446,7 +572,13 @@ class ResultStore:
         for d in (self.cases_dir, self.histories_dir):
             if d.is_dir():
                 shutil.rmtree(d)
-        for name in ("summary.parquet", "timing.parquet", "manifest.json", "campaign.toml"):
+        for name in (
+            "summary.parquet",
+            "conditions.parquet",
+            "timing.parquet",
+            "manifest.json",
+            "campaign.toml",
+        ):
             (self.root / name).unlink(missing_ok=True)
 
     def write_record(self, record: Mapping[str, Any]) -> None:
@@ -550,7 +682,12 @@ class ResultStore:
         verify: bool = True,
         known: Mapping[str, Mapping[str, Any]] | None = None,
     ) -> Path:
-        """Write ``summary.parquet`` (and ``timing.parquet``) from the records of ``ids``.
+        """Write ``summary.parquet`` (and ``conditions.parquet``, before it, and
+        ``timing.parquet``) from the records of ``ids``.
+
+        ``conditions.parquet`` holds one row per flight condition, from the condition models
+        the records carry (:class:`ConditionModels`); a summary on disk therefore comes with
+        the conditions of the same compaction.
 
         Rows are sorted by case id and columns ordered deterministically, so the same results
         give the same file. One checked pass over ``cases/`` finds the columns and their
@@ -584,10 +721,12 @@ class ResultStore:
             {k: [] for k in makers} if len(ids) <= ROWS_PER_GROUP else None
         )
         shapes: dict[str, RowShapes] = {k: RowShapes() for k in makers}
+        models = ConditionModels()
         for rec in self._records(ids, damaged, verify, known or {}):
             whole.append(rec["case_id"])
             if records is not None:
                 records.append(rec)
+            models.add(rec)
             for which, make in makers.items():
                 row = make(rec)
                 shapes[which].add(row)
@@ -605,6 +744,8 @@ class ResultStore:
                     rows_to_table([makers[which](r) for r in chunk], schema)
                     for chunk in _batched(self.iter_records(whole, verify=False), ROWS_PER_GROUP)
                 )
+            if which == "summary":  # before the summary: a summary implies its conditions
+                atomic_write_batches(self.conditions_path, CONDITION_SCHEMA, [models.table()])
             atomic_write_batches(path, schema, batches)
         return self.summary_path
 
@@ -639,6 +780,29 @@ class ResultStore:
 
         return pd.read_parquet(self.summary_path)
 
+    def read_summary_table(self) -> pa.Table:
+        """The summary as a :class:`pyarrow.Table` (without importing pandas)."""
+        return pq.read_table(self.summary_path)
+
+    def read_conditions(self) -> dict[str, dict[str, Any]] | None:
+        """conditions.parquet's rows by condition key (plain Python values), or ``None`` when
+        it is missing (a store of linval ≤ 0.2, or a run stopped before its compaction).
+
+        Raises
+        ------
+        DamagedStoreError
+            It is not a readable Parquet file.
+        """
+        if not self.conditions_path.exists():
+            return None
+        try:
+            rows = pq.read_table(self.conditions_path).to_pylist()
+        except Exception as exc:  # ArrowInvalid, OSError
+            raise DamagedStoreError(
+                self.conditions_path, f"not a readable Parquet file ({_short(exc)})"
+            ) from None
+        return {str(r["condition_key"]): r for r in rows}
+
 
 # -- rows and tables -------------------------------------------------------------------------
 def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
@@ -667,6 +831,8 @@ def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
     for key in sorted(record.get("summary", {})):
         name = key if key not in row else f"summary.{key}"
         row[name] = record["summary"][key]
+    if "condition_key" not in row:  # last: the columns before it are those of linval 0.2
+        row["condition_key"] = condition_key(case["aircraft"], case["condition"])
     return row
 
 

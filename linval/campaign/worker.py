@@ -135,7 +135,9 @@ def execute_case(
     -------
     dict
         ``case_id, status, summary, error, histories`` (relative path or ``None``),
-        ``elapsed_s`` (wall clock) [s], ``cpu_s`` (this process's CPU time) [s] and ``worker``.
+        ``elapsed_s`` (wall clock) [s], ``cpu_s`` (this process's CPU time) [s] and ``worker``;
+        ``condition_model`` when the outcome carries one (``CaseOutcome.condition``: the
+        condition's linear model as JSON text, compacted into ``conditions.parquet``).
     """
     from linval.campaign import histories as hist
 
@@ -146,6 +148,9 @@ def execute_case(
         outcome = func(dict(case), worker_cache())
         status, summary, histories, error = _unpack(outcome)
         rec.update(status=status, summary=summary, error=error)
+        condition = _get(outcome, "condition")  # the condition's model, as JSON text
+        if isinstance(condition, str):
+            rec["condition_model"] = condition
         if histories is not None:
             payload = hist.histories_payload(histories)
             if histories_dir is None:
@@ -171,11 +176,18 @@ def execute_case(
     return rec
 
 
+def _get(outcome: Any, key: str, default: Any = None) -> Any:
+    if isinstance(outcome, Mapping):
+        return outcome.get(key, default)
+    return getattr(outcome, key, default)
+
+
 def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     """Accept a ``CaseOutcome`` (or any object / mapping with the same four fields)."""
-    get = (
-        outcome.get if isinstance(outcome, Mapping) else (lambda k, d=None: getattr(outcome, k, d))
-    )
+
+    def get(k, d=None):
+        return _get(outcome, k, d)
+
     status = get("status")
     from linval.campaign.histories import _PLAIN
     from linval.campaign.store import RUNNER_STATUSES

@@ -211,10 +211,9 @@ def compare(
         Channels whose free response the mode estimate reads (default the longitudinal
         ``u, alpha, q, theta``; the lateral axis passes ``beta, p, r, phi``).
     report_modes : bool
-        Also estimate the modes that are reported but not judged (default). Without, only
-        the judged modes are estimated, and nothing when none is (a campaign case: its
-        record keeps the verdict, and the report estimates every mode from the stored
-        histories; the estimate is 4 % of an A4 case).
+        Also estimate the modes that are reported but not judged (default; a campaign case
+        too, whose record keeps every estimate for the report). Without, only the judged
+        modes are estimated, and nothing when none is (the estimate is 4 % of an A4 case).
     """
     if reference.n != prediction.n or not within(reference.time, prediction.time, 1e-9):
         raise LinvalError(

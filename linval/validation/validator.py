@@ -451,7 +451,7 @@ class Validator:
             "model" (default :data:`linval.validation.decompose.MODEL_ERROR_FRACTION`).
         report_modes : bool
             Also estimate the modes the tolerance reports but does not judge (see
-            :func:`linval.judge.compare.compare`; campaign cases do not).
+            :func:`linval.judge.compare.compare`).
         """
         from linval._blas import single_thread
 
