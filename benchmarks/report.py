@@ -9,8 +9,9 @@ The campaign: A4 at two cruise conditions, elevator doublets at 50 amplitudes ea
 
 * ``linval report DIR`` as a command (a subprocess: interpreter start-up and imports
   included; CPU time of the child from ``resource.getrusage``);
-* :func:`linval.report.pdf.write_report` in this process: default (re-trims and re-linearises
-  each condition for its A and B), ``models=False``, and with every figure also as PNG.
+* :func:`linval.report.pdf.write_report` in this process: default (the stored models; a store
+  of linval <= 0.2 is re-trimmed and re-linearised), ``models=False``, and with every figure
+  also as PNG.
 """
 
 from __future__ import annotations
@@ -111,7 +112,7 @@ def main(argv=None) -> int:
         res["command"]["cpu_median"] = sorted(child)[len(child) // 2]
         labels = {
             "command": "linval report DIR (subprocess, start-up incl.)",
-            "write_report": "write_report (re-linearises conditions)",
+            "write_report": "write_report (stored models)",
             "no_models": "write_report(models=False)",
             "png": "write_report + every figure as PNG",
         }

@@ -895,7 +895,7 @@ def test_trim_of_a_malformed_aircraft_is_one_line(tmp_path, monkeypatch, capfd):
 # -- the report's failed-cases page ---------------------------------------------------------------
 def test_failed_cases_page_says_why_never_a_red_ok():
     """Before: a case failing only its tau tolerance was headed '[ok]' in red, no reason."""
-    from linval.report.pdf import _failure_lines
+    from linval.report.text import failure_lines as _failure_lines
 
     base = {
         "kind": "validate",

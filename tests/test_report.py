@@ -339,17 +339,20 @@ def test_every_png_is_not_blank(report):
         assert_not_blank(p)
 
 
-def test_interpolated_limit_matches_the_quadratic_error_law(report):
-    from linval.report.pdf import _group, limit_entries
+def test_limit_is_the_largest_amplitude_flown_below_the_quadratic_error_law(report):
+    from linval.report.pdf import limit_entries
+    from linval.report.stored import group_conditions
 
     store, *_ = report
     _s, rows, records, _m = load_store(store.root)
-    entries = {e.condition: e for e in limit_entries(_group(rows, records))}
+    entries = {e.condition: e for e in limit_entries(group_conditions(rows, records))}
     # q's error is Q2 a² (up to the free-response shape's peak, which is 1 by construction),
-    # and q is the first channel to fail: its part60 limit is sqrt(2 deg/s / Q2).
+    # and q is the first channel to fail: its part60 limit is sqrt(2 deg/s / Q2), 1.38°,
+    # between the 1° flown (the limit, read off the amplitudes) and the 2° that fails.
     e = entries["a4_mid"]
     assert e.channel == "q" and e.bound == "within"
-    assert_allclose(e.limit, q_limit(), rtol=0.01)
+    assert_allclose(e.limit, 1.0 * DEG, rtol=1e-12)
+    assert 1.0 * DEG < q_limit() < 2.0 * DEG
     assert entries["a4_edge"].limit is None
 
 
@@ -416,7 +419,7 @@ def test_validate_png_on_a_real_a4_doublet(tmp_path):
 @pytest.mark.jsbsim
 def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys):
     """Two real A4 cases and one that cannot trim, through the campaign's worker and store;
-    ``linval report`` then rebuilds the model and finds it equal to the stored run."""
+    ``linval report`` then shows the model the run stored."""
     from linval.campaign.worker import execute_case
     from linval.cli import main
 
@@ -465,7 +468,7 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
     assert "bad000000000000" in pages[2]  # listed with its reason, not dropped
     assert "rebuilt model differs" not in text  # bit-identical trim → same k_τ, T_τ, modes
     assert "Augmented model" in text and "epsilon" in text
-    assert "no_such_aircraft nowhere: model not rebuilt" in out
+    assert "as the run built it" in text and "recomputed" not in out  # stored, not re-trimmed
     for p in png_dir.iterdir():
         assert_not_blank(p)
 
@@ -504,7 +507,8 @@ def test_sweep_and_pole_figures_of_a_real_a4_sweep(tmp_path):
 def test_sweep_cases_report_their_stored_limits(tmp_path):
     """A ``kind = "sweep"`` record carries bisected limits, not histories: the summary, the
     condition page and the limit chart use them as stored."""
-    from linval.report.pdf import _group, limit_entries
+    from linval.report.pdf import limit_entries
+    from linval.report.stored import group_conditions
 
     store, ids = synthetic_store(
         tmp_path / "s",
@@ -552,6 +556,8 @@ def test_sweep_cases_report_their_stored_limits(tmp_path):
     assert "limit 1.23°" in text  # the summary row of the sweep
     assert "slope 1.97" in text  # the condition page lists each channel's limit and slope
     _s, rows, records, _m = load_store(store.root)
-    sweep = [e for e in limit_entries(_group(rows, records)) if e.manoeuvre == "doublet_sweep"]
+    sweep = [
+        e for e in limit_entries(group_conditions(rows, records)) if e.manoeuvre == "doublet_sweep"
+    ]
     assert len(sweep) == 1 and sweep[0].channel == "q"
     assert_allclose(sweep[0].limit, lim, rtol=1e-12)

@@ -467,7 +467,7 @@ def test_docs_fit99_failure_example():
 
 
 def test_pdf_condition_page_prints_the_recorded_verdict():
-    from linval.report.pdf import _verdict_lines
+    from linval.report.text import verdict_lines as _verdict_lines
 
     nan = float("nan")
     row = {

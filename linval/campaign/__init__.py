@@ -5,22 +5,33 @@
     ResultStore("reports/quick").read_summary()     # a pandas DataFrame, one row per case
 
 See ``docs/campaigns.md`` for the file format and the results layout.
+
+The names below are imported on first use: reading a store (:mod:`linval.campaign.store`,
+what ``linval report`` does) then imports neither the campaign file's reader, which resolves
+aircraft through the JSBSim side's catalogue, nor the executors.
 """
 
-from linval.campaign.dask import DaskExecutor
-from linval.campaign.histories import read_histories
-from linval.campaign.local import LocalExecutor
-from linval.campaign.run import RunResult, run_campaign
-from linval.campaign.spec import (
-    DEFAULT_RUNNER,
-    Campaign,
-    Case,
-    campaign_from_mapping,
-    case_id,
-    load_campaign,
-)
-from linval.campaign.store import ResultStore
-from linval.campaign.worker import default_workers
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Where each public name lives.
+_NAMES = {
+    "DaskExecutor": "linval.campaign.dask",
+    "read_histories": "linval.campaign.histories",
+    "LocalExecutor": "linval.campaign.local",
+    "RunResult": "linval.campaign.run",
+    "run_campaign": "linval.campaign.run",
+    "DEFAULT_RUNNER": "linval.campaign.spec",
+    "Campaign": "linval.campaign.spec",
+    "Case": "linval.campaign.spec",
+    "campaign_from_mapping": "linval.campaign.spec",
+    "case_id": "linval.campaign.spec",
+    "load_campaign": "linval.campaign.spec",
+    "ResultStore": "linval.campaign.store",
+    "default_workers": "linval.campaign.worker",
+}
 
 __all__ = [
     "DEFAULT_RUNNER",
@@ -37,3 +48,16 @@ __all__ = [
     "read_histories",
     "run_campaign",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'linval.campaign' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # once: later look-ups find it here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_NAMES])

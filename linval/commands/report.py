@@ -30,8 +30,10 @@ def register(sub) -> None:
     p.add_argument(
         "--no-models",
         action="store_true",
-        help="do not re-trim and re-linearise the conditions for A and B (no JSBSim "
-        "needed; the condition pages then show the stored trim, k_tau, T_tau, modes)",
+        help="a store written before runs stored their condition models (linval <= 0.2): "
+        "do not re-trim and re-linearise its conditions for A and B (no JSBSim needed; "
+        "their pages then show the summary's trim, k_tau, T_tau, modes). A newer store "
+        "needs no JSBSim either way",
     )
     p.add_argument(
         "--worst",
@@ -107,7 +109,8 @@ def run_report(args: argparse.Namespace) -> int:
 
 def _manifest_aircraft_path(directory) -> None:
     """Search the user's aircraft directories the campaign ran with (its manifest's
-    ``aircraft_path``) after any given here, so the report re-trims the same aircraft."""
+    ``aircraft_path``) after any given here, so that a store without stored models is
+    re-trimmed with the same aircraft."""
     import json
 
     from linval.paths import aircraft_path, aircraft_path_env_append

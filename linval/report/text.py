@@ -1,0 +1,479 @@
+"""The report's text: monospace pages (the title, the summary of every case, the failures, a
+condition's trim, model, modes and verdicts) and the page counter that adds every figure to
+the PDF (and as PNG)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from linval.report.figures.common import CASE_CHANNELS
+from linval.report.figures.poles import pole
+from linval.report.stored import (
+    REBUILT,
+    ConditionGroup,
+    case_label,
+    channels_of,
+    num,
+    summary_order,
+    tol_spec,
+    unit,
+)
+from linval.report.style import A4_PORTRAIT, FAIL, PASS, fmt_amplitude
+from linval.values import plain
+
+#: Monospace text pages: lines per A4 portrait page at :data:`TEXT_SIZE` points.
+LINES_PER_PAGE = 88
+TEXT_SIZE = 7.0
+MONO = "DejaVu Sans Mono"
+#: Reasons are wrapped to this many characters in the failures list.
+WRAP = 118
+
+Line = str | tuple[str, str]
+
+
+class Pages:
+    """PdfPages with page numbers and the PNG side output."""
+
+    def __init__(self, pdf: Any, png_dir: Path | None, campaign: str):
+        self.pdf = pdf
+        self.png_dir = png_dir
+        self.campaign = campaign
+        self.count = 0
+        self.pngs: list[Path] = []
+
+    def add(self, fig: Figure, png: str | None = None) -> None:
+        self.count += 1
+        if png and self.png_dir is not None:  # before the page footer: PNGs stand alone
+            path = self.png_dir / png
+            fig.savefig(path)
+            self.pngs.append(path)
+        if self.pdf is not None:
+            fig.text(
+                0.5,
+                0.006,
+                f"linval report — {self.campaign} — page {self.count}",
+                ha="center",
+                va="bottom",
+                fontsize=6,
+                color="#777777",
+            )
+            self.pdf.savefig(fig)
+
+
+def text_figures(
+    title: str,
+    lines: Sequence[Line],
+    subtitle: str = "",
+    size: float = TEXT_SIZE,
+    header: Sequence[str] = (),
+) -> list[Figure]:
+    """Monospace pages of ``lines`` (a line may be ``(text, colour)``), paginated; ``header``
+    (a table's column names) starts every page."""
+    per_page = int(LINES_PER_PAGE * TEXT_SIZE / size) - (3 if subtitle else 2) - len(header)
+    chunks = [
+        list(header) + list(lines[i : i + per_page]) for i in range(0, max(len(lines), 1), per_page)
+    ] or [list(header)]
+    per_page += len(header)
+    figs = []
+    for k, chunk in enumerate(chunks):
+        fig = Figure(figsize=A4_PORTRAIT)
+        head = title if len(chunks) == 1 else f"{title} ({k + 1}/{len(chunks)})"
+        fig.text(0.06, 0.975, head, fontsize=12, fontweight="bold", va="top")
+        if subtitle:
+            fig.text(0.06, 0.953, subtitle, fontsize=8, va="top", color="#444444")
+        top = 0.935 if subtitle else 0.95
+        step = (top - 0.03) / per_page
+        for i, line in enumerate(chunk):
+            text, colour = (line, "black") if isinstance(line, str) else line
+            fig.text(0.06, top - i * step, text, family=MONO, fontsize=size, va="top", color=colour)
+        figs.append(fig)
+    return figs
+
+
+def title_lines(info, manifest, date, n_cases, counts) -> list[Line]:
+    lines: list[Line] = []
+    if info["description"]:
+        lines += [*wrap(info["description"], 100), ""]
+    lines += [
+        f"results date     {date}",
+        f"cases            {n_cases}  ("
+        + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+        + ")",
+        "",
+    ]
+    lines.append("versions")
+    for key in ("linval", "jsbsim", "python", "numpy", "control", "pyarrow"):
+        if manifest.get(key):
+            lines.append(f"  {key:<14} {manifest[key]}")
+    lines += ["", "aircraft files (SHA-256 over every file the aircraft loads)"]
+    for name, a in sorted((manifest.get("aircraft") or {}).items()):
+        lines.append(f"  {name:<14} {a.get('sha256') or 'not found'}  ({a.get('files', 0)} files)")
+        for p in a.get("paths") or []:
+            lines.append(f"  {'':<14} {p}")
+    for name, a in sorted((manifest.get("shared_files") or {}).items()):
+        lines.append(f"  {name:<14} {a.get('sha256')}  ({a.get('files', 0)} files)")
+    camp = manifest.get("campaign") or {}
+    if camp:
+        lines += [
+            "",
+            f"runner           {camp.get('runner')}",
+            f"case ids sha256  {camp.get('case_ids_sha256')}",
+        ]
+    lines += [
+        "",
+        "How to read this report",
+        "  margin = measured error / allowed error per channel (≤ 1 passes); the worst",
+        "  channel is the one with the largest margin. Angles in degrees, throttle in %.",
+        "  Time histories: JSBSim (blue) against the linear model (red dashed); the error",
+        "  is linear − JSBSim, the green band the tolerance.",
+    ]
+    return lines
+
+
+SUMMARY_HEAD = (
+    f"{'#':>3}  {'case id':<16}  {'aircraft':<9} {'condition':<16} "
+    f"{'manoeuvre':<18} {'amplitude':>9}  {'status':<15} {'verdict':<7} "
+    f"{'worst channel':<14}"
+)
+
+
+def summary_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    rows = sorted(rows, key=summary_order)
+    lines: list[Line] = []
+    for i, r in enumerate(rows, 1):
+        verdict, colour = row_verdict(r)
+        worst = r.get("worst_channel")
+        margin = num(r.get("worst_margin"), None)
+        wtxt = "-" if not worst else f"{worst} ({margin:.3g})" if margin is not None else worst
+        if r.get("kind") == "sweep":
+            lim = num(r.get("validity_limit"), None)
+            wtxt = f"limit {fmt_amplitude(lim, r.get('manoeuvre.input'))}"
+        amp = r.get("manoeuvre.amplitude")
+        amp_txt = (
+            "sweep"
+            if r.get("kind") == "sweep"
+            else fmt_amplitude(num(amp, None), r.get("manoeuvre.input"))
+        )
+        lines.append(
+            (
+                f"{i:>3}  {r['case_id']:<16}  {cut(r.get('aircraft'), 9):<9} "
+                f"{cut(r.get('condition_name'), 16):<16} "
+                f"{cut(r.get('manoeuvre_name') or r.get('manoeuvre.shape'), 18):<18} "
+                f"{amp_txt:>9}  {r.get('status', '?'):<15} {verdict:<7} {wtxt:<14}",
+                colour,
+            )
+        )
+    return lines
+
+
+def summary_counts(rows: Sequence[Mapping[str, Any]]) -> str:
+    from linval.campaign.verdict import count_verdicts, verdict_line
+
+    return (
+        f"{len(rows)} cases: {verdict_line(count_verdicts(rows))}; "
+        "margin = measured / allowed, ≤ 1 passes"
+    )
+
+
+def row_verdict(r: Mapping[str, Any]) -> tuple[str, str]:
+    from linval.campaign.verdict import case_verdict
+
+    if r.get("status") != "ok":
+        return "-", FAIL
+    verdict = case_verdict(r)[0]
+    if verdict == "not judged":
+        return ("done", "black") if r.get("kind") == "sweep" else ("n/j", "black")
+    return ("pass", PASS) if verdict == "pass" else ("FAIL", FAIL)
+
+
+def failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """Every case that failed its tolerance or did not complete (or left the envelope), each
+    with its verdict and the reason in words (:func:`linval.campaign.verdict.case_verdict`),
+    then its failing channels against their tolerances."""
+    from linval.campaign.verdict import case_verdict
+    from linval.judge.tolerance import get_tolerance
+
+    lines: list[Line] = []
+    for r in sorted(rows, key=summary_order):
+        status = r.get("status")
+        verdict, reason = case_verdict(r)
+        failing = [c for c in (*CASE_CHANNELS, "w") if r.get(f"{c}.pass") is False]
+        if verdict == "pass" or (verdict == "not judged" and status == "ok"):
+            continue
+        head = (
+            f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  "
+            f"{case_label(r)}: {verdict.upper()}"
+        )
+        lines.append((head, FAIL))
+        for line in wrap(f"why: {reason}", WRAP - 4):
+            lines.append("    " + line)
+        try:
+            tol = get_tolerance(tol_spec(r.get("tolerance")))
+        except Exception:
+            tol = None
+        for c in failing if verdict == "fail" else ():
+            ct = tol.channels.get(c) if tol else None
+            m = num(r.get(f"{c}.margin"), None)
+            desc = r.get(f"{c}.rule") or (ct.describe(unit(c)) if ct else None)
+            rule = f" ({desc})" if desc else ""
+            lines.append(
+                f"    {c}: error {m:.3g} times what its tolerance allows{rule}"
+                if m is not None
+                else f"    {c}: failed its tolerance{rule}"
+            )
+        lines.append("")
+    return lines
+
+
+def matrix_lines(
+    name: str, M: np.ndarray, rows: Sequence[str], cols: Sequence[str], units: Mapping[str, str]
+) -> list[str]:
+    width = 11
+    head = " " * 10 + "".join(f"{c:>{width}}" for c in cols)
+    out = [f"{name}  (rows: d/dt of the states; columns: {', '.join(cols)})", head]
+    for i, r in enumerate(rows):
+        out.append(f"{r:>8}  " + "".join(f"{g(M[i, j]):>{width}}" for j in range(len(cols))))
+    return out
+
+
+def g(x: float) -> str:
+    return "0" if x == 0 else f"{x:.4g}"
+
+
+def condition_lines(cond: ConditionGroup) -> list[Line]:
+    """A condition's page: its trim, engine fit, each case's verdict, the augmented model
+    (A and B), its modes, the modes estimated from JSBSim and the sweeps' limits."""
+    lines: list[Line] = []
+    stored = next((r for r in cond.rows if r.get("V0") is not None), {})
+    sm = cond.model
+    if sm is None and not stored:
+        lines.append("No case of this condition produced a trim or a model:")
+        for r in cond.rows:
+            lines.append((f"  {r['case_id']}  {case_label(r)}  [{r.get('status')}]", FAIL))
+            lines += [
+                "      " + ln for ln in wrap(str(r.get("error") or "no reason recorded"), WRAP - 6)
+            ]
+        if cond.model_note:
+            lines += [(ln, FAIL) for ln in wrap("  " + cond.model_note, WRAP)]
+        return lines
+    lines.append("Trim")
+    if sm is not None:
+        deg = math.degrees
+        lines += [
+            f"  V0 {sm.get('trim.V0'):.2f} ft/s   alpha_e {deg(sm.get('trim.alpha_e')):.3f} deg   "
+            f"theta_e {deg(sm.get('trim.theta_e')):.3f} deg   "
+            f"gamma_e {deg(sm.get('trim.gamma_e')):.3f} deg",
+            f"  elevator {deg(sm.get('trim.elevator')):.3f} deg   throttle "
+            + ", ".join(f"{t:.4f}" for t in sm.get("trim.throttle", []))
+            + "   thrust "
+            + ", ".join(f"{t:.1f}" for t in sm.get("trim.thrust_lbf", []))
+            + " lbf",
+            f"  mass {sm.get('trim.mass_slug'):.2f} slug   Iyy {sm.get('trim.iyy_slugft2'):.0f} "
+            f"slug ft²   Mach {sm.get('trim.mach'):.3f}   qbar {sm.get('trim.qbar'):.1f} lbf/ft²",
+        ]
+    else:
+        lines.append(
+            f"  V0 {stored['V0']:.2f} ft/s   alpha_e {stored.get('alpha_e_deg'):.3f} "
+            f"deg   theta_e {stored.get('theta_e_deg'):.3f} deg   elevator "
+            f"{stored.get('elevator_e_deg'):.3f} deg   throttle "
+            f"{stored.get('throttle_e'):.4f}"
+        )
+    lines.append("")
+    lines.append("Engine lag  τ(s)/ε(s) = k_τ / (1 + s T_τ)")
+    if sm is not None:
+        lines += ["  " + ln for ln in wrap(sm.get("engine.description", ""), WRAP - 2)]
+    elif stored.get("k_tau") is not None:
+        from linval.judge.compare import describe_engine
+
+        text = describe_engine(
+            stored["k_tau"],
+            stored["T_tau"],
+            num(stored.get("engine_dt"), None),
+            num(stored.get("engine_fit_percent"), None),
+            num(stored.get("engine_step"), None),
+        )
+        lines += ["  " + ln for ln in wrap(text, WRAP - 2)]
+    lines.append("")
+    lines += verdict_lines(cond.rows)
+    if sm is not None:
+        m = sm.model
+        units = m.units
+        lines.append("Augmented model  dx/dt = A x + B u")
+        if m.condition.get("axes_coupled"):
+            lines.append("  6-DoF with the engine states: the propeller's torque couples the axes")
+        elif m.condition.get("axes_note"):
+            lines.append(f"  WARNING: {m.condition['axes_note']}")
+        lines.append("  states " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.states))
+        lines.append("  inputs " + ", ".join(f"{s} [{units.get(s, '')}]" for s in m.inputs))
+        lines.append("")
+        lines += matrix_lines("A", m.A, m.states, m.states, units)
+        lines.append("")
+        lines += matrix_lines("B", m.B, m.states, m.inputs, units)
+        if cond.model_source == REBUILT:
+            lines.append(
+                "  (rebuilt at report time by trimming and linearising this condition again: "
+                "the store predates stored models)"
+            )
+        else:
+            lines.append("  (as the run built it: the store's conditions.parquet)")
+    else:
+        lines.append(
+            "Augmented model: not rebuilt (the store keeps no matrices; run "
+            "'linval report' without --no-models to re-linearise)"
+        )
+    if cond.model_note:
+        lines += [(ln, FAIL) for ln in wrap("  " + cond.model_note, WRAP)]
+    lines.append("")
+    lines.append("Modes of the linear model")
+    lines.append(
+        f"  {'mode':<16}{'eigenvalue [1/s]':>26}{'ωn [rad/s]':>12}{'ζ':>8}"
+        f"{'period [s]':>12}{'t½ [s]':>10}"
+    )
+    if sm is not None:
+        for mo in sm.modes:
+            p = complex(mo.eigenvalues[0])
+            eig = f"{p.real:.4g} ± {abs(p.imag):.4g}j" if p.imag else f"{p.real:.4g}"
+            lines.append(
+                f"  {mo.name:<16}{eig:>26}{mo.wn:>12.4g}"
+                f"{opt(mo.zeta, 8, '.3f')}{opt(mo.period, 12, '.3g')}"
+                f"{opt(mo.t_half or mo.t_double, 10, '.3g')}"
+            )
+    else:
+        for key in sorted(k for k in stored if k.startswith("mode.") and k.endswith(".wn")):
+            nm = key[5:-3]
+            zeta = num(stored.get(f"mode.{nm}.zeta"), None)
+            p = pole(stored[key], zeta)
+            eig = f"{p.real:.4g} ± {abs(p.imag):.4g}j" if p.imag else f"±{abs(p.real):.4g}"
+            lines.append(
+                f"  {nm.replace('_', ' '):<16}{eig:>26}{stored[key]:>12.4g}"
+                f"{opt(num(stored.get(f'mode.{nm}.zeta'), None), 8, '.3f')}"
+            )
+    lines.append("")
+    lines.append("Modes estimated from JSBSim's free response (matrix pencil, after the input)")
+    if cond.estimates:
+        lines.append(
+            f"  {'case':<34}{'mode':<14}{'ωn lin':>9}{'ωn JSBSim':>11}{'ζ lin':>8}"
+            f"{'ζ JSBSim':>10}{'period':>9}  verdict"
+        )
+        for label, e in cond.estimates:
+            v = {True: "pass", False: "FAIL", None: "-"}[e.passed]
+            lines.append(
+                (
+                    f"  {cut(label, 33):<34}{e.name:<14}{e.wn_linear:>9.4f}"
+                    f"{e.wn_nonlinear:>11.4f}{e.zeta_linear:>8.3f}{e.zeta_nonlinear:>10.3f}"
+                    f"{e.period_nonlinear:>8.2f}s  {v}",
+                    FAIL if e.passed is False else "black",
+                )
+            )
+    else:
+        lines.append("  none (no free response long enough to hold a period)")
+    sweeps = [r for r in cond.rows if r.get("kind") == "sweep"]
+    if sweeps:
+        lines += [
+            "",
+            "Amplitude sweeps (validity limit per channel: where the nonlinear part "
+            "breaks the tolerance; small-amplitude slope; model error at the smallest "
+            "amplitude, integration removed)",
+        ]
+        for r in sweeps:
+            lines.append(f"  {case_label(r)}  [{r.get('status')}]")
+            for c in channels_of([r]):
+                lim = num(r.get(f"{c}.validity_limit"), None)
+                me = num(r.get(f"{c}.model_error_percent"), None)
+                flag = (
+                    "   MODEL ERROR: the linear model itself is off"
+                    if r.get(f"{c}.model_error")
+                    else ""
+                )
+                lines.append(
+                    f"    {c:<6} limit {fmt_amplitude(lim, r.get('manoeuvre.input')):>9}"
+                    f"  ({r.get(f'{c}.limit_bound')})   slope "
+                    f"{num(r.get(f'{c}.slope')):.2f}"
+                    + ("" if me is None else f"   model error {me:.2g} %")
+                    + flag
+                )
+    return lines
+
+
+def verdict_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """Each case's verdict as the run recorded it: the test, per channel the rule applied, the
+    measured and allowed figures, and the reasons in words (nothing recomputed here)."""
+    cases = [r for r in sorted(rows, key=summary_order) if r.get("kind") != "sweep"]
+    if not cases:
+        return []
+    lines: list[Line] = [
+        "Verdicts (per channel: the rule applied, measured against allowed, and why)"
+    ]
+    for r in cases:
+        status = r.get("status")
+        label = f"  {r['case_id']}  {case_label(r)}"
+        if status != "ok":
+            lines.append((f"{label}: did not complete ({status})", FAIL))
+            lines += [
+                "      " + ln for ln in wrap(str(r.get("error") or "no reason recorded"), WRAP - 6)
+            ]
+            continue
+        verdict = plain(r.get("verdict")) or {True: "pass", False: "fail"}.get(
+            plain(r.get("pass")), "not judged"
+        )
+        test = plain(r.get("test")) or plain(r.get("tolerance_name")) or ""
+        lines.append(
+            (
+                f"{label}: {verdict.upper() if verdict == 'fail' else verdict} — {test}",
+                FAIL if verdict == "fail" else PASS if verdict == "pass" else "black",
+            )
+        )
+        unjudged = []
+        for c in (*CASE_CHANNELS, "w"):
+            rule, measured, allowed, reason = (
+                plain(r.get(f"{c}.{k}")) for k in ("rule", "measured", "allowed", "reason")
+            )
+            passed = plain(r.get(f"{c}.pass"))
+            if passed is None:
+                if rule or f"{c}.peak_error" in r:
+                    unjudged.append(c)
+                continue
+            word = "pass" if passed else "FAIL"
+            text = f"{c}: {word} — {rule or 'rule not recorded'}"
+            if measured:
+                text += f"; measured {measured}"
+            if allowed:
+                text += f"; allowed {allowed}"
+            colour = FAIL if passed is False else "black"
+            lines += [
+                (("    " if i == 0 else "        ") + ln, colour)
+                for i, ln in enumerate(wrap(text, WRAP - 8))
+            ]
+            if reason:
+                lines += [
+                    (("      why: " if i == 0 else "        ") + ln, colour)
+                    for i, ln in enumerate(wrap(str(reason), WRAP - 12))
+                ]
+        if unjudged:
+            lines.append(f"    not judged by this test: {', '.join(unjudged)}")
+    lines.append("")
+    return lines
+
+
+def opt(v, width: int, spec: str) -> str:
+    return f"{'-':>{width}}" if v is None else f"{v:>{width}{spec}}"
+
+
+def cut(s: Any, n: int) -> str:
+    s = "" if s is None else str(s)
+    return s if len(s) <= n else s[: n - 1] + "…"
+
+
+def wrap(text: str, width: int) -> list[str]:
+    import textwrap
+
+    out = []
+    for para in str(text).splitlines() or [""]:
+        out += textwrap.wrap(para, width, subsequent_indent="  ") or [""]
+    return out
