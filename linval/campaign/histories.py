@@ -132,12 +132,22 @@ def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
     return sink.getvalue()
 
 
+def read_parquet(path: str | Path, columns: list[str] | None = None) -> pa.Table:
+    """A whole Parquet file (or ``columns`` of it) as a table.
+
+    Through :class:`pyarrow.parquet.ParquetFile`, not ``pq.read_table``: the dataset layer
+    that one goes through imports pandas (0.3 s of a ``linval report``, which never uses it).
+    """
+    with pq.ParquetFile(path) as f:
+        return f.read(columns=columns)
+
+
 def read_histories(path: str | Path):
     """Read a histories file back as a :class:`linval.response.Response`."""
     from linval.response import Response
 
     try:
-        table = pq.read_table(path)
+        table = read_parquet(path)
     except FileNotFoundError:
         raise DamagedStoreError(Path(path), "missing") from None
     except (OSError, pa.ArrowException) as exc:  # ArrowInvalid: truncated, not Parquet

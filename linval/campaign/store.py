@@ -50,7 +50,13 @@ from linval.campaign.durable import (
     fsync_dir,
     stage_bytes,
 )
-from linval.campaign.histories import _canonical, _jsonable, _sorted_copy, stage_histories
+from linval.campaign.histories import (
+    _canonical,
+    _jsonable,
+    _sorted_copy,
+    read_parquet,
+    stage_histories,
+)
 from linval.errors import LinvalError
 
 #: Statuses a runner can give a case (its results).
@@ -478,7 +484,7 @@ class ResultStore:
         if not self.summary_path.exists():
             return None
         try:
-            col = pq.read_table(self.summary_path, columns=["case_id"]).column("case_id")
+            col = read_parquet(self.summary_path, ["case_id"]).column("case_id")
         except Exception:  # ArrowInvalid, OSError, KeyError: damaged
             return None
         return [str(x) for x in col.to_pylist()]
@@ -782,7 +788,7 @@ class ResultStore:
 
     def read_summary_table(self) -> pa.Table:
         """The summary as a :class:`pyarrow.Table` (without importing pandas)."""
-        return pq.read_table(self.summary_path)
+        return read_parquet(self.summary_path)
 
     def read_conditions(self) -> dict[str, dict[str, Any]] | None:
         """conditions.parquet's rows by condition key (plain Python values), or ``None`` when
@@ -796,7 +802,7 @@ class ResultStore:
         if not self.conditions_path.exists():
             return None
         try:
-            rows = pq.read_table(self.conditions_path).to_pylist()
+            rows = read_parquet(self.conditions_path).to_pylist()
         except Exception as exc:  # ArrowInvalid, OSError
             raise DamagedStoreError(
                 self.conditions_path, f"not a readable Parquet file ({_short(exc)})"

@@ -113,9 +113,10 @@ def limit_entries(conditions: Sequence[ConditionGroup]) -> list[LimitEntry]:
                         cands.append((lim, bound, c))
             best: tuple[float | None, str, str | None] = (None, "none", None)
             if cands:
-                # "below the smallest" beats any measured limit; then the smallest value (the
-                # first channel of a tie, in the report's channel order)
-                best = min(cands, key=lambda t: (t[1] != "below", t[0] or 0.0))
+                # "below the smallest" beats any measured limit; then the smallest value, a
+                # channel that fails above it before one that held everything (the first
+                # channel of a tie, in the report's channel order)
+                best = min(cands, key=lambda t: (t[1] != "below", t[0] or 0.0, t[1] == "above"))
                 if best[1] == "above":  # every channel held: no channel sets the limit
                     best = (best[0], "above", None)
             note = ""

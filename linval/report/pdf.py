@@ -313,7 +313,7 @@ def _frequency_pages(pages: Pages, cond: ConditionGroup, store, records) -> None
             results.append((r, None))
             continue
         h = read_histories(store.root / r["histories"])
-        model = cond.model.model if cond.model is not None else None
+        model = cond.model.linear_model() if cond.model is not None else None
         dt = case.get("dt") or (cond.model.dt if cond.model is not None else None) or DEFAULT_DT
         results.append((r, result_from_histories(h, case, model=model, dt=dt)))
     head = (

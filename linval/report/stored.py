@@ -48,45 +48,70 @@ class StoredMode:
 class StoredModel:
     """A condition's linear model as a run stored it: one row of ``conditions.parquet``.
 
-    ``row`` holds the columns (:data:`linval.campaign.store.CONDITION_SCHEMA`); ``model`` is
-    the augmented :class:`~linval.linear.model.LinearModel` built from its matrices, names
-    and units; ``modes`` its modes.
+    ``row`` holds the columns (:data:`linval.campaign.store.CONDITION_SCHEMA`); ``A``, ``B``,
+    ``C``, ``D``, the names, ``units`` and ``condition`` (``axes_coupled``, ``axes_note``)
+    are the augmented model's, ``modes`` its modes; :meth:`linear_model` builds the
+    :class:`~linval.linear.model.LinearModel` (for a frequency response).
     """
 
     row: Mapping[str, Any]
-    model: Any
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    units: Mapping[str, str]
+    condition: Mapping[str, Any]
     modes: tuple[StoredMode, ...]
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return tuple(self.row["states"])
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        return tuple(self.row["inputs"])
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return tuple(self.row["outputs"])
+
+    @property
+    def dt(self) -> float | None:
+        return self.row.get("dt")
 
     def get(self, name: str, default: float = math.nan) -> Any:
         """A column (``trim.V0``, ``engine.description``, ...); ``default`` for a null."""
         v = self.row.get(name)
         return default if v is None else v
 
-    @property
-    def dt(self) -> float | None:
-        return self.row.get("dt")
+    def linear_model(self):
+        """The model as a :class:`~linval.linear.model.LinearModel` (imports SciPy)."""
+        from linval.linear.model import LinearModel
+
+        return LinearModel.from_matrices(
+            self.A,
+            self.B,
+            self.C,
+            self.D,
+            states=self.states,
+            inputs=self.inputs,
+            outputs=self.outputs,
+            units=self.units,
+            name=self.row.get("model_name") or "",
+            condition=self.condition,
+        )
 
 
 def stored_model(row: Mapping[str, Any]) -> StoredModel:
     """A :class:`StoredModel` from a ``conditions.parquet`` row (plain Python values)."""
-    from linval.linear.model import LinearModel
+    nx, nu, ny = len(row["states"]), len(row["inputs"]), len(row["outputs"])
 
-    units = json.loads(row["units"]) if row.get("units") else {}
-    condition = {"axes_coupled": bool(row.get("axes_coupled"))}
+    def matrix(name: str, shape: tuple[int, int]) -> np.ndarray:
+        return np.array(row[name] or [], dtype=float).reshape(shape)
+
+    condition: dict[str, Any] = {"axes_coupled": bool(row.get("axes_coupled"))}
     if row.get("axes_note"):
         condition["axes_note"] = row["axes_note"]
-    model = LinearModel.from_matrices(
-        np.array(row["A"], dtype=float).reshape(len(row["states"]), len(row["states"])),
-        np.array(row["B"], dtype=float).reshape(len(row["states"]), len(row["inputs"])),
-        np.array(row["C"], dtype=float).reshape(len(row["outputs"]), len(row["states"])),
-        np.array(row["D"], dtype=float).reshape(len(row["outputs"]), len(row["inputs"])),
-        states=row["states"],
-        inputs=row["inputs"],
-        outputs=row["outputs"],
-        units=units,
-        name=row.get("model_name") or "",
-        condition=condition,
-    )
     modes = tuple(
         StoredMode(
             m["name"],
@@ -102,7 +127,16 @@ def stored_model(row: Mapping[str, Any]) -> StoredModel:
         )
         for m in row.get("modes") or ()
     )
-    return StoredModel(dict(row), model, modes)
+    return StoredModel(
+        dict(row),
+        matrix("A", (nx, nx)),
+        matrix("B", (nx, nu)),
+        matrix("C", (ny, nx)),
+        matrix("D", (ny, nu)),
+        json.loads(row["units"]) if row.get("units") else {},
+        condition,
+        modes,
+    )
 
 
 @dataclass

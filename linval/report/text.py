@@ -302,7 +302,7 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
     lines.append("")
     lines += verdict_lines(cond.rows)
     if sm is not None:
-        m = sm.model
+        m = sm
         units = m.units
         lines.append("Augmented model  dx/dt = A x + B u")
         if m.condition.get("axes_coupled"):
