@@ -142,6 +142,21 @@ def read_parquet(path: str | Path, columns: list[str] | None = None) -> pa.Table
         return f.read(columns=columns)
 
 
+def _column_numpy(column: pa.ChunkedArray) -> np.ndarray:
+    """A float64 column without nulls as a read-only NumPy view of its buffers (what
+    ``to_numpy()`` returns for it, without importing pandas, as pyarrow's ``to_numpy`` does:
+    0.2 s of a ``linval report``); any other column through ``to_numpy()``."""
+    if column.type != pa.float64() or column.null_count:
+        return column.to_numpy()
+    parts = [
+        np.frombuffer(c.buffers()[1], dtype=np.float64, count=len(c), offset=8 * c.offset)
+        for c in column.chunks
+    ]
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate(parts) if parts else np.empty(0)
+
+
 def read_histories(path: str | Path):
     """Read a histories file back as a :class:`linval.response.Response`."""
     from linval.response import Response
@@ -158,8 +173,8 @@ def read_histories(path: str | Path):
     units = [(table.schema.field(n).metadata or {}).get(b"unit", b"").decode() for n in names]
     meta = table.schema.metadata or {}
     return Response(
-        table.column("time").to_numpy(),
-        np.array([table.column(n).to_numpy() for n in names]).reshape(len(names), -1),
+        _column_numpy(table.column("time")),
+        np.array([_column_numpy(table.column(n)) for n in names]).reshape(len(names), -1),
         tuple(names),
         tuple(units),
         meta.get(b"linval.source", b"").decode(),
