@@ -16,6 +16,8 @@ from numpy.testing import assert_array_equal
 
 import linval
 from linval.campaign import ResultStore, read_histories
+from linval.campaign import histories as hist_mod
+from linval.campaign import manifest as manifest_mod
 from linval.campaign import store as store_mod
 from linval.campaign.spec import campaign_from_mapping
 from linval.errors import LinvalError
@@ -33,7 +35,7 @@ def test_histories_round_trip_keeps_values_units_and_meta(tmp_path):
         {"aircraft": "A4", "dt": np.float64(0.25)},
     )
     path = tmp_path / "h.parquet"
-    store_mod.write_histories(path, store_mod.histories_payload(r))
+    hist_mod.write_histories(path, hist_mod.histories_payload(r))
     back = read_histories(path)
     assert_array_equal(back.time, r.time)
     assert_array_equal(back.values, r.values)  # float64 all the way: bit-exact
@@ -55,7 +57,7 @@ def test_histories_columns_are_required_and_nan_stays_a_value(tmp_path):
     vals = np.vstack([[0.0, np.nan, 1.0, -np.inf, 2.0], t])
     r = Response(t, vals, ("nonlinear.q", "input.eta"), ("rad/s", "rad"), "jsbsim", {})
     path = tmp_path / "h.parquet"
-    store_mod.write_histories(path, store_mod.histories_payload(r))
+    hist_mod.write_histories(path, hist_mod.histories_payload(r))
     pf = pq.ParquetFile(path)
     assert [f.nullable for f in pf.schema_arrow] == [False, False, False]
     assert [pf.schema.column(i).max_definition_level for i in range(3)] == [0, 0, 0]
@@ -139,7 +141,7 @@ def test_directory_hash_sees_content_and_names(tmp_path):
     (d / "Engines").mkdir(parents=True)
     (d / "plane.xml").write_text("<fdm_config/>")
     (d / "Engines" / "e.xml").write_text("<engine/>")
-    h1 = store_mod.hash_directory(d)
+    h1 = manifest_mod.hash_directory(d)
     # independent reference: the same recipe written out by hand
     ref = hashlib.sha256()
     for rel in ("Engines/e.xml", "plane.xml"):
@@ -147,10 +149,10 @@ def test_directory_hash_sees_content_and_names(tmp_path):
         ref.update(hashlib.sha256((d / rel).read_bytes()).digest())
     assert h1 == {"sha256": ref.hexdigest(), "files": 2}
     (d / "plane.xml").write_text("<fdm_config />")
-    h2 = store_mod.hash_directory(d)["sha256"]
+    h2 = manifest_mod.hash_directory(d)["sha256"]
     assert h2 != h1["sha256"]
     shutil.move(d / "Engines" / "e.xml", d / "Engines" / "f.xml")  # same bytes, new name
-    assert store_mod.hash_directory(d)["sha256"] != h2
+    assert manifest_mod.hash_directory(d)["sha256"] != h2
 
 
 def _campaign():
@@ -172,7 +174,7 @@ def _campaign():
 
 
 def test_manifest_records_versions_and_aircraft_hashes():
-    man = store_mod.build_manifest(_campaign())
+    man = manifest_mod.build_manifest(_campaign())
     assert man["linval"] == linval.__version__
     assert man["jsbsim"] == metadata.version("jsbsim")
     assert set(man["aircraft"]) == {"A4", "c172p"}
@@ -183,12 +185,12 @@ def test_manifest_records_versions_and_aircraft_hashes():
 
 
 def test_manifest_conflicts_name_what_changed():
-    old = store_mod.build_manifest(_campaign())
+    old = manifest_mod.build_manifest(_campaign())
     new = json.loads(json.dumps(old))
-    assert store_mod.manifest_conflicts(old, new) == []
+    assert manifest_mod.manifest_conflicts(old, new) == []
     new["aircraft"]["A4"]["sha256"] = "0" * 64
     new["jsbsim"] = "9.9.9"
-    found = store_mod.manifest_conflicts(old, new)
+    found = manifest_mod.manifest_conflicts(old, new)
     assert any("jsbsim" in f for f in found) and any("aircraft A4" in f for f in found)
 
 
@@ -260,7 +262,7 @@ def _record(cid, payload=None):
 
 def _payload():
     t = np.linspace(0.0, 1.0, 5)
-    return store_mod.histories_payload(
+    return hist_mod.histories_payload(
         Response(t, np.vstack([t, t * t]), ("a", "b"), ("rad", "rad"), "case")
     )
 

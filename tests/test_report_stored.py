@@ -343,3 +343,22 @@ def test_an_old_store_is_recomputed_and_says_so_once(real_store, tmp_path):
     bare = write_report(old.root, tmp_path / "bare.pdf", models=False, worst=1, date=date)
     assert bare.notes == ()
     assert "not rebuilt (the store keeps no matrices" in "\n".join(_text(bare.pdf))
+
+
+@pytest.mark.jsbsim
+def test_a_damaged_conditions_file_is_named_and_the_records_stand_in(real_store, tmp_path):
+    import shutil
+
+    from linval.report.pdf import write_report
+
+    _tmp, out = real_store
+    shutil.copytree(out, tmp_path / "s")
+    store = ResultStore(tmp_path / "s")
+    data = store.conditions_path.read_bytes()
+    store.conditions_path.write_bytes(data[: len(data) // 2])
+    assert [d.path for d in store.check_files()] == [store.conditions_path]
+    rep = write_report(store.root, tmp_path / "r.pdf", worst=0, date="2026-01-02")
+    assert len(rep.notes) == 1 and "conditions.parquet" in rep.notes[0], rep.notes
+    assert "as the run built it" in "\n".join(_text(rep.pdf))  # from the records' models
+    store.clear()
+    assert not store.conditions_path.exists()
