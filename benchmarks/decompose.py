@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/decompose.py                 # A4, c172p elevator doublets
     .venv/bin/python benchmarks/decompose.py --quick         # smoke run (CI)
 
-Both rows start from a fresh :class:`~linval.validation.validator.Validator` with the aircraft's flight
-session already loaded (untimed), as a campaign worker has it: each timed run pays the trim,
+Both rows start from a fresh :class:`~linval.validation.validator.Validator` with the aircraft's
+flight session already loaded (untimed), as a campaign worker has it: each timed run pays the trim,
 linearisation and engine fit, the unforced baseline and the forced flight; the decomposition
 also pays four more flights at dt and, at dt/2, a session, a trim, a baseline and a flight.
 """

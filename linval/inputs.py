@@ -2,7 +2,8 @@
 
 ``linval validate`` and ``linval sweep``, campaign files (``linval run``), pytest check files
 and :func:`linval.testing.assert_linear_holds`, and the Python API
-(:func:`linval.validation.validator.manoeuvre_from_spec`, :meth:`linval.validation.validator.Validator.validate`,
+(:func:`linval.validation.validator.manoeuvre_from_spec`,
+:meth:`linval.validation.validator.Validator.validate`,
 :meth:`~linval.validation.validator.Validator.sweep`) all turn what the user wrote into a
 :class:`~linval.manoeuvres.Manoeuvre` here, or raise :class:`~linval.errors.InputError` (a
 :class:`~linval.errors.ConfigError`: exit status 2 on the command line, one line naming the

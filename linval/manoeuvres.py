@@ -343,7 +343,7 @@ def parse_amplitude(text: str | float, input_name: str) -> float:
     return amplitude(text, input_name, unit_required=False)
 
 
-# -- frequency-rich inputs (frequency-domain validation, :mod:`linval.validation.frequency`) -------------
+# -- frequency-rich inputs (frequency-domain validation, :mod:`linval.validation.frequency`) ---
 def _fade(tau: np.ndarray, duration: float, fade: float) -> np.ndarray:
     """Raised-cosine fade-in over ``[0, fade]`` and fade-out over ``[duration - fade,
     duration]``; zero outside ``[0, duration]``."""

@@ -42,7 +42,8 @@ def odd_errors(
     ----------
     condition : FlightCondition
     spec : dict
-        A manoeuvre spec for :func:`linval.validation.validator.manoeuvre_from_spec` (amplitude > 0).
+        A manoeuvre spec for :func:`linval.validation.validator.manoeuvre_from_spec`
+        (amplitude > 0).
     dt : float, optional
         Base time step [s] (default linval's).
     """

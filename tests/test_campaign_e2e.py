@@ -1,4 +1,5 @@
-"""A campaign with the real runner (linval.campaign.cases:run_case): JSBSim through the whole store."""
+"""A campaign with the real runner (linval.campaign.cases:run_case): JSBSim through the whole
+store."""
 
 from __future__ import annotations
 

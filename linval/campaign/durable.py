@@ -45,11 +45,11 @@ def _finish_tmp(tmp: str | Path) -> None:
 #: one, since every file is fsynced before its rename).
 DIR_SYNC_INTERVAL_S = 1.0
 _dir_synced: dict[str, float] = {}
-#: Least time between two commits of a run's finished cases [s] (:class:`~linval.campaign.store.Committer`): the
-#: cases that finish meanwhile share one sync, and the run's loop hands a case over without
-#: waking the committer's thread each time (on 2 busy cores, a sync and a wake-up per case were
-#: a quarter of the parent's CPU). A run killed outright loses at most this much of its last
-#: results, which ``--resume`` runs again.
+#: Least time between two commits of a run's finished cases [s]
+#: (:class:`~linval.campaign.store.Committer`): the cases that finish meanwhile share one sync,
+#: and the run's loop hands a case over without waking the committer's thread each time (on 2
+#: busy cores, a sync and a wake-up per case were a quarter of the parent's CPU). A run killed
+#: outright loses at most this much of its last results, which ``--resume`` runs again.
 COMMIT_INTERVAL_S = 0.2
 
 

@@ -103,8 +103,8 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
 
     A campaign worker stages its histories so that the case's own time is not spent waiting
     for the disk; the run's parent makes them durable and moves them into place before the
-    case's record (:class:`~linval.campaign.store.Committer`). A temporary file left by a killed worker or run is
-    removed by :meth:`ResultStore.prepare`.
+    case's record (:class:`~linval.campaign.store.Committer`). A temporary file left by a
+    killed worker or run is removed by :meth:`ResultStore.prepare`.
     """
     # Every column is float64 time-history data: dictionary encoding never pays (pyarrow
     # tries it, then falls back, and the file is bigger and 2.5x slower to write), while

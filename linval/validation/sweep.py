@@ -288,8 +288,8 @@ def sweep(
       instead of 36.
 
     With ``refined`` (``refined(a)``: the flight at ``a`` with half the time step, recorded
-    on the same grid), the error is decomposed (:mod:`linval.validation.decompose`) from the smallest
-    magnitude flown at both signs and ``+a`` at dt/2: each channel's model error
+    on the same grid), the error is decomposed (:mod:`linval.validation.decompose`) from the
+    smallest magnitude flown at both signs and ``+a`` at dt/2: each channel's model error
     at the smallest amplitude is flagged above ``model_threshold`` of its linear peak, and the
     validity limits judge the nonlinear part alone — the limit of small-perturbation theory,
     whatever the model or the integrator add.

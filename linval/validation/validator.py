@@ -661,9 +661,9 @@ class Validator:
         """Amplitude sweep of one input shape: errors, validity limits, small-amplitude slope.
 
         With ``decompose`` (default) the error is split at the two smallest amplitudes
-        (:func:`linval.validation.sweep.sweep`): model errors are flagged and the validity limits judge
-        the nonlinear part alone. ``result.meta["flights"]`` counts the JSBSim flights flown
-        (baselines included).
+        (:func:`linval.validation.sweep.sweep`): model errors are flagged and the validity
+        limits judge the nonlinear part alone. ``result.meta["flights"]`` counts the JSBSim
+        flights flown (baselines included).
         """
         from linval.inputs import sweep_amplitudes
         from linval.validation.sweep import sweep

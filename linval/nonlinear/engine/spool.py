@@ -101,9 +101,9 @@ def identify_spool(
     """Rate limits and the amplitude-dependent lag T_τ(a) of a turbine (airframe frozen).
 
     ``steps=()`` measures the rate limits only (two steps of :data:`SPOOL_RATE_DURATION`,
-    a few ms in place, against ~0.5 s with the curve): what :class:`linval.validation.validator.Validator`
-    does per condition. ``in_place`` flies the steps in ``session`` (see
-    :func:`identify_engine`), else in a scratch session.
+    a few ms in place, against ~0.5 s with the curve): what
+    :class:`linval.validation.validator.Validator` does per condition. ``in_place`` flies the
+    steps in ``session`` (see :func:`identify_engine`), else in a scratch session.
     """
     work = session if in_place else scratch_session(session, op)
     th0 = [float(v) for v in op.controls["throttle"]]

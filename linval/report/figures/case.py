@@ -1,12 +1,13 @@
 """Figures: one case's time histories, a condition's error-versus-amplitude and pole map, and
 the campaign's validity limits.
 
-Every figure function takes plain results (a :class:`~linval.validation.validator.ValidationResult`, a
-:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store), returns a
-:class:`matplotlib.figure.Figure` and, given ``path``, also writes it as PNG. Figures are drawn
-on the Agg canvas without pyplot and inside :func:`linval.report.style.style`, so nothing global
-changes and the same results give the same pixels. Angles are shown in degrees, throttle in
-percent; every axis has its unit.
+Every figure function takes plain results (a
+:class:`~linval.validation.validator.ValidationResult`, a
+:class:`~linval.validation.sweep.SweepResult`, or the views below built from a results store),
+returns a :class:`matplotlib.figure.Figure` and, given ``path``, also writes it as PNG. Figures
+are drawn on the Agg canvas without pyplot and inside :func:`linval.report.style.style`, so
+nothing global changes and the same results give the same pixels. Angles are shown in degrees,
+throttle in percent; every axis has its unit.
 """
 
 from __future__ import annotations
@@ -307,8 +308,8 @@ def case_figure(result, path: str | Path | None = None) -> Figure:
     Parameters
     ----------
     result : ValidationResult or CaseView
-        A case from :meth:`linval.validation.validator.Validator.validate`, or a view of a stored case
-        (:func:`case_view_from_store`).
+        A case from :meth:`linval.validation.validator.Validator.validate`, or a view of a
+        stored case (:func:`case_view_from_store`).
     path : str or Path, optional
         Also write the figure here (PNG).
 
