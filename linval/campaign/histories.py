@@ -142,12 +142,37 @@ def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
     return sink.getvalue()
 
 
+def read_parquet(path: str | Path, columns: list[str] | None = None) -> pa.Table:
+    """A whole Parquet file (or ``columns`` of it) as a table.
+
+    Through :class:`pyarrow.parquet.ParquetFile`, not ``pq.read_table``: the dataset layer
+    that one goes through imports pandas (0.3 s of a ``linval report``, which never uses it).
+    """
+    with pq.ParquetFile(path) as f:
+        return f.read(columns=columns)
+
+
+def _column_numpy(column: pa.ChunkedArray) -> np.ndarray:
+    """A float64 column without nulls as a read-only NumPy view of its buffers (what
+    ``to_numpy()`` returns for it, without importing pandas, as pyarrow's ``to_numpy`` does:
+    0.2 s of a ``linval report``); any other column through ``to_numpy()``."""
+    if column.type != pa.float64() or column.null_count:
+        return column.to_numpy()
+    parts = [
+        np.frombuffer(c.buffers()[1], dtype=np.float64, count=len(c), offset=8 * c.offset)
+        for c in column.chunks
+    ]
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate(parts) if parts else np.empty(0)
+
+
 def read_histories(path: str | Path):
     """Read a histories file back as a :class:`linval.response.Response`."""
     from linval.response import Response
 
     try:
-        table = pq.read_table(path)
+        table = read_parquet(path)
     except FileNotFoundError:
         raise DamagedStoreError(Path(path), "missing") from None
     except (OSError, pa.ArrowException) as exc:  # ArrowInvalid: truncated, not Parquet
@@ -158,8 +183,8 @@ def read_histories(path: str | Path):
     units = [(table.schema.field(n).metadata or {}).get(b"unit", b"").decode() for n in names]
     meta = table.schema.metadata or {}
     return Response(
-        table.column("time").to_numpy(),
-        np.array([table.column(n).to_numpy() for n in names]).reshape(len(names), -1),
+        _column_numpy(table.column("time")),
+        np.array([_column_numpy(table.column(n)) for n in names]).reshape(len(names), -1),
         tuple(names),
         tuple(units),
         meta.get(b"linval.source", b"").decode(),

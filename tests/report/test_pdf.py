@@ -296,17 +296,20 @@ def test_every_png_is_not_blank(report):
 
 
 @pytest.mark.slow
-def test_interpolated_limit_matches_the_quadratic_error_law(report):
-    from linval.report.pdf import _group, limit_entries
+def test_limit_is_the_largest_amplitude_flown_below_the_quadratic_error_law(report):
+    from linval.report.pdf import limit_entries
+    from linval.report.stored import group_conditions
 
     store, *_ = report
     _s, rows, records, _m = load_store(store.root)
-    entries = {e.condition: e for e in limit_entries(_group(rows, records))}
+    entries = {e.condition: e for e in limit_entries(group_conditions(rows, records))}
     # q's error is Q2 a² (up to the free-response shape's peak, which is 1 by construction),
-    # and q is the first channel to fail: its part60 limit is sqrt(2 deg/s / Q2).
+    # and q is the first channel to fail: its part60 limit is sqrt(2 deg/s / Q2), 1.38°,
+    # between the 1° flown (the limit, read off the amplitudes) and the 2° that fails.
     e = entries["a4_mid"]
     assert e.channel == "q" and e.bound == "within"
-    assert_allclose(e.limit, q_limit(), rtol=0.01)
+    assert_allclose(e.limit, 1.0 * DEG, rtol=1e-12)
+    assert 1.0 * DEG < q_limit() < 2.0 * DEG
     assert entries["a4_edge"].limit is None
 
 
@@ -335,7 +338,8 @@ def test_report_of_a_store_that_is_not_one_says_what_to_give(tmp_path):
 def test_sweep_cases_report_their_stored_limits(tmp_path):
     """A ``kind = "sweep"`` record carries bisected limits, not histories: the summary, the
     condition page and the limit chart use them as stored."""
-    from linval.report.pdf import _group, limit_entries
+    from linval.report.pdf import limit_entries
+    from linval.report.stored import group_conditions
 
     store, ids = synthetic_store(
         tmp_path / "s",
@@ -383,7 +387,9 @@ def test_sweep_cases_report_their_stored_limits(tmp_path):
     assert "limit 1.23°" in text  # the summary row of the sweep
     assert "slope 1.97" in text  # the condition page lists each channel's limit and slope
     _s, rows, records, _m = load_store(store.root)
-    sweep = [e for e in limit_entries(_group(rows, records)) if e.manoeuvre == "doublet_sweep"]
+    sweep = [
+        e for e in limit_entries(group_conditions(rows, records)) if e.manoeuvre == "doublet_sweep"
+    ]
     assert len(sweep) == 1 and sweep[0].channel == "q"
     assert_allclose(sweep[0].limit, lim, rtol=1e-12)
 
@@ -426,7 +432,7 @@ def test_report_on_a_damaged_store_names_the_files_and_does_not_traceback(refere
 # -- the report's failed-cases page ---------------------------------------------------------------
 def test_failed_cases_page_says_why_never_a_red_ok():
     """Before: a case failing only its tau tolerance was headed '[ok]' in red, no reason."""
-    from linval.report.pdf import _failure_lines
+    from linval.report.pages import failure_lines as _failure_lines
 
     base = {
         "kind": "validate",
@@ -498,7 +504,7 @@ def test_report_command_on_a_damaged_store_is_not_a_traceback(reference, tmp_pat
 
 
 def test_pdf_condition_page_prints_the_recorded_verdict():
-    from linval.report.pdf import _verdict_lines
+    from linval.report.pages import verdict_lines as _verdict_lines
 
     nan = float("nan")
     row = {

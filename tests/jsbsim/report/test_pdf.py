@@ -78,7 +78,7 @@ A4 = {
 @pytest.mark.slow
 def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys):
     """Two real A4 cases and one that cannot trim, through the campaign's worker and store;
-    ``linval report`` then rebuilds the model and finds it equal to the stored run."""
+    ``linval report`` then shows the model the run stored."""
     from linval.campaign.worker import execute_case
     from linval.cli import main
 
@@ -127,6 +127,6 @@ def test_report_command_on_a_real_store_rebuilds_the_same_model(tmp_path, capsys
     assert "bad000000000000" in pages[2]  # listed with its reason, not dropped
     assert "rebuilt model differs" not in text  # bit-identical trim → same k_τ, T_τ, modes
     assert "Augmented model" in text and "epsilon" in text
-    assert "no_such_aircraft nowhere: model not rebuilt" in out
+    assert "as the run built it" in text and "recomputed" not in out  # stored, not re-trimmed
     for p in png_dir.iterdir():
         assert_not_blank(p)
