@@ -53,17 +53,17 @@ def one_case(tmp: Path) -> tuple[dict, dict]:
     from linval.campaign.worker import execute_case
 
     held: dict = {}
-    real = store._histories_file_bytes
+    real = store.histories_file_bytes
 
     def keep(payload):
         held["payload"] = payload
         return real(payload)
 
-    store._histories_file_bytes = keep
+    store.histories_file_bytes = keep
     try:
         rec = execute_case("0" * 16, CASE, "linval.campaign.cases:run_case", str(tmp))
     finally:
-        store._histories_file_bytes = real
+        store.histories_file_bytes = real
     assert rec["status"] == "ok", rec.get("error")
     return held["payload"], rec
 
@@ -83,7 +83,8 @@ def main(argv=None) -> int:
     import pyarrow.parquet as pq
 
     from linval.campaign import durable, histories
-    from linval.campaign.store import ResultStore, rows_to_table, summary_row
+    from linval.campaign.store import ResultStore
+    from linval.campaign.summary import rows_to_table, summary_row
 
     with tempfile.TemporaryDirectory(prefix="linval-store-") as d:
         tmp = Path(d)
@@ -113,7 +114,7 @@ def main(argv=None) -> int:
 
             return write
 
-        data = histories._histories_file_bytes(payload)
+        data = histories.histories_file_bytes(payload)
         variants = {name: writer(opts, name) for name, opts in encodings.items()}
         # before session 8 the columns were nullable: a definition level per value, and every
         # page copied once more
@@ -131,7 +132,7 @@ def main(argv=None) -> int:
 
         variants[NULLABLE] = nullable_write
         variants["the file as linval writes it (table, bytes)"] = lambda: (
-            histories._histories_file_bytes(payload)
+            histories.histories_file_bytes(payload)
         )
         variants["its SHA-256"] = lambda: hashlib.sha256(data).hexdigest()
         hist = interleaved(variants, args.repeats)

@@ -34,11 +34,11 @@ with contextlib.suppress(Exception):
     import numpy as _np
 
     from linval._blas import single_thread
-    from linval.campaign.histories import _histories_file_bytes
+    from linval.campaign.histories import histories_file_bytes
 
     with single_thread():
         pass
-    _histories_file_bytes(
+    histories_file_bytes(
         {
             "time": _np.zeros(2),
             "values": _np.zeros((1, 2)),

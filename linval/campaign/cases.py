@@ -28,20 +28,21 @@ from typing import Any
 import numpy as np
 
 from linval.errors import LinvalError
-from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
+from linval.inputs import DEFAULT_START
 from linval.manoeuvres import (
     canonical_input,
 )
 from linval.response import Response
 from linval.validation.frequency import (
-    _frequency_histories,
     amplitude_study,
     band_width_decades,
+    frequency_histories,
     run_frequency,
     sweep_amplitudes,
 )
+from linval.validation.result import ValidationResult
 from linval.validation.sweep import default_amplitudes
-from linval.validation.validator import ValidationResult, Validator, manoeuvre_from_spec
+from linval.validation.validator import Validator, manoeuvre_from_spec
 from linval.values import finite_or_none
 
 
@@ -371,7 +372,7 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any], cache: dic
     costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
     d["worst_cost"] = max(costs) if costs else None
     d.update(validator.prepare(condition).summary())
-    hist = _frequency_histories(res, inp)
+    hist = frequency_histories(res, inp)
     stored = condition_text({} if cache is None else cache, validator, condition, {inp})
     if res.event:
         ev = res.event

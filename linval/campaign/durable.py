@@ -28,7 +28,7 @@ import pyarrow.parquet as pq
 
 from linval.errors import LinvalError
 
-_TMP_SUFFIX = ".tmp"
+TMP_SUFFIX = ".tmp"
 
 
 # -- atomic writes ---------------------------------------------------------------------------
@@ -91,7 +91,7 @@ def fsync_dir(path: Path, throttle: bool = False) -> None:
 
 def _replace(tmp: str, path: Path, synced: bool = False) -> None:
     """Move a temporary file into place, its bytes on the disk first (``synced``: they are
-    already, by :func:`_syncfs`; only its mode is set)."""
+    already, by :func:`syncfs`; only its mode is set)."""
     if synced:
         os.chmod(tmp, 0o666 & ~umask())
     else:
@@ -100,7 +100,7 @@ def _replace(tmp: str, path: Path, synced: bool = False) -> None:
     fsync_dir(path.parent, throttle=path.parent.name in ("cases", "histories"))
 
 
-def _syncfs(path: Path) -> bool:
+def syncfs(path: Path) -> bool:
     """Push every written byte of the file system holding ``path`` to the disk with one
     ``syncfs`` call (Linux); False where there is none (each file is then fsynced)."""
     global _SYNCFS
@@ -128,7 +128,7 @@ def stage_bytes(path: Path, data: bytes) -> str:
     """Write ``data`` to a temporary file beside ``path`` (not fsynced, not renamed); its
     path. :func:`commit` (or :class:`~linval.campaign.store.Committer`) moves it into place."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TMP_SUFFIX, dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -141,7 +141,7 @@ def stage_bytes(path: Path, data: bytes) -> str:
 
 def commit(staged: Iterable[tuple[str | Path, Path]], synced: bool = False) -> None:
     """Make staged files durable and move them into place, in order: each temporary file is
-    fsynced (unless ``synced``: :func:`_syncfs` has put them on the disk), then renamed over
+    fsynced (unless ``synced``: :func:`syncfs` has put them on the disk), then renamed over
     its final path (see :func:`fsync_dir` for the directory). A failure removes the
     temporaries not yet moved and raises."""
     staged, done = list(staged), 0
@@ -165,7 +165,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def atomic_write_batches(path: Path, schema: pa.Schema, tables: Iterable[pa.Table]) -> None:
     """Write a Parquet file one row group per table, atomically."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TMP_SUFFIX, dir=path.parent)
     os.close(fd)
     try:
         # dictionaries for the text columns (names, statuses: a few values many times) but
@@ -227,19 +227,19 @@ class DamagedStoreError(LinvalError):
         super().__init__(f"damaged file {path}: {reason}")
 
 
-def _short(exc: BaseException) -> str:
+def short_name(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return (text[0] if text else type(exc).__name__)[:120]
 
 
-def _lock_pid(text: str) -> int | None:
+def lock_pid(text: str) -> int | None:
     parts = text.split()
     if len(parts) >= 2 and parts[0] == "pid" and parts[1].isdigit():
         return int(parts[1])
     return None
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:

@@ -25,8 +25,8 @@ import pyarrow.parquet as pq
 
 from linval.campaign.durable import (
     DamagedStoreError,
-    _short,
     commit,
+    short_name,
     stage_bytes,
 )
 
@@ -43,7 +43,7 @@ def histories_payload(response: Any) -> dict[str, Any]:
         "names": list(response.names),
         "units": list(response.units),
         "source": str(getattr(response, "source", "")),
-        "meta": _jsonable(dict(getattr(response, "meta", {}) or {})),
+        "meta": jsonable(dict(getattr(response, "meta", {}) or {})),
     }
 
 
@@ -124,11 +124,11 @@ def stage_histories(path: Path, payload: Mapping[str, Any]) -> tuple[str, str]:
     # 5.2 ms and 364 kB). Column statistics (min/max per page, for filtered reads) are not
     # written: a histories file is read whole (0.11 ms less). The bytes are hashed in memory,
     # not read back from the file.
-    data = _histories_file_bytes(payload)
+    data = histories_file_bytes(payload)
     return stage_bytes(path, data), hashlib.sha256(data).hexdigest()
 
 
-def _histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
+def histories_file_bytes(payload: Mapping[str, Any]) -> pa.Buffer:
     """The bytes of a histories file (see :func:`stage_histories` for its encoding)."""
     sink = pa.BufferOutputStream()
     pq.write_table(
@@ -177,7 +177,7 @@ def read_histories(path: str | Path):
         raise DamagedStoreError(Path(path), "missing") from None
     except (OSError, pa.ArrowException) as exc:  # ArrowInvalid: truncated, not Parquet
         raise DamagedStoreError(
-            Path(path), f"not a readable Parquet file ({_short(exc)})"
+            Path(path), f"not a readable Parquet file ({short_name(exc)})"
         ) from None
     names = [f.name for f in table.schema if f.name != "time"]
     units = [(table.schema.field(n).metadata or {}).get(b"unit", b"").decode() for n in names]
@@ -192,34 +192,34 @@ def read_histories(path: str | Path):
     )
 
 
-_PLAIN = frozenset((str, float, int, bool, type(None)))
+PLAIN = frozenset((str, float, int, bool, type(None)))
 
 
-def _sorted_copy(v: Any) -> Any:
-    """A copy of plain JSON data (:func:`_jsonable`'s) with every mapping's keys sorted, as
-    ``json.loads(_canonical(v))`` returns it."""
+def sorted_copy(v: Any) -> Any:
+    """A copy of plain JSON data (:func:`jsonable`'s) with every mapping's keys sorted, as
+    ``json.loads(canonical(v))`` returns it."""
     if type(v) is dict:
-        return {k: _sorted_copy(v[k]) for k in sorted(v)}
+        return {k: sorted_copy(v[k]) for k in sorted(v)}
     if type(v) is list:
-        return [_sorted_copy(x) for x in v]
+        return [sorted_copy(x) for x in v]
     return v
 
 
-def _jsonable(v: Any) -> Any:
+def jsonable(v: Any) -> Any:
     """Plain JSON types: numpy scalars → Python, tuples → lists, unknown → str."""
-    if type(v) in _PLAIN:  # the leaves of almost every record: no isinstance chain
+    if type(v) in PLAIN:  # the leaves of almost every record: no isinstance chain
         return v
     if type(v) is dict:  # plain values taken as they are, without a call each
         return {
-            k if type(k) is str else str(k): x if type(x) in _PLAIN else _jsonable(x)
+            k if type(k) is str else str(k): x if type(x) in PLAIN else jsonable(x)
             for k, x in v.items()
         }
     if isinstance(v, Mapping):
-        return {str(k): _jsonable(x) for k, x in v.items()}
+        return {str(k): jsonable(x) for k, x in v.items()}
     if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
+        return [jsonable(x) for x in v]
     if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
+        return jsonable(v.tolist())
     if isinstance(v, np.bool_):
         return bool(v)
     if isinstance(v, np.integer):
@@ -233,6 +233,6 @@ def _jsonable(v: Any) -> Any:
     return str(v)
 
 
-def _canonical(obj: Any) -> str:
+def canonical(obj: Any) -> str:
     """Canonical JSON of plain JSON types: sorted keys, no spaces, NaN kept."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)

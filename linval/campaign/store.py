@@ -29,36 +29,38 @@ import os
 import platform
 import shutil
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from linval.campaign.conditions import CONDITION_SCHEMA, ConditionModels
 from linval.campaign.durable import (
-    _TMP_SUFFIX,
     COMMIT_INTERVAL_S,
+    TMP_SUFFIX,
     DamagedFile,
     DamagedStoreError,
-    _lock_pid,
-    _pid_alive,
-    _short,
-    _syncfs,
     atomic_write_batches,
     atomic_write_bytes,
     commit,
     file_sha256,
     fsync_dir,
+    lock_pid,
+    pid_alive,
+    short_name,
     stage_bytes,
+    syncfs,
 )
 from linval.campaign.histories import (
-    _canonical,
-    _jsonable,
-    _sorted_copy,
+    canonical,
+    jsonable,
     read_parquet,
+    sorted_copy,
     stage_histories,
 )
+from linval.campaign.summary import RowShapes, batched, rows_to_table, summary_row
 from linval.errors import LinvalError
 
 #: Statuses a runner can give a case (its results).
@@ -78,125 +80,6 @@ BASE_COLUMNS = ("case_id", "kind", "aircraft", "condition_name", "manoeuvre_name
 RESULT_COLUMNS = ("status", "error", "histories")
 #: Rows of summary.parquet built and written at a time (memory stays flat past this).
 ROWS_PER_GROUP = 1000
-#: The columns of conditions.parquet: who the row is (``condition_key`` as in the summary,
-#: ``aircraft``, ``condition_name``, ``case_id`` of the case whose model it holds, the
-#: ``condition`` as canonical JSON), then :func:`linval.campaign.cases.condition_payload`'s
-#: fields, in this order and with these types whatever the rows hold (docs/campaigns.md).
-_MODE = pa.struct(
-    [
-        ("name", pa.string()),
-        ("wn", pa.float64()),
-        ("zeta", pa.float64()),
-        ("period", pa.float64()),
-        ("t_half", pa.float64()),
-        ("t_double", pa.float64()),
-        ("eigenvalues_real", pa.list_(pa.float64())),
-        ("eigenvalues_imag", pa.list_(pa.float64())),
-    ]
-)
-_MATRIX = pa.list_(pa.list_(pa.float64()))
-CONDITION_SCHEMA = pa.schema(
-    [
-        ("condition_key", pa.string()),
-        ("aircraft", pa.string()),
-        ("condition_name", pa.string()),
-        ("case_id", pa.string()),
-        ("condition", pa.string()),
-        ("axis", pa.string()),
-        ("dt", pa.float64()),
-        ("model_name", pa.string()),
-        ("states", pa.list_(pa.string())),
-        ("inputs", pa.list_(pa.string())),
-        ("outputs", pa.list_(pa.string())),
-        ("units", pa.string()),
-        ("A", _MATRIX),
-        ("B", _MATRIX),
-        ("C", _MATRIX),
-        ("D", _MATRIX),
-        ("axes_coupled", pa.bool_()),
-        ("axes_note", pa.string()),
-        ("trim.V0", pa.float64()),
-        ("trim.alpha_e", pa.float64()),
-        ("trim.theta_e", pa.float64()),
-        ("trim.gamma_e", pa.float64()),
-        ("trim.elevator", pa.float64()),
-        ("trim.throttle", pa.list_(pa.float64())),
-        ("trim.thrust_lbf", pa.list_(pa.float64())),
-        ("trim.mass_slug", pa.float64()),
-        ("trim.iyy_slugft2", pa.float64()),
-        ("trim.mach", pa.float64()),
-        ("trim.qbar", pa.float64()),
-        ("engine.model", pa.string()),
-        ("engine.k_tau", pa.float64()),
-        ("engine.T_tau", pa.float64()),
-        ("engine.dt", pa.float64()),
-        ("engine.fit_percent", pa.float64()),
-        ("engine.step", pa.float64()),
-        ("engine.adequate", pa.bool_()),
-        ("engine.description", pa.string()),
-        ("modes", pa.list_(_MODE)),
-    ]
-)
-
-
-def condition_key(aircraft: Any, condition: Mapping[str, Any]) -> str:
-    """The key of a flight condition of an aircraft (``condition_key`` in summary.parquet
-    and conditions.parquet): 16 hex digits of the SHA-256 of its canonical JSON."""
-    text = json.dumps([aircraft, dict(condition)], sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-class ConditionModels:
-    """The stored condition models of a pass over records (:meth:`add` each, in case-id
-    order), one per condition key: the model of the most states among its cases (a
-    condition flown on both axes shows the model with the lateral block), the first case's
-    on a tie. Each distinct JSON text is kept once."""
-
-    def __init__(self) -> None:
-        self._texts: dict[str, dict[str, tuple[str, Mapping[str, Any]]]] = {}
-
-    def add(self, record: Mapping[str, Any]) -> None:
-        text = record.get("condition_model")
-        if not isinstance(text, str):
-            return
-        case = record["case"]
-        key = condition_key(case["aircraft"], case["condition"])
-        self._texts.setdefault(key, {}).setdefault(text, (record["case_id"], record))
-
-    def rows(self) -> list[dict[str, Any]]:
-        """conditions.parquet's rows (:data:`CONDITION_SCHEMA`), sorted by condition key."""
-        out = []
-        for key in sorted(self._texts):
-            best = None
-            for text, (cid, rec) in self._texts[key].items():
-                try:
-                    payload = json.loads(text)
-                except ValueError:  # not from linval's runner: nothing the report can show
-                    continue
-                if not isinstance(payload, dict):
-                    continue
-                size = len(payload.get("states") or ())
-                if best is None or size > best[0] or (size == best[0] and cid < best[1]):
-                    best = (size, cid, rec, payload)
-            if best is None:
-                continue
-            _, cid, rec, payload = best
-            case = rec["case"]
-            row: dict[str, Any] = {
-                "condition_key": key,
-                "aircraft": str(case["aircraft"]),
-                "condition_name": (rec.get("labels") or {}).get("condition_name"),
-                "case_id": cid,
-                "condition": json.dumps(dict(case["condition"]), sort_keys=True, default=str),
-            }
-            for f in CONDITION_SCHEMA.names[5:]:
-                v = payload.get(f)
-                row[f] = json.dumps(v, sort_keys=True) if f == "units" and v is not None else v
-            out.append(row)
-        return out
-
-    def table(self) -> pa.Table:
-        return pa.Table.from_pylist(self.rows(), schema=CONDITION_SCHEMA)
 
 
 def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
@@ -206,7 +89,7 @@ def record_checksum(record: Mapping[str, Any], parsed: bool = False) -> str:
     conversion to them, the larger part of the cost, is skipped; the text is the same).
     """
     body = {k: v for k, v in record.items() if k != "checksum"}
-    return hashlib.sha256(_canonical(body if parsed else _jsonable(body)).encode()).hexdigest()
+    return hashlib.sha256(canonical(body if parsed else jsonable(body)).encode()).hexdigest()
 
 
 def check_record(rec: Any, case_id: str | None = None) -> str | None:
@@ -300,7 +183,7 @@ class Committer:
         """One ``syncfs`` for the whole batch where there is one (a journal commit each,
         rather than two fsyncs a case), then the renames in order; else :func:`commit`."""
         try:
-            synced = len(staged) > 1 and _syncfs(self.store.root)
+            synced = len(staged) > 1 and syncfs(self.store.root)
         except BaseException:
             for tmp, _ in staged:
                 with contextlib.suppress(FileNotFoundError):
@@ -403,7 +286,7 @@ class ResultStore:
         try:
             rec = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError) as exc:
-            raise DamagedStoreError(path, f"not readable JSON ({_short(exc)})") from None
+            raise DamagedStoreError(path, f"not readable JSON ({short_name(exc)})") from None
         problem = check_record(rec, case_id) if verify else None
         if problem:
             raise DamagedStoreError(path, problem)
@@ -442,7 +325,7 @@ class ResultStore:
             try:
                 pq.read_metadata(path)
             except Exception as exc:  # pyarrow raises ArrowInvalid, OSError, ...
-                return f"not a readable Parquet file ({_short(exc)})"
+                return f"not a readable Parquet file ({short_name(exc)})"
             return None
         if file_sha256(path) != want:
             return "checksum mismatch (the file changed or was cut short after it was written)"
@@ -478,7 +361,9 @@ class ResultStore:
                 try:
                     pq.read_metadata(path)
                 except Exception as exc:  # ArrowInvalid, OSError
-                    out.append(DamagedFile(path, f"not a readable Parquet file ({_short(exc)})"))
+                    out.append(
+                        DamagedFile(path, f"not a readable Parquet file ({short_name(exc)})")
+                    )
         return out
 
     def summary_ids(self) -> list[str] | None:
@@ -536,11 +421,11 @@ class ResultStore:
             fh.seek(0)
             before = fh.read().strip()
             if before and note is not None:
-                pid = _lock_pid(before)
+                pid = lock_pid(before)
                 if pid is not None and pid != os.getpid():
                     note(
                         f"took over the lock of a run that no longer holds it ({before}; "
-                        f"{'not running' if not _pid_alive(pid) else 'lock released'})"
+                        f"{'not running' if not pid_alive(pid) else 'lock released'})"
                     )
             fh.seek(0)
             fh.truncate()
@@ -567,7 +452,7 @@ class ResultStore:
             d.mkdir(parents=True, exist_ok=True)
         for d in (self.root, self.cases_dir, self.histories_dir):
             for p in d.iterdir():
-                if p.name.startswith(".") and p.name.endswith(_TMP_SUFFIX):
+                if p.name.startswith(".") and p.name.endswith(TMP_SUFFIX):
                     p.unlink(missing_ok=True)
 
     def clear(self) -> None:
@@ -626,9 +511,9 @@ class ResultStore:
             # one line of canonical JSON: the text the checksum is taken over, with the
             # checksum added last (json's C encoder; with an indent it falls back to Python's,
             # at twice the cost of the whole record in the run's parent)
-            record = _jsonable(record)
+            record = jsonable(record)
             record.pop("checksum", None)
-            body = _canonical(record)
+            body = canonical(record)
             checksum = hashlib.sha256(body.encode()).hexdigest()
             text = f'{body[:-1]},"checksum":"{checksum}"}}\n'
             path = self.record_path(cid)
@@ -638,7 +523,7 @@ class ResultStore:
                 # the same bits), keys in the text's sorted order, the checksum last —
                 # without parsing the text again (60-100 us of the parent's CPU a case,
                 # taken from the workers when they fill the cores)
-                stored[cid] = {**_sorted_copy(record), "checksum": checksum}
+                stored[cid] = {**sorted_copy(record), "checksum": checksum}
         except BaseException:
             for t, _ in staged:
                 with contextlib.suppress(FileNotFoundError):
@@ -676,7 +561,7 @@ class ResultStore:
             data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError) as exc:
             raise DamagedStoreError(
-                self.manifest_path, f"not readable JSON ({_short(exc)})"
+                self.manifest_path, f"not readable JSON ({short_name(exc)})"
             ) from None
         if not isinstance(data, dict):
             raise DamagedStoreError(self.manifest_path, "not a JSON object")
@@ -750,7 +635,7 @@ class ResultStore:
             else:  # the records found above, parsed again (they were checked)
                 batches = (
                     rows_to_table([makers[which](r) for r in chunk], schema)
-                    for chunk in _batched(self.iter_records(whole, verify=False), ROWS_PER_GROUP)
+                    for chunk in batched(self.iter_records(whole, verify=False), ROWS_PER_GROUP)
                 )
             if which == "summary":  # before the summary: a summary implies its conditions
                 atomic_write_batches(self.conditions_path, CONDITION_SCHEMA, [models.table()])
@@ -807,139 +692,6 @@ class ResultStore:
             rows = read_parquet(self.conditions_path).to_pylist()
         except Exception as exc:  # ArrowInvalid, OSError
             raise DamagedStoreError(
-                self.conditions_path, f"not a readable Parquet file ({_short(exc)})"
+                self.conditions_path, f"not a readable Parquet file ({short_name(exc)})"
             ) from None
         return {str(r["condition_key"]): r for r in rows}
-
-
-# -- rows and tables -------------------------------------------------------------------------
-def summary_row(record: Mapping[str, Any]) -> dict[str, Any]:
-    """Flatten one record into a summary row: case id, axes, status, error, metrics."""
-    case = record["case"]
-    labels = record.get("labels", {})
-    row: dict[str, Any] = {
-        "case_id": record["case_id"],
-        "kind": case["kind"],
-        "aircraft": case["aircraft"],
-        "condition_name": labels.get("condition_name"),
-        "manoeuvre_name": labels.get("manoeuvre_name"),
-        "tolerance_name": labels.get("tolerance_name"),
-    }
-    for section in ("condition", "manoeuvre"):
-        for key, value in case[section].items():
-            row[f"{section}.{key}"] = value
-    row["duration"] = case["duration"]
-    row["dt"] = case["dt"]
-    tol = case["tolerance"]
-    row["tolerance"] = tol if isinstance(tol, str) else json.dumps(tol, sort_keys=True)
-    row["sweep"] = None if case.get("sweep") is None else json.dumps(case["sweep"], sort_keys=True)
-    row["status"] = record["status"]
-    row["error"] = record.get("error")
-    row["histories"] = record.get("histories")
-    for key in sorted(record.get("summary", {})):
-        name = key if key not in row else f"summary.{key}"
-        row[name] = record["summary"][key]
-    if "condition_key" not in row:  # last: the columns before it are those of linval 0.2
-        row["condition_key"] = condition_key(case["aircraft"], case["condition"])
-    return row
-
-
-def rows_to_table(rows: list[dict[str, Any]], schema: pa.Schema | None = None) -> pa.Table:
-    """Build a table whose column types depend only on the values (deterministic).
-
-    Columns keep first-seen order over the rows; a column of booleans (with gaps) is boolean,
-    of integers int64, of numbers float64, anything else text (JSON for non-strings); a column
-    with no values is text. With ``schema`` given, rows are laid out in it.
-    """
-    if schema is None:
-        shapes = RowShapes()
-        for r in rows:
-            shapes.add(r)
-        schema = shapes.schema()
-    names = tuple(schema.names)
-    if rows and all(tuple(r) == names for r in rows):
-        # the usual case, every row with the schema's keys in its order: transpose at once
-        columns: Iterable[Sequence[Any]] = zip(*(tuple(r.values()) for r in rows), strict=True)
-    else:
-        columns = ([r.get(n) for r in rows] for n in names)
-    arrays = [_column(list(values), f.type) for values, f in zip(columns, schema, strict=True)]
-    return pa.Table.from_arrays(arrays, schema=schema)
-
-
-class RowShapes:
-    """The column types of rows seen one at a time (:func:`rows_to_table`'s rules).
-
-    A column's type depends only on the Python types of its values, so each row is reduced to
-    its shape, its keys and their value types (two tuples built in C), and only the distinct
-    shapes, a handful in a campaign, are looked at value by value (typing every value was 6 ms
-    of a 160-case A4 compaction).
-    """
-
-    def __init__(self) -> None:
-        self._seen: dict[tuple[tuple[str, ...], tuple[type, ...]], None] = {}
-
-    def add(self, row: Mapping[str, Any]) -> None:
-        self._seen[(tuple(row), tuple(map(type, row.values())))] = None
-
-    def schema(self) -> pa.Schema:
-        """Columns in first-seen order over the rows added, each typed by its values."""
-        kinds: dict[str, set[str]] = {}
-        for keys, types in self._seen:  # in first-seen order: the keys' first-seen order
-            for key, typ in zip(keys, types, strict=True):
-                kinds.setdefault(key, set()).add(_type_kind(typ))
-        return pa.schema([pa.field(k, _arrow_type(v)) for k, v in kinds.items()])
-
-
-def _column(values: list[Any], typ: pa.DataType) -> pa.Array:
-    """One column of :func:`rows_to_table`: numbers as float64, non-strings of a text column
-    as JSON, the rest as they are (one conversion per column type, not per value)."""
-    if typ == pa.float64():
-        if not set(map(type, values)) <= _FLOAT_OR_NONE:  # ints (and subclasses) made floats
-            values = [None if v is None else float(v) for v in values]
-    elif typ == pa.string():
-        values = [v if v is None or type(v) is str else _as_text(v) for v in values]
-    return pa.array(values, type=typ)
-
-
-_FLOAT_OR_NONE = frozenset((float, type(None)))
-_KINDS = {type(None): "none", bool: "bool", int: "int", float: "float", str: "text"}
-
-
-def _type_kind(typ: type) -> str:
-    kind = _KINDS.get(typ)  # the plain JSON types of a parsed record: one lookup
-    if kind is not None:
-        return kind
-    if issubclass(typ, bool):
-        return "bool"
-    if issubclass(typ, int):
-        return "int"
-    if issubclass(typ, float):
-        return "float"
-    return "text"
-
-
-def _arrow_type(kinds: set[str]) -> pa.DataType:
-    present = kinds - {"none"}
-    if present == {"bool"}:
-        return pa.bool_()
-    if present == {"int"}:
-        return pa.int64()
-    if present and present <= {"int", "float"}:
-        return pa.float64()
-    return pa.string()
-
-
-def _as_text(v: Any) -> str:
-    """A value of a text column that is not a string, as JSON (``str`` subclasses included)."""
-    return v if isinstance(v, str) else json.dumps(v, sort_keys=True, default=str)
-
-
-def _batched(it: Iterable[Any], n: int) -> Iterator[list[Any]]:
-    chunk: list[Any] = []
-    for x in it:
-        chunk.append(x)
-        if len(chunk) == n:
-            yield chunk
-            chunk = []
-    if chunk:
-        yield chunk

@@ -193,7 +193,7 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
         return _get(outcome, k, d)
 
     status = get("status")
-    from linval.campaign.histories import _PLAIN
+    from linval.campaign.histories import PLAIN
     from linval.campaign.store import RUNNER_STATUSES
 
     if status not in RUNNER_STATUSES:
@@ -202,7 +202,7 @@ def _unpack(outcome: Any) -> tuple[str, dict[str, Any], Any, str | None]:
     for key, value in dict(get("summary", {}) or {}).items():
         # the plain types as they are (all of linval's own summary): hasattr(float, "item")
         # in _scalar raises and catches an AttributeError, for every value of every case
-        summary[str(key)] = value if type(value) in _PLAIN else _scalar(key, value)
+        summary[str(key)] = value if type(value) in PLAIN else _scalar(key, value)
     error = get("error")
     return status, summary, get("histories"), None if error is None else str(error)
 

@@ -177,7 +177,8 @@ def load_store(directory: str | Path, with_notes: bool = False):
     their records. A damaged record or manifest is skipped and named, never a traceback.
     """
     from linval.campaign.durable import DamagedStoreError
-    from linval.campaign.store import ResultStore, rows_to_table, summary_row
+    from linval.campaign.store import ResultStore
+    from linval.campaign.summary import rows_to_table, summary_row
 
     store = ResultStore(directory)
     if not store.root.is_dir() or not store.is_store():
@@ -225,8 +226,8 @@ def load_store(directory: str | Path, with_notes: bool = False):
 def stored_conditions(store, records: Mapping[str, Any], notes: list[str]) -> dict[str, Any]:
     """The stored condition models by condition key: ``conditions.parquet`` when it belongs to
     the summary read (a compaction writes it first), else what the records carry."""
+    from linval.campaign.conditions import ConditionModels
     from linval.campaign.durable import DamagedStoreError
-    from linval.campaign.store import ConditionModels
 
     if store.summary_ids() is not None:
         try:
@@ -315,7 +316,7 @@ def results_date(store) -> str:
 # -- grouping -----------------------------------------------------------------------------------
 def group_conditions(rows: Sequence[dict], records: Mapping[str, dict]) -> list[ConditionGroup]:
     """The rows grouped by aircraft and flight condition, sorted by aircraft and name."""
-    from linval.campaign.store import condition_key
+    from linval.campaign.conditions import condition_key
 
     groups: dict[str, ConditionGroup] = {}
     for row in rows:

@@ -560,7 +560,7 @@ def sweep_amplitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
     return sorted({abs(float(a)) for a in spec})
 
 
-def _frequency_histories(res: FrequencyResult, inp: str) -> Response | None:
+def frequency_histories(res: FrequencyResult, inp: str) -> Response | None:
     nl, lin = res.nonlinear, res.linear
     if nl is None or lin is None:
         return None

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -32,7 +32,7 @@ import numpy as np
 from linval import axes
 from linval.errors import EnvelopeError, LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
-from linval.judge.compare import Comparison, compare, engine_facts
+from linval.judge.compare import Comparison, compare
 from linval.judge.sets import TOLERANCE_SETS, get_tolerance
 from linval.judge.tolerance import ToleranceSet, manoeuvre_timing, resolve_tolerance
 from linval.linear.model import LinearModel
@@ -53,6 +53,7 @@ from linval.validation.model import (
     with_lateral,
     with_normal_acceleration,
 )
+from linval.validation.result import ValidationResult
 
 #: Channels recorded on both sides and compared by default for longitudinal inputs (the
 #: lateral ones, and the defaults of any input, are looked up by axis in :mod:`linval.axes`).
@@ -78,70 +79,6 @@ ENGINE_STEP = 0.001
 #: costs a sizeable fraction of a run() a step, which recording every step would add to every
 #: flight (docs/performance.md).
 RECORD_EVERY = 2
-
-
-@dataclass(frozen=True, eq=False)
-class ValidationResult:
-    """One case: the comparison, both responses, the condition's model and what happened."""
-
-    case: Mapping[str, Any]
-    condition_model: ConditionModel
-    comparison: Comparison
-    nonlinear: Response
-    linear: Response
-    event: Mapping[str, Any] | None = None
-    decomposition: Any = None  # linval.validation.decompose.Decomposition, with --decompose
-
-    @property
-    def passed(self) -> bool:
-        return self.comparison.passed and self.event is None
-
-    @property
-    def diagnosis(self) -> str | None:
-        """The case's diagnosis (``holds``, ``nonlinear``, ``model``, ``not excited``), when
-        the error was decomposed."""
-        return self.decomposition.diagnosis if self.decomposition is not None else None
-
-    def to_dict(self) -> dict[str, Any]:
-        """The ``validate --json`` form."""
-        c = self.comparison
-        return {
-            "case": dict(self.case),
-            "trim": self.condition_model.summary(),
-            "engine": engine_facts(self.condition_model.engine, c),
-            "test": c.test,
-            "verdict": c.verdict,
-            "modes": [
-                {"name": m.name, "wn": m.wn, "zeta": m.zeta} for m in self.condition_model.modes
-            ],
-            "channels": [self._channel_dict(r) for r in c.channels],
-            "estimated_modes": [m.to_dict() for m in c.modes],
-            "tolerance": c.tolerance.name,
-            "event": dict(self.event) if self.event else None,
-            "pass": self.passed,
-            **(
-                {
-                    "diagnosis": self.diagnosis,
-                    "decomposition": {
-                        "flights": self.decomposition.flights,
-                        "model_threshold": self.decomposition.model_threshold,
-                        **dict(self.decomposition.meta),
-                    },
-                }
-                if self.decomposition is not None
-                else {}
-            ),
-            **({"model_file": self.condition_model.source} if self.condition_model.source else {}),
-        }
-
-    def _channel_dict(self, r) -> dict[str, Any]:
-        d = r.to_dict()
-        if self.decomposition is not None:
-            try:
-                d.update(self.decomposition.channel(r.name).to_dict())
-            except KeyError:
-                pass
-        return d
 
 
 def manoeuvre_from_spec(spec: Mapping[str, Any], duration: float | None = None) -> Manoeuvre:

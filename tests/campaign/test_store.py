@@ -156,7 +156,7 @@ def test_committer_makes_each_file_durable_before_it_appears_histories_first(
     store = ResultStore(tmp_path / "out")
     store.prepare()
     events = []
-    real_fsync, real_replace, real_syncfs = os.fsync, os.replace, store_mod._syncfs
+    real_fsync, real_replace, real_syncfs = os.fsync, os.replace, store_mod.syncfs
 
     def fsync(fd):
         if not stat.S_ISDIR(os.fstat(fd).st_mode):
@@ -175,7 +175,7 @@ def test_committer_makes_each_file_durable_before_it_appears_histories_first(
 
     monkeypatch.setattr(os, "fsync", fsync)
     monkeypatch.setattr(os, "replace", replace)
-    monkeypatch.setattr(store_mod, "_syncfs", fake_syncfs)
+    monkeypatch.setattr(store_mod, "syncfs", fake_syncfs)
     with store.committer() as c:
         for k in range(3):
             c.put(_record(f"c{k}", _payload()))
@@ -233,10 +233,10 @@ def test_committer_raises_a_failure_to_commit_and_leaves_no_temporary(tmp_path, 
         raise OSError(28, "No space left on device")
 
     if where == "fsync":
-        monkeypatch.setattr(store_mod, "_syncfs", lambda path: False)
+        monkeypatch.setattr(store_mod, "syncfs", lambda path: False)
         monkeypatch.setattr(os, "fsync", full)
     else:
-        monkeypatch.setattr(store_mod, "_syncfs", full)
+        monkeypatch.setattr(store_mod, "syncfs", full)
     with pytest.raises(OSError, match="No space left"), store.committer() as c:
         c.put(_record("c1", _payload()))
         c.put(_record("c2"))

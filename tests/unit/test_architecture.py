@@ -37,9 +37,16 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
                      "jsbsim"),
     "linval.linear": ("linval.nonlinear", "linval.validation", "jsbsim"),
     "linval.report": ("linval.nonlinear.session", "linval.nonlinear.trim", "linval.nonlinear.fly",
-                      "linval.nonlinear.linearize", "linval.validation", "jsbsim"),
+                      "linval.nonlinear.linearize", "linval.validation.validator",
+                      "linval.validation.model", "linval.validation.sweep",
+                      "linval.validation.decompose", "jsbsim"),
     "linval.campaign.spec": ("linval.nonlinear.session", "jsbsim"),
 }  # fmt: skip
+
+#: The one module allowed what its layer forbids, and why: a store written before the
+#: conditions were stored has its models rebuilt there, the only path on which the report flies
+#: (imported on that path alone; the report of a new store imports none of it).
+EXEMPT = {"linval.report.recompute": "linval.report"}
 
 MAX_LINES = 800
 
@@ -150,7 +157,7 @@ def test_layers_keep_out_of_what_they_must_not_know(owner):
     bad = [
         f"{a} imports {b}"
         for a, deps in sorted(GRAPH.items())
-        if a == owner or a.startswith(owner + ".")
+        if (a == owner or a.startswith(owner + ".")) and EXEMPT.get(a) != owner
         for b in sorted(deps)
         if any(b == f or b.startswith(f + ".") for f in FORBIDDEN[owner])
     ]
