@@ -433,6 +433,7 @@ def _run_locked(
     store.write_manifest(manifest)
     if todo:  # a summary of the old state must not outlive a run killed part-way
         store.summary_path.unlink(missing_ok=True)
+        store.conditions_path.unlink(missing_ok=True)  # the same for the stored models
         (store.root / "timing.parquet").unlink(missing_ok=True)
     if progress is not False and todo:
         say(est.line())

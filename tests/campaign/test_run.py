@@ -343,6 +343,7 @@ def test_case_timeout_must_be_positive(tmp_path, capsys):
 def test_a_killed_resume_leaves_no_stale_summary(reference, tmp_path):
     out = tmp_path / "out"
     run(load_campaign(campaign_file(tmp_path, "slow")), out)
+    had_conditions = (out / "conditions.parquet").exists()
     bigger = campaign_file(tmp_path, "slow", elevator=("0.5deg", "1deg", "1.5deg"), name="bigger")
     proc = subprocess.Popen(
         [
@@ -369,6 +370,8 @@ def test_a_killed_resume_leaves_no_stale_summary(reference, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (out / "summary.parquet").exists()  # before: the 12-case summary stayed
+    # nor the stored models of the old state (the report trusts them only beside a summary)
+    assert had_conditions and not (out / "conditions.parquet").exists()
     store = ResultStore(out)
     assert 14 <= len(store.done_ids()) < 16
 
