@@ -38,7 +38,7 @@ from linval.validation.frequency import (
     band_width_decades,
     frequency_histories,
     run_frequency,
-    sweep_amplitudes,
+    sweep_magnitudes,
 )
 from linval.validation.result import ValidationResult
 from linval.validation.sweep import default_amplitudes
@@ -399,7 +399,7 @@ def _run_frequency_sweep(
     """
 
     m = dict(case["manoeuvre"])
-    amps = sweep_amplitudes(case["sweep"]["amplitudes"])
+    amps = sweep_magnitudes(case["sweep"]["amplitudes"])
     study = amplitude_study(
         validator,
         condition,

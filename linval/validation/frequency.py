@@ -551,7 +551,7 @@ def band_width_decades(band: tuple[float, float] | None) -> float:
     return 0.0 if band is None else math.log10(band[1] / band[0])
 
 
-def sweep_amplitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
+def sweep_magnitudes(spec: Mapping[str, Any] | Sequence[float]) -> list[float]:
     """The positive magnitudes of a campaign's sweep grid (a list, or ``{min, max, n}``)."""
     from linval.validation.sweep import geometric_grid
 
