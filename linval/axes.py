@@ -100,3 +100,13 @@ def mode_channels(inputs: Iterable[str]) -> tuple[str, ...]:
     if axis == "both":
         return MODE_CHANNELS["longitudinal"] + MODE_CHANNELS["lateral"]
     return MODE_CHANNELS[axis]
+
+
+#: Modes whose estimate from the free response is judged, per input: an elevator input excites
+#: the short period (and, given time, the phugoid); a throttle input mainly the phugoid.
+JUDGED_MODES: dict[str, set[str]] = {
+    "eta": {"short period", "phugoid"},
+    "epsilon": {"phugoid"},
+    "xi": {"dutch roll"},
+    "zeta": {"dutch roll"},
+}

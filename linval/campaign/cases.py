@@ -84,13 +84,14 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
         if kind == "frequency":
             return run_frequency_case(v, condition, case, cache)
         m = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
-        # every mode estimate, judged or reported only: the record keeps them for the report
+        # the modes its test judges: the report estimates the others from the stored histories
         r = v.validate(
             condition,
             m,
             tolerance=case.get("tolerance"),
             case=case,
             model=_case_model(case),
+            report_modes=False,
         )
     except LinvalError as exc:
         return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))

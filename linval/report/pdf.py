@@ -150,7 +150,7 @@ def write_report(
         png_path = Path(png_dir)
         png_path.mkdir(parents=True, exist_ok=True)
     conditions = group_conditions(rows, records)
-    attach_stored(conditions, stored_conditions(store, records, notes))
+    attach_stored(conditions, stored_conditions(store, records, notes), store, records)
     old = [c for c in conditions if predates_stored_models(c, records)]
     if models and old:
         from linval.report.recompute import recompute_conditions  # JSBSim: only on this path

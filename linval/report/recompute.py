@@ -21,12 +21,9 @@ from typing import Any
 from linval.report.stored import (
     REBUILT,
     ConditionGroup,
-    case_label,
-    estimate_rows,
+    estimated_modes,
     num,
-    read_case_histories,
     stored_model,
-    tol_spec,
 )
 
 #: Relative agreement required between the stored and the rebuilt k_τ, T_τ and mode frequencies
@@ -130,69 +127,3 @@ def changed_aircraft(manifest: Mapping[str, Any]) -> dict[str, str]:
         if h.hexdigest() != info["sha256"]:
             out[name] = f"sha256 {info['sha256'][:12]} → {h.hexdigest()[:12]}"
     return out
-
-
-def estimated_modes(
-    cond: ConditionGroup, cm, store, records: Mapping[str, dict]
-) -> list[tuple[str, Any]]:
-    """Oscillatory modes estimated again from each stored case's free response (after the
-    input), as the run's Validator estimates them: ``(case label, ModeEstimate)`` pairs."""
-    from linval.axes import mode_channels, poles_for
-    from linval.judge.modes import estimate_modes
-    from linval.judge.sets import get_tolerance
-    from linval.validation.validator import JUDGED_MODES, effective_tolerance, manoeuvre_from_spec
-
-    poles = cm.oscillatory_poles()
-    out: list[tuple[str, Any]] = []
-    if not poles:
-        return out
-    for row in estimate_rows(cond.rows):
-        case = records.get(row["case_id"], {}).get("case")
-        if not case:
-            continue
-        try:
-            man = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
-            t_free = max(s.end for s in man.inputs.values())
-            # the set as the run applied it: its test and the modes that test judges
-            tol = effective_tolerance(
-                get_tolerance(tol_spec(case.get("tolerance"))), set(man.inputs), man
-            )
-        except Exception:
-            continue
-        if not math.isfinite(t_free):
-            continue
-        judge = set().union(*(JUDGED_MODES.get(i, set()) for i in man.inputs))
-        if tol.judged_modes is not None:
-            judge &= set(tol.judged_modes)
-        ref = _nonlinear(store, row, records)
-        if ref is None:
-            continue
-        for m in estimate_modes(
-            ref,
-            poles_for(poles, man.inputs, cm.modes),
-            t_free,
-            tol,
-            judge=judge,
-            channels=mode_channels(man.inputs),
-        ):
-            out.append((case_label(row), m))
-    return out
-
-
-def _nonlinear(store, row: Mapping[str, Any], records: Mapping[str, Any] | None = None):
-    """JSBSim's side of a case's stored histories, as a Response."""
-    import numpy as np
-
-    from linval.response import Response
-
-    h = read_case_histories(store, row, None, records)
-    if h is None:
-        return None
-    names = [n for n in h.names if n.startswith("nonlinear.")]
-    return Response(
-        h.time,
-        np.array([h[n] for n in names]),
-        tuple(n[10:] for n in names),
-        tuple(h.unit(n) for n in names),
-        "jsbsim",
-    )

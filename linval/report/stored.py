@@ -79,6 +79,17 @@ class StoredModel:
     def dt(self) -> float | None:
         return self.row.get("dt")
 
+    def oscillatory_poles(self) -> list[tuple[str, complex]]:
+        """Named upper-half-plane poles of the oscillatory modes (the engine's own roots
+        left out), as :meth:`linval.validation.model.ConditionModel.oscillatory_poles`."""
+        return [
+            (m.name, complex(p))
+            for m in self.modes
+            if m.name != "engine"
+            for p in m.eigenvalues
+            if complex(p).imag > 0
+        ]
+
     def get(self, name: str, default: float = math.nan) -> Any:
         """A column (``trim.V0``, ``engine.description``, ...); ``default`` for a null."""
         v = self.row.get(name)
@@ -335,14 +346,22 @@ def group_conditions(rows: Sequence[dict], records: Mapping[str, dict]) -> list[
     return sorted(groups.values(), key=lambda g: (g.aircraft, g.name, g.key))
 
 
-def attach_stored(conditions: Sequence[ConditionGroup], stored: Mapping[str, Any]) -> None:
-    """Give each condition its stored model and its cases' stored mode estimates."""
+def attach_stored(
+    conditions: Sequence[ConditionGroup], stored: Mapping[str, Any], store=None, records=None
+) -> None:
+    """Give each condition its stored model and the modes estimated from its cases' stored
+    free responses (:func:`estimated_modes`; with no ``store``, the estimates the cases
+    stored)."""
     for cond in conditions:
         row = stored.get(cond.condition_key)
         if row is None:
             continue
         cond.model, cond.model_source = stored_model(row), STORED
-        cond.estimates = stored_estimates(cond.rows)
+        cond.estimates = (
+            stored_estimates(cond.rows)
+            if store is None
+            else estimated_modes(cond, cond.model, store, records or {})
+        )
 
 
 def predates_stored_models(cond: ConditionGroup, records: Mapping[str, Any]) -> bool:
@@ -477,3 +496,78 @@ def num(v: Any, default: float | None = math.nan) -> float | None:
 
 def slug(s: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in s).strip("_")
+
+
+def estimated_modes(
+    cond: ConditionGroup, cm, store, records: Mapping[str, dict]
+) -> list[tuple[str, Any]]:
+    """Oscillatory modes estimated again from each stored case's free response (after the
+    input), as the run's Validator estimates them: ``(case label, ModeEstimate)`` pairs.
+
+    ``cm`` is the condition's model (a stored one, or one rebuilt for an old store): its
+    oscillatory poles and modes are what the estimate looks for. A case estimates only the
+    modes its test judges (a matrix pencil per mode is a noticeable part of a case), so the
+    report estimates every mode here, from the stored histories of :func:`estimate_rows`'
+    cases (two per manoeuvre), with judging's own functions: no flight, no JSBSim."""
+    from linval.axes import JUDGED_MODES, mode_channels, poles_for
+    from linval.inputs import manoeuvre_from_spec
+    from linval.judge.modes import estimate_modes
+    from linval.judge.sets import get_tolerance
+    from linval.judge.tolerance import manoeuvre_timing, resolve_tolerance
+
+    poles = cm.oscillatory_poles()
+    out: list[tuple[str, Any]] = []
+    if not poles:
+        return out
+    for row in estimate_rows(cond.rows):
+        case = records.get(row["case_id"], {}).get("case")
+        if not case:
+            continue
+        try:
+            man = manoeuvre_from_spec(case["manoeuvre"], case.get("duration"))
+            t_free = max(s.end for s in man.inputs.values())
+            # the set as the run applied it: its test and the modes that test judges
+            tol = resolve_tolerance(
+                get_tolerance(tol_spec(case.get("tolerance"))),
+                set(man.inputs),
+                *manoeuvre_timing(man),
+            )
+        except Exception:
+            continue
+        if not math.isfinite(t_free):
+            continue
+        judge = set().union(*(JUDGED_MODES.get(i, set()) for i in man.inputs))
+        if tol.judged_modes is not None:
+            judge &= set(tol.judged_modes)
+        ref = nonlinear_response(store, row, records)
+        if ref is None:
+            continue
+        for m in estimate_modes(
+            ref,
+            poles_for(poles, man.inputs, cm.modes),
+            t_free,
+            tol,
+            judge=judge,
+            channels=mode_channels(man.inputs),
+        ):
+            out.append((case_label(row), m))
+    return out
+
+
+def nonlinear_response(store, row: Mapping[str, Any], records: Mapping[str, Any] | None = None):
+    """JSBSim's side of a case's stored histories, as a Response."""
+    import numpy as np
+
+    from linval.response import Response
+
+    h = read_case_histories(store, row, None, records)
+    if h is None:
+        return None
+    names = [n for n in h.names if n.startswith("nonlinear.")]
+    return Response(
+        h.time,
+        np.array([h[n] for n in names]),
+        tuple(n[10:] for n in names),
+        tuple(h.unit(n) for n in names),
+        "jsbsim",
+    )

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from linval import axes
+from linval.axes import JUDGED_MODES
 from linval.errors import EnvelopeError, LinvalError
 from linval.inputs import DEFAULT_DURATION, DEFAULT_START, DEFAULT_WIDTH, check_at_trim  # noqa: F401
 from linval.judge.compare import Comparison, compare
@@ -58,14 +59,6 @@ from linval.validation.result import ValidationResult
 #: Channels recorded on both sides and compared by default for longitudinal inputs (the
 #: lateral ones, and the defaults of any input, are looked up by axis in :mod:`linval.axes`).
 CHANNELS: tuple[str, ...] = axes.CHANNELS["longitudinal"]
-#: Modes whose estimate from the free response is judged, per input: an elevator input excites
-#: the short period (and, given time, the phugoid); a throttle input mainly the phugoid.
-JUDGED_MODES: dict[str, set[str]] = {
-    "eta": {"short period", "phugoid"},
-    "epsilon": {"phugoid"},
-    "xi": {"dutch roll"},
-    "zeta": {"dutch roll"},
-}
 #: Throttle step for the engine fit the linear model uses [normalised]. Small, because the
 #: linear model is the tangent at the trim: JSBSim's turbines are rate-limited ramps, so a 1 %
 #: step fits T_tau ≈ 0.014 s with an 81 % fit on the A4 while 0.1 % completes within a frame

@@ -107,11 +107,21 @@ def test_a_run_stores_its_condition_models_and_mode_estimates(real_store):
     assert [m["name"] for m in row["modes"]] == [m.name for m in cm.modes]
     assert row["engine.description"] == want["engine.description"]
     assert json.loads(row["units"])["tau"] == "lbf"
-    # every mode estimate the cases made, judged or reported only
+    # a case stores the estimates of the modes its test judges (part60's doublet judges none);
+    # the report estimates every mode from the stored free responses of the smallest and the
+    # largest amplitude per manoeuvre, with no flight
+    from linval.report.pdf import load_store
+    from linval.report.stored import attach_stored, group_conditions, stored_conditions
+
     doublets = [r for r in summary if r["manoeuvre.input"] == "eta"]
-    for r in doublets:
-        assert "short period" in r["estimated_modes"].split(",")
-        assert r["estimate.short_period.wn"] == pytest.approx(cm.modes[0].wn, rel=0.05)
+    assert all(not r.get("estimated_modes") for r in doublets)
+    st, rows, records, _m = load_store(out)
+    (cond,) = group_conditions(rows, records)
+    attach_stored([cond], stored_conditions(st, records, []), st, records)
+    sp = [e for _label, e in cond.estimates if e.name == "short period"]
+    assert len(sp) == 3  # the 0.5° and the 1° doublet, the 2 % throttle step
+    for e in sp:
+        assert e.wn_nonlinear == pytest.approx(cm.modes[0].wn, rel=0.05)
 
 
 def test_a_rerun_gives_the_same_summary_and_conditions_bytes(real_store):
