@@ -20,8 +20,7 @@ aircraft through the JSBSim side's catalogue, nor the executors.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from linval._lazy import lazy_names
 
 #: Where each public name lives.
 _NAMES = {
@@ -56,15 +55,4 @@ __all__ = [
     "run_campaign",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    module = _NAMES.get(name)
-    if module is None:
-        raise AttributeError(f"module 'linval.campaign' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # once: later look-ups find it here
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_NAMES])
+__getattr__, __dir__ = lazy_names(__name__, _NAMES)

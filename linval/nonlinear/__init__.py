@@ -30,7 +30,7 @@ shadow its module, :mod:`linval.nonlinear.trim` and :mod:`linval.nonlinear.fly`)
 from there.
 """
 
-import importlib
+from linval._lazy import lazy_names
 
 _WHERE = {
     "CHANNELS": "linval.nonlinear.fly",
@@ -46,14 +46,6 @@ _WHERE = {
 
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    # imported on first use: linval.nonlinear.catalogue (the search path, which campaign files
-    # and reports use) must not load jsbsim by importing its package
-    if name in _WHERE:
-        return getattr(importlib.import_module(_WHERE[name]), name)
-    raise AttributeError(f"module 'linval.nonlinear' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_WHERE])
+# on first use: linval.nonlinear.catalogue (the search path, which campaign files and reports
+# use) must not load jsbsim by importing its package
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)

@@ -11,7 +11,7 @@ The names below are imported on first use, so that :mod:`linval.report.text` (co
 which every command imports) does not pull in matplotlib.
 """
 
-import importlib
+from linval._lazy import lazy_names
 
 _WHERE = {
     "LimitEntry": "linval.report.figures.campaign",
@@ -32,12 +32,4 @@ _WHERE = {
 
 __all__ = sorted(_WHERE)
 
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        return getattr(importlib.import_module(_WHERE[name]), name)
-    raise AttributeError(f"module 'linval.report' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_WHERE])
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)
