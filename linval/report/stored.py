@@ -347,21 +347,19 @@ def group_conditions(rows: Sequence[dict], records: Mapping[str, dict]) -> list[
 
 
 def attach_stored(
-    conditions: Sequence[ConditionGroup], stored: Mapping[str, Any], store=None, records=None
+    conditions: Sequence[ConditionGroup],
+    stored: Mapping[str, Any],
+    store,
+    records: Mapping[str, Any],
 ) -> None:
     """Give each condition its stored model and the modes estimated from its cases' stored
-    free responses (:func:`estimated_modes`; with no ``store``, the estimates the cases
-    stored)."""
+    free responses (:func:`estimated_modes`)."""
     for cond in conditions:
         row = stored.get(cond.condition_key)
         if row is None:
             continue
         cond.model, cond.model_source = stored_model(row), STORED
-        cond.estimates = (
-            stored_estimates(cond.rows)
-            if store is None
-            else estimated_modes(cond, cond.model, store, records or {})
-        )
+        cond.estimates = estimated_modes(cond, cond.model, store, records)
 
 
 def predates_stored_models(cond: ConditionGroup, records: Mapping[str, Any]) -> bool:
@@ -376,29 +374,6 @@ def predates_stored_models(cond: ConditionGroup, records: Mapping[str, Any]) -> 
         and "condition_model" not in records.get(r["case_id"], {})
         for r in cond.rows
     )
-
-
-def stored_estimates(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, Any]]:
-    """The modes estimated from JSBSim's free response, as the cases stored them
-    (``estimated_modes``, ``estimate.<mode>.*``) of :func:`estimate_rows`' cases."""
-    from linval.judge.modes import ModeEstimate
-
-    out = []
-    for row in estimate_rows(rows):
-        for name in filter(None, str(row.get("estimated_modes") or "").split(",")):
-            k = f"estimate.{name.replace(' ', '_')}"
-            e = ModeEstimate(
-                name,
-                num(row.get(f"{k}.wn_linear")),
-                num(row.get(f"{k}.zeta_linear")),
-                num(row.get(f"{k}.wn")),
-                num(row.get(f"{k}.zeta")),
-                math.nan,
-                num(row.get(f"{k}.period"), math.inf),
-                row.get(f"{k}.pass"),
-            )
-            out.append((case_label(row), e))
-    return out
 
 
 def estimate_rows(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
