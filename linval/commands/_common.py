@@ -63,16 +63,22 @@ def condition_from_args(args: argparse.Namespace):
         if v is not None and not math.isfinite(v):
             raise ConditionError(f"--{name} must be a finite number, got {v}")
     time_step(getattr(args, "dt", None), key="--dt")  # 0 must not silently become the default
-    return FlightCondition(
-        aircraft=args.aircraft,
-        altitude_ft=args.altitude,
-        mach=args.mach,
-        kcas=args.kcas,
-        ktas=args.ktas,
-        gamma_deg=args.gamma,
-        gear=args.gear,
-        flaps=args.flaps,
-    )
+    return FlightCondition(**condition_fields(args))
+
+
+def condition_fields(args: argparse.Namespace) -> dict[str, Any]:
+    """The flight condition the arguments give, as the keys of a case (and of
+    :class:`FlightCondition`): aircraft, altitude, speed, flight-path angle, gear, flaps."""
+    return {
+        "aircraft": args.aircraft,
+        "altitude_ft": args.altitude,
+        "mach": args.mach,
+        "kcas": args.kcas,
+        "ktas": args.ktas,
+        "gamma_deg": args.gamma,
+        "gear": args.gear,
+        "flaps": args.flaps,
+    }
 
 
 def print_json(obj: Any) -> None:

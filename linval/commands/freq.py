@@ -12,7 +12,12 @@ from __future__ import annotations
 
 import math
 
-from linval.commands._common import add_condition_args, condition_from_args, print_json
+from linval.commands._common import (
+    add_condition_args,
+    condition_fields,
+    condition_from_args,
+    print_json,
+)
 from linval.errors import ConfigError
 
 #: The frequency-rich shapes (linval.manoeuvres.FREQUENCY_SHAPES, a test keeps them equal):
@@ -177,14 +182,7 @@ def _criteria(args):
 
 def _case(args, inp, amplitude, band):
     return {
-        "aircraft": args.aircraft,
-        "altitude_ft": args.altitude,
-        "mach": args.mach,
-        "kcas": args.kcas,
-        "ktas": args.ktas,
-        "gamma_deg": args.gamma,
-        "gear": args.gear,
-        "flaps": args.flaps,
+        **condition_fields(args),
         "input": inp,
         "shape": args.shape,
         "amplitude": amplitude,

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from linval.commands._common import add_condition_args, condition_from_args, print_json
+from linval.commands._common import (
+    add_condition_args,
+    condition_fields,
+    condition_from_args,
+    print_json,
+)
 from linval.errors import ConfigError
 
 #: linval.inputs.MAX_SWEEP_POINTS, repeated so that `linval --help` does not import numpy
@@ -133,14 +138,7 @@ def _case(args, amplitude):
 
     inp = canonical_input(args.input)
     return {
-        "aircraft": args.aircraft,
-        "altitude_ft": args.altitude,
-        "mach": args.mach,
-        "kcas": args.kcas,
-        "ktas": args.ktas,
-        "gamma_deg": args.gamma,
-        "gear": args.gear,
-        "flaps": args.flaps,
+        **condition_fields(args),
         "input": inp,
         "shape": args.shape,
         "amplitude": amplitude,
