@@ -36,17 +36,16 @@ import numpy as np
 
 from linval.errors import ConfigError
 
-#: A channel whose model part exceeds this fraction of its linear response's peak is
-#: diagnosed "model": the linear model itself is off there (linval's threshold, overridable).
+#: A channel whose model part exceeds this fraction of its linear response's peak is a
+#: candidate for "model": the evidence then decides (:mod:`linval.validation.evidence`:
+#: linear in the amplitude, converged in dt) (linval's threshold, overridable).
 MODEL_ERROR_FRACTION = 0.03
 #: A channel whose nonlinear part exceeds this fraction of its linear response's peak is
-#: diagnosed "nonlinear" even while it meets its tolerance (linval's threshold): the linear
-#: model describes less than nine tenths of what the channel does.
+#: diagnosed "nonlinear" (or "breakpoint", by its order) even while it meets its tolerance
+#: (linval's threshold): the linear model describes less than nine tenths of what it does.
 NONLINEAR_FRACTION = 0.10
 #: The parts, in the order they are reported.
 PARTS = ("nonlinear", "model", "integration")
-#: Diagnoses from the worst to the mildest; a case takes the worst of its judged channels.
-DIAGNOSES = ("model", "nonlinear", "holds", "not excited")
 
 
 @dataclass(frozen=True)
@@ -71,7 +70,11 @@ class ErrorModel:
 
 @dataclass(frozen=True)
 class ChannelParts:
-    """One channel's error parts at one amplitude, and what they say."""
+    """One channel's error parts at one amplitude, what they say, and why.
+
+    The parts are sized on what the channel's rule judges (its record window, or a thrust
+    step's steady change); ``whole`` holds the same over the whole record.
+    """
 
     name: str
     unit: str
@@ -80,6 +83,10 @@ class ChannelParts:
     integration: float
     linear_peak: float
     diagnosis: str
+    evidence: str = ""
+    measured: Any = None  # linval.validation.evidence.Evidence over the judged window
+    whole: ChannelParts | None = None  # the same over the whole record
+    departure: Any = None  # linval.validation.evidence.Departure, for "unstable"
 
     def percent(self, part: str) -> float:
         """A part as a percentage of the linear response's peak (NaN if it has none)."""
@@ -87,21 +94,37 @@ class ChannelParts:
         return 100.0 * v / self.linear_peak if self.linear_peak > 0 else math.nan
 
     def line(self) -> str:
-        """``q: holds — nonlinear 0.8 % of peak, model 0.1 %, integration 1.1 %``."""
+        """``q: holds — nonlinear 0.8 % of peak, model 0.1 %, integration 1.1 %``, then the
+        evidence when it says more than the parts."""
         if self.diagnosis == "not excited":
             return f"{self.name}: not excited — the input hardly moves it"
+        if not math.isfinite(self.linear_peak):  # not decomposed: the evidence alone
+            return f"{self.name}: {self.diagnosis} — {self.evidence}"
         n, m, i = (self.percent(p) for p in PARTS)
-        return (
+        head = (
             f"{self.name}: {self.diagnosis} — nonlinear {n:.2g} % of peak, "
             f"model {m:.2g} %, integration {i:.2g} %"
         )
+        extra = self.evidence.split(" of peak", 1)[-1].lstrip(":; ") if self.evidence else ""
+        return f"{head}; {extra}" if extra else head
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        d = {
             "error_parts": {p: float(getattr(self, p)) for p in PARTS},
             "error_parts_percent": {p: _none(self.percent(p)) for p in PARTS},
             "diagnosis": self.diagnosis,
+            "evidence": self.evidence,
         }
+        if self.measured is not None:
+            d["evidence_measured"] = self.measured.to_dict()
+        if self.departure is not None:
+            d["departure"] = self.departure.to_dict()
+        if self.whole is not None:
+            w = self.whole
+            d["error_parts_percent_whole"] = {p: _none(w.percent(p)) for p in PARTS}
+            d["diagnosis_whole"] = w.diagnosis
+            d["evidence_whole"] = w.evidence
+        return d
 
 
 @dataclass(frozen=True)
@@ -118,6 +141,11 @@ class Decomposition:
     #: ``integration``) on the recording grid ``time`` [channel unit; s], for figures.
     signals: Mapping[str, Mapping[str, np.ndarray]] = field(default_factory=dict, repr=False)
     time: np.ndarray | None = field(default=None, repr=False)
+    #: The case's diagnosis over the whole record (the judged window's is ``diagnosis``).
+    diagnosis_whole: str | None = None
+    #: What was flown: "−a, ±a/2; +a at dt/2" and, where a model part was a candidate,
+    #: "±a/4; +a at dt/4".
+    flown: str = "−a, ±a/2; +a at dt/2"
 
     def channel(self, name: str) -> ChannelParts:
         for c in self.channels:
@@ -126,12 +154,23 @@ class Decomposition:
         raise KeyError(name)
 
     def text(self) -> str:
+        whole = (
+            f"; over the whole record: {self.diagnosis_whole}"
+            if self.diagnosis_whole and self.diagnosis_whole != self.diagnosis
+            else ""
+        )
         lines = [
-            f"error decomposition ({self.flights} more flights: −a, ±a/2; +a at dt/2; "
+            f"error decomposition ({self.flights} more flights: {self.flown}; "
             f"model threshold {100 * self.model_threshold:g} % of peak, linval's): "
-            f"{self.diagnosis}"
+            f"{self.diagnosis}{whole}"
         ]
-        lines += [f"  {c.line()}" for c in self.channels]
+        if self.meta.get("note"):
+            lines.append(f"  {self.meta['note']}")
+        for c in self.channels:
+            lines.append(f"  {c.line()}")
+            w = c.whole
+            if w is not None and w.diagnosis != c.diagnosis:
+                lines.append(f"    over the whole record: {w.line().split(': ', 1)[1]}")
         return "\n".join(lines)
 
 
@@ -192,111 +231,11 @@ def _err(pair, ch: str) -> np.ndarray:
     return pair[0][ch] - pair[1][ch]
 
 
-def parts_at(
-    em: ErrorModel,
-    ch: str,
-    unit: str,
-    a: float,
-    reference: np.ndarray,
-    prediction: np.ndarray,
-    *,
-    excited: bool,
-    failed: bool,
-    threshold: float = MODEL_ERROR_FRACTION,
-) -> ChannelParts:
-    """The parts of one channel's error at signed amplitude ``a`` from its flight at ``a``.
-
-    The nonlinear part is what the total error keeps once the parts linear in ``a`` (model and
-    integration) are taken out; its peak is what a validity limit is judged on.
-    """
-    return parts_and_signals(
-        em, ch, unit, a, reference, prediction, excited=excited, failed=failed, threshold=threshold
-    )[0]
-
-
-def parts_and_signals(
-    em: ErrorModel,
-    ch: str,
-    unit: str,
-    a: float,
-    reference: np.ndarray,
-    prediction: np.ndarray,
-    *,
-    excited: bool,
-    failed: bool,
-    threshold: float = MODEL_ERROR_FRACTION,
-    select: np.ndarray | None = None,
-    steady: bool = False,
-) -> tuple[ChannelParts, dict[str, np.ndarray]]:
-    """:func:`parts_at`, and the parts' time signals.
-
-    The parts are sized on what the channel's rule judges: the peaks over the samples
-    ``select`` (a record window; default all), or with ``steady`` the mean over them (a
-    thrust step's steady change, against the linear steady change).
-    """
-    e = reference - prediction
-    model = a * em.k_model[ch]
-    integ = a * em.k_integration[ch]
-    nonlinear = e - model - integ
-    sel = slice(None) if select is None or not np.any(select) else select
-    size = (
-        (lambda v: abs(float(np.mean(v[sel]))))
-        if steady
-        else (lambda v: float(np.max(np.abs(v[sel]))))
-    )
-    peak = size(prediction)
-    parts = (size(nonlinear), size(model), size(integ))
-    cp = ChannelParts(
-        ch,
-        unit,
-        *parts,
-        peak,
-        diagnose(*parts, peak, excited=excited, failed=failed, threshold=threshold),
-    )
-    return cp, {"nonlinear": nonlinear, "model": model, "integration": integ}
-
-
-def diagnose(
-    nonlinear: float,
-    model: float,
-    integration: float,
-    linear_peak: float,
-    *,
-    excited: bool,
-    failed: bool,
-    threshold: float = MODEL_ERROR_FRACTION,
-) -> str:
-    """One of :data:`DIAGNOSES` for a channel's error parts [channel unit].
-
-    ``model`` when the model part exceeds ``threshold`` of the linear peak (the linear model
-    is wrong there, whatever the tolerance says); ``nonlinear`` when the nonlinear part exceeds
-    :data:`NONLINEAR_FRACTION` of it or the channel fails its tolerance; ``not excited`` when
-    the input hardly moves the channel; else ``holds``.
-    """
-    del integration  # JSBSim's own error: reported, never blamed on the model or the theory
-    if not excited or not linear_peak > 0:
-        return "not excited"
-    if model > threshold * linear_peak:
-        return "model"
-    if failed or nonlinear > NONLINEAR_FRACTION * linear_peak:
-        return "nonlinear"
-    return "holds"
-
-
-def worst(diagnoses: Sequence[str]) -> str:
-    """The worst of several diagnoses (:data:`DIAGNOSES` order); ``not excited`` if none."""
-    for d in DIAGNOSES:
-        if d in diagnoses:
-            return d
-    return "not excited"
-
-
 def _none(x: float) -> float | None:
     return None if not math.isfinite(x) else float(x)
 
 
 __all__ = [
-    "DIAGNOSES",
     "MODEL_ERROR_FRACTION",
     "NONLINEAR_FRACTION",
     "PARTS",
@@ -304,9 +243,5 @@ __all__ = [
     "Decomposition",
     "ErrorModel",
     "check_threshold",
-    "diagnose",
     "error_model",
-    "parts_and_signals",
-    "parts_at",
-    "worst",
 ]

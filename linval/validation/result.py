@@ -34,8 +34,8 @@ class ValidationResult:
 
     @property
     def diagnosis(self) -> str | None:
-        """The case's diagnosis (``holds``, ``nonlinear``, ``model``, ``not excited``), when
-        the error was decomposed."""
+        """The case's diagnosis (one of :data:`linval.validation.evidence.DIAGNOSES`: over what
+        its rules judge), when the error was decomposed."""
         return self.decomposition.diagnosis if self.decomposition is not None else None
 
     def to_dict(self) -> dict[str, Any]:
@@ -58,7 +58,9 @@ class ValidationResult:
             **(
                 {
                     "diagnosis": self.diagnosis,
+                    "diagnosis_whole": self.decomposition.diagnosis_whole,
                     "decomposition": {
+                        "flown": self.decomposition.flown,
                         "flights": self.decomposition.flights,
                         "model_threshold": self.decomposition.model_threshold,
                         **dict(self.decomposition.meta),

@@ -109,6 +109,10 @@ class SweepResult:
     model_error_percent: dict[str, float] = field(default_factory=dict)
     model_error: dict[str, bool | None] = field(default_factory=dict)
     model_threshold: float | None = None
+    #: Each channel's diagnosis of that model part (:mod:`linval.validation.evidence`) and
+    #: its evidence in words: ``model_error`` is true only where it is "model".
+    diagnosis: dict[str, str] = field(default_factory=dict)
+    evidence: dict[str, str] = field(default_factory=dict)
 
     @property
     def amplitudes(self) -> list[float]:
@@ -142,6 +146,8 @@ class SweepResult:
             },
             "model_error": {c: self.model_error.get(c) for c in self.channels},
             "model_threshold": self.model_threshold,
+            "diagnosis": {c: self.diagnosis.get(c) for c in self.channels},
+            "evidence": {c: self.evidence.get(c) for c in self.channels},
             "error_parts": {
                 c: {
                     part: _nan_none([p.parts.get(c, {}).get(part, math.nan) for p in self.points])
@@ -269,6 +275,7 @@ def sweep(
     refined: Callable[[float], Comparison] | None = None,
     model_threshold: float | None = None,
     dense: bool = False,
+    finer: Callable[[float], Comparison] | None = None,
 ) -> SweepResult:
     """Find each channel's validity limit (to :data:`LIMIT_RTOL`) over the amplitude range.
 
@@ -319,9 +326,17 @@ def sweep(
         comparisons[a] = c
         return c
 
-    em, flagged, percent = None, {}, {}
+    em, flagged, percent, diagnosis, words = None, {}, {}, {}, {}
     if refined is not None:
         em, percent, flagged = _model_check(fly, refined, amplitudes, channels, threshold)
+        if em is not None:
+            diagnosis, words = _model_evidence(
+                fly, refined, finer, amplitudes, channels, threshold, flagged, comparisons
+            )
+            flagged = {
+                ch: (None if f is None else diagnosis.get(ch, "model") == "model")
+                for ch, f in flagged.items()
+            }
     adaptive = not dense and em is not None
     if adaptive:  # the grid's ends: the smallest (flown already) and the largest of each sign
         grid_flown = set(comparisons) | {
@@ -380,7 +395,56 @@ def sweep(
         model_error_percent=percent,
         model_error=flagged,
         model_threshold=threshold if em is not None else None,
+        diagnosis=diagnosis,
+        evidence=words,
     )
+
+
+def _model_evidence(
+    fly, refined, finer, amplitudes, channels, threshold, flagged, comparisons
+) -> tuple[dict[str, str], dict[str, str]]:
+    """What the model parts above the threshold are (:func:`linval.validation.evidence.
+    diagnose`): the next magnitude of the grid at both signs says whether they are linear in
+    the amplitude, ``+a`` at dt/4 (with ``finer``) whether JSBSim's integration error is first
+    order at dt. Channels below the threshold are "holds" here (the sweep judges the rest);
+    three more flights, only where a channel is a candidate."""
+    from linval.validation.decompose import NONLINEAR_FRACTION
+    from linval.validation.evidence import diagnose, measure
+
+    mags = sorted({abs(a) for a in amplitudes if a > 0 and -a in amplitudes})
+    m0 = mags[0]
+    out, words = {}, {}
+    candidates = [ch for ch, f in flagged.items() if f]
+    for ch, f in flagged.items():
+        if f is None:
+            out[ch], words[ch] = "not excited", "the input hardly moves it"
+        elif not f:
+            out[ch], words[ch] = "holds", "model part below the threshold"
+    if not candidates:
+        return out, words
+    try:
+        want = (m0, -m0, mags[1], -mags[1]) if len(mags) > 1 else (m0, -m0)
+        flown = {a: comparisons[a] if a in comparisons else fly(a) for a in want}
+        fine = [refined(m0)] + ([finer(m0)] if finer is not None else [])
+    except EnvelopeError:
+        for ch in candidates:
+            out[ch], words[ch] = "model", "a flight that would check it left the envelope"
+        return out, words
+    n = min(c.reference.n for c in (*flown.values(), *fine))
+    e = lambda c, ch: c.reference[ch][:n] - c.prediction[ch][:n]  # noqa: E731
+    for ch in candidates:
+        odd = {m: (e(flown[m], ch), e(flown[-m], ch)) for m in mags[:2]}
+        refs = [e(flown[m0], ch), *(e(c, ch) for c in fine)]
+        pred = flown[m0].prediction[ch][:n]
+        ev, _ = measure(odd, refs, m0, pred, lambda v: float(np.max(np.abs(v))))
+        out[ch], words[ch] = diagnose(
+            ev,
+            excited=True,
+            failed=False,
+            threshold=threshold,
+            nonlinear_fraction=NONLINEAR_FRACTION,
+        )
+    return out, words
 
 
 def _model_check(

@@ -496,80 +496,11 @@ class Validator:
     def _decompose(
         self, condition, manoeuvre: Manoeuvre, result: ValidationResult, model, threshold: float
     ):
-        """The error of ``result`` (flown at ``manoeuvre``) split into its parts."""
-        from linval.validation.decompose import Decomposition, error_model, parts_and_signals, worst
+        """The error of ``result`` (flown at ``manoeuvre``) split into its parts and diagnosed
+        (:func:`linval.validation.diagnosis.decompose_case`)."""
+        from linval.validation.diagnosis import decompose_case
 
-        chans = [r.name for r in result.comparison.channels]
-        flights = {1.0: (result.nonlinear, result.linear)}
-        events = {}
-        for k in (-1.0, 0.5, -0.5):
-            nl, lin, ev = self.fly_pair(condition, manoeuvre.scaled(k), model=model)
-            flights[k] = (nl, lin)
-            if ev:
-                events[k] = ev
-        fine = self.refined()
-        before = fine.flights
-        nl2, lin2, ev2 = fine.fly_pair(condition, manoeuvre, model=model)
-        if ev2:
-            events["dt/2"] = ev2
-        n_flights = 3 + (fine.flights - before)  # ±a/2 and −a at dt; +a (and baseline) at dt/2
-        if events or result.event:
-            what = ", ".join(f"{k}×a" if isinstance(k, float) else k for k in events) or "+a"
-            return Decomposition(
-                1.0,
-                (),
-                "nonlinear",
-                n_flights,
-                threshold,
-                {"note": f"not decomposed: the flight at {what} left the envelope"},
-            )
-        n = min(r[0].n for r in flights.values())
-        n = min(n, nl2.n)
-        cut = lambda r: {c: r[c][:n] for c in chans}  # noqa: E731
-        pair = lambda k: (cut(flights[k][0]), cut(flights[k][1]))  # noqa: E731
-        em = error_model(
-            (0.5, pair(0.5), pair(-0.5)),
-            (1.0, pair(1.0), pair(-1.0)),
-            (1.0, cut(nl2), cut(lin2)),
-            chans,
-        )
-        parts, signals = [], {}
-        time = result.nonlinear.time[:n]
-        for r in result.comparison.channels:
-            m = r.metrics
-            # sized on what the rule judges: its record window, or a thrust step's steady change
-            steady = (r.details or {}).get("steady_window")
-            window = steady or getattr(r.tolerance, "window", None)
-            select = (
-                None
-                if window is None
-                else ((time >= window[0] - 1e-9) & (time <= window[1] + 1e-9))
-            )
-            cp, signals[r.name] = parts_and_signals(
-                em,
-                r.name,
-                m.unit,
-                1.0,
-                result.nonlinear[r.name][:n],
-                result.linear[r.name][:n],
-                excited=m.excited,
-                failed=r.passed is False,
-                threshold=threshold,
-                select=select,
-                steady=steady is not None,
-            )
-            parts.append(cp)
-        judged = {r.name for r in result.comparison.channels if r.passed is not None}
-        pool = [p.diagnosis for p in parts if p.name in judged] or [p.diagnosis for p in parts]
-        return Decomposition(
-            1.0,
-            tuple(parts),
-            worst(pool),
-            n_flights,
-            threshold,
-            signals=signals,
-            time=result.nonlinear.time[:n],
-        )
+        return decompose_case(self, condition, manoeuvre, result, model, threshold)
 
     def sweep(
         self,
@@ -609,7 +540,7 @@ class Validator:
             self.prepare(condition, model, axis=axis), channels, _ALL_CHANNELS, {inp}
         )
         fine = self.refined()
-        before = self.flights + fine.flights
+        before = self.flights + fine.flights + (fine._refined.flights if fine._refined else 0)
 
         def manoeuvre(a: float) -> Manoeuvre:
             return manoeuvre_from_spec(
@@ -641,8 +572,10 @@ class Validator:
             refined=(lambda a: evaluate(a, fine)) if decompose else None,
             model_threshold=model_threshold,
             dense=dense,
+            finer=(lambda a: evaluate(a, fine.refined())) if decompose else None,
         )
-        res.meta["flights"] = self.flights + fine.flights - before
+        finer = fine._refined
+        res.meta["flights"] = self.flights + fine.flights + (finer.flights if finer else 0) - before
         return res
 
 
