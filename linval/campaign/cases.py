@@ -92,6 +92,7 @@ def run_case(case: Mapping[str, Any], cache: dict) -> CaseOutcome:
             case=case,
             model=_case_model(case),
             report_modes=False,
+            decompose=bool(case.get("decompose", False)),
         )
     except LinvalError as exc:
         return CaseOutcome("failed", {"error_type": type(exc).__name__}, None, str(exc))
@@ -246,6 +247,27 @@ def _case_summary(r: ValidationResult) -> dict[str, Any]:
     d.update(r.condition_model.summary())
     if r.condition_model.source:
         d["model_file"] = r.condition_model.source
+    if r.decomposition is not None:
+        d.update(decomposition_fields(r.decomposition))
+    return d
+
+
+def decomposition_fields(dec) -> dict[str, Any]:
+    """Summary columns of a decomposed case (``decompose = true``): ``diagnosis``,
+    ``diagnosis_whole``, ``decomposition_note`` and per channel ``<ch>.diagnosis``,
+    ``<ch>.evidence``, ``<ch>.diagnosis_whole`` and ``<ch>.<part>_percent`` (of the linear
+    peak, over what its rule judges) for the nonlinear, model and integration parts."""
+    d: dict[str, Any] = {
+        "diagnosis": dec.diagnosis,
+        "diagnosis_whole": dec.diagnosis_whole,
+        "decomposition_note": dec.meta.get("note"),
+    }
+    for c in dec.channels:
+        d[f"{c.name}.diagnosis"] = c.diagnosis
+        d[f"{c.name}.evidence"] = c.evidence or None
+        d[f"{c.name}.diagnosis_whole"] = c.whole.diagnosis if c.whole is not None else None
+        for part in ("nonlinear", "model", "integration"):
+            d[f"{c.name}.{part}_percent"] = finite_or_none(c.percent(part))
     return d
 
 

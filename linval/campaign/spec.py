@@ -57,6 +57,7 @@ _CAMPAIGN_KEYS = (
     "tolerance",
     "aircraft_path",
     "timeout_s",
+    "decompose",
 )
 _MATRIX_KEYS = (
     "aircraft",
@@ -66,6 +67,7 @@ _MATRIX_KEYS = (
     "tolerances",
     "combine",
     "model",
+    "decompose",
 )
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 #: An aircraft is named, never pathed: the name of its directory and XML file.
@@ -233,6 +235,7 @@ class _Parser(TableReader):
         timeout_s = head.get("timeout_s")
         if timeout_s is not None:
             timeout_s = self.number(timeout_s, "campaign.timeout_s", 0.0, 7 * 86400.0, open_lo=True)
+        self.decompose_default = self.flag(head.get("decompose", False), "campaign.decompose")
         description = head.get("description", "")
         if not isinstance(description, str):
             raise self.fail("campaign.description", "must be a string")
@@ -307,6 +310,12 @@ class _Parser(TableReader):
             timeout_s=timeout_s,
         )
 
+    def flag(self, value, where: str) -> bool:
+        """A true/false key (``decompose``)."""
+        if not isinstance(value, bool):
+            raise self.fail(where, f"must be true or false, got {value!r}")
+        return value
+
     def matrix(
         self,
         block: Any,
@@ -328,6 +337,9 @@ class _Parser(TableReader):
                 raise self.fail(f"{where}.{key}", "missing")
         comb = self.string(block.get("combine", combine), f"{where}.combine", COMBINE)
         model = self.model_file(block["model"], f"{where}.model") if "model" in block else None
+        decompose = self.flag(
+            block.get("decompose", getattr(self, "decompose_default", False)), f"{where}.decompose"
+        )
         aircraft = []
         for i, a in enumerate(self.names(block["aircraft"], f"{where}.aircraft")):
             a = self.string(a, f"{where}.aircraft[{i}]")
@@ -433,6 +445,8 @@ class _Parser(TableReader):
             }
             if user_model is not None:  # only then: the ids of other cases stay as they were
                 content["model"] = user_model
+            if decompose and kind == "validate":  # likewise
+                content["decompose"] = True
             labels = {"condition_name": cond[0], "manoeuvre_name": mname, "tolerance_name": tol[1]}
             return Case(case_id(content), content, labels)
 

@@ -231,6 +231,39 @@ def failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
     return lines
 
 
+#: Diagnoses a decomposed case's reader must see even when it passed.
+NOTABLE = ("model", "breakpoint", "integration", "unstable", "nonlinear")
+
+
+def diagnosis_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """Every decomposed case (``decompose = true``) whose diagnosis says more than "holds",
+    passed or not: its diagnosis over the judged window and over the whole record, then each
+    such channel's evidence in words (:mod:`linval.validation.evidence`)."""
+    lines: list[Line] = []
+    for r in sorted(rows, key=summary_order):
+        d, whole = r.get("diagnosis"), r.get("diagnosis_whole")
+        if d not in NOTABLE and whole not in NOTABLE:
+            continue
+        w = f"; over the whole record: {whole}" if whole and whole != d else ""
+        lines.append(
+            (
+                f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  "
+                f"{case_label(r)}: {d}{w}",
+                FAIL if d == "model" else "black",
+            )
+        )
+        if r.get("decomposition_note"):
+            lines += ["    " + ln for ln in wrap(str(r["decomposition_note"]), WRAP - 4)]
+        for c in (*CASE_CHANNELS, "w"):
+            cd, cw = r.get(f"{c}.diagnosis"), r.get(f"{c}.diagnosis_whole")
+            if cd in NOTABLE or cw in NOTABLE:
+                said = f"{c}: {cd}" + (f" (whole record: {cw})" if cw and cw != cd else "")
+                ev = r.get(f"{c}.evidence")
+                lines += ["    " + ln for ln in wrap(f"{said} — {ev}" if ev else said, WRAP - 4)]
+        lines.append("")
+    return lines
+
+
 def matrix_lines(
     name: str, M: np.ndarray, rows: Sequence[str], cols: Sequence[str], units: Mapping[str, str]
 ) -> list[str]:

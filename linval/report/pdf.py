@@ -45,6 +45,7 @@ from linval.report.pages import (
     Pages,
     condition_lines,
     cut,
+    diagnosis_lines,
     failure_lines,
     opt,
     summary_counts,
@@ -187,6 +188,13 @@ def write_report(
             fails = failure_lines(rows)
             for fig in text_figures(
                 "Failed cases and their reasons", fails or ["none: every case ran and passed"]
+            ):
+                pages.add(fig)
+            diagnosed = diagnosis_lines(rows)
+            for fig in (
+                text_figures("Diagnoses: where the error comes from (decomposed cases)", diagnosed)
+                if diagnosed
+                else ()
             ):
                 pages.add(fig)
             entries = limit_entries(conditions)

@@ -190,7 +190,14 @@ def format_sweep(res, label: str) -> str:
             + (
                 "            -"
                 if math.isnan(model)
-                else f"  {model:>8.2f} %" + (" MODEL ERROR" if flag else "")
+                else f"  {model:>8.2f} %"
+                + (
+                    " MODEL ERROR"
+                    if flag
+                    else f" {res.diagnosis[ch].upper()}"
+                    if res.diagnosis.get(ch) in ("breakpoint", "integration", "nonlinear")
+                    else ""
+                )
             )
         )
     flagged = [ch for ch in res.channels if res.model_error.get(ch)]
@@ -200,8 +207,11 @@ def format_sweep(res, label: str) -> str:
             f"{res.model_error_percent[ch]:.3g} % of {ch}'s linear response at the "
             f"smallest amplitude, JSBSim's integration error removed (threshold "
             f"{100 * res.model_threshold:g} %, linval's); an absolute tolerance "
-            "does not show it"
+            "does not show it; " + res.evidence.get(ch, "")
         )
+    for ch in res.channels:  # a model part above the threshold the evidence says is not one
+        if res.diagnosis.get(ch) in ("breakpoint", "integration", "nonlinear"):
+            lines.append(f"{ch}: {res.diagnosis[ch]} — {res.evidence.get(ch, '')}")
     if res.model_threshold is not None:
         lines.append(
             "Validity limits: where the nonlinear part of the error alone (the total "

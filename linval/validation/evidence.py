@@ -367,7 +367,8 @@ def _kink_words(ev: Evidence, kinks: Sequence[str], order: float | None = None) 
             f"its change with the amplitude is of order {order:.2g} (a smooth aircraft's is 2 "
             "or more)"
             if order > 0
-            else f"it does not grow with the amplitude (order {order:.2g}): an error of fixed size"
+            else f"its change with the amplitude is of order {order:.2g}: part of the error does "
+            "not shrink with the amplitude (a fixed-size error, which no smooth term makes)"
         )
     if _first_order_even(ev):
         said.append(f"the even part grows like a^{ev.even_order:.2g} (2 where smooth)")
@@ -400,11 +401,15 @@ def departure(
     nonlinear_fraction: float,
 ) -> Departure | None:
     """The most unstable root of ``model`` that ``inputs`` excite in ``output``, and how the
-    error ``error`` (JSBSim − linear) compares with ``prediction`` up to the departure."""
+    error ``error`` (JSBSim − linear) compares with ``prediction`` up to the departure; None
+    when there is none or it does not double within the record after the input (a height
+    mode's +5e-6 1/s is no departure)."""
     root = excited_unstable_root(model, inputs, output)
     if root is None:
         return None
     t2 = math.log(2.0) / root.real
+    if not time.size or input_end + t2 > float(time[-1]):
+        return None  # it does not double within the record: no departure to speak of
     until = input_end + DEPARTURE_DOUBLINGS * t2
     sel = time <= until + 1e-9
     peak = size_abs(prediction[sel])

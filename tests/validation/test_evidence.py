@@ -119,7 +119,7 @@ def test_an_error_of_fixed_size_is_a_breakpoint_not_a_model_error():
     per = [ev.per_unit[m] for m in sorted(ev.per_unit)]
     assert per[0] == pytest.approx(2 * per[1]) and per[1] == pytest.approx(2 * per[2])
     assert value == "breakpoint", words
-    assert "does not grow with the amplitude" in words
+    assert "does not shrink with the amplitude" in words
 
 
 def test_unstable_root_excited_and_departure_compared():
