@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("linval.validation", "linval.generate"),
     ("linval.campaign",),
     ("linval.report",),
-    ("linval.commands", "linval.cli", "linval.testing", "linval.pytest_plugin"),
+    ("linval.commands", "linval.cli", "linval.__main__", "linval.testing", "linval.pytest_plugin"),
 )  # fmt: skip
 #: The package itself is its face (errors and the version, the rest imported on first use).
 PACKAGE = "linval"
@@ -39,7 +39,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "linval.report": ("linval.nonlinear.session", "linval.nonlinear.trim", "linval.nonlinear.fly",
                       "linval.nonlinear.linearize", "linval.validation.validator",
                       "linval.validation.model", "linval.validation.sweep",
-                      "linval.validation.decompose", "jsbsim"),
+                      "linval.validation.decompose", "linval.validation.diagnosis", "jsbsim"),
     "linval.campaign.spec": ("linval.nonlinear.session", "jsbsim"),
 }  # fmt: skip
 
