@@ -196,6 +196,16 @@ def run_validate(args) -> int:
             parts_png = str(p.with_name(f"{p.stem}-parts{p.suffix or '.png'}"))
             decomposition_figure(result, parts_png)
             figures.append(parts_png)
+        d = result.decomposition
+        if d is not None and d.channels and d.diagnosis not in ("holds", "not excited"):
+            from pathlib import Path
+
+            from linval.report.figures.diagnosis import evidence_figure
+
+            p = Path(args.png)
+            ev_png = str(p.with_name(f"{p.stem}-evidence{p.suffix or '.png'}"))
+            evidence_figure(result, path=ev_png)
+            figures.append(ev_png)
     if args.json:
         print_json(result.to_dict())
     else:

@@ -30,6 +30,7 @@ from linval.report.figures.case import (
     decomposition_figure,
 )
 from linval.report.figures.common import CASE_CHANNELS
+from linval.report.figures.diagnosis import evidence_figure
 from linval.report.figures.poles import PoleSet, mode_table, pole, pole_map_figure, pole_set
 from linval.report.figures.sweep import AmplitudeSeries, amplitude_figure, series_from_sweep
 
@@ -50,6 +51,7 @@ __all__ = [
     "case_view",
     "case_view_from_store",
     "decomposition_figure",
+    "evidence_figure",
     "fit_slope",
     "limit_from_margins",
     "mode_table",

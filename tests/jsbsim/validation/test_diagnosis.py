@@ -33,6 +33,11 @@ def test_a_trim_on_a_breakpoint_is_diagnosed_breakpoint_not_model(validator):
         # per unit amplitude the "model part" halves as a doubles: no model error can
         assert per[0] > 1.6 * per[1] > 1.6**2 * per[2], c.line()
         assert "not a model error" in c.evidence
+    w = d.channel("w").measured  # docs/validation.md: 11 → 5.7 → 2.9 %, even part a^1.3
+    assert [round(100 * w.per_unit[m], 1) for m in sorted(w.per_unit)] == pytest.approx(
+        [11.0, 5.7, 2.9], abs=0.35
+    )
+    assert w.even_order == pytest.approx(1.3, abs=0.1)
     # 0.03 in Mach and 1500 ft away the same step holds
     r = validator.validate(F80_SMOOTH, manoeuvre_from_spec(STEP), decompose=True)
     assert r.decomposition.diagnosis == "holds", r.decomposition.text()
@@ -50,6 +55,10 @@ def test_integration_not_first_order_at_a_coarse_step_is_integration():
     q = d.channel("q")
     assert q.diagnosis == "integration", q.line()
     assert q.measured.model > 0.03 and q.measured.model_fine < q.measured.model / 4
+    # docs/validation.md: 4.6 % from dt, dt/2; 0.58 % from dt/2, dt/4; ratio 2.7
+    assert 100 * q.measured.model == pytest.approx(4.6, abs=0.05)
+    assert 100 * q.measured.model_fine == pytest.approx(0.58, abs=0.01)
+    assert q.measured.ratio == pytest.approx(2.7, abs=0.05)
     assert not 1.5 <= q.measured.ratio <= 2.67 or q.measured.shrinks_with_dt
     assert d.diagnosis == "integration"
     # at linval's default step the same doublet's q has no model part to speak of
@@ -74,7 +83,8 @@ def test_an_unstable_linear_model_is_diagnosed_unstable_and_its_departure_compar
     dep = q["departure"]
     assert dep["root"][0] == pytest.approx(0.72, abs=0.01)
     assert dep["time_to_double_s"] == pytest.approx(math.log(2) / dep["root"][0])
-    assert dep["predicts"] and dep["error_percent"] < 2.0
+    assert dep["predicts"] and dep["error_percent"] == pytest.approx(0.52, abs=0.005)
+    assert dep["time_to_double_s"] == pytest.approx(0.963, abs=5e-4)  # docs/validation.md
     assert "predicts the departure" in q["evidence"]
 
 
@@ -94,6 +104,7 @@ def test_a_model_error_is_linear_in_a_and_survives_dt4(validator, tmp_path):
     per = list(q.measured.per_unit.values())
     assert max(per) / min(per) < 1.02  # the same per unit amplitude at a/4, a/2, a
     assert q.measured.model_fine == pytest.approx(q.measured.model, rel=0.02)
+    assert 100 * q.measured.model == pytest.approx(34, abs=0.5)  # docs/validation.md
     assert "linear in a" in q.evidence and "9 more flights" in d.text()
     # the JSON contract: both windows' parts and diagnoses per channel, the case's whole
     js = q.to_dict()
