@@ -40,9 +40,10 @@ from typing import Any
 
 import numpy as np
 
-#: Per-unit-amplitude model parts from two amplitude pairs agree when their difference is
-#: within this fraction of the larger (linval's): then the model part is linear in ``a``.
-LINEARITY_RTOL = 0.25
+#: The model part per unit amplitude at successive amplitudes (or fitted from two amplitude
+#: pairs) agrees when each difference is within this fraction of the largest (linval's): then
+#: it is linear in ``a``.
+LINEARITY_RTOL = 0.10
 #: The model part is converged in dt when extrapolating from ``dt/2, dt/4`` moves it by less
 #: than this fraction (linval's).
 CONVERGENCE_RTOL = 0.25
