@@ -345,6 +345,8 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any], cache: dic
         d[f"{ch}.slope_relative"] = finite_or_none(res.slope_relative[ch])
         d[f"{ch}.model_error_percent"] = finite_or_none(res.model_error_percent.get(ch))
         d[f"{ch}.model_error"] = res.model_error.get(ch)
+        d[f"{ch}.diagnosis"] = res.diagnosis.get(ch)
+        d[f"{ch}.evidence"] = res.evidence.get(ch)
     limits = [res.limits[c].limit for c in res.channels if res.limits[c].limit is not None]
     d["validity_limit"] = min(limits) if limits else None
     d["model_error_channels"] = ",".join(c for c in res.channels if res.model_error.get(c))
