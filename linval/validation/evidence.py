@@ -326,8 +326,21 @@ def _model_like(ev: Evidence, parts: str, threshold: float, kinks: Sequence[str]
     )
     if ev.linear_in_a is False:
         order = ev.variation_order
-        varies = "" if order is None else f" (its changes grow like a^{order:.2g})"
-        if (order is not None and order < SMOOTH_ORDER) or _first_order_even(ev) or kinks:
+        varies = (
+            ""
+            if order is None or order < SMOOTH_ORDER
+            else f" (its changes grow like a^{order:.2g})"
+        )
+        # a kink's |a| makes the per-unit part change like a (a fixed-size error like 1/a);
+        # at large amplitudes smooth terms of both signs can mimic that, so an even part that
+        # grows like a² (smooth) overrules an order between 0 and 1.5
+        smooth_even = (
+            ev.even_order is not None
+            and ev.even >= EVEN_FLOOR
+            and ev.even_order >= FIRST_ORDER_EVEN
+        )
+        kinked = order is not None and (order < 0 or (order < SMOOTH_ORDER and not smooth_even))
+        if kinked or _first_order_even(ev) or kinks:
             return "breakpoint", (
                 f"{series}: not linear in a, so not a model error; "
                 + _kink_words(ev, kinks, order)

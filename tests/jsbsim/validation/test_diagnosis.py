@@ -147,3 +147,25 @@ def test_a_campaign_with_decompose_stores_each_diagnosis(validator, tmp_path):
 
     with pytest.raises(ConfigError, match="campaign.decompose.*true or false"):
         load_campaign(camp)
+
+
+def test_higher_order_terms_on_a_smooth_turboprop_are_nonlinear_not_model(validator):
+    """The OV10 (M0.35, 8000 ft): at 3° of doublet u and thrust carry a "model part" of
+    4.5 % from the two largest amplitudes, but per unit amplitude it is 5 → 5.7 → 12 % at
+    a/4, a/2, a — it grows like a³ (an a⁵ term), while at 0.1° the model part is 0.01 %."""
+    cond = FlightCondition("OV10", 8000.0, mach=0.35)
+    big = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "amplitude": math.radians(3)})
+    d = validator.validate(cond, big, decompose=True).decomposition
+    for ch in ("u", "tau"):
+        c = d.channel(ch).whole
+        assert c.measured.model > 0.03  # what two amplitudes alone call a model error
+        assert c.diagnosis == "nonlinear", c.line()
+        assert c.measured.variation_order == pytest.approx(3.0, abs=0.3)
+        assert c.measured.even_order == pytest.approx(2.0, abs=0.1)  # smooth, no kink
+        assert "higher-order nonlinearity" in c.evidence
+    small = manoeuvre_from_spec(
+        {"input": "eta", "shape": "doublet", "amplitude": math.radians(0.1)}
+    )
+    d = validator.validate(cond, small, decompose=True).decomposition
+    assert d.diagnosis == "holds" and d.diagnosis_whole == "holds"
+    assert d.channel("u").whole.percent("model") < 0.05
