@@ -20,9 +20,11 @@ measurable from a handful of flights:
   perturbation theory neglects, and the only part whose growth defines a validity limit.
 
 The three parts add up to the total error signal. ``Validator.validate(..., decompose=True)``
-(:meth:`linval.validation.validator.Validator.validate`) flies ``±a``, ``±a/2`` and ``+a`` at
-``dt/2`` (five flights and one extra baseline at ``dt/2``); a sweep uses its two
-smallest grid amplitudes instead of ``a/2`` and ``a`` (:func:`error_model`).
+(:func:`linval.validation.diagnosis.decompose_case`) flies ``±a``, ``±a/2`` and ``+a`` at
+``dt/2`` (five flights and one extra baseline at ``dt/2``), and where a model part is a
+candidate ``±a/4`` and ``+a`` at ``dt/4`` to decide it; what decides each diagnosis is
+:mod:`linval.validation.evidence`. A sweep uses its two smallest grid amplitudes instead of
+``a/2`` and ``a`` (:func:`error_model`).
 """
 
 from __future__ import annotations
