@@ -200,8 +200,28 @@ def _kinks(cm, driven: Sequence[str]) -> dict[str, list[str]]:
         if col in _INPUT_COLUMNS and col not in driven_names:
             continue
         axis = "lateral" if row in _LATERAL_ROWS else "longitudinal"
-        out.setdefault(axis, []).append(f"{row}/{col}")
+        out.setdefault(axis, []).append(_kink_name(b))
     return out
+
+
+def _kink_name(b: Mapping[str, Any]) -> str:
+    """``udot/u (propulsion/engine J33 thrust, velocities/mach breakpoint 0.6; a smooth trim
+    nearby: mach 0.63)``, as much of it as the linearisation found."""
+    name = f"{b.get('row', '?')}/{b.get('column', '?')}"
+    said = [str(b["property"])] if b.get("property") else []
+    if b.get("variable") and b.get("breakpoint") is not None:
+        said.append(f"{b['variable']} breakpoint {b['breakpoint']:.6g}")
+    clear = b.get("clear")
+    if isinstance(clear, Mapping) and clear:
+        said.append(
+            "a smooth trim nearby: "
+            + ", ".join(
+                f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in clear.items()
+            )
+        )
+    elif isinstance(clear, str) and clear:
+        said.append(f"a smooth trim nearby: {clear}")
+    return f"{name} ({'; '.join(said)})" if said else name
 
 
 def _departure(cm, driven, ch, time, error, prediction, input_end):
