@@ -298,7 +298,7 @@ def diagnose(
     if ev.model > threshold:
         return _model_like(ev, parts, threshold, kinks)
     if failed or ev.nonlinear > nonlinear_fraction:
-        if _first_order_even(ev) or kinks:
+        if _first_order_even(ev) or (kinks and not _smooth_even(ev)):
             return "breakpoint", f"{parts}; {_kink_words(ev, kinks)}"
         if failed and ev.integration > max(ev.nonlinear, ev.model):
             return "integration", f"{parts}: JSBSim's integration error is the largest part"
@@ -334,13 +334,9 @@ def _model_like(ev: Evidence, parts: str, threshold: float, kinks: Sequence[str]
         # a kink's |a| makes the per-unit part change like a (a fixed-size error like 1/a);
         # at large amplitudes smooth terms of both signs can mimic that, so an even part that
         # grows like a² (smooth) overrules an order between 0 and 1.5
-        smooth_even = (
-            ev.even_order is not None
-            and ev.even >= EVEN_FLOOR
-            and ev.even_order >= FIRST_ORDER_EVEN
-        )
+        smooth_even = _smooth_even(ev)
         kinked = order is not None and (order < 0 or (order < SMOOTH_ORDER and not smooth_even))
-        if kinked or _first_order_even(ev) or kinks:
+        if kinked or _first_order_even(ev) or (kinks and not smooth_even):
             return "breakpoint", (
                 f"{series}: not linear in a, so not a model error; "
                 + _kink_words(ev, kinks, order)
@@ -368,6 +364,11 @@ def _model_like(ev: Evidence, parts: str, threshold: float, kinks: Sequence[str]
     if not checked:
         return "model", f"{parts}: the linear model itself is off there (not checked at a/4, dt/4)"
     return "model", f"{parts}; " + "; ".join([*checked, "the linear model itself is off there"])
+
+
+def _smooth_even(ev: Evidence) -> bool:
+    """The even part is measurable and grows like a² or faster: no kink on this channel."""
+    return ev.even_order is not None and ev.even >= EVEN_FLOOR and ev.even_order >= FIRST_ORDER_EVEN
 
 
 def _first_order_even(ev: Evidence) -> bool:

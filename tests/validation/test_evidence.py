@@ -157,3 +157,19 @@ def test_holds_and_the_order_of_severity():
     assert set(DIAGNOSES) == {
         "holds", "nonlinear", "model", "integration", "breakpoint", "unstable", "not excited"
     }  # fmt: skip
+
+
+def test_a_kink_the_linearisation_found_is_weighed_against_the_even_part():
+    """Forward and backward differences that disagree make a failing channel a breakpoint
+    unless its even part plainly grows like a² (then the failure is smooth nonlinearity)."""
+    kinks = ["udot/u (J33 thrust table)"]
+    odd, refined = flights(lambda a, dt: a * Y1 + 3 * a * a * np.cos(T), Y1)
+    ev, _ = measure(odd, refined, 1.0, Y1, PEAK)
+    kw = {"excited": True, "failed": True, "threshold": 0.03, "nonlinear_fraction": 0.1}
+    assert diagnose(ev, **kw, kinks=kinks)[0] == "nonlinear"
+    # an odd-only failure (no even part to weigh) on an axis with a kink: the kink explains it
+    odd, refined = flights(lambda a, dt: a * Y1 + 0.2 * a**3 * np.cos(T), Y1)
+    ev, _ = measure(odd, refined, 1.0, Y1, PEAK)
+    value, words = diagnose(ev, **kw, kinks=kinks)
+    assert value == "breakpoint" and "J33 thrust table" in words
+    assert diagnose(ev, **kw)[0] == "nonlinear"
