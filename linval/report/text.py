@@ -78,7 +78,7 @@ def describe(result) -> str:
             "propeller or non-minimum-phase response): throttle results are not "
             "meaningful"
         )
-    lines = [head, engine]
+    lines = [head, *caveats(result), engine]
     if cm.model.condition.get("axes_coupled") and not cm.source:
         lines.append(
             "linear model: 6-DoF with the engine states — the propeller's torque "
@@ -97,6 +97,60 @@ def describe(result) -> str:
             f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s ({ev.get('message', '')})"
         )
     return "\n".join(lines)
+
+
+#: A reported (not judged) mode whose frequency or damping differs by more than this is
+#: mentioned on a passing case's verdict line (linval's).
+MODE_CAVEAT = 0.10
+#: Diagnoses that make a pass not the whole story.
+_NOT_WHOLE = ("model", "breakpoint", "integration", "unstable")
+
+
+def caveats(result) -> list[str]:
+    """For a case that passes, one sentence for each thing the pass does not show: a
+    reported mode more than :data:`MODE_CAVEAT` off the linear model's, and a decomposition
+    (where run) that finds the linear model off, the trim on a kink, the integration
+    unconverged or the model unstable — each with how to see it."""
+    if not result.passed:
+        return []
+    out = []
+    for m in result.comparison.modes:
+        if m.passed is not None:
+            continue
+        worst = (
+            max(
+                (abs(a / b - 1.0), what)
+                for a, b, what in (
+                    (m.wn_nonlinear, m.wn_linear, "ωn"),
+                    (m.zeta_nonlinear, m.zeta_linear, "ζ"),
+                )
+                if math.isfinite(a) and math.isfinite(b) and b != 0
+            )
+            if math.isfinite(m.wn_linear)
+            else (0.0, "")
+        )
+        if worst[0] > MODE_CAVEAT:
+            out.append(
+                f"  but: JSBSim's {m.name} {worst[1]} differs from the linear model's by "
+                f"{100 * worst[0]:.2g} % (reported, not judged by "
+                f"{result.comparison.tolerance.name}; --tolerance linval judges it, "
+                f"{100 * MODE_CAVEAT:g} % is linval's threshold for saying so)"
+            )
+    d = result.decomposition
+    if d is not None:
+        for label, value, parts in (
+            ("", d.diagnosis, [c for c in d.channels]),
+            (" over the whole record", d.diagnosis_whole, [c.whole for c in d.channels if c.whole]),
+        ):
+            if value in _NOT_WHOLE:
+                chans = [c for c in parts if c.diagnosis == value]
+                names = ", ".join(c.name for c in chans[:5])
+                out.append(
+                    f"  but: the decomposition diagnoses {value}{label} on {names} (see "
+                    "below): the pass does not say the linear model is right there"
+                )
+                break
+    return out
 
 
 def format_result(result, condition) -> str:

@@ -97,8 +97,19 @@ def test_a_model_error_is_linear_in_a_and_survives_dt4(validator, tmp_path):
     A[model.state_index("q"), model.state_index("w")] *= 1.3
     bad = save_model(model.with_matrices(A=A), tmp_path / "a4_mw.toml")
     m = manoeuvre_from_spec({"input": "eta", "shape": "doublet", "amplitude": math.radians(0.1)})
-    d = validator.validate(a4, m, model=str(bad), decompose=True).decomposition
+    r = validator.validate(a4, m, model=str(bad), decompose=True)
+    d = r.decomposition
     assert d.diagnosis == "model" and d.diagnosis_whole == "model"
+    # part60 passes it: the verdict line says what the pass does not show
+    from linval.report.text import describe
+
+    assert r.passed
+    text = describe(r).splitlines()
+    assert text[0].endswith(": pass")
+    assert text[1].startswith("  but: JSBSim's short period") and "not judged by part60" in text[1]
+    assert text[2].startswith("  but: the decomposition diagnoses model on u, w, alpha, q")
+    good = validator.validate(a4, m)
+    assert not describe(good).splitlines()[1].startswith("  but:")
     q = d.channel("q")
     assert q.measured.linear_in_a and q.measured.converged
     per = list(q.measured.per_unit.values())
