@@ -11,7 +11,6 @@ from linval.cli import main
 from linval.condition import FlightCondition
 from linval.validation.validator import Validator, manoeuvre_from_spec
 
-
 F80_KINK = FlightCondition("F80C", 20000.0, mach=0.6)  # the J33 thrust table breaks at M0.6
 F80_SMOOTH = FlightCondition("F80C", 21500.0, mach=0.63)
 STEP = {"input": "throttle", "shape": "step", "amplitude": 0.005}
@@ -156,7 +155,7 @@ def test_a_campaign_with_decompose_stores_each_diagnosis(validator, tmp_path):
     camp.write_text(camp.read_text().replace("decompose = true", 'decompose = "yes"'))
     from linval.errors import ConfigError
 
-    with pytest.raises(ConfigError, match="campaign.decompose.*true or false"):
+    with pytest.raises(ConfigError, match=r"campaign\.decompose.*true or false"):
         load_campaign(camp)
 
 
