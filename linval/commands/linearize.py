@@ -6,6 +6,8 @@ and the mode table; ``--json`` prints the same for scripts. ``--axis lateral`` g
 lateral-directional model instead (states ``v, p, r, φ`` (+ ``ψ`` with ``--heading``), inputs
 ``ξ, ζ``), ``--axis both`` the 6-DoF airframe model (docs/lateral.md).
 
+Both JSON forms carry ``breakpoints``: the table breakpoints the trim sits on
+(:mod:`linval.nonlinear.breakpoints`; ``[]`` where smooth), which the text lists in words.
 The lateral and 6-DoF JSON adds ``lateral_derivatives`` with ``lateral_units``,
 ``thrust_lateral_derivatives``, ``inertia`` and, with ``--fgl``, ``fgl`` (FGLinearization's
 eigenvalues of the same block) to the longitudinal keys.
@@ -179,6 +181,8 @@ def compute(args: argparse.Namespace) -> dict[str, Any]:
         "engine": fit.to_dict(),
         # validate's model of this aircraft is 6-DoF (the propeller's torque): said, not shown
         "validation_axes_coupled": torque_couples_axes(session, fit),
+        # table breakpoints the trim sits on: the airframe's and (validate's model) thrust's
+        "breakpoints": list(aug.condition.get("breakpoints", base.condition["breakpoints"])),
         "timing_ms": clock,
     }
     if args.sweep:
@@ -346,6 +350,7 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
                 f"{f['fit_percent']:8.1f}  {f['max_rate']:12.5g}"
             )
     lines += model_lines(out, d, "Augmented model")
+    lines += _breakpoint_lines(out)
     t = out["timing_ms"]
     lines += [
         "",
@@ -363,6 +368,14 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
                 f"  linval {a[0]: .6g} {a[1]:+.6g}j   FGLinearization {b[0]: .6g} {b[1]:+.6g}j"
             )
     return "\n".join(lines)
+
+
+def _breakpoint_lines(out: dict[str, Any]) -> list[str]:
+    """A blank line and one line per table breakpoint at the trim (nothing where smooth)."""
+    from linval.report.text import breakpoint_lines
+
+    found = breakpoint_lines(out.get("breakpoints"))
+    return ["", *found] if found else []
 
 
 def model_lines(out: dict[str, Any], d: int, title: str) -> list[str]:
@@ -438,6 +451,7 @@ def compute_lateral(args: argparse.Namespace) -> dict[str, Any]:
         "lateral_units": LATERAL_UNITS,
         "thrust_lateral_derivatives": thrust_lateral_derivatives(session, op),
         "inertia": {"Ixx": c["Ixx"], "Izz": c["Izz"], "Ixz": c["Ixz"]},
+        "breakpoints": list(c["breakpoints"]),
         "timing_ms": {
             "trim": 1e3 * (t1 - t0),
             "linearize": 1e3 * (t2 - t1),
@@ -485,6 +499,7 @@ def format_lateral(out: dict[str, Any], digits: int = 5) -> str:
         + ", ".join(f"{k} {v:.4g}" for k, v in out["thrust_lateral_derivatives"].items())
     )
     lines += model_lines(out, d, "Model")
+    lines += _breakpoint_lines(out)
     t = out["timing_ms"]
     lines += ["", f"Time: trim {t['trim']:.1f} ms, linearise {t['linearize']:.1f} ms"]
     if "fgl" in out:

@@ -275,6 +275,7 @@ def run_sweep(args) -> int:
         from linval.judge.compare import engine_facts
 
         d["engine"] = engine_facts(cm.engine)
+        d["breakpoints"] = cm.breakpoints
         if cm.source:
             d["model_file"] = cm.source
         print_json(d)

@@ -39,12 +39,15 @@ import numpy as np
 from linval.condition import OperatingPoint
 from linval.errors import LinvalError, unknown
 from linval.linear.model import LinearModel
+from linval.nonlinear.breakpoints import ACCELERATION_ROWS
 from linval.nonlinear.linearize import (
     ELEVATOR_CMD_STEP,
     Q_STEP,
     THETA_STEP,
     VELOCITY_STEP_REL,
+    BreakpointSearch,
     TrimSnapshot,
+    command_pair,
     elevator_column,
     ensure_at_trim,
     model_condition,
@@ -133,20 +136,20 @@ def _surface(session: Session, which: str) -> float:
     return session.get(prop)
 
 
-def _control_column(session: Session, snap: TrimSnapshot, which: str, dcmd: float) -> np.ndarray:
-    """∂(accelerations)/∂(surface) [per rad], commanding ±dcmd about the trim command."""
+def _control_column(
+    session: Session,
+    snap: TrimSnapshot,
+    which: str,
+    dcmd: float,
+    search: BreakpointSearch | None = None,
+    rows: list[int] | None = None,
+) -> np.ndarray:
+    """∂(accelerations)/∂(surface) [per rad], commanding ±dcmd about the trim command (with
+    ``search``, the column handed to it too, restricted to ``rows``)."""
     prop = {"xi": "fcs/aileron-cmd-norm", "zeta": "fcs/rudder-cmd-norm"}[which]
-    cmd = session.node(prop)
-    c0 = cmd.get_double_value()
-    out = []
-    try:
-        for sign in (1.0, -1.0):
-            cmd.set_double_value(c0 + sign * dcmd)
-            acc = snap.evaluate()
-            out.append((acc, _surface(session, which)))
-    finally:
-        cmd.set_double_value(c0)
-    (a_p, d_p), (a_m, d_m) = out
+    surface = _LEFT if which == "xi" else _RUDDER
+    _surface(session, which)  # refuses a surface the FCS never writes
+    (a_p, d_p), (a_m, d_m) = command_pair(session, snap.evaluate, prop, surface, dcmd)
     dd = d_p - d_m
     if not abs(dd) > 1e-12:
         raise LinvalError(
@@ -154,6 +157,9 @@ def _control_column(session: Session, snap: TrimSnapshot, which: str, dcmd: floa
             f"not move when {prop} was stepped by ±{dcmd:g}; the channel may be "
             "saturated at this trim or not driven by that command"
         )
+    if search is not None:
+        sel = slice(None) if rows is None else rows
+        search.add_control(which, prop, surface, dcmd, a_p[sel], d_p, a_m[sel], d_m)
     return (a_p - a_m) / dd
 
 
@@ -269,26 +275,33 @@ def linearize_axis(
     B = np.zeros((n, len(inputs)))
     dyn = [states.index(s) for s in states if s in ACCEL_ROW]
     try:
+        names = [ACCELERATION_ROWS[ACCELERATIONS_6DOF[r]] for r in rows]
+        search = BreakpointSearch(work, lambda o=None: snap.evaluate(o)[rows], names)
         for j, name in enumerate(states):
             h = _step(name, op.V0, step_scale)
             key = _STATE_IC[name]
-            col = (snap.evaluate({key: h}) - snap.evaluate({key: -h})) / (2 * h)
-            A[dyn, j] = col[rows]
+            plus, minus = snap.evaluate({key: h}), snap.evaluate({key: -h})
+            A[dyn, j] = ((plus - minus) / (2 * h))[rows]
+            search.add_state(name, key, h, plus[rows], minus[rows])
         psi_col = None
         if heading and axis == "both":  # the rotating Earth's Coriolis terms (see the docstring)
             h = _step("phi", op.V0, step_scale)
-            psi_col = (
-                snap.evaluate({"ic/psi-true-rad": h}) - snap.evaluate({"ic/psi-true-rad": -h})
-            ) / (2 * h)
+            plus = snap.evaluate({"ic/psi-true-rad": h})
+            minus = snap.evaluate({"ic/psi-true-rad": -h})
+            psi_col = (plus - minus) / (2 * h)
+            search.add_state("psi", "ic/psi-true-rad", h, plus[rows], minus[rows])
         for k, inp in enumerate(inputs):
             if inp == "eta":
                 # six accelerations per radian of elevator (the longitudinal checks apply)
-                col = elevator_column(work, snap, ELEVATOR_CMD_STEP * step_scale)
+                col = elevator_column(
+                    work, snap, ELEVATOR_CMD_STEP * step_scale, search=search, rows=rows
+                )
             elif inp == "tau":
                 continue
             else:
-                col = _control_column(work, snap, inp, LATERAL_CMD_STEP * step_scale)
+                col = _control_column(work, snap, inp, LATERAL_CMD_STEP * step_scale, search, rows)
             B[dyn, k] = col[rows]
+        found = search.found(op)
     finally:
         snap.restore()
     te = op.theta_e
@@ -321,6 +334,7 @@ def linearize_axis(
         axis=axis,
         step_scale=float(step_scale),
         fixed_point_converged=snap.passes_converged,
+        breakpoints=found,
         Ixx=work.get("inertia/ixx-slugs_ft2"),
         Izz=work.get("inertia/izz-slugs_ft2"),
         Ixz=product_of_inertia(work),

@@ -31,7 +31,8 @@ Facts this relies on (measured on jsbsim 1.3.3, see docs/linearize.md):
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import weakref
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -41,6 +42,15 @@ from linval.condition import FlightCondition, OperatingPoint
 from linval.errors import ConditionError, LinvalError, TrimError
 from linval.linear.augment import add_engine_lag, add_gamma, add_height, add_output
 from linval.linear.model import LinearModel
+from linval.nonlinear.breakpoints import (
+    ACCELERATION_ROWS,
+    Column,
+    Table,
+    attribute,
+    find_kinks,
+    scan_tables,
+    variables,
+)
 from linval.nonlinear.session import Session
 
 #: States and inputs of the airframe model, in the book's order.
@@ -365,12 +375,17 @@ def linearize(
     A = np.zeros((4, 4))
     B = np.zeros((4, 2))
     try:
+        rows = [ACCELERATION_ROWS[a] for a in ACCELERATIONS]
+        search = BreakpointSearch(work, snap.evaluate, rows)
         for j, name in enumerate(STATES):
             h = getattr(st, name)
             key = _STATE_IC[name]
-            A[:3, j] = (snap.evaluate({key: h}) - snap.evaluate({key: -h})) / (2 * h)
+            plus, minus = snap.evaluate({key: h}), snap.evaluate({key: -h})
+            A[:3, j] = (plus - minus) / (2 * h)
+            search.add_state(name, key, h, plus, minus)
         A[3, 2] = 1.0  # θ̇ = q (wings level)
-        B[:3, 0] = elevator_column(work, snap, st.elevator_cmd)
+        B[:3, 0] = elevator_column(work, snap, st.elevator_cmd, search=search)
+        found = search.found(op)
     finally:
         snap.restore()
     td = thrust_derivatives(work, op)
@@ -378,25 +393,25 @@ def linearize(
     cond = model_condition(work, op)
     cond["steps"] = st
     cond["fixed_point_converged"] = snap.passes_converged
+    cond["breakpoints"] = found
     return LinearModel.from_matrices(
         A, B, states=STATES, inputs=INPUTS, name=f"{op.label} (JSBSim, body axes)", condition=cond
     )
 
 
-def elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.ndarray:
-    """∂[u̇ ẇ q̇]/∂η per radian of surface, commanding ±dcmd about the trim command."""
-    cmd = session.node("fcs/elevator-cmd-norm")
-    pos = session.node("fcs/elevator-pos-rad")
-    c0 = cmd.get_double_value()
-    out = []
-    try:
-        for sign in (1.0, -1.0):
-            cmd.set_double_value(c0 + sign * dcmd)
-            acc = snap.evaluate()
-            out.append((acc, pos.get_double_value()))
-    finally:
-        cmd.set_double_value(c0)
-    (a_p, e_p), (a_m, e_m) = out
+def elevator_column(
+    session: Session,
+    snap: TrimSnapshot,
+    dcmd: float,
+    *,
+    search: BreakpointSearch | None = None,
+    rows: list[int] | None = None,
+) -> np.ndarray:
+    """∂[u̇ ẇ q̇]/∂η per radian of surface, commanding ±dcmd about the trim command (with
+    ``search``, the column ``eta`` is handed to it too, its ``rows`` of the accelerations)."""
+    (a_p, e_p), (a_m, e_m) = command_pair(
+        session, snap.evaluate, "fcs/elevator-cmd-norm", "fcs/elevator-pos-rad", dcmd
+    )
     de = e_p - e_m
     if not abs(de) > 1e-12 and "no fcs/elevator-pos-rad" in session.info.pitch_channel:
         raise LinvalError(
@@ -412,7 +427,154 @@ def elevator_column(session: Session, snap: TrimSnapshot, dcmd: float) -> np.nda
             "channel may be saturated at this trim or not driven by that command; try another "
             "speed or steps={'elevator_cmd': ...}"
         )
+    if search is not None:
+        sel = slice(None) if rows is None else rows
+        search.add_control(
+            "eta",
+            "fcs/elevator-cmd-norm",
+            "fcs/elevator-pos-rad",
+            dcmd,
+            a_p[sel],
+            e_p,
+            a_m[sel],
+            e_m,
+        )
     return (a_p - a_m) / de
+
+
+def command_pair(
+    session: Session,
+    evaluate: Callable[..., np.ndarray],
+    command: str,
+    surface: str,
+    dcmd: float,
+) -> tuple[tuple[np.ndarray, float], tuple[np.ndarray, float]]:
+    """``((f+, surface+), (f−, surface−))``: ``evaluate()`` with ``command`` at ±dcmd about its
+    current value, and the surface position it reached (NaN where ``surface`` does not
+    exist); the command is restored."""
+    cmd = session.node(command)
+    c0 = cmd.get_double_value()
+    pos = session.node(surface) if session.has(surface) else None
+    out = []
+    try:
+        for sign in (1.0, -1.0):
+            cmd.set_double_value(c0 + sign * dcmd)
+            acc = evaluate()
+            out.append((acc, pos.get_double_value() if pos is not None else math.nan))
+    finally:
+        cmd.set_double_value(c0)
+    return out[0], out[1]
+
+
+# -- breakpoints at the trim ---------------------------------------------------------------------
+class _TableProbe:
+    """The aircraft's tables (:func:`~linval.nonlinear.breakpoints.scan_tables`) and the
+    property nodes of their variables and owners in one session (one probe per session)."""
+
+    def __init__(self, session: Session):
+        info = session.info
+        self.tables: tuple[Table, ...] = scan_tables(
+            info.path, info.based_on, info.engine_dir, info.systems_dir
+        )
+        names = list(variables(self.tables)) + [t.owner for t in self.tables if t.owner]
+        self.nodes = {n: session.node(n) for n in dict.fromkeys(names) if session.has(n)}
+
+    @classmethod
+    def of(cls, session: Session) -> _TableProbe:
+        if session not in _PROBES:
+            _PROBES[session] = cls(session)
+        return _PROBES[session]
+
+    def read(self) -> dict[str, float]:
+        return {n: node.get_double_value() for n, node in self.nodes.items()}
+
+
+_PROBES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: The surfaces the control columns are taken per radian of.
+SURFACES = ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad")
+
+
+class BreakpointSearch:
+    """The breakpoints a linearisation's trim sits on (:mod:`linval.nonlinear.breakpoints`).
+
+    Built at the trim: it evaluates ``f(x0)`` once (``evaluate({})``) and reads the tables'
+    variables there. Each column's ``±h`` evaluations are handed over as they are made
+    (:meth:`add_state`, :meth:`add_control`); :meth:`found` judges them and re-evaluates only
+    the suspect columns at ``±h/2``, reading the variables again to name the table.
+
+    ``evaluate(offsets)`` returns the rows named ``rows`` (accelerations, thrust) at the trim
+    plus ``offsets``; ``only(row, column)`` limits the entries judged.
+    """
+
+    def __init__(
+        self,
+        session: Session,
+        evaluate: Callable[..., np.ndarray],
+        rows: Sequence[str],
+        *,
+        only: Callable[[str, str], bool] | None = None,
+    ):
+        self.session, self.evaluate, self.rows, self.only = session, evaluate, tuple(rows), only
+        self.columns: list[Column] = []
+        self.f0 = np.asarray(evaluate({}), dtype=float)
+        self.probe = _TableProbe.of(session)
+        self.v0 = self.probe.read()
+        # the surfaces at the trim commands, read now: a later evaluation leaves a surface
+        # where the last command put it (an interconnect moves the rudder with the aileron)
+        self.surfaces = {p: session.get(p) for p in SURFACES if session.has(p)}
+
+    def add_state(self, name: str, ic: str, h: float, plus, minus) -> None:
+        """The column of state ``name`` (initial condition ``ic``, step ``h``)."""
+
+        def half():
+            p = np.asarray(self.evaluate({ic: h / 2}))
+            col.context["vp"] = self.probe.read()
+            m = np.asarray(self.evaluate({ic: -h / 2}))
+            col.context["vm"] = self.probe.read()
+            return p, m, h / 2, -h / 2
+
+        col = Column(name, np.asarray(plus), np.asarray(minus), h, -h, half)
+        self.columns.append(col)
+
+    def add_control(
+        self, name: str, command: str, surface: str, dcmd: float, plus, pos_plus, minus, pos_minus
+    ) -> None:
+        """The column of control ``name``: ``command`` stepped ±dcmd, per unit of
+        ``surface`` (one of :data:`SURFACES`)."""
+        x0 = self.surfaces.get(surface, math.nan)
+        reads: list[dict[str, float]] = []
+
+        def at_trim():
+            out = np.asarray(self.evaluate({}))
+            reads.append(self.probe.read())
+            return out
+
+        def half():
+            (p, sp), (m, sm) = command_pair(self.session, at_trim, command, surface, dcmd / 2)
+            col.context.update(vp=reads[0], vm=reads[1])
+            return p, m, sp - x0, sm - x0
+
+        col = Column(name, np.asarray(plus), np.asarray(minus), pos_plus - x0, pos_minus - x0, half)
+        self.columns.append(col)
+
+    def found(self, op: OperatingPoint) -> list[dict[str, Any]]:
+        """The breakpoint records (``[]`` where smooth; keys in
+        :meth:`linval.nonlinear.breakpoints.Kink.to_dict`)."""
+        mach = float(op.states.get("mach", math.nan))
+        out = []
+        for kink, col in find_kinks(self.rows, self.f0, self.columns, only=self.only):
+            _, _, dxp, dxm = col.halved()
+            named = attribute(
+                kink,
+                self.probe.tables,
+                self.v0,
+                col.context.get("vp", {}),
+                col.context.get("vm", {}),
+                (dxp, dxm),
+                mach=mach,
+            )
+            out.append(named.to_dict())
+        return out
 
 
 def model_condition(session: Session, op: OperatingPoint) -> dict[str, Any]:

@@ -4,7 +4,9 @@
   frequency-domain result): the heading, the engine line and the per-channel table, as
   ``linval validate`` prints it and pytest failure messages show it;
 * :func:`format_sweep` — an amplitude sweep (``linval sweep``);
-* :func:`format_result` — a frequency-domain case (``linval freq``).
+* :func:`format_result` — a frequency-domain case (``linval freq``);
+* :func:`breakpoint_lines` — the table breakpoints a trim sits on (``linval linearize``,
+  ``validate``, a campaign case).
 
 Renders the objects it is given; flies and computes nothing. Tables of a comparison alone stay
 with the comparison (:meth:`linval.judge.compare.Comparison.__str__`).
@@ -88,6 +90,7 @@ def describe(result) -> str:
         lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
     if cm.source:
         lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
+    lines += breakpoint_lines(getattr(cm, "breakpoints", []))
     lines.append(result.comparison.table())
     if result.decomposition is not None:
         lines.append(result.decomposition.text())
@@ -97,6 +100,48 @@ def describe(result) -> str:
             f"left the envelope: {ev['kind']} at t = {ev['time']:.2f} s ({ev.get('message', '')})"
         )
     return "\n".join(lines)
+
+
+def describe_breakpoint(bp: Mapping[str, Any]) -> str:
+    """One breakpoint record (:mod:`linval.nonlinear.breakpoints`) in words: ``udot/u forward
+    −0.01427 vs backward −0.01624 (13 %): propulsion J33-A-35 MilThrust table, velocities/mach
+    breakpoint 0.6; a smooth trim nearby: mach 0.63``."""
+    rel = 100.0 * bp["relative_difference"]
+    s = (
+        f"{bp['row']}/{bp['column']} forward {bp['forward']:.4g} vs backward "
+        f"{bp['backward']:.4g} ({rel:.2g} %)"
+    )
+    tables = bp.get("tables") or []
+    names = [t.get("label") or t.get("property") or "?" for t in tables]
+    if names:
+        s += f": {names[0]}"
+        if bp.get("variable") is not None:
+            s += f", {bp['variable']} breakpoint {bp['breakpoint']:.6g}"
+        also = [
+            name
+            if t.get("variable") == bp.get("variable")
+            else f"{name} at {t.get('variable')} {t.get('breakpoint'):.6g}"
+            for name, t in zip(names[1:], tables[1:], strict=True)
+        ]
+        if also:
+            s += f" (also {', '.join(also)})"
+    elif bp.get("property"):
+        s += f": {bp['property']}"
+    else:
+        s += ": no table of the aircraft found breaking here"
+    clear = bp.get("clear") or {}
+    if clear:
+        words = [
+            f"altitude {v:+g} ft" if k == "altitude_offset_ft" else f"{k} {v:g}"
+            for k, v in clear.items()
+        ]
+        s += "; a smooth trim nearby: " + ", ".join(words)
+    return s
+
+
+def breakpoint_lines(breakpoints) -> list[str]:
+    """``breakpoint at this trim: …`` per record (none where the trim is smooth)."""
+    return [f"breakpoint at this trim: {describe_breakpoint(bp)}" for bp in breakpoints or ()]
 
 
 def format_result(result, condition) -> str:

@@ -82,6 +82,20 @@ class ConditionModel:
                     out.append((m.name, complex(p)))
         return out
 
+    @property
+    def breakpoints(self) -> list[dict[str, Any]]:
+        """The table breakpoints this condition's trim sits on, longitudinal and lateral
+        (records of :mod:`linval.nonlinear.breakpoints`; ``[]`` where smooth). A user's model
+        has linval's trim: its list is that of linval's linearisation."""
+        cond = self.model.condition
+        if "breakpoints" not in cond:
+            cond = self.airframe.condition
+        out = list(cond.get("breakpoints", []))
+        lateral = cond.get("lateral")
+        if isinstance(lateral, Mapping):
+            out += list(lateral.get("breakpoints", []))
+        return out
+
     def summary(self) -> dict[str, Any]:
         """Scalars for tables: trim, engine fit, modes."""
         d: dict[str, Any] = {
@@ -142,10 +156,13 @@ def validation_model(
         airframe = with_measured_thrust_derivatives(airframe, engine)
         model = augmented_model(session, op, engine, model=airframe)
     dg_dh = 0.0
+    found = list((both_axes or airframe).condition.get("breakpoints", []))
     if coupling:
-        terms = atmosphere_coupling(session, op, lateral=both_axes is not None)
+        terms = atmosphere_coupling(session, op, lateral=both_axes is not None, breakpoints=found)
         model = with_atmosphere_coupling(model, terms)
         dg_dh = terms["g_h"]
+    # the airframe's breakpoints and the height column's and thrust's (one list, the model's)
+    model = model.with_matrices(condition={"breakpoints": found})
     # Output rows last: a_z is built from the final ẇ row (height column and thrust terms
     # included), so it cannot miss a term that an augmentation added to A after it.
     model = with_normal_acceleration(model, op, dg_dh=dg_dh)
@@ -212,7 +229,9 @@ HEIGHT_STEP_FT = 5.0
 VELOCITY_STEP_REL = 1e-4
 
 
-def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, float]:
+def atmosphere_coupling(
+    session, op, *, lateral: bool = False, breakpoints: list | None = None
+) -> dict[str, float]:
     """Sensitivities JSBSim has that Cook's model leaves out, by central differences at trim.
 
     * ``x_h, z_h, m_h``: ∂(u̇, ẇ, q̇)/∂h [1/s², 1/s², rad/(ft·s²)] — the density and gravity
@@ -226,9 +245,19 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
       does not feel: :func:`with_normal_acceleration` takes it out of ``z_h``.
     * with ``lateral``: ``y_h, l_h, n_h`` too, ∂(v̇, ṗ, ṙ)/∂h (a propeller's torque thins
       with the air).
+
+    With ``breakpoints`` (a list), the records of the table breakpoints this trim sits on are
+    appended to it (:class:`linval.nonlinear.linearize.BreakpointSearch`): rows ``thrust``
+    (columns ``u, w, h``) and the accelerations' ``h`` column.
     """
+    from linval.nonlinear.breakpoints import ACCELERATION_ROWS, THRUST_ROW
     from linval.nonlinear.lateral import ACCEL_ROW, ACCELERATIONS_6DOF
-    from linval.nonlinear.linearize import ACCELERATIONS, TrimSnapshot, ensure_at_trim
+    from linval.nonlinear.linearize import (
+        ACCELERATIONS,
+        BreakpointSearch,
+        TrimSnapshot,
+        ensure_at_trim,
+    )
 
     ensure_at_trim(session, op)
     snap = TrimSnapshot(session, ACCELERATIONS_6DOF if lateral else ACCELERATIONS)
@@ -252,12 +281,25 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
     ]
     gravity = session.node("accelerations/gravity-ft_sec2")
 
-    def both(offsets):
+    def both(offsets=None):
         acc = snap.evaluate(offsets)
         return acc, sum(n.get_double_value() for n in thrust_nodes)
 
+    def stacked(offsets=None):  # the rows judged for breakpoints: accelerations, thrust
+        acc, thrust = both(offsets)
+        return np.append(acc, thrust)
+
+    names = [ACCELERATION_ROWS[a] for a in (ACCELERATIONS_6DOF if lateral else ACCELERATIONS)]
     out: dict[str, float] = {}
     try:
+        search = None
+        if breakpoints is not None:  # the airframe's u, w columns are judged by linearize
+            search = BreakpointSearch(
+                session,
+                stacked,
+                [*names, THRUST_ROW],
+                only=lambda row, col: row == THRUST_ROW or col == "h",
+            )
         dv = VELOCITY_STEP_REL * op.V0
         for state, ic, step in (
             ("h", "ic/h-sl-ft", HEIGHT_STEP_FT),
@@ -272,6 +314,10 @@ def atmosphere_coupling(session, op, *, lateral: bool = False) -> dict[str, floa
                 out.update({k: float(dacc[i]) for k, i in rows.items()})
                 out["g_h"] = float((gp - gravity.get_double_value()) / (2 * step))
             out[f"T_{state}"] = float((tp - tm) / (2 * step))
+            if search is not None:
+                search.add_state(state, ic, step, np.append(ap, tp), np.append(am, tm))
+        if search is not None:
+            breakpoints.extend(search.found(op))
     finally:
         snap.restore()
     return out

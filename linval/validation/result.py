@@ -55,6 +55,7 @@ class ValidationResult:
             "tolerance": c.tolerance.name,
             "event": dict(self.event) if self.event else None,
             "pass": self.passed,
+            "breakpoints": self.condition_model.breakpoints,
             **(
                 {
                     "diagnosis": self.diagnosis,
