@@ -136,8 +136,10 @@ def condition_payload(cm, dt: float, axis: str) -> dict[str, Any]:
         ``alpha_e, theta_e, gamma_e, elevator`` [rad], ``throttle`` and ``thrust_lbf`` per
         engine, ``mass_slug, iyy_slugft2, mach, qbar``); ``engine.*`` (``model, k_tau,
         T_tau, dt, fit_percent, step, adequate, description``); ``modes``, one dict a mode
-        (``name, wn, zeta, period, t_half, t_double, eigenvalues_real, eigenvalues_imag``).
-        The columns of ``conditions.parquet`` (docs/campaigns.md).
+        (``name, wn, zeta, period, t_half, t_double, eigenvalues_real, eigenvalues_imag``);
+        ``breakpoints``, the records of the table breakpoints the trim sits on
+        (:attr:`ConditionModel.breakpoints`, kept in each case record's ``condition_model``).
+        The columns of ``conditions.parquet`` (docs/campaigns.md), ``breakpoints`` aside.
     """
     from linval.judge.compare import engine_facts
 
@@ -177,6 +179,8 @@ def condition_payload(cm, dt: float, axis: str) -> dict[str, Any]:
         "engine.step": finite_or_none(facts["step"]),
         "engine.adequate": bool(getattr(eng, "adequate", True)),
         "engine.description": str(facts["description"]),
+        # the table breakpoints the trim sits on (linval.nonlinear.breakpoints; [] if smooth)
+        "breakpoints": list(getattr(cm, "breakpoints", [])),
         "modes": [
             {
                 "name": mo.name,
@@ -244,7 +248,7 @@ def _case_summary(r: ValidationResult) -> dict[str, Any]:
     d["worst_channel"] = worst
     d["worst_margin"] = finite_or_none(worst_margin)
     d.update(estimate_fields(r.comparison.modes))
-    d.update(r.condition_model.summary())
+    d.update(model_fields(r.condition_model))
     if r.condition_model.source:
         d["model_file"] = r.condition_model.source
     if r.decomposition is not None:
@@ -269,6 +273,19 @@ def decomposition_fields(dec) -> dict[str, Any]:
         for part in ("nonlinear", "model", "integration"):
             d[f"{c.name}.{part}_percent"] = finite_or_none(c.percent(part))
     return d
+
+
+def model_fields(cm) -> dict[str, Any]:
+    """A case's summary columns of its condition's model: :meth:`ConditionModel.summary` and
+    the table breakpoints its trim sits on, ``breakpoints`` (how many entries of the
+    linearisation) and ``breakpoints.entries`` (``"udot/u, thrust/u"``, ``""`` where smooth);
+    the records themselves are in the condition payload (:func:`condition_payload`)."""
+    found = getattr(cm, "breakpoints", [])
+    return {
+        **cm.summary(),
+        "breakpoints": len(found),
+        "breakpoints.entries": ", ".join(f"{b['row']}/{b['column']}" for b in found),
+    }
 
 
 def estimate_fields(estimates) -> dict[str, Any]:
@@ -351,7 +368,7 @@ def _run_sweep_case(v: Validator, condition, case: Mapping[str, Any], cache: dic
     d["validity_limit"] = min(limits) if limits else None
     d["model_error_channels"] = ",".join(c for c in res.channels if res.model_error.get(c))
     d["flights"] = res.meta.get("flights")
-    d.update(v.prepare(condition).summary())
+    d.update(model_fields(v.prepare(condition)))
     inputs = {canonical_input(man.get("input", "eta"))}
     return CaseOutcome("ok", d, None, None, condition_text(cache, v, condition, inputs))
 
@@ -396,7 +413,7 @@ def run_frequency_case(validator, condition, case: Mapping[str, Any], cache: dic
         d[f"{r.output}.pass"] = bool(r.passed)
     costs = [r.cost for r in res.responses if math.isfinite(r.cost)]
     d["worst_cost"] = max(costs) if costs else None
-    d.update(validator.prepare(condition).summary())
+    d.update(model_fields(validator.prepare(condition)))
     hist = frequency_histories(res, inp)
     stored = condition_text({} if cache is None else cache, validator, condition, {inp})
     if res.event:
@@ -456,5 +473,5 @@ def _run_frequency_sweep(
         d[f"{o}.validity_limit"] = lim
         limits.append(lim)
     d["validity_limit"] = None if not limits or None in limits else min(limits)
-    d.update(validator.prepare(condition).summary())
+    d.update(model_fields(validator.prepare(condition)))
     return CaseOutcome("ok", d, None, None, condition_text(cache, validator, condition, {inp}))

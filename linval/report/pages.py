@@ -279,6 +279,22 @@ def g(x: float) -> str:
     return "0" if x == 0 else f"{x:.4g}"
 
 
+def breakpoint_note(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """The table breakpoints the condition's trim sits on, from its cases' summary columns
+    ``breakpoints``/``breakpoints.entries`` (nothing where smooth or not stored)."""
+    for r in rows:
+        n = r.get("breakpoints")
+        if isinstance(n, int | float) and not isinstance(n, bool) and n == n and n > 0:
+            text = (
+                f"  table breakpoints at this trim ({int(n)} entries): "
+                f"{r.get('breakpoints.entries') or '?'} — forward and backward differences "
+                "disagree there, the linear model holds their mean ('linval linearize' names "
+                "the tables and a smooth trim nearby)"
+            )
+            return [(ln, FAIL) for ln in wrap(text, WRAP)]
+    return []
+
+
 def condition_lines(cond: ConditionGroup) -> list[Line]:
     """A condition's page: its trim, engine fit, each case's verdict, the augmented model
     (A and B), its modes, the modes estimated from JSBSim and the sweeps' limits."""
@@ -317,6 +333,7 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
             f"{stored.get('elevator_e_deg'):.3f} deg   throttle "
             f"{stored.get('throttle_e'):.4f}"
         )
+    lines += breakpoint_note(cond.rows)
     lines.append("")
     lines.append("Engine lag  τ(s)/ε(s) = k_τ / (1 + s T_τ)")
     if sm is not None:
