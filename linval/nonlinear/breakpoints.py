@@ -288,9 +288,9 @@ def _property_name(name: str) -> str:
     return "fcs/" + name.strip().lower().replace(" ", "-")
 
 
-def _tables_in(
-    root: ET.Element, file: str, *, engine: tuple[int, str] | None = None
-) -> list[Table]:
+def tables_in(root: ET.Element, file: str, *, engine: tuple[int, str] | None = None) -> list[Table]:
+    """The tables under ``root`` (one parsed file); ``engine`` = (index, name) for an engine
+    file, whose functions are ``propulsion/engine[index]/NAME``."""
     parents = {c: p for p in root.iter() for c in p}
     out = []
     for el in root.iter("table"):
@@ -364,7 +364,7 @@ def _scan_cached(
     root = _parse(path)
     if root is None:
         return ()
-    tables = _tables_in(root, str(path))
+    tables = tables_in(root, str(path))
     sdirs = search_dirs(path, based_on, "Systems", "systems", systems_dir)
     for tag in ("flight_control", "autopilot", "system", "aerodynamics"):
         for el in root.iter(tag):
@@ -372,7 +372,7 @@ def _scan_cached(
             found = find_file(f, sdirs) if f else None
             sub = _parse(found) if found is not None else None
             if sub is not None:
-                tables += _tables_in(sub, str(found))
+                tables += tables_in(sub, str(found))
     edirs = [path.parent / "Engines", path.parent]
     if based_on:
         edirs.append(BUNDLED_ROOT / "aircraft" / based_on / "Engines")
@@ -386,7 +386,7 @@ def _scan_cached(
             found = find_file(f, edirs) if f else None
             sub = _parse(found) if found is not None else None
             if sub is not None:
-                tables += _tables_in(sub, str(found), engine=(i, Path(f).stem))
+                tables += tables_in(sub, str(found), engine=(i, Path(f).stem))
     return tuple(tables)
 
 
