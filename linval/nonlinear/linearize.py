@@ -497,10 +497,11 @@ SURFACES = ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-
 class BreakpointSearch:
     """The breakpoints a linearisation's trim sits on (:mod:`linval.nonlinear.breakpoints`).
 
-    Built at the trim: it evaluates ``f(x0)`` once (``evaluate({})``) and reads the tables'
-    variables there. Each column's ``±h`` evaluations are handed over as they are made
-    (:meth:`add_state`, :meth:`add_control`); :meth:`found` judges them and re-evaluates only
-    the suspect columns at ``±h/2``, reading the variables again to name the table.
+    Built at the trim: it evaluates ``f(x0)`` once (``evaluate({})``). Each column's ``±h``
+    evaluations are handed over as they are made (:meth:`add_state`, :meth:`add_control`);
+    :meth:`found` judges them and re-evaluates only the suspect columns at ``±h/2``, reading
+    the tables' variables there, and (where a breakpoint is found) the trim once more to read
+    them at ``x0`` and name the table.
 
     ``evaluate(offsets)`` returns the rows named ``rows`` (accelerations, thrust) at the trim
     plus ``offsets``; ``only(row, column)`` limits the entries judged.
@@ -518,7 +519,7 @@ class BreakpointSearch:
         self.columns: list[Column] = []
         self.f0 = np.asarray(evaluate({}), dtype=float)
         self.probe = _TableProbe.of(session)
-        self.v0 = self.probe.read()
+        self.v0: dict[str, float] | None = None  # the variables at the trim, once needed
         # the surfaces at the trim commands, read now: a later evaluation leaves a surface
         # where the last command put it (an interconnect moves the rudder with the aileron)
         self.surfaces = {p: session.get(p) for p in SURFACES if session.has(p)}
@@ -562,12 +563,16 @@ class BreakpointSearch:
         :meth:`linval.nonlinear.breakpoints.Kink.to_dict`)."""
         mach = float(op.states.get("mach", math.nan))
         out = []
-        for kink, col in find_kinks(self.rows, self.f0, self.columns, only=self.only):
+        kinks = find_kinks(self.rows, self.f0, self.columns, only=self.only)
+        if kinks and self.v0 is None:  # back at the trim (deterministic) to read them
+            self.evaluate({})
+            self.v0 = self.probe.read()
+        for kink, col in kinks:
             _, _, dxp, dxm = col.halved()
             named = attribute(
                 kink,
                 self.probe.tables,
-                self.v0,
+                self.v0 or {},
                 col.context.get("vp", {}),
                 col.context.get("vm", {}),
                 (dxp, dxm),
