@@ -90,7 +90,9 @@ def describe(result) -> str:
         lines.append(f"linear model: WARNING: {cm.model.condition['axes_note']}")
     if cm.source:
         lines.append(f"linear model: {cm.source} (yours, at linval's trim)")
-    lines += breakpoint_lines(getattr(cm, "breakpoints", []))
+    found = getattr(cm, "breakpoints", [])
+    if found:
+        lines.append(breakpoint_summary(found))
     lines.append(result.comparison.table())
     if result.decomposition is not None:
         lines.append(result.decomposition.text())
@@ -137,6 +139,30 @@ def describe_breakpoint(bp: Mapping[str, Any]) -> str:
         ]
         s += "; a smooth trim nearby: " + ", ".join(words)
     return s
+
+
+def breakpoint_summary(breakpoints) -> str:
+    """One line for many breakpoint records (``linval validate``): the entries, the tables and
+    variables at their breakpoints, and the smooth trims suggested."""
+    entries = ", ".join(f"{b['row']}/{b['column']}" for b in breakpoints)
+    tables: dict[str, None] = {}
+    clear: dict[str, float] = {}
+    for b in breakpoints:
+        for t in b.get("tables") or ():
+            name = t.get("label") or t.get("property") or "?"
+            tables.setdefault(f"{name} at {t.get('variable')} {t.get('breakpoint'):.6g}", None)
+        for k, v in (b.get("clear") or {}).items():
+            clear.setdefault(k, v)
+    s = f"table breakpoints at this trim (forward and backward differences disagree): {entries}"
+    if tables:
+        s += f"; {', '.join(tables)}"
+    if clear:
+        words = [
+            f"altitude {v:+g} ft" if k == "altitude_offset_ft" else f"{k} {v:g}"
+            for k, v in clear.items()
+        ]
+        s += "; a smooth trim nearby: " + ", ".join(words)
+    return s + " ('linval linearize' lists each)"
 
 
 def breakpoint_lines(breakpoints) -> list[str]:

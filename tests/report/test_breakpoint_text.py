@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from linval.report.pages import breakpoint_note
-from linval.report.text import breakpoint_lines, describe_breakpoint
+from linval.report.text import breakpoint_lines, breakpoint_summary, describe_breakpoint
 
 RECORD = {
     "row": "thrust",
@@ -55,3 +55,14 @@ def test_the_report_page_says_so_only_where_a_case_stored_some():
         [{"breakpoints": 2, "breakpoints.entries": "udot/u, thrust/u"}]
     )
     assert first[0].startswith("  table breakpoints at this trim (2 entries): udot/u, thrust/u")
+
+
+def test_validate_says_it_in_one_line():
+    other = {**RECORD, "row": "thrust", "column": "u", "tables": RECORD["tables"][:1]}
+    line = breakpoint_summary([RECORD, other])
+    assert line == (
+        "table breakpoints at this trim (forward and backward differences disagree): thrust/h, "
+        "thrust/u; propulsion J33-A-35 MilThrust table at velocities/mach 0.6, propulsion "
+        "J33-A-35 MilThrust table at atmosphere/density-altitude 20000; a smooth trim nearby: "
+        "mach 0.63, altitude +1000 ft ('linval linearize' lists each)"
+    )
