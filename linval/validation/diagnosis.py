@@ -111,6 +111,7 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
                 nonlinear_fraction=NONLINEAR_FRACTION,
                 kinks=kinks.get(_axis(ch), ()),
                 departure=dep,
+                kink_detail=next(iter(kinks.get(f"{_axis(ch)}:detail", ())), ""),
             )
             made.append(_parts(ch, m.unit, ev, value, words, dep))
             if size is window:
@@ -200,14 +201,14 @@ def _kinks(cm, driven: Sequence[str]) -> dict[str, list[str]]:
         if col in _INPUT_COLUMNS and col not in driven_names:
             continue
         axis = "lateral" if row in _LATERAL_ROWS else "longitudinal"
-        out.setdefault(axis, []).append(_kink_name(b))
+        out.setdefault(axis, []).append(f"{row}/{col}")
+        out.setdefault(f"{axis}:detail", []).append(_kink_detail(b))
     return out
 
 
-def _kink_name(b: Mapping[str, Any]) -> str:
-    """``udot/u (propulsion/engine J33 thrust, velocities/mach breakpoint 0.6; a smooth trim
-    nearby: mach 0.63)``, as much of it as the linearisation found."""
-    name = f"{b.get('row', '?')}/{b.get('column', '?')}"
+def _kink_detail(b: Mapping[str, Any]) -> str:
+    """``propulsion/engine[0]/IdleThrust; velocities/mach breakpoint 0.6; a smooth trim
+    nearby: mach 0.63``, as much of it as the linearisation found."""
     said = [str(b["property"])] if b.get("property") else []
     if b.get("variable") and b.get("breakpoint") is not None:
         said.append(f"{b['variable']} breakpoint {b['breakpoint']:.6g}")
@@ -221,7 +222,7 @@ def _kink_name(b: Mapping[str, Any]) -> str:
         )
     elif isinstance(clear, str) and clear:
         said.append(f"a smooth trim nearby: {clear}")
-    return f"{name} ({'; '.join(said)})" if said else name
+    return "; ".join(said)
 
 
 def _departure(cm, driven, ch, time, error, prediction, input_end):

@@ -281,11 +281,13 @@ def diagnose(
     nonlinear_fraction: float,
     kinks: Sequence[str] = (),
     departure: Departure | None = None,
+    kink_detail: str = "",
 ) -> tuple[str, str]:
     """The diagnosis of one channel from its evidence, and the evidence in words.
 
-    ``kinks`` are the linearisation's breakpoints on the channel's axis (``"udot/u"``),
-    ``departure`` the excited unstable root, where there is one.
+    ``kinks`` are the linearisation's breakpoints on the channel's axis (``"udot/u"``) and
+    ``kink_detail`` what it found of the first (its table, a smooth trim nearby);
+    ``departure`` is the excited unstable root, where there is one.
     """
     if not excited or ev is None or not ev.linear_peak > 0:
         return "not excited", "the input hardly moves it"
@@ -296,10 +298,10 @@ def diagnose(
         f"integration {_p(ev.integration)} of peak"
     )
     if ev.model > threshold:
-        return _model_like(ev, parts, threshold, kinks)
+        return _model_like(ev, parts, threshold, kinks, kink_detail)
     if failed or ev.nonlinear > nonlinear_fraction:
         if _first_order_even(ev) or (kinks and not _smooth_even(ev)):
-            return "breakpoint", f"{parts}; {_kink_words(ev, kinks)}"
+            return "breakpoint", f"{parts}; {_kink_words(ev, kinks, None, kink_detail)}"
         if failed and ev.integration > max(ev.nonlinear, ev.model):
             return "integration", f"{parts}: JSBSim's integration error is the largest part"
         order = "" if ev.even_order is None else f"; the even part grows like a^{ev.even_order:.2g}"
@@ -307,7 +309,9 @@ def diagnose(
     return "holds", parts
 
 
-def _model_like(ev: Evidence, parts: str, threshold: float, kinks: Sequence[str]):
+def _model_like(
+    ev: Evidence, parts: str, threshold: float, kinks: Sequence[str], kink_detail: str = ""
+):
     """A model part above the threshold: model, integration, breakpoint or nonlinear."""
     units = " → ".join(_p(v) for _, v in sorted(ev.per_unit.items()))
     series = f"model part per unit amplitude {units} at {_mags(ev)}"
@@ -339,7 +343,7 @@ def _model_like(ev: Evidence, parts: str, threshold: float, kinks: Sequence[str]
         if kinked or _first_order_even(ev) or (kinks and not smooth_even):
             return "breakpoint", (
                 f"{series}: not linear in a, so not a model error; "
-                + _kink_words(ev, kinks, order)
+                + _kink_words(ev, kinks, order, kink_detail)
                 + unconverged
             )
         return "nonlinear", (
@@ -375,7 +379,9 @@ def _first_order_even(ev: Evidence) -> bool:
     return ev.even_order is not None and ev.even >= EVEN_FLOOR and ev.even_order < FIRST_ORDER_EVEN
 
 
-def _kink_words(ev: Evidence, kinks: Sequence[str], order: float | None = None) -> str:
+def _kink_words(
+    ev: Evidence, kinks: Sequence[str], order: float | None = None, detail: str = ""
+) -> str:
     said = []
     if order is not None and order < SMOOTH_ORDER:
         said.append(
@@ -388,9 +394,12 @@ def _kink_words(ev: Evidence, kinks: Sequence[str], order: float | None = None) 
     if _first_order_even(ev):
         said.append(f"the even part grows like a^{ev.even_order:.2g} (2 where smooth)")
     if kinks:
+        more = f" and {len(kinks) - 3} more" if len(kinks) > 3 else ""
         said.append(
             "the linearisation's forward and backward differences disagree on "
-            + ", ".join(kinks[:4])
+            + ", ".join(kinks[:3])
+            + more
+            + (f" ({detail})" if detail else "")
         )
     what = "a table breakpoint" if kinks else "a table breakpoint, a saturation or a rate limit"
     return " and ".join(said) + f": a kink at the trim ({what}), where no tangent model exists"

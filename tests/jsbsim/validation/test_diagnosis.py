@@ -32,6 +32,8 @@ def test_a_trim_on_a_breakpoint_is_diagnosed_breakpoint_not_model(validator):
         # per unit amplitude the "model part" halves as a doubles: no model error can
         assert per[0] > 1.6 * per[1] > 1.6**2 * per[2], c.line()
         assert "not a model error" in c.evidence
+        # the linearisation found the kink too, and the words name its table and a way off it
+        assert "IdleThrust" in c.evidence and "mach 0.63" in c.evidence
     w = d.channel("w").measured  # docs/validation.md: 11 → 5.7 → 2.9 %, even part a^1.3
     assert [round(100 * w.per_unit[m], 1) for m in sorted(w.per_unit)] == pytest.approx(
         [11.0, 5.7, 2.9], abs=0.35
