@@ -471,6 +471,11 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
         d = {**engine.to_dict(), **d}
         if getattr(engine, "propeller", None) is not None:  # not a lag: say what it is
             d["description"] = engine.describe()
+        elif getattr(engine, "equivalent", None) is not None:  # a turbine's throttle step
+            if engine.equivalent.resolved:  # its gain, spool and the step's own lag
+                d["description"] = engine.describe()
+            else:  # a static gain still
+                d["description"] += f"; {engine.equivalent.describe()}"
     tau = None
     if comparison is not None and any(c.name == "tau" for c in comparison.channels):
         tau = comparison.channel("tau")

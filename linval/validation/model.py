@@ -12,7 +12,11 @@ the engine model, the augmented model and its discretisation, the modes. The pie
 * :func:`lateral_validation_model`, :func:`with_lateral_outputs` and :func:`with_lateral` — the
   lateral block of a trim and the block-diagonal model of both axes;
 * :func:`user_condition_model` — the user's own linear model at linval's trim, and
-  :func:`check_model_inputs`, which refuses a manoeuvre driving an input it does not have.
+  :func:`check_model_inputs`, which refuses a manoeuvre driving an input it does not have;
+* :func:`for_manoeuvre` — the condition's model for one manoeuvre: for a turbine's throttle
+  step, the τ state with that step's equivalent lag (:func:`with_engine_lag`), kept per step
+  beside the condition's own model; :func:`explain_engine_verdict` adds to a failed thrust
+  verdict what the engine alone showed at that step.
 
 A new compared channel needs its output row here (and its row in :mod:`linval.channels`, and
 its JSBSim property in :mod:`linval.nonlinear.fly`).
@@ -63,6 +67,9 @@ class ConditionModel:
     modes: tuple[Mode, ...]
     simulators: dict[float, DiscreteSimulator] = field(default_factory=dict, repr=False)
     source: str | None = None  # the user's model file, when it replaces linval's model
+    # per throttle step: this condition's model with the step's equivalent engine lag
+    # (for_manoeuvre); the condition's own model above stays the tangent
+    steps: dict[float, ConditionModel] = field(default_factory=dict, repr=False)
 
     def simulator(self, dt: float) -> DiscreteSimulator:
         """The model discretised at ``dt``, computed once."""
@@ -342,6 +349,108 @@ def with_atmosphere_coupling(model: LinearModel, coupling: Mapping[str, float]) 
         for st in ("u", "w", "h"):
             C[it, model.state_index(st)] += coupling[f"T_{st}"]
     return model.with_matrices(A=A, C=C, condition={"atmosphere_coupling": dict(coupling)})
+
+
+def throttle_step(manoeuvre: Manoeuvre) -> float | None:
+    """The amplitude of a manoeuvre that is a throttle step and nothing else [normalised], or
+    None (another shape, other inputs)."""
+    from linval.manoeuvres import Scaled, Step
+
+    if set(manoeuvre.inputs) != {"epsilon"}:
+        return None
+    sig, gain = manoeuvre.inputs["epsilon"], 1.0
+    while isinstance(sig, Scaled):
+        sig, gain = sig.signal, gain * sig.gain
+    if not isinstance(sig, Step):
+        return None
+    a = float(sig.amplitude) * gain
+    return a if a and math.isfinite(a) else None
+
+
+def with_engine_lag(model: LinearModel, T: float) -> LinearModel:
+    """``model`` with its τ state's time constant ``T`` [s], the gain kept: the ``tau`` row of
+    A and the throttle entry of B (``τ̇ = (kτ/T) ε − τ/T``); everything else unchanged."""
+    it, ie = model.state_index("tau"), model.input_index("epsilon")
+    A, B = model.A, model.B
+    k = -B[it, ie] / A[it, it]  # the gain kτ of τ̇ = (kτ/Tτ) ε − τ/Tτ
+    A[it, it] = -1.0 / T
+    B[it, ie] = k / T
+    return model.with_matrices(A=A, B=B, condition={"engine_lag_s": float(T)})
+
+
+def for_manoeuvre(cm: ConditionModel, manoeuvre: Manoeuvre, session) -> ConditionModel:
+    """The condition's model for ``manoeuvre``: ``cm`` itself, except for a throttle step of a
+    turbine's (rate-limited spool) linval model, where the τ state gets that step's equal-area
+    lag (:meth:`linval.nonlinear.engine.model.EngineModel.for_step`, flown once per step in a
+    scratch session of ``session()``, a callable) and the engine model says so.
+
+    Kept in ``cm.steps`` per step: another amplitude gets its own, and ``cm`` (the tangent
+    model every other case uses) is not touched.
+    """
+    step = throttle_step(manoeuvre)
+    engine = cm.engine
+    if (
+        step is None
+        or cm.source is not None
+        or getattr(engine, "spool", None) is None
+        or not hasattr(engine, "for_step")
+        or "tau" not in cm.model.states
+    ):
+        return cm
+    key = round(step, 12)
+    if key not in cm.steps:
+        eng = engine.for_step(session(), cm.op, step)
+        model = with_engine_lag(cm.model, eng.realised_T_tau)
+        model = model.replace(name=f"{model.name}; τ of a {step:+g} throttle step")
+        cm.steps[key] = ConditionModel(cm.op, cm.airframe, model, eng, modes(model))
+    return cm.steps[key]
+
+
+def explain_engine_verdict(comparison, engine):
+    """``comparison`` with a failed thrust verdict of a turbine's throttle step explained by
+    what the engine alone showed at that step (:class:`~linval.nonlinear.engine.spool.
+    EquivalentLag`): a steady change the tangent gain misses by the spool's own curvature,
+    and a rise a first-order lag of the ramp's area cannot have. Otherwise unchanged."""
+    from dataclasses import replace
+
+    e = getattr(engine, "equivalent", None)
+    names = [c.name for c in comparison.channels]
+    if e is None or "tau" not in names:
+        return comparison
+    i = names.index("tau")
+    tau = comparison.channels[i]
+    if tau.passed is not False:
+        return comparison
+    reasons = []
+    for why in tau.reasons:
+        if why.startswith("steady thrust change"):
+            det = tau.details or {}
+            ref, lin = det.get("steady_reference"), det.get("steady_linear")
+            off = 100.0 * (e.steady_ratio - 1.0)
+            if ref and lin and (ref / lin - 1.0) * off > 0 and abs(off) >= 50 * abs(ref / lin - 1):
+                why += (
+                    f" — the engine's own nonlinearity: with the airframe frozen this step "
+                    f"changes JSBSim's thrust by {off:+.1f} % of the tangent k_τ's "
+                    "(thrust grows like N2², the tangent is taken at the trim), which a "
+                    "linear model cannot follow"
+                )
+            else:
+                why += (
+                    f" (with the airframe frozen this step changes JSBSim's thrust by "
+                    f"{off:+.1f} % of the tangent k_τ's)"
+                )
+        elif why.startswith("10-90 % rise time"):
+            why += (
+                f" — the spool's thrust is a rate-limited ramp, not a lag: the lag with the "
+                f"ramp's area (T_eq {1e3 * e.T_model:.3g} ms) rises in ln 9 · T_eq, a ramp in "
+                f"0.8 of its duration, and a first-order lag fits this ramp to "
+                f"{e.first_order_fit_percent:.1f} % at best: Cook's τ does not hold for this "
+                "step's transient"
+            )
+        reasons.append(why)
+    channels = list(comparison.channels)
+    channels[i] = replace(tau, reasons=tuple(reasons))
+    return replace(comparison, channels=tuple(channels))
 
 
 #: Names a user's model may use: states, inputs and outputs (with their units).

@@ -48,6 +48,8 @@ from linval.units import G0
 from linval.validation.model import (
     ConditionModel,
     check_model_inputs,
+    explain_engine_verdict,
+    for_manoeuvre,
     lateral_validation_model,
     user_condition_model,
     validation_model,
@@ -230,6 +232,17 @@ class Validator:
             self._models[key] = ConditionModel(op, airframe, model, engine, modes(model))
         return self._models[key]
 
+    def condition_model(
+        self, condition, manoeuvre: Manoeuvre, model: str | LinearModel | None = None
+    ) -> ConditionModel:
+        """:meth:`prepare` for ``manoeuvre``'s axis, and for a turbine's throttle step the
+        model with that step's equivalent engine lag (:func:`~linval.validation.model.
+        for_manoeuvre`; kept per step, the condition's own model untouched)."""
+        cm = self.prepare(condition, model, axis=axes.axis_of(manoeuvre.inputs))
+        if model is not None:
+            return cm
+        return for_manoeuvre(cm, manoeuvre, lambda: self.session(condition.aircraft))
+
     def _prepare_lateral(self, condition) -> ConditionModel:
         """The longitudinal condition model with the lateral block added (cached)."""
         key = ("lateral", self._key(condition))
@@ -306,7 +319,7 @@ class Validator:
         from linval.nonlinear.fly import fly
 
         axis = axes.axis_of(manoeuvre.inputs)
-        cm = self.prepare(condition, model, axis=axis)
+        cm = self.condition_model(condition, manoeuvre, model)
         check_model_inputs(cm, manoeuvre)
         s = self.session(condition.aircraft)
         lateral = axis != "longitudinal"
@@ -415,7 +428,7 @@ class Validator:
         from linval.validation.decompose import check_threshold
 
         threshold = check_threshold(model_threshold)
-        cm = self.prepare(condition, model, axis=axes.axis_of(manoeuvre.inputs))
+        cm = self.condition_model(condition, manoeuvre, model)
         self.check_flight(condition, manoeuvre)  # the travel left at this trim, before flying
         if decompose:
             self.check_flight(
@@ -428,6 +441,7 @@ class Validator:
         comparison = self._compare(
             cm, manoeuvre, nonlinear, linear, event, tolerance, chans, report_modes
         )
+        comparison = explain_engine_verdict(comparison, cm.engine)
         result = ValidationResult(dict(case or {}), cm, comparison, nonlinear, linear, event)
         if decompose:
             result = replace(

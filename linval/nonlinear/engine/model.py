@@ -4,11 +4,13 @@
 (:class:`EngineModel`, with the reason in one line):
 
 * piston or electric engines with fixed-pitch propellers: the propeller-speed model
-  (:mod:`.propeller`);
-* governed (constant-speed) propellers, turboprops: refused
-  (:class:`~.frozen.EngineModelError`);
+  (:mod:`.propeller`); so are constant-speed propellers whose blade sits at the trim on the
+  pitch stop the governor holds it on (the governor cannot act: a fixed pitch);
+* constant-speed propellers whose governor acts at the trim, turboprops: refused
+  (:class:`~.frozen.EngineModelError`, with what was measured at the trim);
 * turbines: the small-signal lag (:mod:`.lag`) plus the spool's rate limits and T_τ(a)
-  (:mod:`.spool`);
+  (:mod:`.spool`); for one throttle step, :meth:`EngineModel.for_step` adds the equal-area lag
+  of that step (:class:`~.spool.EquivalentLag`);
 * anything else (rockets, mixed): the first-order lag.
 
 The first-order fit is kept for every engine: its ``k_tau, T_tau`` remain the book's view and
@@ -36,10 +38,18 @@ from linval.nonlinear.engine.propeller import (
     check_propeller_model,
     identify_propeller_speed,
 )
-from linval.nonlinear.engine.spool import MODEL_SPOOL, SPOOL_STEPS, SpoolFacts, identify_spool
+from linval.nonlinear.engine.spool import (
+    MODEL_SPOOL,
+    SPOOL_STEPS,
+    EquivalentLag,
+    SpoolFacts,
+    equivalent_lag,
+    identify_spool,
+)
 from linval.nonlinear.lateral import (
     ACCEL_ROW as _ROW6,  # the row of each acceleration in ACCELERATIONS_6DOF
 )
+from linval.nonlinear.linearize import ensure_at_trim, scratch_session
 from linval.nonlinear.session import Session
 
 
@@ -77,6 +87,9 @@ class EngineModel:
     spool : SpoolFacts, optional
     reason : str
         One line: why this model.
+    equivalent : EquivalentLag, optional
+        A turbine's lag for one throttle step (:meth:`for_step`): the linear model of that
+        step realises ``equivalent.T_model`` instead of the small-signal ``T_tau``.
     """
 
     model: str
@@ -84,10 +97,18 @@ class EngineModel:
     propeller: PropellerSpeedFit | None = None
     spool: SpoolFacts | None = None
     reason: str = ""
+    equivalent: EquivalentLag | None = None
 
     # the first-order fit's attributes, so that callers that knew EngineFit keep working
     def __getattr__(self, name):
-        if name.startswith("__") or name in ("model", "lag", "propeller", "spool", "reason"):
+        if name.startswith("__") or name in (
+            "model",
+            "lag",
+            "propeller",
+            "spool",
+            "reason",
+            "equivalent",
+        ):
             raise AttributeError(name)
         return getattr(self.lag, name)
 
@@ -95,7 +116,29 @@ class EngineModel:
     def static_gain(self) -> bool:
         """True when the realised thrust lag is shorter than a frame (turbines at small
         signal): the model is then a static gain — lag not resolved at dt."""
-        return self.model != MODEL_PROPELLER and not self.lag.resolved
+        if self.model == MODEL_PROPELLER:
+            return False
+        if self.equivalent is not None:
+            return not self.equivalent.resolved
+        return not self.lag.resolved
+
+    @property
+    def realised_T_tau(self) -> float:
+        """The thrust lag the linear model realises [s]: the step's equivalent lag where
+        one was given (:meth:`for_step`), else the small-signal fit's."""
+        return self.equivalent.T_model if self.equivalent is not None else self.lag.T_tau
+
+    def for_step(self, session: Session, op: OperatingPoint, step: float) -> EngineModel:
+        """This engine model for a throttle ``step``: a turbine gets the equal-area lag of
+        that step (:func:`~.spool.equivalent_lag`, flown in a scratch session with the
+        airframe frozen); any other engine is returned unchanged."""
+        from dataclasses import replace
+
+        if self.model != MODEL_SPOOL or not step:
+            return self
+        return replace(
+            self, equivalent=equivalent_lag(session, op, self.lag, step, spool=self.spool)
+        )
 
     @property
     def states(self) -> tuple[str, ...]:
@@ -108,12 +151,21 @@ class EngineModel:
         if self.model == MODEL_PROPELLER:
             p = self.propeller
             eig = ", ".join(_fmt_root(z) for z in _upper(p.eigenvalues))
-            return (
+            text = (
                 f"propeller speed: states {', '.join(p.states)}; roots {eig} 1/s; "
                 f"k_tau {p.k_tau:.5g} lbf; {p.rpm_per_speed:.3g} rpm per ft/s; fit "
                 f"{self.model_fit_percent:.1f} % at a {lag.step:g} throttle step"
             )
-        if self.static_gain:
+            if p.governors:  # a constant-speed propeller on its stop: say so
+                text += f"; propeller {p.pitch}"
+            return text
+        if self.equivalent is not None and self.equivalent.resolved:  # a step's own lag
+            small = "a static gain at dt" if not lag.resolved else f"T_tau {lag.T_tau:.4g} s"
+            text = (
+                f"k_tau {lag.k_tau:.5g} lbf (the small-signal fit at a {lag.step:g} throttle "
+                f"step: {small}, dt {lag.dt:.4g} s)"
+            )
+        elif self.static_gain:
             text = (
                 f"k_tau {lag.k_tau:.5g} lbf, static gain — lag not resolved at dt "
                 f"({lag.dt:.4g} s; fit {lag.fit_percent:.1f} % at a {lag.step:g} step)"
@@ -129,6 +181,8 @@ class EngineModel:
                 f"; spool rate limits +{s.rate_up:.4g} / −{s.rate_down:.4g} lbf/s, "
                 f"ramp within one frame below a {s.within_frame_step:.3g} step"
             )
+        if self.equivalent is not None:
+            text += f"; {self.equivalent.describe()}"
         return text
 
     def rise_time(self, step: float) -> float:
@@ -167,6 +221,7 @@ class EngineModel:
     def to_dict(self) -> dict:
         """JSON-ready; the keys of :meth:`EngineFit.to_dict` plus the model's own."""
         d = self.lag.to_dict()
+        e = self.equivalent
         d["model_fit_percent"] = self.model_fit_percent
         d["rise_time_10_90"] = self.rise_time(self.lag.step)
         d.update(
@@ -178,6 +233,14 @@ class EngineModel:
                 "description": self.describe(),
                 "propeller": None if self.propeller is None else self.propeller.to_dict(),
                 "spool": None if self.spool is None else self.spool.to_dict(),
+                # the propeller's pitch in words ("fixed pitch", or a constant-speed
+                # propeller on its stop at the trim, modelled as fixed pitch)
+                "propeller_pitch": None if self.propeller is None else self.propeller.pitch,
+                # a turbine's throttle step: the lag of that step, and how well a
+                # first-order lag fits the spool ramp (null where not applicable)
+                "equivalent_lag_s": None if e is None else e.T_model,
+                "first_order_fit_percent": None if e is None else e.first_order_fit_percent,
+                "equivalent_lag": None if e is None else e.to_dict(),
             }
         )
         if self.static_gain:
@@ -214,9 +277,11 @@ def identify_engine_model(
 ) -> EngineModel:
     """Choose and identify the engine model of ``op`` (see :class:`EngineModel`).
 
-    * piston or electric engines with fixed-pitch propellers: the propeller-speed model;
-    * governed (constant-speed) propellers, turboprops: refused
-      (:class:`~.frozen.EngineModelError`);
+    * piston or electric engines with fixed-pitch propellers, or constant-speed ones whose
+      blade sits at the trim on the pitch stop the governor holds it on: the propeller-speed
+      model (fixed pitch);
+    * constant-speed propellers whose governor acts at the trim, turboprops: refused
+      (:class:`~.frozen.EngineModelError`, with the blade angle and speeds measured there);
     * turbines: the small-signal lag plus (``spool``) the spool rate limits and T_τ(a);
     * anything else (rockets, mixed): the first-order lag.
 
@@ -231,14 +296,20 @@ def identify_engine_model(
     """
     kinds = {e.kind for e in session.engines}
     if any(e.propeller for e in session.engines):
-        check_propeller_model(session)
+        # refused before any flight: judged at the trim (a governor on its stop or not)
+        if in_place:
+            ensure_at_trim(session, op)
+            check_propeller_model(session, at_trim=True)
+        else:
+            check_propeller_model(scratch_session(session, op), at_trim=True)
         lag = identify_engine(session, op, step=step, in_place=in_place)
         prop = identify_propeller_speed(session, op)
+        pitch = f"{prop.pitch}; " if prop.governors else "fixed-pitch propeller: "
         return EngineModel(
             MODEL_PROPELLER,
             lag,
             propeller=prop,
-            reason="fixed-pitch propeller: thrust follows propeller speed, "
+            reason=f"{pitch}thrust follows propeller speed, "
             "which has its own torque-balance dynamics",
         )
     lag = identify_engine(session, op, step=step, in_place=in_place)

@@ -9,9 +9,12 @@ frame in JSBSim's own order within a frame, so the coefficients are those of the
 model (:class:`PropellerSpeedFit`: ``ẋ_e = A x_e + b ε + E [u, w, q, h]ᵀ``, the airframe's
 accelerations ``K x_e``, thrust ``c_τ · x_e``).
 
-:func:`check_propeller_model` refuses what it does not describe — a governed (constant-speed)
-propeller, a turboprop — with the reason; :func:`propeller_info` reads the propeller's pitch
-and speed range from its XML (:class:`PropellerInfo`).
+:func:`check_propeller_model` refuses what it does not describe — a constant-speed propeller
+whose governor acts at the trim, a turboprop — with the reason measured at the trim; a
+constant-speed propeller whose blade sits on a pitch stop at the trim, the governor pushing it
+there (:class:`GovernorState`, :func:`governor_state`), is a fixed-pitch propeller for small
+perturbations and gets this model. :func:`propeller_info` reads the propeller's pitch and speed
+range from its XML (:class:`PropellerInfo`).
 """
 
 from __future__ import annotations
@@ -117,6 +120,157 @@ def propeller_info(session: Session, index: int) -> PropellerInfo | None:
     )
 
 
+_ADVANCE = "fcs/advance-pos-norm[{i}]"
+_CONSTANT_SPEED = "propulsion/engine[{i}]/constant-speed-mode"
+#: JSBSim's ``FGPropeller`` moves a constant-speed propeller's blade only above this propeller
+#: speed [rpm] ("the oil pump does not work" below it).
+GOVERNOR_MIN_RPM: float = 200.0
+
+
+@dataclass(frozen=True)
+class GovernorState:
+    """A constant-speed propeller's governor at the trim, as JSBSim's ``FGPropeller`` has it.
+
+    Every frame the governor moves the blade by ``(rpm − rpm_set) · dt`` degrees, ``rpm_set =
+    min_rpm + (max_rpm − min_rpm) · advance``, and clips it to the pitch stops. When the blade
+    sits on the stop the governor pushes it towards (on the maximum-pitch stop with the
+    propeller faster than ``rpm_set``, on the minimum-pitch stop slower), the governor cannot
+    act: the blade angle is fixed while the propeller speed stays on that side of ``rpm_set``
+    (:attr:`margin_rpm` away) — a fixed-pitch propeller for small perturbations.
+
+    Parameters
+    ----------
+    index : int
+        Engine index.
+    file : str
+        Propeller file.
+    blade_deg : float
+        Blade angle at the trim [deg].
+    min_pitch, max_pitch : float
+        Pitch stops [deg].
+    rpm : float
+        Propeller speed at the trim [rpm].
+    rpm_set : float
+        Speed the governor seeks [rpm].
+    advance : float
+        Propeller lever (``fcs/advance-pos-norm``) [normalised].
+    constant_speed : bool
+        JSBSim's ``constant-speed-mode`` (off: the pitch is set externally and held).
+    """
+
+    index: int
+    file: str
+    blade_deg: float
+    min_pitch: float
+    max_pitch: float
+    rpm: float
+    rpm_set: float
+    advance: float
+    constant_speed: bool = True
+
+    @property
+    def stop(self) -> str | None:
+        """``"maximum"`` or ``"minimum"``: the pitch stop the blade sits on, if any."""
+        if self.blade_deg >= self.max_pitch:
+            return "maximum"
+        if self.blade_deg <= self.min_pitch:
+            return "minimum"
+        return None
+
+    @property
+    def acts(self) -> bool:
+        """True when the governor moves the blade at the trim (or would, after a small
+        perturbation): the blade between its stops, or on a stop the governor pulls it off."""
+        if not self.constant_speed or self.rpm <= GOVERNOR_MIN_RPM:
+            return False
+        if self.stop == "maximum":
+            return not self.rpm > self.rpm_set
+        if self.stop == "minimum":
+            return not self.rpm < self.rpm_set
+        return True
+
+    @property
+    def margin_rpm(self) -> float:
+        """How far the propeller speed may move before the governor could act [rpm]."""
+        return abs(self.rpm - self.rpm_set)
+
+    def describe(self) -> str:
+        """One phrase: what linval makes of this propeller."""
+        if not self.constant_speed:
+            return (
+                f"variable pitch without its governor (constant-speed mode off; blade angle "
+                f"{self.blade_deg:.4g}° held): modelled as fixed pitch"
+            )
+        if self.acts:
+            return f"constant-speed, its governor acting at the trim ({self.observed()})"
+        end = "max" if self.stop == "maximum" else "min"
+        side = "above" if self.stop == "maximum" else "below"
+        return (
+            f"constant-speed, on its {self.stop}-pitch stop at the trim (blade angle "
+            f"{self.blade_deg:.4g}° = {end}; {self.rpm:.0f} rpm, {self.margin_rpm:.0f} {side} "
+            f"the governor's {self.rpm_set:.0f} rpm): modelled as fixed pitch"
+        )
+
+    def observed(self) -> str:
+        """What was measured at the trim, in words."""
+        where = (
+            f"on its {self.stop}-pitch stop"
+            if self.stop
+            else f"between its stops {self.min_pitch:g}..{self.max_pitch:g}°"
+        )
+        rel = "above" if self.rpm > self.rpm_set else "below"
+        text = (
+            f"blade angle {self.blade_deg:.4g}° {where}; the propeller at {self.rpm:.0f} rpm, "
+            f"{self.margin_rpm:.0f} rpm {rel} the {self.rpm_set:.0f} rpm the governor seeks "
+            f"(advance {self.advance:.3g})"
+        )
+        if self.stop and self.acts:
+            pull = "up" if self.rpm > self.rpm_set else "down"
+            text += f": the governor moves the blade {pull} off the stop"
+        return text
+
+    def to_dict(self) -> dict:
+        return {
+            "engine": self.index,
+            "file": self.file,
+            "blade_deg": self.blade_deg,
+            "min_pitch_deg": self.min_pitch,
+            "max_pitch_deg": self.max_pitch,
+            "rpm": self.rpm,
+            "rpm_set": self.rpm_set,
+            "advance": self.advance,
+            "constant_speed": self.constant_speed,
+            "stop": self.stop,
+            "governor_acts": self.acts,
+            "margin_rpm": self.margin_rpm,
+            "description": self.describe(),
+        }
+
+
+def governor_state(session: Session, index: int) -> GovernorState | None:
+    """The governor of engine ``index``'s constant-speed propeller as the session has it now
+    (read at a trim, it says whether the governor can act there); None unless governed."""
+    p = propeller_info(session, index)
+    if p is None or not p.governed:
+        return None
+    adv = _ADVANCE.format(i=index)
+    if not session.has(adv) and index == 0:
+        adv = "fcs/advance-pos-norm"
+    advance = float(session.get(adv)) if session.has(adv) else 0.0
+    csm = _CONSTANT_SPEED.format(i=index)
+    return GovernorState(
+        index=index,
+        file=p.file,
+        blade_deg=float(session.get(_BLADE.format(i=index))),
+        min_pitch=p.min_pitch,
+        max_pitch=p.max_pitch,
+        rpm=float(session.get(_RPM.format(i=index))),
+        rpm_set=p.min_rpm + (p.max_rpm - p.min_rpm) * advance,
+        advance=advance,
+        constant_speed=bool(session.get(csm)) if session.has(csm) else True,
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class PropellerSpeedFit:
     """The propeller-speed engine model, linearised from JSBSim's engine and propeller.
@@ -171,6 +325,10 @@ class PropellerSpeedFit:
     accel_lat_uwqh : ndarray (3, 4), optional
         ``v̇, ṗ, ṙ`` per ``u, w, q, h`` at fixed engine state (a cross-check of the 6-DoF
         linearisation; its h column is the torque's density dependence).
+    governors : tuple of GovernorState
+        The constant-speed propellers' governors at the trim, each on the pitch stop it
+        pushes the blade onto (so the propeller is fixed pitch here); empty for fixed-pitch
+        propellers.
     """
 
     states: tuple[str, ...]
@@ -190,6 +348,18 @@ class PropellerSpeedFit:
     K_lat: np.ndarray | None = None
     b_lat: np.ndarray | None = None
     accel_lat_uwqh: np.ndarray | None = None
+    governors: tuple = ()
+
+    @property
+    def pitch(self) -> str:
+        """The propeller's pitch in words: ``"fixed pitch"``, or a constant-speed propeller
+        on its stop (:meth:`GovernorState.describe`)."""
+        if not self.governors:
+            return "fixed pitch"
+        texts = list(dict.fromkeys(g.describe() for g in self.governors))
+        if len(texts) == 1:
+            return texts[0]
+        return "; ".join(f"engine {g.index}: {g.describe()}" for g in self.governors)
 
     @property
     def K6(self) -> np.ndarray:
@@ -262,6 +432,8 @@ class PropellerSpeedFit:
             "rpm_per_throttle": self.rpm_per_throttle,
             "rpm_per_speed": self.rpm_per_speed,
             "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+            "pitch": self.pitch,
+            "governors": [g.to_dict() for g in self.governors],
         }
 
 
@@ -304,12 +476,13 @@ def identify_propeller_speed(
     Raises
     ------
     EngineModelError
-        If an engine is not a piston or electric engine with a fixed-pitch propeller, or the
-        regression leaves more than :data:`PROP_ID_MAX_RESIDUAL` unexplained.
+        If an engine is not a piston or electric engine with a fixed-pitch propeller (or a
+        constant-speed one on the pitch stop its governor holds it on, at the trim and
+        throughout the identification), or the regression leaves more than
+        :data:`PROP_ID_MAX_RESIDUAL` unexplained.
     """
     from linval.nonlinear.linearize import TrimSnapshot
 
-    check_propeller_model(session)
     n = session.n_engines
     piston = all(e.kind == "piston" for e in session.engines)
     dt = float(op.dt or session.dt)  # what scratch_session integrates at
@@ -322,6 +495,7 @@ def identify_propeller_speed(
     ics = {"u": "ic/u-fps", "w": "ic/w-fps", "q": "ic/q-rad_sec", "h": "ic/h-sl-ft"}
     frames = max(round(duration / dt), 10)
     x_e: dict[str, float] = {}
+    governors: list[GovernorState] = []
 
     def record(sign: float) -> tuple[np.ndarray, np.ndarray]:
         """One frozen-airframe record with the inputs switched on one after another (each
@@ -330,6 +504,8 @@ def identify_propeller_speed(
         Returns the samples and the input vector applied in each frame."""
         # a fresh trimmed instance (a clone and a trim): the engine starts exactly at the trim
         w = scratch_session(session, op)
+        # a constant-speed propeller: only on the stop its governor holds it on at the trim
+        governors[:] = check_propeller_model(w, at_trim=True)
         xnodes = [w.node(_RPM.format(i=0))] + ([w.node(_MAP.format(i=0))] if piston else [])
         x_e.update({s: float(x.get_double_value()) for s, x in zip(states, xnodes, strict=True)})
         thrust = thrust_reader(w)
@@ -379,6 +555,7 @@ def identify_propeller_speed(
                 v[k + 1 : k + frames + 1] = v[k]
                 v[k + 1 : k + frames + 1, j] = sign * a
                 k += frames
+            _check_still_on_stop(w, governors)
         finally:
             for node, th in zip(throttle_nodes(w), th0, strict=True):
                 node.set_double_value(th)
@@ -474,19 +651,52 @@ def identify_propeller_speed(
         K_lat=K_lat,
         b_lat=c_lat[ne].copy(),
         accel_lat_uwqh=c_lat[ne + 1 :].T.copy(),
+        governors=tuple(governors),
     )
 
 
-def check_propeller_model(session: Session) -> None:
+def _check_still_on_stop(session: Session, governors) -> None:
+    """Refuse if a governor moved its blade off the stop during the identification."""
+    for g in governors:
+        now = governor_state(session, g.index)
+        if now is not None and now.blade_deg != g.blade_deg:
+            raise EngineModelError(
+                f"{session.name}: engine {g.index}'s constant-speed propeller left its "
+                f"{g.stop}-pitch stop during the identification (blade angle "
+                f"{g.blade_deg:.4g}° at the trim, {now.blade_deg:.4g}° after the throttle, "
+                f"speed and height perturbations; {now.rpm:.0f} rpm against the governor's "
+                f"{now.rpm_set:.0f}): its governor acts within the perturbations, and linval "
+                "has no linear model of it"
+            )
+
+
+def check_propeller_model(session: Session, *, at_trim: bool = False) -> tuple:
     """Refuse, with the reason, an engine the propeller-speed model does not describe.
+
+    Parameters
+    ----------
+    at_trim : bool
+        The session sits at the trim the model is for: a constant-speed propeller is then
+        judged by its governor there (:func:`governor_state`). Without it every
+        constant-speed propeller is refused (whether its governor acts shows at a trim only).
+
+    Returns
+    -------
+    tuple of GovernorState
+        The constant-speed propellers' governors, each on the stop it holds the blade on (a
+        fixed pitch for this model).
 
     Raises
     ------
     EngineModelError
-        For a constant-speed (governed) propeller, a turboprop, or an engine kind other than
-        piston or electric. A variable-pitch propeller without a governor holds the pitch its
-        lever sets (JSBSim: ``min + (max − min) · advance``), a fixed pitch for this model.
+        For a constant-speed propeller whose governor acts at the trim (blade angle between
+        its stops, or on a stop the governor pulls it off; the message gives the blade angle,
+        the propeller speed and the speed the governor seeks), for a turboprop, or for an
+        engine kind other than piston or electric. A variable-pitch propeller without a
+        governor holds the pitch its lever sets (JSBSim: ``min + (max − min) · advance``), a
+        fixed pitch for this model.
     """
+    governors = []
     for e in session.engines:
         if not e.propeller:
             raise EngineModelError(
@@ -494,19 +704,35 @@ def check_propeller_model(session: Session) -> None:
                 f"{e.thruster!r}) has no propeller"
             )
         p = propeller_info(session, e.index)
+        g = None
         if p is not None and p.governed:
-            raise EngineModelError(
+            what = (
                 f"{session.name}: engine {e.index} drives a constant-speed propeller "
                 f"({p.file}: blade angle {p.min_pitch:g}..{p.max_pitch:g} deg, governed to "
-                f"{p.min_rpm:g}..{p.max_rpm:g} rpm). JSBSim's governor moves the blade angle "
-                "by (rpm error)/10 deg every frame, an integral loop whose gain scales with "
-                "1/dt, and the first-order thrust lag of such an engine has a gain of the wrong "
-                "sign; linval has no linear model of it and refuses rather than validate a "
-                "wrong one"
+                f"{p.min_rpm:g}..{p.max_rpm:g} rpm)"
             )
+            if not at_trim:
+                raise EngineModelError(
+                    f"{what}; linval models it only where its blade sits on the pitch stop "
+                    "the governor holds it on at the trim (then it is fixed pitch), which "
+                    "shows at a trim only"
+                )
+            g = governor_state(session, e.index)
+            if g is not None and g.acts:
+                raise EngineModelError(
+                    f"{what}, and at the trim its governor acts: {g.observed()}. JSBSim's "
+                    "governor moves the blade by (rpm error) · dt degrees every frame, an "
+                    "integral loop linval has no linear model of; it refuses rather than "
+                    "validate the propeller as fixed pitch"
+                )
         if e.kind not in ("piston", "electric"):
+            on = f", {g.observed()}" if g else ""
             raise EngineModelError(
-                f"{session.name}: engine {e.index} is a {e.kind} engine driving a propeller; "
-                "linval's propeller-speed model covers piston and electric engines with "
-                "fixed-pitch propellers"
+                f"{session.name}: engine {e.index} is a {e.kind} engine driving a "
+                f"{'constant-speed ' if g else ''}propeller{on}; linval's propeller-speed "
+                "model covers piston and electric engines with fixed-pitch propellers (or "
+                "constant-speed ones held on a pitch stop)"
             )
+        if g is not None and g.constant_speed:
+            governors.append(g)
+    return tuple(governors)

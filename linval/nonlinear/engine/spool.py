@@ -7,6 +7,12 @@ largest thrust rates up and down (:data:`SPOOL_RATE_STEP`) and, optionally, the 
 fitted lags over :data:`SPOOL_STEPS` against the describing-function estimate ``k_τ|a| / (2R)``
 (:class:`SpoolFacts`). The validator measures the rate limits per condition; ``linval engine``
 shows the curve too.
+
+For one throttle step, :func:`equivalent_lag` gives Cook's τ of that step
+(:class:`EquivalentLag`): the first-order lag with the same area between the thrust and its
+final value as JSBSim's ramp (:func:`area_lag`), measured from that step with the airframe
+frozen, beside the spool-rate estimate ``k_τ|a| / (2R)``, how well a first-order lag fits the
+ramp at best, and the step's own steady gain against the tangent's (the spool's curvature).
 """
 
 from __future__ import annotations
@@ -200,3 +206,164 @@ def _max_thrust_rate(session: Session, op: OperatingPoint, step: float) -> float
             if fuel is not None:
                 session.set(FUEL_FREEZE, fuel)
     return rate
+
+
+def area_lag(time, y) -> float:
+    """The time constant [s] of the discrete first-order lag with the area of the sampled step
+    response ``y`` (``y[0]`` before the first frame of the new input, ``y[k]`` after k frames,
+    the last sample the final value).
+
+    The area between a response and its final value over the final value, ``S = Σ_k (1 −
+    y_k/y_∞) dt``, is for the lag ``y_k = y_∞ (1 − e^{−k dt/T})`` (the exact zero-order-hold
+    discretisation linval flies) ``dt / (1 − e^{−dt/T})``, so ``T = −dt / ln(1 − dt/S)``
+    (→ S − dt/2 for T ≫ dt). It is the equal-area (describing-function) lag of a rate-limited
+    ramp: ``t_r/2`` for a linear ramp of duration t_r. NaN when the response does not settle
+    away from 0; 0 when it is complete within the first frame.
+    """
+    t = np.asarray(time, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.size < 2 or not y[-1] or not np.isfinite(y).all():
+        return math.nan
+    dt = float(t[1] - t[0])
+    S = float(np.sum(1.0 - y / y[-1])) * dt
+    if not S > dt * (1.0 + 1e-12):
+        return 0.0 if abs(S - dt) <= 1e-12 * dt else math.nan
+    return -dt / math.log1p(-dt / S)
+
+
+@dataclass(frozen=True, eq=False)
+class EquivalentLag:
+    """Cook's τ for one throttle step of a rate-limited turbine: the first-order lag with the
+    spool ramp's area, and how far such a lag represents the ramp.
+
+    Parameters
+    ----------
+    step : float
+        Throttle step [normalised].
+    T_eq : float
+        The equal-area lag of JSBSim's thrust after this step, airframe frozen
+        (:func:`area_lag`) [s].
+    T_spool : float
+        The spool-rate estimate ``k_τ|a| / (2R)`` (:meth:`SpoolFacts.T_eq`) [s]; NaN without
+        spool facts.
+    T_small : float
+        The small-signal lag the tangent model has [s] (a floor: a step whose ramp ends within
+        the first frame keeps it).
+    k_tau : float
+        The tangent gain the linear model keeps [lbf per unit throttle].
+    measured : EngineFit
+        The step at this amplitude, airframe frozen, with the best first-order fit to it.
+    """
+
+    step: float
+    T_eq: float
+    T_spool: float
+    T_small: float
+    k_tau: float
+    measured: EngineFit
+
+    @property
+    def dt(self) -> float:
+        return self.measured.dt
+
+    @property
+    def T_model(self) -> float:
+        """The lag the linear model realises for this step [s]: T_eq, at least the tangent's."""
+        T = self.T_eq if math.isfinite(self.T_eq) else 0.0
+        return max(T, self.T_small)
+
+    @property
+    def resolved(self) -> bool:
+        """True when the equivalent lag is at least a frame: the model then has a transient."""
+        return self.T_model >= self.dt
+
+    @property
+    def first_order_fit_percent(self) -> float:
+        """Normalised fit [%] of the best first-order lag (gain and time constant free) to the
+        spool's response at this step: how far Cook's τ can represent it at all."""
+        return self.measured.fit_percent
+
+    @property
+    def lag_fit_percent(self) -> float:
+        """Normalised fit [%] of the model's lag (tangent gain, :attr:`T_model`) to it."""
+        y, t = self.measured.thrust, self.measured.time
+        pred = self.k_tau * self.step * -np.expm1(-t / self.T_model)
+        spread = np.linalg.norm(y - y.mean())
+        return float(100.0 * (1.0 - np.linalg.norm(pred - y) / spread)) if spread else math.nan
+
+    @property
+    def steady_ratio(self) -> float:
+        """JSBSim's settled thrust change at this step over the tangent's ``k_τ · step`` [1]:
+        above 1 by the spool's curvature (thrust grows like N2²)."""
+        return float(self.measured.thrust[-1]) / (self.k_tau * self.step)
+
+    @property
+    def ramp_rise(self) -> float:
+        """10–90 % rise time of the spool's thrust at this step, airframe frozen [s]."""
+        y, t = self.measured.thrust, self.measured.time
+        r = y / y[-1]
+        return float(t[np.argmax(r >= 0.9)] - t[np.argmax(r >= 0.1)])
+
+    @property
+    def lag_rise(self) -> float:
+        """10–90 % rise time of the model's lag, ``ln 9 · T_model`` [s]."""
+        return math.log(9.0) * self.T_model
+
+    def describe(self) -> str:
+        """One phrase for the engine line."""
+        if not self.resolved:
+            return (
+                f"a {self.step:+g} throttle step's spool ramp ends within a frame "
+                f"(equivalent lag {1e3 * self.T_model:.3g} ms < dt): a static gain still"
+            )
+        return (
+            f"for this {self.step:+g} throttle step Cook's τ is the lag with the spool ramp's "
+            f"area, T_eq {1e3 * self.T_model:.3g} ms (spool-rate estimate k_τ|a|/2R "
+            f"{1e3 * self.T_spool:.3g} ms); a first-order lag fits the ramp to "
+            f"{self.first_order_fit_percent:.1f} % at best, this one to "
+            f"{self.lag_fit_percent:.1f} % (10-90 % rise {1e3 * self.lag_rise:.3g} ms against "
+            f"the ramp's {1e3 * self.ramp_rise:.3g} ms, airframe frozen); the step's settled "
+            f"thrust change is {100 * (self.steady_ratio - 1):+.1f} % off the tangent k_τ's"
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "step": self.step,
+            "T_eq": self.T_model,
+            "T_area": self.T_eq,
+            "T_spool_rate": self.T_spool,
+            "T_small_signal": self.T_small,
+            "resolved": self.resolved,
+            "first_order_fit_percent": self.first_order_fit_percent,
+            "first_order_T_tau": self.measured.T_tau,
+            "first_order_k_tau": self.measured.k_tau,
+            "lag_fit_percent": self.lag_fit_percent,
+            "ramp_rise_10_90": self.ramp_rise,
+            "lag_rise_10_90": self.lag_rise,
+            "steady_ratio": self.steady_ratio,
+            "dt": self.dt,
+            "description": self.describe(),
+        }
+
+
+def equivalent_lag(
+    session: Session,
+    op: OperatingPoint,
+    small: EngineFit,
+    step: float,
+    *,
+    spool: SpoolFacts | None = None,
+    in_place: bool = False,
+) -> EquivalentLag:
+    """Cook's τ of a throttle ``step`` of a turbine at ``op``: the step flown with the airframe
+    frozen (:func:`identify_engine`, a scratch session unless ``in_place``), its equal-area lag
+    (:func:`area_lag`) and best first-order fit, against the tangent ``small``."""
+    f = identify_engine(session, op, step=step, in_place=in_place)
+    return EquivalentLag(
+        step=float(step),
+        T_eq=area_lag(f.time, f.thrust),
+        T_spool=spool.T_eq(step) if spool is not None else math.nan,
+        T_small=small.T_tau,
+        k_tau=small.k_tau,
+        measured=f,
+    )

@@ -26,17 +26,28 @@ def test_a4_throttle_step_power_change_and_thrust(capsys):
     r = v.validate(cond, m, tolerance="linval")
     tau = r.comparison.channel("tau")
     e = r.condition_model.engine
-    assert e.T_tau < e.dt  # the tangent engine model is a static gain at this dt
-    assert tau.details["rise_judged"] is False and tau.passed is True
+    assert e.T_tau < e.dt  # the tangent engine model is a static gain at this dt ...
+    # ... but this step's model has the equal-area lag of its spool ramp (26 ms), whose rise
+    # linval's rule now judges: 0.0574 s against JSBSim's 0.0421 s, beyond ±0.0084 s
+    assert e.equivalent is not None and e.equivalent.step == 0.02
+    assert_allclose(e.realised_T_tau, 0.026, atol=0.001)
+    assert tau.details["rise_judged"] is True and tau.passed is False
+    assert tau.reason.startswith(
+        "10-90 % rise time: linear 0.0574 s against JSBSim's 0.0421 s, beyond the ±0.00841 s"
+    )
+    assert "Cook's τ does not hold for this step's transient" in tau.reason
     # JSBSim's steady change against the engine fit's gain (thrust also follows speed: 5 %)
     assert_allclose(tau.details["steady_reference"], e.k_tau * 0.02, rtol=0.05)
     # the A4's spool ramps up at 3.3-3.6 klbf/s: the 10-90 % mean rate lies near it
     assert 2.8e3 < tau.details["rate_reference"] < 3.8e3
     text = describe(r)
-    assert "static gain — lag not resolved at dt = 0.004167 s" in text
-    assert "T_tau" not in text.split("\n")[1] and "fit 100.0 %" not in text
+    engine_line = text.split("\n")[1]
+    assert "the small-signal fit at a 0.001 throttle step: a static gain at dt" in engine_line
+    assert "Cook's τ is the lag with the spool ramp's area, T_eq 26 ms" in engine_line
     d = r.to_dict()
-    assert d["engine"]["lag_resolved"] is False
+    assert d["engine"]["lag_resolved"] is False  # the small-signal fit's, as before
+    assert_allclose(d["engine"]["equivalent_lag_s"], e.realised_T_tau, rtol=1e-12)
+    assert 75 < d["engine"]["first_order_fit_percent"] < 85  # 79.5 %
     ramp = d["engine"]["flight_ramp"]
     assert ramp["direction"] == "up"
     assert_allclose(ramp["rate_lbf_s"], tau.details["rate_reference"], rtol=1e-12)
@@ -47,6 +58,19 @@ def test_a4_throttle_step_power_change_and_thrust(capsys):
     chans = {ch["name"]: ch for ch in d["channels"]}
     assert chans["u"]["rule"].startswith("part60 2.c.1: airspeed (body-axis u) ±3 kt")
     assert chans["tau"]["rule"].startswith("linval (own): thrust")
+    # a step whose ramp ends within a frame keeps the static gain, and every display says so
+    r = v.validate(
+        cond,
+        manoeuvre_from_spec({"input": "epsilon", "shape": "step", "amplitude": 0.001}, 20.0),
+        tolerance="linval",
+    )
+    tau = r.comparison.channel("tau")
+    assert r.condition_model.engine.static_gain
+    assert tau.details["rise_judged"] is False and tau.passed is True
+    text = describe(r)
+    assert "static gain — lag not resolved at dt = 0.004167 s" in text
+    assert "T_tau" not in text.split("\n")[1] and "fit 100.0 %" not in text
+    assert "spool ramp ends within a frame" in text.split("\n")[1]
 
 
 def test_quick_campaign_throttle_steps_as_docs_say():
@@ -60,14 +84,18 @@ def test_quick_campaign_throttle_steps_as_docs_say():
     )
     a4 = v.validate(FlightCondition("A4", 15000.0, mach=0.7), step(0.02), tolerance="linval")
     tau = a4.comparison.channel("tau")
-    assert a4.comparison.verdict == "pass"
+    # the steady change holds (1.6 %); the rise of the step's equal-area lag does not
+    assert a4.comparison.verdict == "fail"
+    assert [ch.name for ch in a4.comparison.failures()] == ["tau"]
     assert tau.measured_text.startswith(
         "steady change (mean over t = 3-4 s) 171.7 lbf (JSBSim) against 168.9 lbf (linear)"
     )
     assert "JSBSim rises in 0.0421 s (10-90 %, mean rate 3.27 klbf/s)" in tau.measured_text
-    # the one-frame spike the old peak rule judged: 154 lbf at the step edge
-    assert tau.metrics.peak_error == pytest.approx(154.3, abs=0.05)
-    assert tau.metrics.t_peak_error == pytest.approx(1.0, abs=1e-9)
+    assert "linear model rises in 0.0574 s" in tau.measured_text
+    # the one-frame spike the old peak rule judged, 154 lbf at the step edge with the static
+    # gain, is 24.6 lbf with the step's lag (early in the ramp, where the lag leads it)
+    assert tau.metrics.peak_error == pytest.approx(24.64, abs=0.05)
+    assert 1.0 <= tau.metrics.t_peak_error < 1.05
     c172 = v.validate(
         FlightCondition("c172p", 4000.0, ktas=100.0, gear="down"), step(0.05), tolerance="linval"
     )

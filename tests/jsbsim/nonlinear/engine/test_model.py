@@ -198,8 +198,12 @@ def test_governed_propeller_is_refused_everywhere():
     assert propeller_info(Session("c172p"), 0).fixed_pitch
     cond = FlightCondition("DHC6", 5000, ktas=140)
     op = trim(s, cond)
-    with pytest.raises(EngineModelError, match="constant-speed propeller"):
+    # refused for its engine (a turboprop), with what was measured at the trim: the blade on
+    # its 12° stop, the governor (seeking 1994 rpm, faster than the propeller) holding it there
+    with pytest.raises(EngineModelError, match="constant-speed propeller") as exc:
         identify_engine_model(s, op, step=0.001)
+    assert "a turboprop engine" in str(exc.value)
+    assert "blade angle 12° on its minimum-pitch stop; the propeller at 1467 rpm" in str(exc.value)
     with pytest.raises(LinvalError, match="constant-speed propeller"):
         Validator().prepare(cond)
     case = {
@@ -211,6 +215,41 @@ def test_governed_propeller_is_refused_everywhere():
     assert out.status == "failed" and "constant-speed propeller" in out.error
     assert out.summary["error_type"] == "EngineModelError"
     assert main(["linearize", "DHC6", "--altitude", "5000", "--ktas", "140"]) == 2
+
+
+def test_a_governor_that_acts_at_the_trim_is_refused_with_what_it_does():
+    """The c182 at 100 KTAS, 5000 ft with the propeller lever at 0.9: JSBSim's trim leaves the
+    blade on its 17° minimum-pitch stop with the propeller at 2472 rpm, faster than the 2250 rpm
+    the governor seeks, so the governor moves the blade at once (measured here: by (rpm −
+    2250) · dt degrees in the next frame). Refused, naming that."""
+    s = Session("c182")
+    s.set("fcs/advance-cmd-norm", 0.9)
+    op = trim(s, FlightCondition("c182", 5000, ktas=100))
+    blade = "propulsion/engine[0]/blade-angle"
+    with pytest.raises(EngineModelError) as exc:
+        identify_engine_model(s, op, step=0.001, in_place=True)
+    msg = str(exc.value)
+    assert "at the trim its governor acts: blade angle 17° on its minimum-pitch stop" in msg
+    assert "the propeller at 2472 rpm, 222 rpm above the 2250 rpm the governor seeks" in msg
+    assert "the governor moves the blade up off the stop" in msg and "wrong sign" not in msg
+    # independently: the next frame moves the blade by the rpm error times dt
+    b0, rpm0 = s.get(blade), s.get("propulsion/engine[0]/propeller-rpm")
+    s.run_frames(1)
+    assert b0 == 17.0
+    assert s.get(blade) - b0 == pytest.approx((rpm0 - 2250.0) * s.dt, rel=1e-9)
+
+
+def test_c182_on_its_stop_gets_the_propeller_speed_model():
+    s = Session("c182")
+    op = trim(s, FlightCondition("c182", 5000, ktas=120))
+    em = identify_engine_model(s, op, step=0.001)
+    assert em.model == MODEL_PROPELLER and em.states == ("rpm", "map")
+    assert em.reason.startswith("constant-speed, on its maximum-pitch stop at the trim")
+    assert "propeller constant-speed, on its maximum-pitch stop" in em.describe()
+    d = em.to_dict()
+    assert d["propeller_pitch"].endswith("modelled as fixed pitch")
+    assert d["propeller"]["governors"][0]["stop"] == "maximum"
+    assert em.model_fit_percent > 99  # the fixed-pitch model fits the frozen step (99.6 %)
 
 
 # -- turbines ---------------------------------------------------------------------------------
