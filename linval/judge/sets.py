@@ -135,7 +135,8 @@ LINVAL_OWN: dict[str, dict[str, ChannelTolerance]] = {
             source=OWN,
             reason=(
                 "the engine model judged on what a lag predicts: its steady gain, and its rise "
-                "where the recording resolves one; Part 60 has no thrust row for 2.c.1"
+                "where the recording resolves one (a turbine's throttle step: the lag with the "
+                "area of that step's spool ramp); Part 60 has no thrust row for 2.c.1"
             ),
         ),
         "alpha": ChannelTolerance(

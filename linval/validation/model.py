@@ -389,8 +389,10 @@ def for_manoeuvre(cm: ConditionModel, manoeuvre: Manoeuvre, session) -> Conditio
     """
     step = throttle_step(manoeuvre)
     engine = cm.engine
+    th0 = [float(v) for v in cm.op.controls.get("throttle", ())] or [0.0]
     if (
         step is None
+        or not -min(th0) <= step <= 1.0 - max(th0)  # beyond the lever: the flight's check says so
         or cm.source is not None
         or getattr(engine, "spool", None) is None
         or not hasattr(engine, "for_step")

@@ -159,7 +159,9 @@ def test_readme_validate_example():
 
 @pytest.mark.slow
 def test_a4_throttle_sweep_thrust_limit_under_linval():
-    """Judged by its steady change, the A4's thrust holds to a 6 % step, not 0.5 % (docs)."""
+    """Judged by its steady change and, with each step's equal-area lag, its rise, the A4's
+    thrust holds to a 1.1 % step (its steady change alone held to 6 %; the peak error at the
+    step edge failed beyond 0.5 %) (docs)."""
     from linval.condition import FlightCondition
     from linval.validation.sweep import default_amplitudes, geometric_grid
     from linval.validation.validator import Validator
@@ -170,8 +172,8 @@ def test_a4_throttle_sweep_thrust_limit_under_linval():
     res = v.sweep(
         FlightCondition("A4", 15000.0, mach=0.7), "epsilon", "step", amps, tolerance="linval"
     )
-    assert res.limits["tau"].limit == pytest.approx(0.0613, abs=0.0005)
-    assert res.limits["u"].limit == pytest.approx(0.1387, abs=0.0005)
+    assert res.limits["tau"].limit == pytest.approx(0.0111, abs=0.0005)
+    assert res.limits["u"].limit == pytest.approx(0.1326, abs=0.0005)
 
 
 def test_docs_fit99_failure_example():

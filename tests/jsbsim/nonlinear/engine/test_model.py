@@ -306,7 +306,7 @@ def test_engine_command_for_a_propeller(capsys):
     assert math.isfinite(e["propeller"]["rpm_per_speed"])
 
 
-#: docs/linearize.md, "Governed propellers: refused".
+#: docs/linearize.md, "Constant-speed propellers" (without a trim: every one refused).
 GOVERNED = ("B17", "Boeing314", "C130", "c182", "c310", "DHC6", "L410", "p51d", "pa28", "pc7")
 FIXED = ("c172p", "c172r", "c172x", "J3Cub")
 
