@@ -476,6 +476,10 @@ def engine_facts(engine, comparison: Comparison | None = None) -> dict[str, Any]
                 d["description"] = engine.describe()
             else:  # a static gain still
                 d["description"] += f"; {engine.equivalent.describe()}"
+    # a turbine's throttle step: the lag of that step and how well a first-order lag fits the
+    # spool's ramp (EngineModel.to_dict); null where not applicable or not measured
+    d.setdefault("equivalent_lag_s", None)
+    d.setdefault("first_order_fit_percent", None)
     tau = None
     if comparison is not None and any(c.name == "tau" for c in comparison.channels):
         tau = comparison.channel("tau")

@@ -6,8 +6,10 @@ airframe's state held, so thrust responds to the throttle and nothing else):
 * :mod:`.lag` — Cook's first-order thrust lag τ, identified from a throttle step
   (:func:`identify_engine`, :func:`engine_sweep`);
 * :mod:`.propeller` — a piston or turboprop propeller's speed state and its coupling
-  (:func:`identify_propeller_speed`);
-* :mod:`.spool` — a turbine's spool: rate limits and the steady curve (:func:`identify_spool`);
+  (:func:`identify_propeller_speed`), and a constant-speed propeller's governor at the trim
+  (:func:`governor_state`: on its pitch stop, a fixed pitch);
+* :mod:`.spool` — a turbine's spool: rate limits and the steady curve (:func:`identify_spool`),
+  and the equal-area lag of one throttle step (:func:`equivalent_lag`, :func:`area_lag`);
 * :mod:`.model` — which of them the linear model gets (:func:`identify_engine_model`) and the
   augmented model with the propeller's states (:func:`augmented_propeller_model`).
 
@@ -41,6 +43,7 @@ from linval.nonlinear.engine.model import (
     torque_couples_axes,
 )
 from linval.nonlinear.engine.propeller import (
+    GOVERNOR_MIN_RPM,
     MODEL_PROPELLER,
     PROP_ID_DURATION,
     PROP_ID_HEIGHT_FT,
@@ -48,9 +51,11 @@ from linval.nonlinear.engine.propeller import (
     PROP_ID_Q,
     PROP_ID_SPEED_REL,
     PROP_ID_THROTTLE,
+    GovernorState,
     PropellerInfo,
     PropellerSpeedFit,
     check_propeller_model,
+    governor_state,
     identify_propeller_speed,
     propeller_info,
 )
@@ -59,13 +64,17 @@ from linval.nonlinear.engine.spool import (
     SPOOL_RATE_DURATION,
     SPOOL_RATE_STEP,
     SPOOL_STEPS,
+    EquivalentLag,
     SpoolFacts,
+    area_lag,
+    equivalent_lag,
     identify_spool,
 )
 
 __all__ = [
     "ADEQUATE_FIT_PERCENT",
     "DEFAULT_STEP",
+    "GOVERNOR_MIN_RPM",
     "MAX_DURATION",
     "MIN_DURATION",
     "MODEL_LAG",
@@ -89,13 +98,18 @@ __all__ = [
     "EngineFit",
     "EngineModel",
     "EngineModelError",
+    "EquivalentLag",
+    "GovernorState",
     "PropellerInfo",
     "PropellerSpeedFit",
     "SpoolFacts",
+    "area_lag",
     "augmented_propeller_model",
     "check_propeller_model",
     "engine_sweep",
+    "equivalent_lag",
     "fit_first_order",
+    "governor_state",
     "identify_engine",
     "identify_engine_model",
     "identify_propeller_speed",
