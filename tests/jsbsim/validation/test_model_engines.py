@@ -56,7 +56,8 @@ def test_c182_on_its_maximum_pitch_stop_is_validated_as_fixed_pitch():
         "constant-speed, on its maximum-pitch stop at the trim (blade angle 31.8° = max; 1964 "
         "rpm, 1064 above the governor's 900 rpm): modelled as fixed pitch"
     )
-    assert phrase in text.split("\n")[1]  # the engine line
+    engine_line = next(ln for ln in text.split("\n") if ln.startswith("engine model:"))
+    assert phrase in engine_line
     e = json.loads(json.dumps(r.to_dict()))["engine"]
     assert e["model"] == "propeller speed" and e["propeller_pitch"] == phrase
     assert e["propeller"]["governors"][0]["blade_deg"] == 31.8
