@@ -41,7 +41,8 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
     def fly(v, k: float, key):
         nonlocal n_flights
         before = v.flights
-        nl, lin, ev = v.fly_pair(condition, manoeuvre.scaled(k), model=model)
+        # against the case's own linear model: one model, whose error the flights split
+        nl, lin, ev = v.fly_pair(condition, manoeuvre.scaled(k), model=model, like=manoeuvre)
         n_flights += v.flights - before
         if ev:
             events[key] = ev

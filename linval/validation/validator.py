@@ -313,13 +313,22 @@ class Validator:
 
     # -- one case ------------------------------------------------------------------------------
     def fly_pair(
-        self, condition, manoeuvre: Manoeuvre, *, model: str | LinearModel | None = None
+        self,
+        condition,
+        manoeuvre: Manoeuvre,
+        *,
+        model: str | LinearModel | None = None,
+        like: Manoeuvre | None = None,
     ) -> tuple[Response, Response, dict | None]:
-        """Fly JSBSim (minus the baseline) and the linear model through ``manoeuvre``."""
+        """Fly JSBSim (minus the baseline) and the linear model through ``manoeuvre``.
+
+        With ``like``, the linear model is the one of that manoeuvre (a decomposition's
+        scaled flights are flown against the case's own model: for a turbine's throttle step
+        the lag of the case's step, not of each scaled one, :func:`for_manoeuvre`)."""
         from linval.nonlinear.fly import fly
 
         axis = axes.axis_of(manoeuvre.inputs)
-        cm = self.condition_model(condition, manoeuvre, model)
+        cm = self.condition_model(condition, like or manoeuvre, model)
         check_model_inputs(cm, manoeuvre)
         s = self.session(condition.aircraft)
         lateral = axis != "longitudinal"
