@@ -114,6 +114,16 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
                 departure=dep,
                 kink_detail=next(iter(kinks.get(f"{_axis(ch)}:detail", ())), ""),
             )
+            if value == "breakpoint" and ch == "tau" and _rate_limited(cm, driven, kinks):
+                value, words = (
+                    "nonlinear",
+                    words.split(": a kink at the trim", 1)[0]
+                    + (
+                        ": the spool's rate limit — JSBSim's thrust ramps at a fixed rate, so its "
+                        "transient is not linear in the step at any trim (the engine line says "
+                        "how far a first-order lag follows it)"
+                    ),
+                )
             made.append(_parts(ch, m.unit, ev, value, words, dep))
             if size is window:
                 signals[ch] = sig
@@ -177,6 +187,16 @@ def _with_whole(judged: ChannelParts, whole: ChannelParts) -> ChannelParts:
     from dataclasses import replace
 
     return replace(judged, whole=whole)
+
+
+def _rate_limited(cm, driven: Sequence[str], kinks: Mapping[str, list[str]]) -> bool:
+    """A turbine's throttle step with no kink on the thrust's own rows: the thrust channel's
+    non-smoothness is the spool's rate limit, at every trim (moving the trim cannot help)."""
+    if getattr(cm.engine, "spool", None) is None:
+        return False
+    if not ({"epsilon", "throttle"} & set(driven)):
+        return False
+    return not any(k.startswith("thrust/") for k in kinks.get("longitudinal", ()))
 
 
 def _axis(ch: str) -> str:
