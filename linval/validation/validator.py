@@ -46,8 +46,10 @@ from linval.manoeuvres import (
 from linval.response import Response
 from linval.units import G0
 from linval.validation.model import (
+    DRIFT_PROBE_S,
     ConditionModel,
     check_model_inputs,
+    drift_offsets,
     explain_engine_verdict,
     for_manoeuvre,
     lateral_validation_model,
@@ -122,6 +124,7 @@ class Validator:
         self._models: dict[str, ConditionModel] = {}
         self._baselines: dict[tuple, Response] = {}
         self._tolerances: dict[tuple, tuple[Any, ToleranceSet]] = {}
+        self._analysis_ops: dict[str, Any] = {}  # trims whose model is being built
         self._parent: Validator | None = None
         self._refined: Validator | None = None
         #: JSBSim flights flown so far (forced and baselines), for sweeps' and benchmarks'
@@ -225,7 +228,13 @@ class Validator:
                         "used, without that coupling"
                     )
             model = validation_model(
-                s, op, airframe, engine, coupling=self.coupling, both_axes=both
+                s,
+                op,
+                airframe,
+                engine,
+                coupling=self.coupling,
+                both_axes=both,
+                drift=self._drift(condition, op),
             )
             if uncoupled:
                 model.condition["axes_note"] = uncoupled
@@ -242,6 +251,18 @@ class Validator:
         if model is not None:
             return cm
         return for_manoeuvre(cm, manoeuvre, lambda: self.session(condition.aircraft))
+
+    def _drift(self, condition, op):
+        """A callable giving the unforced flight's mean u, w, h perturbations
+        (:func:`~linval.validation.model.drift_offsets` of the :data:`DRIFT_PROBE_S` baseline),
+        which :func:`~linval.validation.model.validation_model` calls when the trim sits on a
+        table breakpoint in u, w or h, to pick the side the flights sit on."""
+
+        def offsets() -> dict[str, float]:
+            self._analysis_ops[self._key(condition)] = op  # the flight trim's reference
+            return drift_offsets(self.baseline(condition, DRIFT_PROBE_S))
+
+        return offsets
 
     def _prepare_lateral(self, condition) -> ConditionModel:
         """The longitudinal condition model with the lateral block added (cached)."""
@@ -283,7 +304,7 @@ class Validator:
         key = ("flight", self._key(condition))
         if key not in self._models:
             op = self._trim(self.session(condition.aircraft), condition)
-            ref = self.prepare(condition).op
+            ref = self._analysis_ops.get(self._key(condition)) or self.prepare(condition).op
             if op.states != ref.states:
                 raise LinvalError(
                     f"the flight and analysis trims of {condition.label} differ; "

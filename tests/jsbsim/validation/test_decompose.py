@@ -50,16 +50,17 @@ def test_small_inputs_hold_and_the_model_part_is_tiny(validator, cond, spec):
 @pytest.mark.slow
 def test_737_holds_at_small_amplitude(validator):
     """The 737 holds too, with the model part ≤ 0.3 % over the record window Part 60's power
-    change test judges (5 s before to 15 s after the step). Over the whole 60 s flight it grows
-    to 0.8 % in u and 0.6 % in θ — the same at 0.05, 0.1 and 0.2 % steps, so a small real model
-    error that shows in the phugoid's phase later on."""
+    change test judges (5 s before to 15 s after the step), and over the whole 60 s flight:
+    0.26 % in u. It was 0.8 % in u and 0.6 % in θ at 0.05, 0.1 and 0.2 % steps alike, a model
+    error: the trim sits on a breakpoint of the thrust in density altitude (30000 ft), and the
+    flights, drifting up, feel the slope above it (linval.validation.model.drift_side)."""
     for spec in (DOUBLET, STEP):
         r = validator.validate(B737, manoeuvre_from_spec(spec), decompose=True)
         for ch in JUDGED[spec["input"]]:
             assert r.decomposition.channel(ch).diagnosis == "holds", ch
             assert r.decomposition.channel(ch).percent("model") <= 0.3, ch
     r = validator.validate(B737, manoeuvre_from_spec(STEP), decompose=True, tolerance="fit90")
-    assert 0.5 < r.decomposition.channel("u").percent("model") < 1.2  # whole flight
+    assert r.decomposition.channel("u").percent("model") < 0.4  # whole flight (0.8 before)
 
 
 def test_integration_part_is_first_order_in_dt():

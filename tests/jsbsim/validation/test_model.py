@@ -505,3 +505,102 @@ def test_without_a_6dof_model_the_longitudinal_one_is_used_and_said(monkeypatch)
     assert "longitudinal model is used" in note and "does not move" in note
     assert "WARNING: the propeller's torque couples the axes" in describe(r)
     assert r.comparison.channel("u").metrics.fit_percent > 50  # a real comparison, not empty
+
+
+# --------------------------------------------------------------------------------------------------
+# The MD11 at M0.8 / 30000 ft sits on two breakpoints of its engines' thrust tables (CF6-80C2:
+# IdleThrust and MilThrust by Mach 0.0, 0.2, … and density altitude …, 30000, 40000 ft), where
+# no tangent exists. The unforced flight drifts to M < 0.8 and above 30000 ft (rotating Earth),
+# and a small throttle step's flight follows it: the flights feel the slopes of that side,
+# +26.5 lbf/(ft/s) in u, not the central difference's +2.9 (docs/validation.md).
+MD11 = FlightCondition("MD11", 30000.0, mach=0.8)
+#: CF6-80C2.xml, the rows Mach 0.6, 0.8, 1.0 at 30000 ft density altitude, and the engine's
+#: MilThrust [lbf].
+CF6_IDLE = {0.6: 0.0276, 0.8: 0.0474, 1.0: 0.0}
+CF6_MIL = {0.6: 0.378, 0.8: 0.417, 1.0: 0.475}
+CF6_MILTHRUST = 60200.0
+
+
+def _fit(y, yhat):
+    """linval.judge.metrics' fit %, written out: 100 (1 − ‖ŷ − y‖ / ‖y − mean y‖)."""
+    return 100.0 * (1.0 - np.linalg.norm(yhat - y) / np.linalg.norm(y - np.mean(y)))
+
+
+@pytest.fixture(scope="module")
+def md11_model():
+    v = Validator()
+    return v, v.prepare(MD11)
+
+
+def test_md11_thrust_slopes_either_side_of_the_trim_are_the_tables(md11_model):
+    """JSBSim's total thrust at fixed spool, the trim moved ±0.05 ft/s in u (the trimmed state
+    written as initial conditions, run_ic: no integration), against the slopes FGTurbine's
+    formula ``T = F (I + (1 − I) M n²)`` gives from the table rows either side of Mach 0.8; and
+    the model's thrust row carries the low-Mach one, where the baseline sits — not the central
+    difference (2.9)."""
+    from linval.nonlinear.linearize import TrimSnapshot
+    from linval.nonlinear.session import Session
+    from linval.nonlinear.trim import trim
+
+    s = Session("MD11")
+    op = trim(s, MD11)
+    assert s.get("velocities/mach") == pytest.approx(0.8, abs=1e-12)
+    n = s.n_engines
+    thrust = [s.node(f"propulsion/engine[{i}]/thrust-lbs") for i in range(n)]
+    snap = TrimSnapshot(s)
+
+    def total_at(du):
+        snap.evaluate({"ic/u-fps": du})
+        return sum(t.get_double_value() for t in thrust)
+
+    t0, du = total_at(0.0), 0.05
+    forward, backward = (total_at(du) - t0) / du, (t0 - total_at(-du)) / du
+    snap.restore()
+    # the formula: n² from the trim thrust, the slopes from the table rows, Mach per ft/s of u
+    idle, mil = CF6_IDLE[0.8], CF6_MIL[0.8]
+    n2 = (t0 / n / CF6_MILTHRUST - idle) / ((1 - idle) * mil)
+    per_u = math.cos(op.alpha_e) / s.get("atmosphere/a-fps")
+
+    def slope(m_from, m_to):
+        d_idle = (CF6_IDLE[m_to] - CF6_IDLE[m_from]) / (m_to - m_from)
+        d_mil = (CF6_MIL[m_to] - CF6_MIL[m_from]) / (m_to - m_from)
+        return n * CF6_MILTHRUST * (d_idle * (1 - mil * n2) + d_mil * (1 - idle) * n2) * per_u
+
+    assert forward == pytest.approx(slope(0.8, 1.0), rel=2e-3)  # −20.7 lbf/(ft/s)
+    assert backward == pytest.approx(slope(0.6, 0.8), rel=2e-3)  # +26.5 lbf/(ft/s)
+    _v, cm = md11_model
+    model = cm.model
+    assert set(model.condition["breakpoints"]) == {"u", "w", "h"}
+    assert model.condition["drift_side"]["u"] < 0  # the baseline slows down: below Mach 0.8
+    c_u = model.C[model.output_index("tau"), model.state_index("u")]
+    assert c_u == pytest.approx(backward, rel=2e-3)
+    assert model.condition["atmosphere_coupling"]["T_u"] == pytest.approx(
+        (forward + backward) / 2, rel=2e-3
+    )
+    # and the u̇ row carries the same side: x_u differs from the central one by the thrust's
+    # slope difference over the mass
+    iu = model.state_index("u")
+    x_u_central = cm.airframe.A[cm.airframe.state_index("u"), cm.airframe.state_index("u")]
+    assert model.A[iu, iu] - x_u_central == pytest.approx(
+        (backward - (forward + backward) / 2) / op.mass_slug, rel=0.02
+    )
+
+
+def test_md11_small_throttle_step_fits_over_the_whole_flight(md11_model):
+    """The 0.1 % throttle step's 60 s flight: u, θ and h fit ≥ 95 % over the whole flight
+    (89 %, 97 %, 98 % with the central differences; 99.3 %, 99.7 %, 99.7 % measured)."""
+    v, _cm = md11_model
+    spec = {"input": "epsilon", "shape": "step", "amplitude": 0.001, "start": 1.0}
+    nl, lin, _ = v.fly_pair(MD11, manoeuvre_from_spec(spec, 60.0))
+    assert nl.time[-1] == pytest.approx(60.0)
+    for ch in ("u", "theta", "h"):
+        assert _fit(nl[ch], lin[ch]) >= 95.0, ch
+
+
+def test_a_smooth_trim_has_no_breakpoint_and_keeps_the_central_columns(validator):
+    """The A4 at M0.7 / 15000 ft: nothing breaks, so no drift is flown and the model is the
+    one of the central differences (the τ row's u term is ``T_u``)."""
+    model = validator.prepare(CONDITIONS["A4"]).model
+    assert model.condition["breakpoints"] == {} and model.condition["drift_side"] is None
+    c_u = model.C[model.output_index("tau"), model.state_index("u")]
+    assert c_u == model.condition["atmosphere_coupling"]["T_u"]
