@@ -90,6 +90,11 @@ def main(argv: list[str] | None = None) -> int:
             from linval.paths import add_aircraft_path
 
             add_aircraft_path(args.aircraft_path)
+        if getattr(args, "json", False):  # stdout is the document: JSBSim's output to stderr
+            from linval.commands._common import json_document
+
+            with json_document():
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except LinvalError as exc:
         print(f"linval {args.command}: error: {exc}", file=sys.stderr)

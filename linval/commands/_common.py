@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import math
+import os
 import sys
+from collections.abc import Iterator
 from typing import Any
 
 from linval.errors import ConditionError
@@ -82,9 +86,76 @@ def condition_fields(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def print_json(obj: Any) -> None:
-    """JSON on stdout; NaN and infinities become null (strict JSON for scripts)."""
-    json.dump(_clean(obj), sys.stdout, indent=2, allow_nan=False)
-    sys.stdout.write("\n")
+    """JSON on stdout (:func:`document`); NaN and infinities become null (strict JSON for
+    scripts)."""
+    document().write(json.dumps(_clean(obj), indent=2, allow_nan=False) + "\n")
+
+
+#: The streams JSON documents go to, innermost last, while :func:`json_document` is active.
+_DOCUMENTS: list[Any] = []
+
+
+def document():
+    """Where a command writes its ``--json`` document: the real stdout, also while
+    :func:`json_document` sends everything else written to stdout to stderr."""
+    return _DOCUMENTS[-1] if _DOCUMENTS else sys.stdout
+
+
+def _flush_c_stdio() -> None:
+    """Flush the C library's stdout buffer (C++ ``std::cout`` is synchronised with C stdio,
+    which is block-buffered when fd 1 is a pipe or a file), so that what JSBSim wrote there
+    lands where fd 1 pointed when it wrote."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):  # no C library to reach
+        pass
+
+
+@contextlib.contextmanager
+def json_document() -> Iterator[None]:
+    """Stdout is the document: while the command runs, whatever else is written to stdout goes
+    to stderr, and :func:`document` (which :func:`print_json` writes to) is the real stdout.
+
+    JSBSim writes from two places, and both are redirected: its logger (``jsbsim.
+    DefaultLogger``, which prints the XML parser's warnings — the Camel's ``<product> should
+    have at least 2 argument(s)`` — through Python's ``sys.stdout``) and C++ streams on file
+    descriptor 1, which no ``sys.stdout`` redirection reaches: fd 1 is pointed at stderr
+    (``os.dup2``) and the real stdout kept as a duplicate, restored on exit after the C
+    library's buffer is flushed. A ``sys.stdout`` that is not fd 1 (pytest's ``capsys``, a
+    ``StringIO``) receives the document itself.
+    """
+    original = sys.stdout
+    try:
+        fd = original.fileno()
+    except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is an OSError
+        fd = None
+    original.flush()
+    _flush_c_stdio()
+    saved = os.dup(1)
+    doc = original
+    if fd == 1:  # write-through: a closed pipe raises at the write, leaving nothing buffered
+        doc = io.TextIOWrapper(
+            io.FileIO(saved, "w", closefd=False),
+            encoding=original.encoding or "utf-8",
+            errors=original.errors,
+            write_through=True,
+        )
+    os.dup2(2, 1)
+    _DOCUMENTS.append(doc)
+    sys.stdout = sys.stderr
+    try:
+        yield
+    finally:
+        sys.stdout = original
+        _DOCUMENTS.pop()
+        sys.stderr.flush()
+        _flush_c_stdio()
+        os.dup2(saved, 1)
+        os.close(saved)
+        if doc is not original:
+            doc.detach()
 
 
 def _clean(o: Any) -> Any:

@@ -8,6 +8,8 @@ import json
 import math
 from pathlib import Path
 
+from linval.commands._common import document
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -84,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
                     },
                 },
                 indent=2,
-            )
+            ),
+            file=document(),
         )
         return 0
     print(f"wrote {ga.xml}")

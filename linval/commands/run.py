@@ -9,7 +9,7 @@ import sys
 import tomllib
 from pathlib import Path
 
-from linval.commands._common import add_aircraft_path_arg
+from linval.commands._common import add_aircraft_path_arg, document
 from linval.errors import LinvalError
 
 
@@ -316,7 +316,7 @@ def cmd_status(args: argparse.Namespace) -> int:
                 {"path": str(d.path), "reason": d.reason, "case_id": d.case_id} for d in damaged
             ],
         }
-        print(json.dumps(out, indent=2, sort_keys=False))
+        print(json.dumps(out, indent=2, sort_keys=False), file=document())
     else:
         print(f"{store.root}: campaign {name!r}, {total if total is not None else '?'} cases")
         for status in ("ok", "out-of-envelope", "failed", "timeout", "interrupted"):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from linval.commands._common import document
+
 
 def register(subparsers) -> None:
     """Add the ``tf`` parser to the ``linval`` command."""
@@ -62,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         model = augment.add_gamma(model)
     sol = solve(model)
     if args.json:
-        print(json.dumps(solution_to_json(sol), indent=1))
+        print(json.dumps(solution_to_json(sol), indent=1), file=document())
     else:
         print(format_solution(sol, digits=args.digits))
     return 0
