@@ -591,7 +591,10 @@ def with_drift_side(model: LinearModel, side: Mapping[str, Any]) -> LinearModel:
     """``model`` with the ``u, w, h`` columns of ``u̇, ẇ, q̇`` and of the thrust output ``tau``
     replaced by those of :func:`drift_side` (no change when it found none)."""
     cols = side.get("columns") or {}
-    cond = {"breakpoints": dict(side.get("breakpoints") or {}), "drift_side": side.get("at")}
+    cond = {
+        "trim_breakpoints": dict(side.get("breakpoints") or {}),
+        "drift_side": side.get("at"),
+    }
     if not cols:
         return model.with_matrices(condition=cond)
     A, C = model.A, model.C

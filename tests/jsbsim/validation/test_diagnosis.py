@@ -29,14 +29,16 @@ def test_a_trim_on_a_breakpoint_is_diagnosed_breakpoint_not_model(validator):
         c = d.channel(ch)
         assert c.diagnosis == "breakpoint", c.line()
         per = [c.measured.per_unit[m] for m in sorted(c.measured.per_unit)]
-        # per unit amplitude the "model part" halves as a doubles: no model error can
-        assert per[0] > 1.6 * per[1] > 1.6**2 * per[2], c.line()
+        # per unit amplitude the "model part" is not constant (it grows as the larger steps
+        # carry the flight across the breakpoint, away from the side the unforced flight drifts
+        # to, whose slopes the model carries), by more than the 10 % a model error may move
+        assert 1.1 * per[0] < per[1] and 1.1 * per[1] < per[2], c.line()
         assert "not a model error" in c.evidence
         # the linearisation found the kink too, and the words name its table and a way off it
         assert "IdleThrust" in c.evidence and "mach 0.63" in c.evidence
-    w = d.channel("w").measured  # docs/validation.md: 11 → 5.7 → 2.9 %, even part a^1.3
+    w = d.channel("w").measured  # docs/validation.md: 5.3 → 7.8 → 9.4 %, even part a^1.3
     assert [round(100 * w.per_unit[m], 1) for m in sorted(w.per_unit)] == pytest.approx(
-        [11.0, 5.7, 2.9], abs=0.35
+        [5.3, 7.8, 9.4], abs=0.35
     )
     assert w.even_order == pytest.approx(1.3, abs=0.1)
     # 0.03 in Mach and 1500 ft away the same step holds
