@@ -470,9 +470,9 @@ DRIFT_PROBE_S: float = 60.0
 #: How far from the trim the columns of a breakpoint's side are taken: the drift's direction
 #: scaled so that its largest component is this many finite-difference steps.
 DRIFT_PROBE_STEPS: float = 4.0
-#: The evaluation point is clear of the breakpoint when the rows that break there jump by less
-#: than this fraction of their jump at the trim (a breakpoint inside the steps leaves a jump of
-#: up to its own; a smooth function's curvature 1.2 % at most, on the 737's q̇ row).
+#: The evaluation point is clear of the breakpoint when the row that breaks the most jumps by
+#: less than this fraction of its jump at the trim (a breakpoint inside the steps leaves a jump
+#: of up to its own; MD11 and 737 at the probe: 4e-6 to 1e-2 of it).
 DRIFT_PROBE_CLEAR: float = 0.1
 #: Times the drift offset may be doubled to get the evaluation point clear of the breakpoint.
 DRIFT_PROBE_DOUBLINGS: int = 6
@@ -487,16 +487,20 @@ def _drift_steps(op) -> dict[str, float]:
 _DRIFT_ROWS = {"udot": 0, "wdot": 1, "qdot": 2, "thrust": 3}
 
 
-def drift_breakpoints(found) -> dict[str, np.ndarray]:
+def drift_breakpoints(found) -> dict[str, tuple[int, float]]:
     """The breakpoint records (``condition["breakpoints"]``, :mod:`linval.nonlinear.breakpoints`)
-    in the columns u, w, h as ``{column: |forward − backward| per row [u̇, ẇ, q̇, T]}`` (0 where
-    that row does not break)."""
-    out: dict[str, np.ndarray] = {}
+    in the columns u, w, h: for each such column, the row of :func:`drift_columns` (0-3: u̇,
+    ẇ, q̇, T) that breaks the most (largest ``relative_difference``: there the slope jump
+    dwarfs the curvature) and its jump ``|forward − backward|``."""
+    out: dict[str, tuple[int, float]] = {}
+    best: dict[str, float] = {}
     for rec in found or ():
         col, row = rec.get("column"), rec.get("row")
         if col in DRIFT_STATES and row in _DRIFT_ROWS:
-            jump = out.setdefault(col, np.zeros(len(_DRIFT_ROWS)))
-            jump[_DRIFT_ROWS[row]] = abs(float(rec["forward"]) - float(rec["backward"]))
+            rel = float(rec.get("relative_difference", 0.0))
+            if rel > best.get(col, -1.0):
+                best[col] = rel
+                out[col] = (_DRIFT_ROWS[row], abs(float(rec["forward"]) - float(rec["backward"])))
     return out
 
 
@@ -542,7 +546,7 @@ def drift_offsets(baseline) -> dict[str, float]:
 
 
 def drift_side(
-    session, op, drift: Mapping[str, float], kinked: Mapping[str, np.ndarray]
+    session, op, drift: Mapping[str, float], kinked: Mapping[str, tuple[int, float]]
 ) -> dict[str, Any]:
     """The u, w, h columns on the side of the trim's breakpoints where the flights sit.
 
@@ -554,8 +558,8 @@ def drift_side(
     that break (``kinked``, :func:`drift_breakpoints`) are therefore taken by central
     differences about the trim moved along the mean drift ``drift`` (:func:`drift_offsets`),
     scaled to :data:`DRIFT_PROBE_STEPS` steps and doubled until the differences there are clear
-    of the breakpoint (each breaking row's forward-minus-backward jump under
-    :data:`DRIFT_PROBE_CLEAR` of the trim's).
+    of the breakpoint (in each column, the row that breaks the most jumps by less than
+    :data:`DRIFT_PROBE_CLEAR` of its jump at the trim).
 
     Returns ``{"columns": {state: [u̇, ẇ, q̇, T]}, "at": offsets}`` (``columns`` empty and
     ``at`` None when no point clear of the breakpoint was found, or there is no drift).
@@ -574,11 +578,8 @@ def drift_side(
         point = {s: v * scale for s, v in at.items()}
         cols = drift_columns(session, op, point)
         if all(
-            np.all(
-                np.abs(cols[s]["forward"] - cols[s]["backward"])[j > 0]
-                <= DRIFT_PROBE_CLEAR * j[j > 0]
-            )
-            for s, j in kinked.items()
+            abs(cols[s]["forward"][i] - cols[s]["backward"][i]) <= DRIFT_PROBE_CLEAR * jump
+            for s, (i, jump) in kinked.items()
         ):
             out["columns"] = {s: cols[s]["central"] for s in kinked}
             out["at"] = point
@@ -591,10 +592,7 @@ def with_drift_side(model: LinearModel, side: Mapping[str, Any]) -> LinearModel:
     """``model`` with the ``u, w, h`` columns of ``u̇, ẇ, q̇`` and of the thrust output ``tau``
     replaced by those of :func:`drift_side` (no change when it found none)."""
     cols = side.get("columns") or {}
-    cond = {
-        "trim_breakpoints": dict(side.get("breakpoints") or {}),
-        "drift_side": side.get("at"),
-    }
+    cond = {"drift_side": side.get("at")}
     if not cols:
         return model.with_matrices(condition=cond)
     A, C = model.A, model.C

@@ -570,7 +570,10 @@ def test_md11_thrust_slopes_either_side_of_the_trim_are_the_tables(md11_model):
     assert backward == pytest.approx(slope(0.6, 0.8), rel=2e-3)  # +26.5 lbf/(ft/s)
     _v, cm = md11_model
     model = cm.model
-    assert set(model.condition["trim_breakpoints"]) == {"u", "w", "h"}
+    from linval.validation.model import drift_breakpoints
+
+    # the linearisation's breakpoint records: u, w (Mach) and h (Mach, density altitude)
+    assert set(drift_breakpoints(model.condition["breakpoints"])) == {"u", "w", "h"}
     assert model.condition["drift_side"]["u"] < 0  # the baseline slows down: below Mach 0.8
     c_u = model.C[model.output_index("tau"), model.state_index("u")]
     assert c_u == pytest.approx(backward, rel=2e-3)
@@ -601,6 +604,6 @@ def test_a_smooth_trim_has_no_breakpoint_and_keeps_the_central_columns(validator
     """The A4 at M0.7 / 15000 ft: nothing breaks, so no drift is flown and the model is the
     one of the central differences (the τ row's u term is ``T_u``)."""
     model = validator.prepare(CONDITIONS["A4"]).model
-    assert model.condition["trim_breakpoints"] == {} and model.condition["drift_side"] is None
+    assert model.condition["breakpoints"] == [] and model.condition.get("drift_side") is None
     c_u = model.C[model.output_index("tau"), model.state_index("u")]
     assert c_u == model.condition["atmosphere_coupling"]["T_u"]
