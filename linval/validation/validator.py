@@ -45,11 +45,10 @@ from linval.manoeuvres import (
 )
 from linval.response import Response
 from linval.units import G0
+from linval.validation.drift import DRIFT_PROBE_S, drift_offsets
 from linval.validation.model import (
-    DRIFT_PROBE_S,
     ConditionModel,
     check_model_inputs,
-    drift_offsets,
     explain_engine_verdict,
     for_manoeuvre,
     lateral_validation_model,
@@ -254,7 +253,7 @@ class Validator:
 
     def _drift(self, condition, op):
         """A callable giving the unforced flight's mean u, w, h perturbations
-        (:func:`~linval.validation.model.drift_offsets` of the :data:`DRIFT_PROBE_S` baseline),
+        (:func:`~linval.validation.drift.drift_offsets` of the :data:`DRIFT_PROBE_S` baseline),
         which :func:`~linval.validation.model.validation_model` calls when the trim sits on a
         table breakpoint in u, w or h, to pick the side the flights sit on."""
 

@@ -53,7 +53,7 @@ def test_737_holds_at_small_amplitude(validator):
     change test judges (5 s before to 15 s after the step), and over the whole 60 s flight:
     0.26 % in u. It was 0.8 % in u and 0.6 % in θ at 0.05, 0.1 and 0.2 % steps alike, a model
     error: the trim sits on a breakpoint of the thrust in density altitude (30000 ft), and the
-    flights, drifting up, feel the slope above it (linval.validation.model.drift_side)."""
+    flights, drifting up, feel the slope above it (linval.validation.drift.drift_side)."""
     for spec in (DOUBLET, STEP):
         r = validator.validate(B737, manoeuvre_from_spec(spec), decompose=True)
         for ch in JUDGED[spec["input"]]:

@@ -570,7 +570,7 @@ def test_md11_thrust_slopes_either_side_of_the_trim_are_the_tables(md11_model):
     assert backward == pytest.approx(slope(0.6, 0.8), rel=2e-3)  # +26.5 lbf/(ft/s)
     _v, cm = md11_model
     model = cm.model
-    from linval.validation.model import drift_breakpoints
+    from linval.validation.drift import drift_breakpoints
 
     # the linearisation's breakpoint records: u, w (Mach) and h (Mach, density altitude)
     assert set(drift_breakpoints(model.condition["breakpoints"])) == {"u", "w", "h"}
