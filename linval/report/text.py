@@ -93,6 +93,15 @@ def describe(result) -> str:
     found = getattr(cm, "breakpoints", [])
     if found:
         lines.append(breakpoint_summary(found))
+    at = cm.model.condition.get("drift_side")
+    if at and not cm.source:
+        units = {"u": "ft/s", "w": "ft/s", "h": "ft"}
+        where = ", ".join(f"{k} {v:+.3g} {units.get(k, '')}".rstrip() for k, v in dict(at).items())
+        lines.append(
+            "linear model: on this breakpoint its u, w, h columns are taken on the side the "
+            f"unforced flight drifts to, at {where} from the trim, where a small input's "
+            "flights sit; 'linval linearize' gives the central differences"
+        )
     lines.append(result.comparison.table())
     if result.decomposition is not None:
         lines.append(result.decomposition.text())

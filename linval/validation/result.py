@@ -53,6 +53,8 @@ class ValidationResult:
             "channels": [self._channel_dict(r) for r in c.channels],
             "estimated_modes": [m.to_dict() for m in c.modes],
             "tolerance": c.tolerance.name,
+            # on a breakpoint: where the u, w, h columns were taken (linval.validation.drift)
+            "drift_side": self.condition_model.model.condition.get("drift_side"),
             "event": dict(self.event) if self.event else None,
             "pass": self.passed,
             "breakpoints": self.condition_model.breakpoints,

@@ -607,3 +607,19 @@ def test_a_smooth_trim_has_no_breakpoint_and_keeps_the_central_columns(validator
     assert model.condition["breakpoints"] == [] and model.condition.get("drift_side") is None
     c_u = model.C[model.output_index("tau"), model.state_index("u")]
     assert c_u == model.condition["atmosphere_coupling"]["T_u"]
+
+
+def test_md11_says_where_its_columns_were_taken(capsys):
+    """validate's text and --json say that the model's u, w, h columns are the drift side's."""
+    import json
+
+    from linval.cli import main
+
+    args = ["validate", "MD11", "--altitude", "30000", "--mach", "0.8", "--input", "throttle",
+            "--shape", "step", "--amplitude", "0.001"]  # fmt: skip
+    main(args)
+    out = capsys.readouterr().out
+    assert "columns are taken on the side the unforced flight drifts to, at u -0." in out
+    main([*args, "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert d["drift_side"]["u"] < 0 and d["breakpoints"]
