@@ -43,8 +43,10 @@ from typing import Any
 import numpy as np
 
 #: Forward and backward differences this far apart (relative) make an entry suspect [1].
-#: Smooth entries at linval's steps (1e-4 V0, 5 ft) differ by ~h f''/f' ≈ 1e-4 or less.
-SUSPECT_REL: float = 1e-3
+#: Smooth but curved entries at linval's steps (1e-4 V0, 5 ft) differ by up to ~0.8 % (the A4's u̇/w,
+#: ẇ/θ and its height column), which the half step would clear at two evaluations each;
+#: a slope jump below 1 % moves no diagnosis (the F80C's ẇ/u 0.59 % and u̇/w 0.49 % go unlisted).
+SUSPECT_REL: float = 1e-2
 #: An entry is measured against at least this fraction of its row's scale (the largest change
 #: any column's step makes in the row) [1]: rounding noise on a near-zero entry is no kink.
 SCALE_FLOOR: float = 1e-3

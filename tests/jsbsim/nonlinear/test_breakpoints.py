@@ -27,14 +27,13 @@ def _by_entry(found):
 def test_the_f80c_at_m06_sits_on_the_j33_thrust_breakpoint(validator):
     cm = validator.prepare(F80C_ON)
     found = _by_entry(cm.breakpoints)
-    # what this trim truly has: the speed column everywhere (thrust, and the pitch feel's
-    # elevator through the Mach-scheduled gain), w through its share of the airspeed, the
-    # height column through Mach (speed of sound) and density altitude (exactly 20000 ft)
+    # what this trim truly has: the speed column (thrust, and the pitch feel's elevator through
+    # the Mach-scheduled gain), the height column through Mach (speed of sound) and density
+    # altitude (exactly 20000 ft); ẇ/u and u̇/w break too, by 0.59 % and 0.49 %, below the
+    # 1 % a slope jump must reach to be listed (SUSPECT_REL)
     assert set(found) == {
         ("udot", "u"),
-        ("wdot", "u"),
         ("qdot", "u"),
-        ("udot", "w"),
         ("udot", "h"),
         ("qdot", "h"),
         ("thrust", "u"),
