@@ -78,22 +78,37 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
         evidence(ch, size, (0.5, 1.0), 2)[0].model > threshold for ch in chans for size in sizes[ch]
     )
     flown = "−a, ±a/2; +a at dt/2"
+    mags, levels = (0.5, 1.0), 2
+
+    def refresh() -> None:  # every record cut to the shortest flight
+        nonlocal n, time, sizes, err, ref, pred
+        n = min(n, *(f[0].n for f in flights.values()), *(p[0].n for p in refined))
+        time = time[:n]
+        sizes = {r.name: _sizes(r, time) for r in result.comparison.channels}
+        err = {k: errors(v) for k, v in flights.items()}
+        ref = [errors(p) for p in refined]
+        pred = {c: v[:n] for c, v in pred.items()}
+
     if candidate:
         for k in (0.25, -0.25):
             flights[k] = fly(validator, k, k)
-        finer = fine.refined()
-        refined.append(fly(finer, 1.0, "dt/4"))
-        flown += "; ±a/4; +a at dt/4"
-        if events:  # the extra flights left the envelope: decide on what was flown
-            candidate = False
-        else:
-            n = min(n, *(flights[k][0].n for k in (0.25, -0.25)), refined[2][0].n)
-            time = time[:n]
-            sizes = {r.name: _sizes(r, time) for r in result.comparison.channels}
-            err = {k: errors(v) for k, v in flights.items()}
-            ref = [errors(p) for p in refined]
-            pred = {c: v[:n] for c, v in pred.items()}
-    mags, levels = ((0.25, 0.5, 1.0), 3) if candidate else ((0.5, 1.0), 2)
+        flown += "; ±a/4"
+        if not events:
+            refresh()
+            mags = (0.25, 0.5, 1.0)
+            # dt/4 decides between a model error and integration error: needed only where a
+            # candidate is linear in a (one that is not is no model error whatever dt does)
+            if any(
+                ev.model > threshold and ev.linear_in_a is not False
+                for ch in chans
+                for size in sizes[ch]
+                for ev in (evidence(ch, size, mags, 2)[0],)
+            ):
+                refined.append(fly(fine.refined(), 1.0, "dt/4"))
+                flown += "; +a at dt/4"
+                if not events:
+                    refresh()
+                    levels = 3
     kinks = _kinks(cm, driven)
     parts, signals = [], {}
     for r in result.comparison.channels:
