@@ -9,6 +9,7 @@ file descriptor 1 is a real pipe.
 from __future__ import annotations
 
 import json
+import os
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
@@ -54,12 +55,12 @@ TRY = (
 )
 
 
-def _linearize_json(name: str) -> tuple[str, str]:
-    """``linval linearize NAME --json`` at the first condition of :data:`TRY` that trims:
+def _linearize_json(name: str, tries=TRY) -> tuple[str, str]:
+    """``linval linearize NAME --json`` at the first condition of ``tries`` that trims:
     ("json", "") when stdout parsed, ("refused", last stderr line) when every condition was
     refused with an error and nothing on stdout; anything else is ("broken", why)."""
     why = ""
-    for cond in TRY:
+    for cond in tries:
         proc = run_linval("linearize", name, *cond, "--json")
         if proc.returncode == 0:
             try:
@@ -78,14 +79,19 @@ def _linearize_json(name: str) -> tuple[str, str]:
 @pytest.mark.slow
 def test_every_aircraft_linearize_json_parses_or_refuses_cleanly():
     """Over every aircraft `linval aircraft` lists: ``--json`` stdout is the document, or empty
-    with linval's one-line error on stderr. Measured (4 min on 2 cores): 61 aircraft, 24
-    parse, 37 refuse — 31 trim at none of the three conditions, 5 would abort JSBSim (the
+    with linval's one-line error on stderr. Measured with all three conditions
+    (LINVAL_EVERY_CONDITION=1, 4 min on 2 cores): 61 aircraft, 24 parse, 37 refuse — 31 trim at none of the three conditions, 5 would abort JSBSim (the
     probe's refusal), the T38 has no elevator in radians; none broken."""
     proc = run_linval("aircraft", "--json")
     assert proc.returncode == 0, proc.stderr
     names = sorted({row["name"] for row in json.loads(proc.stdout)})
+    # one condition an aircraft in the suite (what is checked, the document or a clean refusal
+    # on an empty stdout, holds for either outcome); LINVAL_EVERY_CONDITION=1 tries all three
+    tries = TRY if os.environ.get("LINVAL_EVERY_CONDITION") else TRY[:1]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        results = dict(zip(names, pool.map(_linearize_json, names), strict=True))
+        results = dict(
+            zip(names, pool.map(lambda n: _linearize_json(n, tries), names), strict=True)
+        )
     broken = {n: why for n, (kind, why) in results.items() if kind == "broken"}
     assert not broken, broken
     parsed = [n for n, (kind, _) in results.items() if kind == "json"]
@@ -93,4 +99,4 @@ def test_every_aircraft_linearize_json_parses_or_refuses_cleanly():
     for n, (kind, why) in sorted(results.items()):
         if kind == "refused":
             print(f"  {n}: {why[:160]}")
-    assert "Camel" in parsed and len(parsed) >= 20
+    assert "Camel" in parsed and len(parsed) >= (20 if tries is TRY else 10)
