@@ -80,8 +80,9 @@ def _linearize_json(name: str, tries=TRY) -> tuple[str, str]:
 def test_every_aircraft_linearize_json_parses_or_refuses_cleanly():
     """Over every aircraft `linval aircraft` lists: ``--json`` stdout is the document, or empty
     with linval's one-line error on stderr. Measured with all three conditions
-    (LINVAL_EVERY_CONDITION=1, 4 min on 2 cores): 61 aircraft, 24 parse, 37 refuse — 31 trim at none of the three conditions, 5 would abort JSBSim (the
-    probe's refusal), the T38 has no elevator in radians; none broken."""
+    (LINVAL_EVERY_CONDITION=1, 4 min on 2 cores): 61 aircraft, 24 parse, 37 refuse — 31
+    trim at none of the three conditions, 5 would abort JSBSim (the probe's refusal), the T38
+    has no elevator in radians; none broken."""
     proc = run_linval("aircraft", "--json")
     assert proc.returncode == 0, proc.stderr
     names = sorted({row["name"] for row in json.loads(proc.stdout)})
