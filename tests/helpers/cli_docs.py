@@ -7,9 +7,9 @@ Two patterns are read (keep new docs to them, or the tests will not see what you
   ``default X`` (``| `--worst N` | ... (default 2) |``), or a backticked option followed by a
   parenthesis that says it (``` `--engine-step EPS` (throttle step of the fit, default
   0.001) ```); options joined by ``/`` before one parenthesis take its comma-separated
-  defaults in order (``` `--gain-tol` / `--phase-tol` (its limits, default 1 dB, 5°) ```). ``X`` is the word after
-  ``default`` (backticks dropped), compared with the option's ``--help`` default: the
-  ``(default X)`` its help text states, else the parser's default value.
+  defaults in order (``` `--gain-tol` / `--phase-tol` (its limits, default 1 dB, 5°) ```).
+  ``X`` is the word after ``default`` (backticks dropped), compared with the option's
+  ``--help`` default: the ``(default X)`` its help text states, else the parser's value.
 * **a command line**: a line starting ``linval `` (after ``$ `` or ``.venv/bin/``) in a fenced
   code block or an indented (4-space) code block, and an inline ``` `linval SUB ...` ``` span.
   Everything after ``#``, a pipe or ``&&`` is dropped; upper-case placeholders (``FILE``, ``DIR``,
