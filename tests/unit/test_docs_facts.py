@@ -1,0 +1,54 @@
+"""Statements in docs/ that restate the code, held to it (no JSBSim)."""
+
+from __future__ import annotations
+
+import re
+
+from tests.helpers import ROOT
+from tests.helpers.cli_docs import subparsers
+
+_SYMBOLS = {"θ": "theta", "a_z": "az", "φ": "phi", "u": "u", "h": "h", "q": "q", "p": "p"}
+_SYMBOLS["r"] = "r"
+
+
+def _table(text: str, header: str) -> list[list[str]]:
+    rows = text[text.index(header) :].split("\n\n")[0].splitlines()[2:]
+    return [[c.strip() for c in r.strip().strip("|").split("|")] for r in rows]
+
+
+def test_theory_part60_table_lists_what_part60_judges_and_nothing_else():
+    from linval.judge.sets import TOLERANCE_SETS
+
+    text = (ROOT / "docs" / "theory.md").read_text(encoding="utf-8")
+    documented = {
+        (code, _SYMBOLS[ch])
+        for ch, code, *_ in _table(text, "| channel | test | bound | source |")
+        if ch in _SYMBOLS
+    }
+    judged = {
+        (test.code, ch) for test in TOLERANCE_SETS["part60"].tests.values() for ch in test.channels
+    }
+    assert documented == judged
+
+
+def test_aircraft_md_names_every_command_taking_aircraft_path():
+    text = (ROOT / "docs" / "aircraft.md").read_text(encoding="utf-8")
+    sentence = re.search(r"`--aircraft-path` is taken by ([^.]*)\.", text).group(1)
+    documented = set(re.findall(r"`([a-z-]+)`", sentence))
+    taking = {
+        name
+        for name, p in subparsers().items()
+        if any("--aircraft-path" in a.option_strings for a in p._actions)
+    }
+    assert documented == taking
+
+
+def test_no_page_says_linvals_models_are_searched_before_yours():
+    """The search path is yours, then linval's models, then JSBSim's
+    (``linval.nonlinear.catalogue.search_roots``)."""
+    wrong = []
+    for path in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]:
+        text = " ".join(path.read_text(encoding="utf-8").split())
+        for m in re.finditer(r"jsbsim_models/`?[^.,;]{0,40}?\bfirst\b", text):
+            wrong.append(f"{path.name}: {m.group(0)}")
+    assert wrong == []
