@@ -71,3 +71,32 @@ def test_every_documented_command_line_parses():
         if error:
             wrong.append(f"{c.where}: linval {' '.join(argv)}: {error}")
     assert wrong == []
+
+
+def test_every_option_of_every_command_is_named_in_the_docs():
+    import re
+
+    from tests.helpers.cli_docs import doc_files
+
+    text = " ".join(p.read_text(encoding="utf-8") for p in doc_files())
+    missing = sorted(
+        f"{opt} ({', '.join(sorted(subs))})"
+        for opt, subs in options().items()
+        if opt.startswith("--")
+        and opt != "--help"
+        and not re.search(re.escape(opt) + r"(?![a-z0-9-])", text)
+    )
+    assert missing == []
+
+
+def test_reports_md_option_table_is_linval_reports_options():
+    import re
+
+    from tests.helpers import ROOT
+    from tests.helpers.cli_docs import subparsers
+
+    text = (ROOT / "docs" / "reports.md").read_text(encoding="utf-8")
+    documented = set(re.findall(r"^\| `(--[a-z-]+)", text, re.M))
+    parser = subparsers()["report"]
+    taken = {o for a in parser._actions for o in a.option_strings if o.startswith("--")}
+    assert documented == taken - {"--help"}
