@@ -52,3 +52,19 @@ def test_no_page_says_linvals_models_are_searched_before_yours():
         for m in re.finditer(r"jsbsim_models/`?[^.,;]{0,40}?\bfirst\b", text):
             wrong.append(f"{path.name}: {m.group(0)}")
     assert wrong == []
+
+
+def test_readme_onboards_a_figure_that_exists_run_times_and_troubleshooting():
+    """A new user sees a result, how long each step takes and what to do when it fails; every
+    image README and docs/ show is a file in the repository (no generated report)."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    images = []
+    for path in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]:
+        for target in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", path.read_text(encoding="utf-8")):
+            images.append((path, target))
+            assert (path.parent / target).is_file(), f"{path.name}: {target} does not exist"
+            assert "reports/" not in target, f"{path.name}: {target} is a generated report"
+    assert any(p.name == "README.md" for p, _ in images)
+    assert "2-core machine" in readme and "`run --example quick`" in readme
+    assert re.search(r"^\| symptom \| what to do \|$", readme, re.M)
+    assert "A `part60` pass means" in readme
