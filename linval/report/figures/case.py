@@ -51,6 +51,9 @@ from linval.values import plain
 #: A tolerance band wider than this many times the largest error is drawn off scale (noted in
 #: the panel) so that the error trace itself stays readable.
 BAND_OFF_SCALE = 4.0
+#: The rule's words above each channel panel: font size [pt] and characters a line.
+RULE_FONT = 6.5
+RULE_WRAP = 66
 
 
 # -- views: what a figure needs, from a live result or from a store ------------------------------
@@ -85,6 +88,9 @@ class ChannelView:
     margin: float | None = None
     rule: str = ""
     reason: str = ""
+    #: The record window the rule judges [s] (``None``: the whole record); the band is shaded
+    #: over it only.
+    window: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +162,45 @@ def _band(tol, peak_reference: float) -> float | None:
     return min(bounds) if bounds else None
 
 
+def _judged_window(ct, details: Mapping[str, Any] | None = None) -> tuple[float, float] | None:
+    """The window a channel's rule judges: a step's steady window, else its record window
+    (as :func:`linval.validation.diagnosis` sizes it); ``None`` for the whole record."""
+    w = (details or {}).get("steady_window") or getattr(ct, "window", None)
+    if w is None or len(w) != 2 or not all(math.isfinite(float(x)) for x in w):
+        return None
+    return float(w[0]), float(w[1])
+
+
+def _timed_channels(tol, case: Mapping[str, Any], histories: Response) -> Mapping[str, Any]:
+    """The set's channels with the record windows of this flight: resolved for the stored
+    manoeuvre's inputs and timing as the run resolved them (the recorded inputs' timing when
+    the manoeuvre cannot be rebuilt)."""
+    from linval.inputs import SPEC_KEYS, manoeuvre_from_spec
+    from linval.judge.tolerance import input_timing, manoeuvre_timing, resolve_tolerance
+
+    if tol is None:
+        return {}
+    man = dict(case.get("manoeuvre") or {}) or dict(case)
+    try:
+        spec = {k: v for k, v in man.items() if k in SPEC_KEYS and v is not None}
+        m = manoeuvre_from_spec(spec, float(histories.time[-1]))
+        driven, (t_on, t_done) = set(m.inputs), manoeuvre_timing(m)
+    except Exception:  # a spec the report cannot rebuild: the recorded inputs' timing
+        names = [n for n in histories.names if n.startswith("input.")]
+        rec = Response(
+            histories.time,
+            np.array([histories[n] for n in names]).reshape(len(names), -1),
+            tuple(n.split(".", 1)[1] for n in names),
+            tuple(histories.unit(n) for n in names),
+            "inputs",
+        )
+        driven, t_on, t_done = input_timing(rec)
+    try:
+        return dict(resolve_tolerance(tol, driven, t_on, t_done).channels)
+    except Exception:
+        return {}
+
+
 def case_view(result) -> CaseView:
     """The :class:`CaseView` of a :class:`~linval.validation.validator.ValidationResult`."""
     c = result.comparison
@@ -185,6 +230,7 @@ def case_view(result) -> CaseView:
                 r.margin,
                 r.rule,
                 r.reason,
+                _judged_window(r.tolerance, r.details),
             )
         )
     chans.sort(key=lambda v: CASE_CHANNELS.index(v.name))
@@ -246,6 +292,7 @@ def case_view_from_store(
         tol = None
     if isinstance(tol_spec, Mapping):
         facts["tolerance"] = row.get("tolerance_name") or str(tol_spec.get("name", "custom"))
+    timed = _timed_channels(tol, case, histories)
     chans = []
     for name in CASE_CHANNELS:
         nk, lk = f"nonlinear.{name}", f"linear.{name}"
@@ -275,6 +322,7 @@ def case_view_from_store(
                 plain(row.get(f"{name}.margin")),
                 rule,
                 plain(row.get(f"{name}.reason")) or "",
+                _judged_window(timed.get(name)) if passed is not None else None,
             )
         )
     inputs = tuple(
@@ -424,7 +472,7 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         right=0.985,
         top=0.935,
         bottom=0.06,
-        hspace=0.3,
+        hspace=0.42,
         wspace=0.22,
     )
     t = view.time
@@ -444,13 +492,6 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         ax.set_ylabel(f"{short_name(ch.name)} [{du}]")
         v, c = verdict_style(ch.passed)
         margin = "" if ch.margin is None else f", margin {ch.margin:.2g}"
-        ax.set_title(
-            f"{CHANNEL_LABELS.get(ch.name, ch.name)}: {v}{margin}",
-            color=c,
-            loc="left",
-            y=1.0,
-            pad=3,
-        )
         ax.tick_params(labelbottom=False)
         plain_ticks(ax)
         err = (ch.linear - ch.nonlinear) * k
@@ -461,9 +502,7 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         if ch.band is not None and ch.band > 0:
             b = ch.band * k
             if b <= BAND_OFF_SCALE * max(emax, 1e-300):
-                ae.axhspan(-b, b, color=BAND, alpha=0.15, lw=0)
-                ae.axhline(b, color=BAND, lw=0.8)
-                ae.axhline(-b, color=BAND, lw=0.8)
+                _draw_band(ae, t, b, ch.window)
                 lim = 1.15 * max(b, emax)
                 ae.set_ylim(-lim, lim)
                 txt = ch.rule or f"tolerance {ch.tolerance}"
@@ -471,28 +510,32 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
                 txt = (ch.rule or f"tolerance {ch.tolerance}") + " (band off scale)"
         else:
             txt = ch.rule or f"tolerance: {ch.tolerance}"
-        txt = wrap(txt.replace("^2", "²"), 70)
         if emax == 0:
             ae.set_ylim(-1, 1)
-        # Put the note in the corner the error trace leaves free at the right-hand end.
-        lo, hi = ae.get_ylim()
-        tail = err[int(0.6 * err.size) :]
-        upper = tail.size > 0 and float(np.mean(tail)) < 0.5 * (lo + hi)
-        ae.text(
-            0.995,
-            0.96 if upper else 0.04,
+        # The rule in the margin above the panel, under its verdict: never over the traces.
+        txt = wrap(txt.replace("^2", "²"), RULE_WRAP)
+        ax.annotate(
             txt,
-            transform=ae.transAxes,
-            ha="right",
-            va="top" if upper else "bottom",
-            fontsize=6.5,
+            (0.0, 1.0),
+            xycoords="axes fraction",
+            xytext=(0, 2),
+            textcoords="offset points",
+            ha="left",
+            va="bottom",
+            fontsize=RULE_FONT,
             color=BAND if ch.band else NEUTRAL,
-            bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1},
+        )
+        ax.set_title(
+            f"{CHANNEL_LABELS.get(ch.name, ch.name)}: {v}{margin}",
+            color=c,
+            loc="left",
+            y=1.0,
+            pad=4 + RULE_FONT * 1.25 * (txt.count("\n") + 1),
         )
         if i // ncol < nrow - 1 and i + ncol < len(chans):
             ae.tick_params(labelbottom=False)
-        else:
-            ae.set_xlabel("time [s]")
+        # no "time [s]" here: the inputs panel below names the shared time axis, and the
+        # verdict's reasons above that panel need the room
         if i == 0:
             ax.legend(loc="best", ncols=2)
     if first_resp is not None:
@@ -519,6 +562,20 @@ def _draw_case(fig: Figure, view: CaseView) -> None:
         pad=3,
         fontsize=7.5 if len(lines) > 1 else None,
     )
+
+
+def _draw_band(ae, t: np.ndarray, b: float, window: tuple[float, float] | None) -> None:
+    """The tolerance band ±``b`` shaded over the judged ``window`` only (the whole record
+    when the rule judges all of it), its edges drawn there too."""
+    from matplotlib.patches import Rectangle
+
+    t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, 1.0)
+    if window is not None:
+        t0, t1 = max(t0, window[0]), min(t1, window[1])
+    if t1 <= t0:
+        return
+    ae.add_patch(Rectangle((t0, -b), t1 - t0, 2 * b, color=BAND, alpha=0.15, lw=0, gid="band"))
+    ae.hlines([-b, b], t0, t1, color=BAND, lw=0.8)
 
 
 def _draw_inputs(ax, t: np.ndarray, inputs: Sequence[tuple[str, str, np.ndarray]]) -> None:
