@@ -16,7 +16,7 @@ import numpy as np
 
 from linval.judge.limits import fit_slope, limit_bound, limit_from_margins
 from linval.report.figures.campaign import LimitEntry
-from linval.report.figures.sweep import AmplitudeSeries
+from linval.report.figures.sweep import SLOPE_MAGNITUDES, AmplitudeSeries
 from linval.report.stored import (
     ConditionGroup,
     channels_of,
@@ -72,7 +72,11 @@ def amplitude_series(cond: ConditionGroup, rows: Sequence[dict]) -> AmplitudeSer
         if recorded:
             bands[c] = recorded.pop() if len(recorded) == 1 else None
     limits = channel_limits(every, chans)
-    slopes = {c: fit_slope(amps, errors[c]) for c in chans}
+    # a slope from fewer magnitudes is whatever line joins the points: none
+    magnitudes = len({abs(float(x)) for x in amps if x})
+    slopes = {
+        c: fit_slope(amps, errors[c]) if magnitudes >= SLOPE_MAGNITUDES else math.nan for c in chans
+    }
     units = {c: unit(c) for c in chans}
     title = (
         f"{cond.aircraft} {cond.name} ({condition_text(cond.condition)}), "
@@ -120,13 +124,13 @@ def limit_entries(conditions: Sequence[ConditionGroup]) -> list[LimitEntry]:
                 if best[1] == "above":  # every channel held: no channel sets the limit
                     best = (best[0], "above", None)
             note = ""
+            smallest = min(
+                (abs(a) for r in rows if (a := num(r.get("manoeuvre.amplitude"), None))),
+                default=None,
+            )
             if not any(r.get("status") == "ok" for r in rows):
                 note = "no result: " + ", ".join(sorted({str(r.get("status")) for r in rows}))
             elif best[1] == "below":
-                smallest = min(
-                    (abs(a) for r in rows if (a := num(r.get("manoeuvre.amplitude"), None))),
-                    default=None,
-                )
                 note = (
                     f"< {fmt_amplitude(smallest, inp)}, the smallest amplitude flown"
                     if smallest
@@ -144,6 +148,7 @@ def limit_entries(conditions: Sequence[ConditionGroup]) -> list[LimitEntry]:
                     num(cond.condition.get("altitude_ft"), None),
                     num(cond.condition.get("mach"), None),
                     note,
+                    smallest,
                 )
             )
     return out

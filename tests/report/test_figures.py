@@ -73,3 +73,70 @@ def test_stored_case_view_uses_the_recorded_rule_and_allowed_figure():
     assert q.rule == "part60 2.c.10: pitch rate ±2 deg/s"
     assert_allclose(q.band, 2.0 * DEG)
     assert q.reason == "a reason in words" and q.margin == 0.3
+
+
+# -- validity limits: a bound is drawn as a bound, a measured limit as a bar / line ------------
+def _limit_entries():
+    return [
+        F.LimitEntry("A4", "cruise", "doublet", "eta", 0.5 * DEG, "within", "q"),
+        F.LimitEntry("B747", "cruise", "doublet", "eta", 1.0 * DEG, "above"),
+        F.LimitEntry("c172p", "cruise", "doublet", "eta", None, "below", "q", smallest=0.25 * DEG),
+    ]
+
+
+def test_campaign_bars_draw_bounds_as_open_markers_with_arrows():
+    """Only the measured limit is a bar; "≥ 1°" is an open marker at 1° with an arrow to the
+    right, "< 0.25°" (even the smallest failed) an open marker at 0.25° pointing left: the
+    failing case no longer draws the longest bar."""
+    fig = F.campaign_figure(_limit_entries())
+    ax = fig.axes[0]
+    bars = [p for p in ax.patches if type(p).__name__ == "Rectangle"]
+    assert len(bars) == 1 and math.isclose(bars[0].get_width(), 0.5)
+    arrows = {t.get_gid(): t for t in ax.texts if t.get_gid()}
+    above, below = arrows["bound-above"], arrows["bound-below"]
+    assert above.xyann[0] == 1.0 and above.xy[0] > 1.0  # from 1° to the right
+    assert below.xyann[0] == 0.25 and below.xy[0] < 0.25  # from 0.25° to the left
+    markers = {ln.get_marker(): ln for ln in ax.lines}
+    assert markers[">"].get_markerfacecolor() == "white" and markers[">"].get_xdata()[0] == 1.0
+    assert markers["<"].get_markerfacecolor() == "white" and markers["<"].get_xdata()[0] == 0.25
+
+
+def _series(amps, bound, limit):
+    amps = np.array(amps)
+    errs = {"q": 0.01 * (amps / amps.max()) ** 2 + 1e-6}
+    return F.AmplitudeSeries(
+        "t",
+        "eta",
+        amps,
+        errs,
+        {"q": "rad/s"},
+        {"q": 1 * DEG},
+        {"q": (limit, bound)},
+        {"q": 2.0},
+    )
+
+
+@pytest.mark.parametrize("bound", ["within", "above"])
+def test_sweep_limit_line_only_where_measured(bound):
+    """A measured limit is a vertical line; "≥ the largest amplitude flown" is an arrow to the
+    right from an open marker, never a line at the largest amplitude."""
+    amps = [0.25 * DEG, 0.5 * DEG, 1 * DEG, -1 * DEG]
+    fig = F.amplitude_figure(_series(amps, bound, 1 * DEG))
+    ax = fig.axes[0]
+    vlines = [
+        ln for ln in ax.lines if len(ln.get_xdata()) == 2 and ln.get_xdata()[0] == ln.get_xdata()[1]
+    ]
+    arrows = [t for t in ax.texts if t.get_gid() == "bound-above"]
+    if bound == "within":
+        assert len(vlines) == 1 and not arrows
+    else:
+        assert not vlines and len(arrows) == 1 and arrows[0].xy[0] > arrows[0].xyann[0] == 1.0
+
+
+def test_no_slope_from_two_amplitudes():
+    """Two magnitudes give no slope (any two points lie on a line); three do."""
+    two = F.amplitude_figure(_series([0.5 * DEG, -0.5 * DEG, 1 * DEG, -1 * DEG], "above", 1 * DEG))
+    assert "slope" not in two.axes[0].get_title(loc="left")
+    assert not [ln for ln in two.axes[0].lines if ln.get_label() == "fitted slope"]
+    three = F.amplitude_figure(_series([0.25 * DEG, 0.5 * DEG, 1 * DEG], "above", 1 * DEG))
+    assert "slope 2.00" in three.axes[0].get_title(loc="left")

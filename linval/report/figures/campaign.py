@@ -2,8 +2,10 @@
 
 :func:`campaign_figure` draws :class:`LimitEntry` rows: bars per input (elevator in degrees,
 throttle in percent), or a map over altitude × Mach where the campaign covers both for an
-aircraft. A hatched bar is a bound, not a measurement: ``≥`` every amplitude flown passed,
-``<`` even the smallest failed.
+aircraft. A solid bar is a measured limit (within the amplitudes flown); a bound is an open
+marker with an arrow pointing where the limit lies: ``≥`` (every amplitude flown passed: the
+limit is above the largest, arrow to the right) or ``<`` (even the smallest failed: the limit
+is below it, arrow to the left).
 """
 
 from __future__ import annotations
@@ -64,6 +66,8 @@ class LimitEntry:
     altitude_ft: float | None = None
     mach: float | None = None
     note: str = ""
+    #: The smallest amplitude flown [input unit]: where a ``"below"`` bound is drawn from.
+    smallest: float | None = None
 
 
 def campaign_figure(
@@ -72,8 +76,9 @@ def campaign_figure(
     """Validity limit per aircraft and condition: bars per input (elevator in degrees, throttle
     in percent), or a map over altitude × Mach where the campaign sweeps both for an aircraft.
 
-    A hatched bar is a bound, not a measurement: ``≥`` every amplitude flown passed, ``<`` even
-    the smallest failed.
+    A solid bar is a measured limit; a bound is an open marker with an arrow: ``≥`` every
+    amplitude flown passed (the limit lies to the right), ``<`` even the smallest failed (to
+    the left).
     """
     inputs = [i for i in INPUTS_DRAWN if any(e.input == i for e in entries)]
     envelope = _envelope_aircraft(entries)
@@ -140,59 +145,83 @@ def _bar_label(e: LimitEntry) -> tuple[str, str]:
 
 
 _BOUND_STYLE = {
-    "within": (NONLINEAR, None, "limit within the amplitudes flown"),
-    "above": (PASS, None, "≥: every amplitude flown passed"),
-    "below": (FAIL, None, "<: even the smallest amplitude failed"),
-    "none": (NEUTRAL, None, "not judged"),
+    "within": (NONLINEAR, "limit measured within the amplitudes flown"),
+    "above": (PASS, "≥: every amplitude flown passed (the limit is above the largest)"),
+    "below": (FAIL, "<: even the smallest amplitude failed (the limit is below it)"),
+    "none": (NEUTRAL, "not judged"),
 }
 
 
 def _bar_legend(fig: Figure) -> None:
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    (cw, tw), (ca, ta), (cb, tb), (cn, tn) = _BOUND_STYLE.values()
     handles = [
-        Patch(facecolor=c, edgecolor=c, alpha=0.6, hatch=h, label=t)
-        for c, h, t in _BOUND_STYLE.values()
+        Patch(facecolor=cw, edgecolor=cw, alpha=0.6, label=tw),
+        Line2D([], [], color=ca, marker=">", mfc="white", ms=7, lw=1.0, label=ta),
+        Line2D([], [], color=cb, marker="<", mfc="white", ms=7, lw=1.0, label=tb),
+        Patch(facecolor="none", edgecolor=cn, label=tn),
     ]
     fig.legend(
         handles=handles,
         loc="lower center",
-        ncols=4,
+        ncols=2,
         fontsize=7,
         frameon=False,
-        bbox_to_anchor=(0.5, 0.025),
+        bbox_to_anchor=(0.5, 0.01),
     )
 
 
 def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
+    """A measured limit as a solid bar from zero; a bound as an open marker at the amplitude
+    flown with an arrow pointing where the limit lies (never a bar: the failing case's bound
+    at the smallest amplitude must not read as the longest)."""
     unit, k = ("deg", 1 / math.radians(1)) if inp in ANGLE_INPUTS else ("%", 100.0)
     entries = sorted(entries, key=lambda e: (e.aircraft, e.condition, e.manoeuvre))
     labels = [_bar_label(e)[1] for e in entries]
     ys = np.arange(len(entries))[::-1]
-    vals = [e.limit * k if e.limit is not None else 0.0 for e in entries]
-    top = max([*vals, 1e-12])
-    for y, e, v in zip(ys, entries, vals, strict=True):
-        colour, hatch, _ = _BOUND_STYLE.get(e.bound, _BOUND_STYLE["none"])
-        ax.barh(
-            y,
-            v,
-            color=colour,
-            alpha=0.6,
-            hatch=hatch,
-            edgecolor=colour,
-            height=min(0.7, 0.35 + 0.05 * len(entries)),
-        )
+
+    def at(e: LimitEntry) -> float | None:  # where the entry is drawn [display unit]
+        if e.limit is not None:
+            return e.limit * k
+        return e.smallest * k if e.bound == "below" and e.smallest else None
+
+    xs = [at(e) for e in entries]
+    top = max([x for x in xs if x] or [1e-12])
+    arrow = 0.18 * top
+    height = min(0.7, 0.35 + 0.05 * len(entries))
+    for y, e, x in zip(ys, entries, xs, strict=True):
+        colour, _ = _BOUND_STYLE.get(e.bound, _BOUND_STYLE["none"])
+        end = x or 0.0
+        if x is not None and e.bound == "within":
+            ax.barh(y, x, color=colour, alpha=0.6, edgecolor=colour, height=height)
+        elif x is not None and e.bound in ("above", "below"):
+            right = e.bound == "above"
+            to = x + arrow if right else max(x - arrow, 0.0)
+            ax.annotate(
+                "",
+                xy=(to, y),
+                xytext=(x, y),
+                arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.2},
+                gid=f"bound-{e.bound}",
+            )
+            ax.plot(x, y, ">" if right else "<", color=colour, mfc="white", ms=8, mew=1.3)
+            end = max(x, to)
         words = {"within": "", "above": "≥ ", "below": "< ", "none": ""}[e.bound]
-        txt = (e.note or "not judged") if e.limit is None else f"{words}{v:.3g} {unit}"
+        if e.limit is None:
+            txt = e.note or "not judged"
+        else:
+            txt = f"{words}{e.limit * k:.3g} {unit}"
         if e.channel:
             txt += f" ({short_name(e.channel)})"
         elif e.bound == "above":
             txt += " (all channels pass)"
-        ax.text(v + 0.01 * top, y, txt, va="center", fontsize=7)
+        ax.text(end + 0.02 * top, y, txt, va="center", fontsize=7)
     ax.set_yticks(ys, labels, fontsize=7)
     ax.set_ylim(-0.8, len(entries) - 0.2)
-    ax.set_xlim(0, top * 1.4)
-    if not any(vals):  # no limit has a value (failed, not judged): no scale to read
+    ax.set_xlim(0, top * 1.6)
+    if not any(x for x in xs):  # no limit has a value (failed, not judged): no scale to read
         ax.set_xticks([])
     ax.set_xlabel(f"{INPUT_WORDS.get(inp, inp)} amplitude [{unit}]")
     ax.set_title(f"{INPUT_WORDS.get(inp, inp)} inputs (limiting channel in brackets)", loc="left")

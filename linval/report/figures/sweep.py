@@ -36,10 +36,15 @@ from linval.report.style import (
     LINEAR,
     NEUTRAL,
     NONLINEAR,
+    PASS,
     display,
     style,
 )
 from linval.response import CHANNEL_UNITS
+
+#: Distinct amplitude magnitudes a small-amplitude slope is drawn and quoted from (with two,
+#: any two errors "fit" a slope exactly: it says nothing about the error's growth).
+SLOPE_MAGNITUDES = 3
 
 
 # -- per-condition figures ------------------------------------------------------------------
@@ -142,8 +147,10 @@ def amplitude_figure(
     small-amplitude slope.
 
     Positive amplitudes are filled circles, negative open squares; the dashed green line is the
-    channel's absolute tolerance, the vertical line the validity limit, the thin black line
-    the fitted small-amplitude slope (about 2 when the linearisation is consistent).
+    channel's absolute tolerance, the vertical line a measured validity limit (a bound on it is
+    an open marker with an arrow: ``≥`` to the right, ``<`` to the left), the thin black line
+    the fitted small-amplitude slope (about 2 when the linearisation is consistent; drawn
+    only from :data:`SLOPE_MAGNITUDES` or more amplitudes).
 
     Parameters
     ----------
@@ -209,15 +216,22 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
     limit, bound = series.limits.get(ch, (None, "none"))
     words = {"within": "", "above": "≥ ", "below": "< "}
     amp_unit = "°" if series.input in ANGLE_INPUTS else " %"
-    if limit is not None and bound != "none":
-        ax.axvline(limit * amp_k, color="black", lw=1.0)
-        lim_txt = f"limit {words.get(bound, '')}{limit * amp_k:.3g}{amp_unit}"
+    if limit is not None and bound == "within":  # measured: a line at it
+        ax.axvline(limit * amp_k, color="black", lw=1.0, label="validity limit")
+        lim_txt = f"limit {limit * amp_k:.3g}{amp_unit}"
+    elif limit is not None and bound in ("above", "below"):
+        _bound_arrow(ax, limit * amp_k, bound)
+        lim_txt = f"limit {words[bound]}{limit * amp_k:.3g}{amp_unit}"
     elif bound == "below" and (a != 0).any():  # no value: less than the smallest flown
-        lim_txt = f"limit < {np.abs(a[a != 0]).min() * amp_k:.3g}{amp_unit}"
+        smallest = float(np.abs(a[a != 0]).min())
+        _bound_arrow(ax, smallest * amp_k, bound)
+        lim_txt = f"limit < {smallest * amp_k:.3g}{amp_unit}"
     else:
         lim_txt = "limit: not judged"
     slope = series.slopes.get(ch, math.nan)
-    if ok.sum() >= 2 and math.isfinite(slope):
+    if np.unique(np.abs(a[ok])).size < SLOPE_MAGNITUDES:  # two points always lie on a line
+        slope = math.nan
+    if math.isfinite(slope):
         # Anchor the fitted line at the geometric mean of the points it was fitted to.
         mags, errs = np.abs(a[ok]) * amp_k, e[ok]
         small = mags <= np.unique(mags)[:3].max()
@@ -274,3 +288,34 @@ def _draw_amplitude(ax, series: AmplitudeSeries, ch: str, a: np.ndarray, amp_k: 
     log_ticks(ax.yaxis)
     if not ok.any():
         ax.text(0.5, 0.5, "no error above zero", transform=ax.transAxes, ha="center", color=NEUTRAL)
+
+
+def _bound_arrow(ax, x: float, bound: str) -> None:
+    """A bound on the validity limit at amplitude ``x``: an open marker near the top of the
+    panel with an arrow pointing where the limit lies (right for ``≥``, left for ``<``), not
+    the solid line of a measured limit."""
+    from matplotlib.transforms import blended_transform_factory
+
+    tr = blended_transform_factory(ax.transData, ax.transAxes)
+    right = bound == "above"
+    colour = PASS if right else FAIL
+    ax.annotate(
+        "",
+        xy=(x * (1.35 if right else 1 / 1.35), 0.92),
+        xytext=(x, 0.92),
+        xycoords=tr,
+        textcoords=tr,
+        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.2},
+        gid=f"bound-{bound}",
+    )
+    ax.plot(
+        [x],
+        [0.92],
+        ">" if right else "<",
+        transform=tr,
+        color=colour,
+        mfc="white",
+        ms=7,
+        mew=1.2,
+        label="limit ≥ (all flown passed)" if right else "limit < (smallest failed)",
+    )
