@@ -267,12 +267,42 @@ def diagnosis_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
 def matrix_lines(
     name: str, M: np.ndarray, rows: Sequence[str], cols: Sequence[str], units: Mapping[str, str]
 ) -> list[str]:
+    """The matrix as text rows that fit the page (:data:`WRAP` characters): columns past the
+    page width go on in a further block of the same rows, each block under its own header
+    (a 12-state A matrix lost its last column, ``map``, at the page edge)."""
     width = 11
-    head = " " * 10 + "".join(f"{c:>{width}}" for c in cols)
-    out = [f"{name}  (rows: d/dt of the states; columns: {', '.join(cols)})", head]
-    for i, r in enumerate(rows):
-        out.append(f"{r:>8}  " + "".join(f"{g(M[i, j]):>{width}}" for j in range(len(cols))))
+    n_blocks = max(1, math.ceil(len(cols) / max(1, (WRAP - 10) // width)))
+    per_block = max(1, math.ceil(len(cols) / n_blocks))  # blocks of even width
+    blocks = [range(j, min(j + per_block, len(cols))) for j in range(0, len(cols), per_block)]
+    out = list(wrap(f"{name}  (rows: d/dt of the states; columns: {', '.join(cols)})", WRAP))
+    for b, js in enumerate(blocks or [range(0)]):
+        if b:
+            out.append(f"{name}  continued: columns {js.start + 1}-{js.stop} of {len(cols)}")
+        out.append(" " * 10 + "".join(f"{cols[j]:>{width}}" for j in js))
+        for i, r in enumerate(rows):
+            out.append(f"{r:>8}  " + "".join(f"{g(M[i, j]):>{width}}" for j in js))
     return out
+
+
+def half_or_double(t_half: float | None, t_double: float | None) -> str:
+    """``"t½ 0.57"`` for a stable mode, ``"t2 12"`` for an unstable one, else ``"-"``."""
+    if t_double is not None and math.isfinite(t_double):
+        return f"t2 {t_double:.3g}"
+    if t_half is not None and math.isfinite(t_half):
+        return f"t½ {t_half:.3g}"
+    return "-"
+
+
+def period_of(period: float | None) -> str:
+    """A period [s], ``"-"`` for a real root (no period: not ``"infs"``)."""
+    return f"{period:.2f}s" if period is not None and math.isfinite(period) else "-"
+
+
+def zeta_of(zeta: float | None, period: float | None) -> str:
+    """A damping ratio, ``"-"`` for a real root (its period is infinite)."""
+    if zeta is None or period is None or not math.isfinite(period) or not math.isfinite(zeta):
+        return "-"
+    return f"{zeta:.3f}"
 
 
 def g(x: float) -> str:
@@ -383,7 +413,7 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
     lines.append("Modes of the linear model")
     lines.append(
         f"  {'mode':<16}{'eigenvalue [1/s]':>26}{'ωn [rad/s]':>12}{'ζ':>8}"
-        f"{'period [s]':>12}{'t½ [s]':>10}"
+        f"{'period [s]':>12}{'t½ / t2 [s]':>14}"
     )
     if sm is not None:
         for mo in sm.modes:
@@ -392,7 +422,7 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
             lines.append(
                 f"  {mo.name:<16}{eig:>26}{mo.wn:>12.4g}"
                 f"{opt(mo.zeta, 8, '.3f')}{opt(mo.period, 12, '.3g')}"
-                f"{opt(mo.t_half or mo.t_double, 10, '.3g')}"
+                f"{half_or_double(mo.t_half, mo.t_double):>14}"
             )
     else:
         for key in sorted(k for k in stored if k.startswith("mode.") and k.endswith(".wn")):
@@ -416,8 +446,9 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
             lines.append(
                 (
                     f"  {cut(label, 33):<34}{e.name:<14}{e.wn_linear:>9.4f}"
-                    f"{e.wn_nonlinear:>11.4f}{e.zeta_linear:>8.3f}{e.zeta_nonlinear:>10.3f}"
-                    f"{e.period_nonlinear:>8.2f}s  {v}",
+                    f"{e.wn_nonlinear:>11.4f}{zeta_of(e.zeta_linear, e.period_linear):>8}"
+                    f"{zeta_of(e.zeta_nonlinear, e.period_nonlinear):>10}"
+                    f"{period_of(e.period_nonlinear):>9}  {v}",
                     FAIL if e.passed is False else "black",
                 )
             )

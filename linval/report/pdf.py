@@ -242,7 +242,7 @@ def _condition_pages(
     if cond.model is not None:
         ps = F.pole_set(
             cond.model,
-            [(lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear)) for lbl, e in estimates],
+            [(lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear), e.name) for lbl, e in estimates],
             title,
         )
     else:
@@ -250,6 +250,7 @@ def _condition_pages(
             title,
             tuple((n, p) for n, q in _summary_poles(cond) for p in (q, q.conjugate())),
             tuple((lbl, F.pole(e.wn_nonlinear, e.zeta_nonlinear)) for lbl, e in estimates),
+            tuple(e.name for _, e in estimates),
         )
     if ps.linear:
         pages.add(F.pole_map_figure(ps), f"{cond.slug}_poles.png")

@@ -220,7 +220,7 @@ def _draw_bars(ax, entries: Sequence[LimitEntry], inp: str) -> None:
         ax.text(end + 0.02 * top, y, txt, va="center", fontsize=7)
     ax.set_yticks(ys, labels, fontsize=7)
     ax.set_ylim(-0.8, len(entries) - 0.2)
-    ax.set_xlim(0, top * 1.6)
+    ax.set_xlim(0, top * 2.1)  # room for the arrow and the words after the longest
     if not any(x for x in xs):  # no limit has a value (failed, not judged): no scale to read
         ax.set_xticks([])
     ax.set_xlabel(f"{INPUT_WORDS.get(inp, inp)} amplitude [{unit}]")

@@ -36,11 +36,16 @@ class PoleSet:
         Every eigenvalue of the augmented model, named by mode [1/s].
     estimated : sequence of (label, complex)
         Upper-half-plane poles estimated from JSBSim's free responses [1/s].
+    estimated_modes : sequence of str, optional
+        The mode each estimate is of (``"roll"``), in the order of ``estimated``; where not
+        given, the table names an estimate after the nearest linear pole of its kind (real or
+        oscillatory).
     """
 
     title: str
     linear: tuple[tuple[str, complex], ...]
     estimated: tuple[tuple[str, complex], ...] = ()
+    estimated_modes: tuple[str, ...] = ()
 
 
 def pole(wn: float, zeta: float | None) -> complex:
@@ -57,13 +62,20 @@ def pole_set(condition_model, estimated: Iterable = (), title: str = "") -> Pole
     """A :class:`PoleSet` from a :class:`~linval.validation.model.ConditionModel` and
     :class:`~linval.judge.modes.ModeEstimate` objects (or ``(label, pole)`` pairs)."""
     lin = tuple((m.name, complex(p)) for m in condition_model.modes for p in m.eigenvalues)
-    est = []
+    est, names = [], []
     for e in estimated:
         if isinstance(e, tuple):
             est.append((str(e[0]), complex(e[1])))
+            names.append(str(e[2]) if len(e) > 2 and e[2] else "")
         else:
             est.append((e.name, pole(e.wn_nonlinear, e.zeta_nonlinear)))
-    return PoleSet(title or condition_model.op.label, lin, tuple(est))
+            names.append(e.name)
+    return PoleSet(
+        title or condition_model.op.label,
+        lin,
+        tuple(est),
+        tuple(names) if any(names) else (),
+    )
 
 
 _MODE_COLOURS = {
@@ -146,9 +158,11 @@ def pole_map_figure(poles: PoleSet, path: str | Path | None = None) -> Figure:
 
 
 def mode_table(poles: PoleSet) -> list[str]:
-    """Text rows: each linear mode (ωn, ζ, period) and each mode estimated from JSBSim."""
+    """Text rows: each linear mode (ωn, ζ, period, time to half or double amplitude) and each
+    mode estimated from JSBSim, named by the mode it estimates."""
     rows = [
-        f"{'source':<40}{'mode':<16}{'pole [1/s]':>24}{'ωn [rad/s]':>12}{'ζ':>8}{'period [s]':>12}"
+        f"{'source':<40}{'mode':<16}{'pole [1/s]':>24}{'ωn [rad/s]':>12}{'ζ':>8}"
+        f"{'period [s]':>12}{'t½ / t2 [s]':>14}"
     ]
     seen = set()
     for name, p in poles.linear:
@@ -156,16 +170,28 @@ def mode_table(poles: PoleSet) -> list[str]:
             continue
         seen.add((name, p))
         rows.append(_mode_row("linear model", name, p))
-    est_names = {}
-    for label, p in poles.estimated:
-        lin = min(
-            (q for _, q in poles.linear if q.imag > 0), key=lambda q: abs(q - p), default=None
-        )
-        est_names[label] = _name_of(poles, lin) if lin is not None else "?"
-        rows.append(_mode_row(f"JSBSim: {label}", est_names[label], p))
+    for i, (label, p) in enumerate(poles.estimated):
+        name = poles.estimated_modes[i] if i < len(poles.estimated_modes) else ""
+        rows.append(_mode_row(f"JSBSim: {label}", name or _nearest_name(poles, p), p))
     if not poles.estimated:
         rows.append("JSBSim: no mode estimated (no free response holding a full period)")
     return rows
+
+
+def _nearest_name(poles: PoleSet, p: complex) -> str:
+    """The mode of the linear pole nearest ``p`` of the same kind: a real root is named after
+    a real root (roll, spiral), an oscillation after an oscillatory mode."""
+    same = [(n, q) for n, q in poles.linear if (q.imag > 0) == (p.imag != 0) and q.imag >= 0]
+    return min(same, key=lambda nq: abs(nq[1] - p))[0] if same else "?"
+
+
+def time_to_half_or_double(p: complex) -> str:
+    """``"t½ 0.57"`` for a stable pole, ``"t2 12"`` for an unstable one (the time its
+    amplitude halves or doubles [s]), ``"-"`` on the imaginary axis."""
+    if p.real == 0 or not math.isfinite(p.real):
+        return "-"
+    t = math.log(2) / abs(p.real)
+    return f"{'t½' if p.real < 0 else 't2'} {t:.3g}"
 
 
 def _mode_row(source: str, name: str, p: complex) -> str:
@@ -174,7 +200,9 @@ def _mode_row(source: str, name: str, p: complex) -> str:
     zeta = f"{-p.real / wn:>8.3f}" if p.imag and wn else f"{'-':>8}"
     period = f"{2 * math.pi / abs(p.imag):>12.3g}" if p.imag else f"{'-':>12}"
     src = source if len(source) < 40 else source[:38] + "…"
-    return f"{src:<40}{name:<16}{pole_txt:>24}{wn:>12.4g}{zeta}{period}"
+    return (
+        f"{src:<40}{name:<16}{pole_txt:>24}{wn:>12.4g}{zeta}{period}{time_to_half_or_double(p):>14}"
+    )
 
 
 def _main_view(poles: PoleSet) -> tuple[float, float, float]:
