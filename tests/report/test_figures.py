@@ -140,3 +140,17 @@ def test_no_slope_from_two_amplitudes():
     assert not [ln for ln in two.axes[0].lines if ln.get_label() == "fitted slope"]
     three = F.amplitude_figure(_series([0.25 * DEG, 0.5 * DEG, 1 * DEG], "above", 1 * DEG))
     assert "slope 2.00" in three.axes[0].get_title(loc="left")
+
+
+def test_envelope_map_draws_bounds_open_and_no_colour_scale_without_measured_values():
+    """Every point "≥ 2°": open markers, no colour bar spanning 1.8-2.2 around one bound."""
+    es = [
+        F.LimitEntry("A4", c, "doublet", "eta", 2 * DEG, "above", None, alt, m)
+        for c, alt, m in (("low", 5000.0, 0.5), ("mid", 15000.0, 0.7), ("high", 25000.0, 0.8))
+    ]
+    fig = F.campaign_figure(es)
+    envelope = fig.axes[1]
+    assert len(fig.axes) == 2  # no colour-bar axes
+    (open_,) = [c for c in envelope.collections if c.get_gid() == "bound-above"]
+    assert np.allclose(open_.get_facecolor()[:, :3], 1.0)  # white: open
+    assert len(open_.get_offsets()) == 3

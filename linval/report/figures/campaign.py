@@ -236,28 +236,48 @@ def _draw_envelope(ax, entries: Sequence[LimitEntry], aircraft: str, inp: str) -
     pts = [e for e in entries if e.mach is not None and e.altitude_ft is not None]
     have = [e for e in pts if e.limit is not None]
     none = [e for e in pts if e.limit is None]
-    vals = np.array([e.limit * k for e in have])
-    if have:
+    # measured limits on a colour scale; bounds as open markers pointing where the limit lies
+    measured = [e for e in have if e.bound == "within"]
+    vals = np.array([e.limit * k for e in measured])
+    if measured:
         lo, hi = float(vals.min()), float(vals.max())
         if hi < 1.1 * lo:  # (nearly) one value: a readable colour scale around it
             lo, hi = 0.9 * lo, 1.1 * hi + 1e-12
-        norm = Normalize(lo, hi)
         sc = ax.scatter(
-            [e.mach for e in have],
-            [e.altitude_ft for e in have],
+            [e.mach for e in measured],
+            [e.altitude_ft for e in measured],
             c=vals,
             s=130,
             cmap="viridis",
-            norm=norm,
+            norm=Normalize(lo, hi),
             edgecolors="black",
             zorder=3,
         )
-        ax.figure.colorbar(
-            sc,
-            ax=ax,
-            label=f"validity limit [{unit}]",
-            format=FuncFormatter(lambda v, _pos: f"{v:.3g}"),
-        )
+        if len(set(vals.tolist())) > 1:  # a colour scale only where the values differ
+            ax.figure.colorbar(
+                sc,
+                ax=ax,
+                label=f"validity limit [{unit}]",
+                format=FuncFormatter(lambda v, _pos: f"{v:.3g}"),
+            )
+    for bound, marker, colour, words in (
+        ("above", ">", PASS, "≥: every amplitude flown passed"),
+        ("below", "<", FAIL, "<: even the smallest failed"),
+    ):
+        es = [e for e in have if e.bound == bound]
+        if es:
+            ax.scatter(
+                [e.mach for e in es],
+                [e.altitude_ft for e in es],
+                marker=marker,
+                s=110,
+                facecolors="white",
+                edgecolors=colour,
+                linewidths=1.4,
+                zorder=3,
+                label=words,
+                gid=f"bound-{bound}",
+            )
     for e in have:
         words = {"within": "", "above": "≥", "below": "<", "none": ""}[e.bound]
         ax.annotate(
@@ -277,6 +297,7 @@ def _draw_envelope(ax, entries: Sequence[LimitEntry], aircraft: str, inp: str) -
             zorder=3,
             label="no limit (failed or not judged)",
         )
+    if none or any(e.bound in ("above", "below") for e in have):
         ax.legend(loc="lower right", fontsize=7)
     ax.margins(0.12)
     ax.set_xlabel("Mach number [-]")
