@@ -396,14 +396,16 @@ def condition_lines(cond: ConditionGroup) -> list[Line]:
             )
     else:
         for key in sorted(k for k in stored if k.startswith("mode.") and k.endswith(".wn")):
+            # a campaign of several aircraft has every mode column of all of them: null
+            # (None or NaN) on the rows of an aircraft without that mode
+            wn = num(stored[key], None)
+            if wn is None:
+                continue
             nm = key[5:-3]
             zeta = num(stored.get(f"mode.{nm}.zeta"), None)
-            p = pole(stored[key], zeta)
+            p = pole(wn, zeta)
             eig = f"{p.real:.4g} ± {abs(p.imag):.4g}j" if p.imag else f"±{abs(p.real):.4g}"
-            lines.append(
-                f"  {nm.replace('_', ' '):<16}{eig:>26}{stored[key]:>12.4g}"
-                f"{opt(num(stored.get(f'mode.{nm}.zeta'), None), 8, '.3f')}"
-            )
+            lines.append(f"  {nm.replace('_', ' '):<16}{eig:>26}{wn:>12.4g}{opt(zeta, 8, '.3f')}")
     lines.append("")
     lines.append("Modes estimated from JSBSim's free response (matrix pencil, after the input)")
     if cond.estimates:

@@ -541,3 +541,34 @@ def test_pdf_condition_page_prints_the_recorded_verdict():
     assert "u: pass — part60 2.c.1: airspeed (body-axis u)" in text
     assert "not judged by this test: w" in text
     assert "nan" not in text and "[ok]" not in text
+
+
+def test_no_models_report_of_a_jet_and_a_propeller_aircraft(tmp_path):
+    """A campaign holding a jet and a propeller aircraft: the propeller's lateral mode columns
+    are null on the jet's rows. The report without models lists, per condition, the modes it
+    has and no others (it raised TypeError in ``pole`` on the jet's null ``mode.*.wn``)."""
+    store = ResultStore(tmp_path / "s")
+    store.prepare()
+    ids = []
+    for k, amp in enumerate((0.5, 2.0)):
+        store.write_record(_record(f"jet{k}", "A4", "a4_mid", (15000.0, 0.7), amp * DEG))
+        prop = _record(f"prop{k}", "c172p", "c172_cruise", (4000.0, 0.15), amp * DEG)
+        prop["summary"].update(
+            {
+                "mode.dutch_roll.wn": 2.31,
+                "mode.dutch_roll.zeta": 0.19,
+                "mode.spiral.wn": 0.021,
+                "mode.spiral.zeta": None,
+            }
+        )
+        store.write_record(prop)
+        ids += [f"jet{k}", f"prop{k}"]
+    store.compact(ids)
+    store.write_manifest({"linval": "0.1.0", "campaign": {"name": "mixed", "cases": 4}})
+    rep = write_report(tmp_path / "s", tmp_path / "r.pdf", models=False, worst=0)
+    pages = _pages_text(rep.pdf)
+    jet = next(p for p in pages if "A4 — a4_mid" in p and "Modes of the linear model" in p)
+    prop = next(p for p in pages if "c172p — c172_cruise" in p and "Modes of the linear model" in p)
+    assert "dutch roll" in prop and "spiral" in prop
+    assert "dutch roll" not in jet and "spiral" not in jet
+    assert "short period" in jet and "short period" in prop
