@@ -192,41 +192,64 @@ def row_verdict(r: Mapping[str, Any]) -> tuple[str, str]:
     return ("pass", PASS) if verdict == "pass" else ("FAIL", FAIL)
 
 
-def failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
-    """Every case that failed its tolerance or did not complete (or left the envelope), each
-    with its verdict and the reason in words (:func:`linval.campaign.verdict.case_verdict`),
-    then its failing channels against their tolerances."""
+#: Cases listed by name under one grouped failure reason (the rest counted).
+GROUP_LISTED = 6
+
+
+def case_head(r: Mapping[str, Any]) -> str:
+    """``case id  aircraft condition  manoeuvre amplitude``: a case in one line."""
+    return f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  {case_label(r)}"
+
+
+def failure_groups(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, list[str], list]]:
+    """The cases that failed their tolerance or did not complete (or left the envelope),
+    grouped by what the report says of them: ``(verdict, lines, rows)`` with ``lines`` the
+    reason in words (:func:`linval.campaign.verdict.case_verdict`) then the failing channels
+    against their tolerances, in the order of the summary, identical ones once."""
     from linval.campaign.verdict import case_verdict
     from linval.judge.sets import get_tolerance
 
-    lines: list[Line] = []
+    groups: dict[tuple, tuple[str, list[str], list]] = {}
     for r in sorted(rows, key=summary_order):
         status = r.get("status")
         verdict, reason = case_verdict(r)
-        failing = [c for c in (*CASE_CHANNELS, "w") if r.get(f"{c}.pass") is False]
         if verdict == "pass" or (verdict == "not judged" and status == "ok"):
             continue
-        head = (
-            f"{r['case_id']}  {r.get('aircraft')} {r.get('condition_name') or ''}  "
-            f"{case_label(r)}: {verdict.upper()}"
-        )
-        lines.append((head, FAIL))
-        for line in wrap(f"why: {reason}", WRAP - 4):
-            lines.append("    " + line)
+        body = wrap(f"why: {reason}", WRAP - 4)
         try:
             tol = get_tolerance(tol_spec(r.get("tolerance")))
         except Exception:
             tol = None
+        failing = [c for c in (*CASE_CHANNELS, "w") if r.get(f"{c}.pass") is False]
         for c in failing if verdict == "fail" else ():
             ct = tol.channels.get(c) if tol else None
             m = num(r.get(f"{c}.margin"), None)
             desc = r.get(f"{c}.rule") or (ct.describe(unit(c)) if ct else None)
             rule = f" ({desc})" if desc else ""
-            lines.append(
-                f"    {c}: error {m:.3g} times what its tolerance allows{rule}"
+            body.append(
+                f"{c}: error {m:.3g} times what its tolerance allows{rule}"
                 if m is not None
-                else f"    {c}: failed its tolerance{rule}"
+                else f"{c}: failed its tolerance{rule}"
             )
+        groups.setdefault((verdict, tuple(body)), (verdict, body, []))[2].append(r)
+    return list(groups.values())
+
+
+def failure_lines(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """Every case that failed its tolerance or did not complete (or left the envelope), each
+    with its verdict and the reason in words, then its failing channels against their
+    tolerances; cases with the same words are one entry: their count, the first
+    :data:`GROUP_LISTED` of them by name, and the words once."""
+    lines: list[Line] = []
+    for verdict, body, rs in failure_groups(rows):
+        if len(rs) == 1:
+            lines.append((f"{case_head(rs[0])}: {verdict.upper()}", FAIL))
+        else:
+            lines.append((f"{len(rs)} cases: {verdict.upper()}, all for the same reason", FAIL))
+            lines += [("  " + case_head(r), FAIL) for r in rs[:GROUP_LISTED]]
+            if len(rs) > GROUP_LISTED:
+                lines.append(f"  ... and {len(rs) - GROUP_LISTED} more (the summary lists them)")
+        lines += ["    " + ln for ln in body]
         lines.append("")
     return lines
 

@@ -572,3 +572,26 @@ def test_no_models_report_of_a_jet_and_a_propeller_aircraft(tmp_path):
     assert "dutch roll" in prop and "spiral" in prop
     assert "dutch roll" not in jet and "spiral" not in jet
     assert "short period" in jet and "short period" in prop
+
+
+def test_identical_failure_reasons_are_one_entry_with_their_count():
+    """The wide example's 30 DHC6 cases each printed the same 4-line refusal: cases with the
+    same words are one entry, counted, the first few named, the words once."""
+    from linval.report.pages import GROUP_LISTED, failure_lines
+
+    refusal = (
+        "EngineModelError: DHC6: engine 0 is a turboprop engine driving a constant-speed "
+        "propeller, blade angle 12° on its minimum-pitch stop; " + "x" * 200
+    )
+    base = {"kind": "validate", "aircraft": "DHC6", "condition_name": "dhc6_low"}
+    n = GROUP_LISTED + 4
+    rows = [
+        {**base, "case_id": f"{k:016x}", "status": "failed", "error": refusal} for k in range(n)
+    ]
+    rows.append({**base, "case_id": "f" * 16, "status": "timeout", "error": "timeout: 60 s"})
+    text = "\n".join(x if isinstance(x, str) else x[0] for x in failure_lines(rows))
+    assert text.count("blade angle 12°") == 1
+    assert f"{n} cases: NOT COMPLETED, all for the same reason" in text
+    assert sum(f"{k:016x}" in text for k in range(n)) == GROUP_LISTED
+    assert "... and 4 more" in text
+    assert "ffffffffffffffff  DHC6 dhc6_low" in text and "timeout: 60 s" in text
