@@ -96,17 +96,150 @@ def text_figures(
     return figs
 
 
-def title_lines(info, manifest, date, n_cases, counts) -> list[Line]:
+#: Font size of the title page, and its lines of text and characters a line.
+TITLE_SIZE = 8.5
+TITLE_LINES = int(LINES_PER_PAGE * TEXT_SIZE / TITLE_SIZE) - 2
+TITLE_WRAP = int(WRAP * TEXT_SIZE / TITLE_SIZE) - 2
+
+
+def title_lines(info, manifest, date, n_cases, counts, rows=None) -> list[Line]:
+    """The title page: what was run and, given the summary's ``rows``, the answer first (the
+    verdict counts, then the failing and not completed cases with their worst channel or mode
+    against what is allowed, identical ones once with their count), then the versions and
+    aircraft files; at most :data:`TITLE_LINES` lines, one page."""
     lines: list[Line] = []
     if info["description"]:
         lines += [*wrap(info["description"], 100), ""]
     lines += [
         f"results date     {date}",
-        f"cases            {n_cases}  ("
+        f"cases run        {n_cases}  ("
         + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
         + ")",
-        "",
     ]
+    answer: list[Line] = []
+    if rows is not None:
+        from linval.campaign.verdict import count_verdicts, verdict_line
+
+        v = count_verdicts(rows)
+        bad = v["fail"] + v["not completed"]
+        lines.append((f"verdicts         {verdict_line(v)}", FAIL if bad else PASS))
+        answer = title_failures(rows)
+    lines.append("")
+    tail = _title_tail(manifest)
+    room = TITLE_LINES - len(lines) - len(tail)
+    if len(answer) > room:
+        answer = [
+            *answer[: max(room - 1, 0)],
+            "  ... more on the page 'Failed cases and their reasons'",
+        ]
+    return [*lines, *answer, *tail]
+
+
+def title_failures(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
+    """The title page's failing cases: per case (or per group of cases with the same words)
+    one line naming it and up to three giving its worst channel or mode, measured against
+    allowed; tolerance failures first, the largest margin first."""
+    groups: dict[tuple, list] = {}
+    for r in rows:
+        verdict, words = failure_figure(r)
+        if verdict is not None:
+            groups.setdefault((verdict, words), []).append(r)
+    if not groups:
+        return []
+    order = {"fail": 0, "not judged": 1, "not completed": 2}
+
+    def rank(item):
+        (verdict, _), rs = item
+        return order.get(verdict, 3), -max(num(r.get("worst_margin"), 0.0) or 0.0 for r in rs)
+
+    out: list[Line] = ["Failing and not completed cases (worst channel or mode: measured, allowed)"]
+    for (verdict, words), rs in sorted(groups.items(), key=rank):
+        if len(rs) == 1:
+            out.append((f"  {case_head(rs[0])}: {verdict.upper()}", FAIL))
+        else:
+            out.append((f"  {len(rs)} cases: {verdict.upper()}, all for the same reason", FAIL))
+            out += [("    " + case_head(r), FAIL) for r in rs[:3]]
+            if len(rs) > 3:
+                out.append(f"    ... and {len(rs) - 3} more")
+        body = wrap(words, TITLE_WRAP - 6)
+        out += ["      " + ln for ln in body[:3]]
+        if len(body) > 3:
+            out[-1] = out[-1][: TITLE_WRAP - 3] + "..."
+    return [*out, ""]
+
+
+def failure_figure(r: Mapping[str, Any]) -> tuple[str | None, str]:
+    """``(verdict, words)`` of a case that failed its tolerance, did not complete or left
+    the envelope (``(None, "")`` for any other): its worst failing channel's stored measured
+    and allowed figures (``<ch>.measured``, ``<ch>.allowed``, ``<ch>.margin``), else its
+    failing modes (``estimate.<mode>.*``) against the tolerance's bounds, else its reason."""
+    from linval.campaign.verdict import case_verdict
+
+    verdict, reason = case_verdict(r)
+    if verdict == "pass" or (verdict == "not judged" and r.get("status") == "ok"):
+        return None, ""
+    if verdict != "fail":
+        return verdict, reason
+    failing = sorted(
+        (c for c in (*CASE_CHANNELS, "w") if r.get(f"{c}.pass") is False),
+        key=lambda c: -(num(r.get(f"{c}.margin"), 0.0) or 0.0),
+    )
+    worst = r.get("worst_channel")
+    ch = worst if worst in failing else (failing[0] if failing else None)
+    if ch is not None:
+        m = num(r.get(f"{ch}.margin"), None)
+        head = f"{ch}: error {m:.3g} times what is allowed" if m is not None else f"{ch}: failed"
+        measured, allowed = r.get(f"{ch}.measured"), r.get(f"{ch}.allowed")
+        if isinstance(measured, str) and isinstance(allowed, str):
+            return verdict, f"{head}, {allowed}; measured {measured}"
+        return verdict, head
+    modes = mode_failures(r)
+    return verdict, ("; ".join(modes) if modes else reason)
+
+
+def mode_failures(r: Mapping[str, Any]) -> list[str]:
+    """Each mode estimated from JSBSim that failed (``estimate.<mode>.pass`` false) in words:
+    its period and damping, JSBSim's against the linear model's, and the bounds of the case's
+    tolerance set."""
+    from linval.judge.sets import get_tolerance
+
+    try:
+        tol = get_tolerance(tol_spec(r.get("tolerance")))
+    except Exception:
+        tol = None
+    out = []
+    for key in sorted(k for k in r if k.startswith("estimate.") and k.endswith(".pass")):
+        if r[key] is not False:
+            continue
+        m = key[len("estimate.") : -len(".pass")]
+        name = m.replace("_", " ")
+        wn_l, z_l = (
+            num(r.get(f"estimate.{m}.wn_linear"), None),
+            num(r.get(f"estimate.{m}.zeta_linear"), None),
+        )
+        p_n, z_n = num(r.get(f"estimate.{m}.period"), None), num(r.get(f"estimate.{m}.zeta"), None)
+        words = f"mode {name} outside its tolerance"
+        if wn_l and z_l is not None and abs(z_l) < 1 and p_n:
+            p_l = 2 * math.pi / (wn_l * math.sqrt(1 - z_l * z_l))
+            words = (
+                f"mode {name}: period {p_n:.3g} s (JSBSim) against {p_l:.3g} s (linear), "
+                f"{100 * (p_n - p_l) / p_l:+.1f} %"
+            )
+            rel = getattr(tol, "mode_period_rel", None)
+            if rel is not None:
+                words += f" (allowed ±{100 * rel:.3g} %)"
+            if z_n is not None:
+                words += f"; ζ {z_n:.3f} against {z_l:.3f}"
+                zabs = getattr(tol, "mode_zeta_abs", None)
+                if zabs is not None:
+                    words += f" (allowed ±{zabs:.3g})"
+        out.append(words)
+    return out
+
+
+def _title_tail(manifest) -> list[Line]:
+    """The title page after the answer: versions, aircraft files, runner, how to read."""
+    lines: list[Line] = []
     lines.append("versions")
     for key in ("linval", "jsbsim", "python", "numpy", "control", "pyarrow"):
         if manifest.get(key):

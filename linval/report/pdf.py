@@ -40,6 +40,7 @@ from linval.report import figures as F
 from linval.report.amplitude import amplitude_series, limit_entries
 from linval.report.pages import (
     SUMMARY_HEAD,
+    TITLE_SIZE,
     WRAP,
     Line,
     Pages,
@@ -174,8 +175,8 @@ def write_report(
             pages = Pages(pdfpages if pdf_path else None, png_path, info["name"])
             for fig in text_figures(
                 f"linval validation report: {info['name']}",
-                title_lines(info, manifest, date, len(rows), counts),
-                size=8.5,
+                title_lines(info, manifest, date, len(rows), counts, rows),
+                size=TITLE_SIZE,
             ):
                 pages.add(fig)
             for fig in text_figures(

@@ -595,3 +595,75 @@ def test_identical_failure_reasons_are_one_entry_with_their_count():
     assert sum(f"{k:016x}" in text for k in range(n)) == GROUP_LISTED
     assert "... and 4 more" in text
     assert "ffffffffffffffff  DHC6 dhc6_low" in text and "timeout: 60 s" in text
+
+
+def test_title_page_is_the_answer():
+    """Page 1 said "cases 6 (6 ok)" (run status) while cases failed. It gives the verdict
+    counts, each failing case with its worst channel (the stored measured and allowed) or its
+    failing mode (JSBSim's period against the linear one's, and the bound), identical
+    not-completed reasons once with their count, and fits one page."""
+    from linval.judge.sets import get_tolerance
+    from linval.report.pages import TITLE_LINES, title_lines
+
+    base = {"kind": "validate", "aircraft": "A4", "condition_name": "cruise", "tolerance": "part60"}
+    wn_l, z_l = 4.0, 0.3
+    p_l = 2 * math.pi / (wn_l * math.sqrt(1 - z_l**2))
+    rows = [
+        {
+            **base,
+            "case_id": "p" * 16,
+            "status": "ok",
+            "pass": True,
+            "worst_channel": "q",
+            "worst_margin": 0.3,
+        },
+        {
+            **base,
+            "case_id": "t" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "tau",
+            "worst_margin": 1.83,
+            "tau.pass": False,
+            "tau.margin": 1.83,
+            "tau.measured": "steady change 171.7 lbf (JSBSim) against 168.9 lbf (linear)",
+            "tau.allowed": "steady change ±8.585 lbf (5 %)",
+        },
+        {
+            **base,
+            "case_id": "m" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "q",
+            "worst_margin": 0.4,
+            "q.pass": True,
+            "estimate.short_period.pass": False,
+            "estimate.short_period.period": 1.25 * p_l,
+            "estimate.short_period.zeta": 0.31,
+            "estimate.short_period.wn_linear": wn_l,
+            "estimate.short_period.zeta_linear": z_l,
+        },
+    ]
+    rows += [
+        {**base, "case_id": f"{k:016x}", "status": "failed", "error": "EngineModelError: refused"}
+        for k in range(40)
+    ]
+    manifest = {"linval": "0.2.0", "campaign": {"runner": "r", "case_ids_sha256": "ab"}}
+    info = {"description": "synthetic"}
+    lines = title_lines(info, manifest, "2026-01-02", len(rows), {"ok": 3, "failed": 40}, rows)
+    text = "\n".join(x if isinstance(x, str) else x[0] for x in lines)
+    assert len(lines) <= TITLE_LINES
+    flat = " ".join(text.split())  # the words, wrapped or not
+    assert "verdicts         1 pass, 2 fail, 0 not judged, 40 not completed" in text
+    assert "tttttttttttttttt  A4 cruise" in text
+    assert "tau: error 1.83 times what is allowed, steady change ±8.585 lbf (5 %)" in flat
+    assert "measured steady change 171.7 lbf (JSBSim)" in flat
+    rel = 100 * get_tolerance("part60").mode_period_rel
+    assert (
+        f"mode short period: period {1.25 * p_l:.3g} s (JSBSim) against {p_l:.3g} s (linear), "
+        f"+25.0 % (allowed ±{rel:.3g} %)"
+    ) in flat
+    assert "40 cases: NOT COMPLETED, all for the same reason" in text
+    assert text.count("EngineModelError: refused") == 1
+    assert text.index("tttttttttttttttt") < text.index("40 cases")  # tolerance failures first
+    assert "versions" in text and "aircraft files" in text
