@@ -299,11 +299,11 @@ def test_missing_matrix_and_mapping_form():
     assert len(c) == 1 and c.cases[0].content["condition"]["kcas"] == 100.0
 
 
-@pytest.mark.parametrize("name", ["quick", "wide"])
+@pytest.mark.parametrize("name", ["quick", "lateral", "wide"])
 def test_shipped_examples_load(name):
     c = load_campaign(EXAMPLES / f"{name}.toml")
     assert c.name == name and c.runner == "linval.campaign.cases:run_case"
-    assert len(c) >= (4 if name == "quick" else 100)
+    assert len(c) >= {"quick": 4, "lateral": 10, "wide": 100}[name]
     assert len(set(c.ids)) == len(c)
 
 
