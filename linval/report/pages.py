@@ -170,8 +170,9 @@ def title_failures(rows: Sequence[Mapping[str, Any]]) -> list[Line]:
 
 def failure_figure(r: Mapping[str, Any]) -> tuple[str | None, str]:
     """``(verdict, words)`` of a case that failed its tolerance, did not complete or left
-    the envelope (``(None, "")`` for any other): its worst failing channel's stored measured
-    and allowed figures (``<ch>.measured``, ``<ch>.allowed``, ``<ch>.margin``), else its
+    the envelope (``(None, "")`` for any other): its worst failing channel's margin and the
+    runner's sentence on the rule it failed (``<ch>.reason``, which names the figure and the
+    bound; else ``<ch>.allowed`` and ``<ch>.measured``), else its
     failing modes (``estimate.<mode>.*``) against the tolerance's bounds, else its reason."""
     from linval.campaign.verdict import case_verdict
 
@@ -190,6 +191,9 @@ def failure_figure(r: Mapping[str, Any]) -> tuple[str | None, str]:
         m = num(r.get(f"{ch}.margin"), None)
         head = f"{ch}: error {m:.3g} times what is allowed" if m is not None else f"{ch}: failed"
         measured, allowed = r.get(f"{ch}.measured"), r.get(f"{ch}.allowed")
+        why = r.get(f"{ch}.reason")
+        if isinstance(why, str) and why:  # the rule that failed, its figure and bound
+            return verdict, f"{head}: {why.split(' — ')[0]}"
         if isinstance(measured, str) and isinstance(allowed, str):
             return verdict, f"{head}, {allowed}; measured {measured}"
         return verdict, head

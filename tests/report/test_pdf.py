@@ -631,6 +631,20 @@ def test_title_page_is_the_answer():
         },
         {
             **base,
+            "case_id": "r" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "tau",
+            "worst_margin": 1.5,
+            "tau.pass": False,
+            "tau.margin": 1.5,
+            "tau.measured": "steady change 46.52 lbf (JSBSim) against 42.99 lbf (linear)",
+            "tau.allowed": "steady change ±2.326 lbf (5 %)",
+            "tau.reason": "steady thrust change: linear 42.99 lbf against JSBSim's 46.52 lbf, "
+            "an error of 3.539 lbf beyond the ±2.326 lbf (5 %) allowed — why it is so",
+        },
+        {
+            **base,
             "case_id": "m" * 16,
             "status": "ok",
             "pass": False,
@@ -654,10 +668,16 @@ def test_title_page_is_the_answer():
     text = "\n".join(x if isinstance(x, str) else x[0] for x in lines)
     assert len(lines) <= TITLE_LINES
     flat = " ".join(text.split())  # the words, wrapped or not
-    assert "verdicts         1 pass, 2 fail, 0 not judged, 40 not completed" in text
+    assert "verdicts         1 pass, 3 fail, 0 not judged, 40 not completed" in text
     assert "tttttttttttttttt  A4 cruise" in text
     assert "tau: error 1.83 times what is allowed, steady change ±8.585 lbf (5 %)" in flat
     assert "measured steady change 171.7 lbf (JSBSim)" in flat
+    # the runner's sentence on the rule that failed, its figure and bound, when it gave one
+    assert (
+        "tau: error 1.5 times what is allowed: steady thrust change: linear 42.99 lbf against "
+        "JSBSim's 46.52 lbf, an error of 3.539 lbf beyond the ±2.326 lbf (5 %) allowed"
+    ) in flat
+    assert "why it is so" not in flat
     rel = 100 * get_tolerance("part60").mode_period_rel
     assert (
         f"mode short period: period {1.25 * p_l:.3g} s (JSBSim) against {p_l:.3g} s (linear), "
