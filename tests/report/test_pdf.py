@@ -541,3 +541,149 @@ def test_pdf_condition_page_prints_the_recorded_verdict():
     assert "u: pass — part60 2.c.1: airspeed (body-axis u)" in text
     assert "not judged by this test: w" in text
     assert "nan" not in text and "[ok]" not in text
+
+
+def test_no_models_report_of_a_jet_and_a_propeller_aircraft(tmp_path):
+    """A campaign holding a jet and a propeller aircraft: the propeller's lateral mode columns
+    are null on the jet's rows. The report without models lists, per condition, the modes it
+    has and no others (it raised TypeError in ``pole`` on the jet's null ``mode.*.wn``)."""
+    store = ResultStore(tmp_path / "s")
+    store.prepare()
+    ids = []
+    for k, amp in enumerate((0.5, 2.0)):
+        store.write_record(_record(f"jet{k}", "A4", "a4_mid", (15000.0, 0.7), amp * DEG))
+        prop = _record(f"prop{k}", "c172p", "c172_cruise", (4000.0, 0.15), amp * DEG)
+        prop["summary"].update(
+            {
+                "mode.dutch_roll.wn": 2.31,
+                "mode.dutch_roll.zeta": 0.19,
+                "mode.spiral.wn": 0.021,
+                "mode.spiral.zeta": None,
+            }
+        )
+        store.write_record(prop)
+        ids += [f"jet{k}", f"prop{k}"]
+    store.compact(ids)
+    store.write_manifest({"linval": "0.1.0", "campaign": {"name": "mixed", "cases": 4}})
+    rep = write_report(tmp_path / "s", tmp_path / "r.pdf", models=False, worst=0)
+    pages = _pages_text(rep.pdf)
+    jet = next(p for p in pages if "A4 — a4_mid" in p and "Modes of the linear model" in p)
+    prop = next(p for p in pages if "c172p — c172_cruise" in p and "Modes of the linear model" in p)
+    assert "dutch roll" in prop and "spiral" in prop
+    assert "dutch roll" not in jet and "spiral" not in jet
+    assert "short period" in jet and "short period" in prop
+
+
+def test_identical_failure_reasons_are_one_entry_with_their_count():
+    """The wide example's 30 DHC6 cases each printed the same 4-line refusal: cases with the
+    same words are one entry, counted, the first few named, the words once."""
+    from linval.report.pages import GROUP_LISTED, failure_lines
+
+    refusal = (
+        "EngineModelError: DHC6: engine 0 is a turboprop engine driving a constant-speed "
+        "propeller, blade angle 12° on its minimum-pitch stop; " + "x" * 200
+    )
+    base = {"kind": "validate", "aircraft": "DHC6", "condition_name": "dhc6_low"}
+    n = GROUP_LISTED + 4
+    rows = [
+        {**base, "case_id": f"{k:016x}", "status": "failed", "error": refusal} for k in range(n)
+    ]
+    rows.append({**base, "case_id": "f" * 16, "status": "timeout", "error": "timeout: 60 s"})
+    text = "\n".join(x if isinstance(x, str) else x[0] for x in failure_lines(rows))
+    assert text.count("blade angle 12°") == 1
+    assert f"{n} cases: NOT COMPLETED, all for the same reason" in text
+    assert sum(f"{k:016x}" in text for k in range(n)) == GROUP_LISTED
+    assert "... and 4 more" in text
+    assert "ffffffffffffffff  DHC6 dhc6_low" in text and "timeout: 60 s" in text
+
+
+def test_title_page_is_the_answer():
+    """Page 1 said "cases 6 (6 ok)" (run status) while cases failed. It gives the verdict
+    counts, each failing case with its worst channel (the stored measured and allowed) or its
+    failing mode (JSBSim's period against the linear one's, and the bound), identical
+    not-completed reasons once with their count, and fits one page."""
+    from linval.judge.sets import get_tolerance
+    from linval.report.pages import TITLE_LINES, title_lines
+
+    base = {"kind": "validate", "aircraft": "A4", "condition_name": "cruise", "tolerance": "part60"}
+    wn_l, z_l = 4.0, 0.3
+    p_l = 2 * math.pi / (wn_l * math.sqrt(1 - z_l**2))
+    rows = [
+        {
+            **base,
+            "case_id": "p" * 16,
+            "status": "ok",
+            "pass": True,
+            "worst_channel": "q",
+            "worst_margin": 0.3,
+        },
+        {
+            **base,
+            "case_id": "t" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "tau",
+            "worst_margin": 1.83,
+            "tau.pass": False,
+            "tau.margin": 1.83,
+            "tau.measured": "steady change 171.7 lbf (JSBSim) against 168.9 lbf (linear)",
+            "tau.allowed": "steady change ±8.585 lbf (5 %)",
+        },
+        {
+            **base,
+            "case_id": "r" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "tau",
+            "worst_margin": 1.5,
+            "tau.pass": False,
+            "tau.margin": 1.5,
+            "tau.measured": "steady change 46.52 lbf (JSBSim) against 42.99 lbf (linear)",
+            "tau.allowed": "steady change ±2.326 lbf (5 %)",
+            "tau.reason": "steady thrust change: linear 42.99 lbf against JSBSim's 46.52 lbf, "
+            "an error of 3.539 lbf beyond the ±2.326 lbf (5 %) allowed — why it is so",
+        },
+        {
+            **base,
+            "case_id": "m" * 16,
+            "status": "ok",
+            "pass": False,
+            "worst_channel": "q",
+            "worst_margin": 0.4,
+            "q.pass": True,
+            "estimate.short_period.pass": False,
+            "estimate.short_period.period": 1.25 * p_l,
+            "estimate.short_period.zeta": 0.31,
+            "estimate.short_period.wn_linear": wn_l,
+            "estimate.short_period.zeta_linear": z_l,
+        },
+    ]
+    rows += [
+        {**base, "case_id": f"{k:016x}", "status": "failed", "error": "EngineModelError: refused"}
+        for k in range(40)
+    ]
+    manifest = {"linval": "0.2.0", "campaign": {"runner": "r", "case_ids_sha256": "ab"}}
+    info = {"description": "synthetic"}
+    lines = title_lines(info, manifest, "2026-01-02", len(rows), {"ok": 3, "failed": 40}, rows)
+    text = "\n".join(x if isinstance(x, str) else x[0] for x in lines)
+    assert len(lines) <= TITLE_LINES
+    flat = " ".join(text.split())  # the words, wrapped or not
+    assert "verdicts         1 pass, 3 fail, 0 not judged, 40 not completed" in text
+    assert "tttttttttttttttt  A4 cruise" in text
+    assert "tau: error 1.83 times what is allowed, steady change ±8.585 lbf (5 %)" in flat
+    assert "measured steady change 171.7 lbf (JSBSim)" in flat
+    # the runner's sentence on the rule that failed, its figure and bound, when it gave one
+    assert (
+        "tau: error 1.5 times what is allowed: steady thrust change: linear 42.99 lbf against "
+        "JSBSim's 46.52 lbf, an error of 3.539 lbf beyond the ±2.326 lbf (5 %) allowed"
+    ) in flat
+    assert "why it is so" not in flat
+    rel = 100 * get_tolerance("part60").mode_period_rel
+    assert (
+        f"mode short period: period {1.25 * p_l:.3g} s (JSBSim) against {p_l:.3g} s (linear), "
+        f"+25.0 % (allowed ±{rel:.3g} %)"
+    ) in flat
+    assert "40 cases: NOT COMPLETED, all for the same reason" in text
+    assert text.count("EngineModelError: refused") == 1
+    assert text.index("tttttttttttttttt") < text.index("40 cases")  # tolerance failures first
+    assert "versions" in text and "aircraft files" in text
