@@ -63,6 +63,19 @@ def aircraft_path() -> tuple[Path, ...]:
     return tuple(Path(p).expanduser().resolve() for p in env.split(os.pathsep) if p.strip())
 
 
+def aircraft_path_warnings() -> list[str]:
+    """One line for each entry of ``$LINVAL_AIRCRAFT_PATH`` that is not a directory: the search
+    skips it (a bad ``--aircraft-path`` is an error; a stale environment only a warning)."""
+    env = os.environ.get(AIRCRAFT_PATH_ENV, "")
+    out = []
+    for p in env.split(os.pathsep):
+        if p.strip() and not Path(p).expanduser().is_dir():
+            full = str(Path(p).expanduser().resolve())
+            where = "" if full == p else f" ({full})"
+            out.append(f"${AIRCRAFT_PATH_ENV} entry {p!r} is not a directory{where}; skipped")
+    return out
+
+
 def _as_dirs(
     dirs: str | Path | Iterable[str | Path], base: str | Path | None, file: str | None
 ) -> list[Path]:

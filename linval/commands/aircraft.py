@@ -81,10 +81,12 @@ def run(args: argparse.Namespace) -> int:
         mark = " " if r["pitch_channel"] == "direct" else "*"
         line = f"{r['name']:<{width}}  {r['from']:<17} {mark}{r['pitch_channel']}"
         if args.check:
-            line += "  " + ("ok" if r["loads"] == "ok" else "FAILS: " + r["loads"][:70])
+            line += "  " + ("ok" if r["loads"] == "ok" else "FAILS (why: below)")
         if r["shadows"]:
             line += f"  (hides {', '.join(r['shadows'])})"
         print(line)
+        if args.check and r["loads"] != "ok":  # the whole reason: it says what to do
+            print(f"    {r['loads']}")
     n_direct = sum(r["pitch_channel"] == "direct" for r in rows)
     print(
         f"\n{len(rows)} aircraft, {n_direct} with a direct pitch channel; * = not a direct "

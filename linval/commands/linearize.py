@@ -276,8 +276,46 @@ def _g(x: float | None, digits: int) -> str:
     return f"{x:.{digits}g}"
 
 
+#: Relative to the largest entry of its row, a matrix entry below this is numerical noise
+#: (−2.6e-29 where a derivative is zero) and is printed as 0; so is −0.
+NOISE_FLOOR = 1e-12
+
+
+def floored(M, scale: float | None = None) -> list[list[float | None]]:
+    """``M`` (rows of numbers) with each entry below :data:`NOISE_FLOOR` of the largest in its
+    row (or of ``scale``) set to 0, and −0 to 0; for the text only, ``--json`` keeps all."""
+    out = []
+    for r in M:
+        row = [None if v is None else float(v) for v in r]
+        big = scale
+        if big is None:
+            big = max((abs(v) for v in row if v is not None and math.isfinite(v)), default=0.0)
+        out.append(
+            [
+                v
+                if v is None or not math.isfinite(v)
+                else (0.0 if abs(v) <= NOISE_FLOOR * big else v + 0.0)
+                for v in row
+            ]
+        )
+    return out
+
+
+def floored_derivatives(con: dict[str, float]) -> dict[str, float]:
+    """Concise derivatives with noise set to 0: below :data:`NOISE_FLOOR` of the largest of
+    the same equation (the same letter before ``_``: x, z, m, y, l, n), as a matrix row."""
+    rows: dict[str, list[str]] = {}
+    for k in con:
+        rows.setdefault(k.split("_", 1)[0], []).append(k)
+    out = dict(con)
+    for keys in rows.values():
+        (vals,) = floored([[con[k] for k in keys]])
+        out.update(zip(keys, vals, strict=True))
+    return out
+
+
 def _matrix(M, rows, cols, digits: int) -> list[str]:
-    cells = [[_g(v, digits) for v in r] for r in M]
+    cells = [[_g(v, digits) for v in r] for r in floored(M)]
     w = max([len(c) for r in cells for c in r] + [len(c) for c in cols])
     rw = max(len(r) for r in rows)
     lines = ["  " + " " * rw + "  " + "  ".join(c.rjust(w) for c in cols)]
@@ -308,7 +346,7 @@ def format_text(out: dict[str, Any], digits: int = 5) -> str:
         "",
         "Concise derivatives (body axes, Cook's notation)",
     ]
-    con, units = out["concise"], out["concise_units"]
+    con, units = floored_derivatives(out["concise"]), out["concise_units"]
     w = max(len(k) for k in con)
     for k, v in con.items():
         lines.append(f"  {k.ljust(w)}  {v: .{d}g}  [{units[k]}]")
@@ -397,13 +435,17 @@ def model_lines(out: dict[str, Any], d: int, title: str) -> list[str]:
         "Modes",
         "  mode            roots [1/s]                  wn [rad/s]   zeta      period [s]",
     ]
+    roots = [z for m in out["modes"] for z in m["eigenvalues"]]
+    scale = max((math.hypot(*z) for z in roots if all(map(math.isfinite, z))), default=0.0)
     for m in out["modes"]:
-        r = m["eigenvalues"][0]
+        eig = floored(m["eigenvalues"], scale)
+        r = eig[0]
         root = f"{r[0]:.5g}" + (f" ± {abs(r[1]):.5g}j" if r[1] else "")
-        if len(m["eigenvalues"]) == 2 and not r[1]:
-            root += f", {m['eigenvalues'][1][0]:.5g}"
+        if len(eig) == 2 and not r[1]:
+            root += f", {eig[1][0]:.5g}"
+        wn = m["wn"] if m["wn"] is None else floored([[m["wn"]]], scale)[0][0]
         lines.append(
-            f"  {m['name']:<15} {root:<28} {_g(m['wn'], 5):<12} "
+            f"  {m['name']:<15} {root:<28} {_g(wn, 5):<12} "
             f"{_g(m['zeta'], 4):<9} {_g(m['period'], 5)}"
         )
     return lines
@@ -490,7 +532,7 @@ def format_lateral(out: dict[str, Any], digits: int = 5) -> str:
         "",
         "Concise lateral derivatives (body axes, per ft/s of v)",
     ]
-    con, units = out["lateral_derivatives"], out["lateral_units"]
+    con, units = floored_derivatives(out["lateral_derivatives"]), out["lateral_units"]
     w = max(len(k) for k in con)
     for k, v in con.items():
         lines.append(f"  {k.ljust(w)}  {v: .{d}g}  [{units[k]}]")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from linval.commands._common import (
     add_condition_args,
     condition_fields,
@@ -58,6 +60,8 @@ def register(sub) -> None:
         help=f"grid points per sign, 2 to {_MAX_SWEEP_POINTS} (default 8)",
     )
     s.add_argument("--positive-only", action="store_true", help="sweep positive amplitudes only")
+    # validate's --amplitude, typed to sweep: refused with what sweep takes instead
+    s.add_argument("--amplitude", dest="amplitude", help=argparse.SUPPRESS)
     s.add_argument(
         "--dense",
         action="store_true",
@@ -221,6 +225,14 @@ def run_sweep(args) -> int:
     from linval.validation.sweep import default_amplitudes, geometric_grid
     from linval.validation.validator import Validator
 
+    if args.amplitude is not None:
+        raise ConfigError(
+            None,
+            "--amplitude",
+            "sweep flies its own grid of amplitudes, both signs, from --min to --max "
+            "(default 0.02deg to 5deg, throttle 0.002 to 0.3): drop --amplitude, or end the "
+            f"grid there with --max {args.amplitude.lstrip('-+')}",
+        )
     cond = condition_from_args(args)
     inp = canonical_input(args.input)
     points = sweep_points(args.points, key="--points")

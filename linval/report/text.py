@@ -305,21 +305,27 @@ def format_sweep(res, label: str) -> str:
         "channel  validity limit (+ / −)              total slope  even slope  odd mismatch"
         "  model error",
     ]
+    flown = {a > 0 for a in res.amplitudes}  # a --positive-only sweep flies one sign
+
+    def side(v, b, sign):
+        if sign not in flown:
+            return "not flown"
+        if v is None:
+            return "not judged" if b == "none" else "< smallest"
+        return (">= " if b == "above" else "") + fmt(v)
+
+    def slope(v):
+        return "-" if v is None or math.isnan(v) else f"{v:.2f}"
+
     for ch in res.channels:
         lim = res.limits[ch]
-
-        def side(v, b):
-            if v is None:
-                return "not judged" if b == "none" else "< smallest"
-            return (">= " if b == "above" else "") + fmt(v)
-
         odd = res.odd_mismatch.get(ch, math.nan)
         model = res.model_error_percent.get(ch, math.nan)
         flag = res.model_error.get(ch)
         lines.append(
-            f"{ch:<8} {side(lim.positive, lim.bound_positive):>16} / "
-            f"{side(lim.negative, lim.bound_negative):<16} "
-            f"{res.slope[ch]:>11.2f}  {res.slope_even.get(ch, math.nan):>10.2f}  "
+            f"{ch:<8} {side(lim.positive, lim.bound_positive, True):>16} / "
+            f"{side(lim.negative, lim.bound_negative, False):<16} "
+            f"{slope(res.slope[ch]):>11}  {slope(res.slope_even.get(ch, math.nan)):>10}  "
             + ("           -" if math.isnan(odd) else f"{100 * odd:>10.2f} %")
             + (
                 "            -"
