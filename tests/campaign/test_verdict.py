@@ -145,9 +145,10 @@ def test_run_and_status_show_verdicts_and_check_exits_1(tmp_path, capsys):
     assert text.count("q: q outside the part60 tolerance") == n_fail
     assert text.count("failed: TrimError: cannot trim") == 2
     assert (
-        "  6af14cd095d567aa  A4 high doublet 0.01745 rad part60\n"
+        "  6af14cd095d567aa  A4 high doublet 1 deg part60\n"
         "      q: q outside the part60 tolerance\n" in text
     )
+    assert "  039a2833eeaf1737  A4 high step 4 % part60\n" in text, text
     assert "fake: 6 cases (2 failed, 4 ok); ran 6, skipped 0 already done" in first
     assert cli.main(["status", str(out)]) == 0  # without --check: a report, not a gate
     capsys.readouterr()
