@@ -350,10 +350,12 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def _describe(rec: dict) -> str:
+    from linval.report.text import format_amplitude
+
     case, labels = rec.get("case", {}) or {}, rec.get("labels", {}) or {}
     m = case.get("manoeuvre", {}) or {}
     amp = m.get("amplitude")
-    amp_txt = "" if not isinstance(amp, int | float) else amplitude_text(amp, m.get("input"))
+    amp_txt = "" if not isinstance(amp, int | float) else format_amplitude(amp, str(m.get("input")))
     tol = labels.get("tolerance_name") or json.dumps(case.get("tolerance"))
     return " ".join(
         str(x)
@@ -366,11 +368,3 @@ def _describe(rec: dict) -> str:
         )
         if x
     )
-
-
-def amplitude_text(amp: float, inp: str | None) -> str:
-    """An amplitude in the units every output uses: a control surface's in degrees
-    (``0.5 deg``), the throttle's in percent of the lever travel (``2 %``)."""
-    if inp in ("eta", "xi", "zeta"):
-        return f"{math.degrees(amp):.4g} deg"
-    return f"{100.0 * amp:.4g} %"

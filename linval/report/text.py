@@ -30,10 +30,11 @@ def verdict_word(result) -> str:
 
 
 def format_amplitude(amplitude: float, inp: str) -> str:
-    """``0.05 deg`` for a surface amplitude in radians, ``0.02`` for throttle."""
-    return (
-        f"{math.degrees(amplitude):.4g} deg" if inp in ("eta", "xi", "zeta") else f"{amplitude:.4g}"
-    )
+    """``0.05 deg`` for a surface amplitude in radians, ``2 %`` (of the lever travel) for a
+    throttle amplitude of 0.02: the units every output writes amplitudes in."""
+    if inp in ("eta", "xi", "zeta"):
+        return f"{math.degrees(amplitude):.4g} deg"
+    return f"{100.0 * amplitude:.4g} %"
 
 
 def case_amplitude(case: Mapping[str, Any]) -> str:
@@ -292,8 +293,10 @@ def format_result(result, condition) -> str:
 
 def format_sweep(res, label: str) -> str:
     """The sweep as a table: validity limit per channel and the small-amplitude slope."""
-    deg = res.input in ("eta", "xi", "zeta")
-    fmt = (lambda a: f"{math.degrees(a):.4g} deg") if deg else (lambda a: f"{a:.4g}")
+
+    def fmt(a):
+        return format_amplitude(a, res.input)
+
     word = {"eta": "elevator", "epsilon": "throttle", "xi": "aileron", "zeta": "rudder"}.get(
         res.input, res.input
     )

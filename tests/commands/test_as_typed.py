@@ -99,6 +99,14 @@ def test_status_writes_amplitudes_in_degrees_and_percent():
     assert _describe(rec("epsilon", 0.02)) == "A4 cruise m 2 % x"
 
 
+def test_validate_and_sweep_write_throttle_amplitudes_in_percent():
+    from linval.report.text import case_amplitude, format_amplitude
+
+    assert case_amplitude({"input": "throttle", "amplitude": 0.02}) == "2 %"
+    assert case_amplitude({"input": "elevator", "amplitude": math.radians(0.5)}) == "0.5 deg"
+    assert format_amplitude(-0.005, "epsilon") == "-0.5 %"
+
+
 def test_a_bad_aircraft_path_environment_entry_is_warned_about(
     capsys, monkeypatch, tmp_path, no_user_aircraft
 ):
