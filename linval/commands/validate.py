@@ -230,7 +230,7 @@ def run_sweep(args) -> int:
             None,
             "--amplitude",
             "sweep flies its own grid of amplitudes, both signs, from --min to --max "
-            "(default 0.02deg to 5deg, throttle 0.002 to 0.3): drop --amplitude, or end the "
+            "(default 0.02deg to 5deg, throttle 0.2% to 30%): drop --amplitude, or end the "
             f"grid there with --max {args.amplitude.lstrip('-+')}",
         )
     cond = condition_from_args(args)

@@ -197,3 +197,15 @@ def test_linearize_prints_numerical_noise_as_zero():
     assert "e-29" not in text and " -0 " not in text and not text.rstrip().endswith("-0"), text
     assert "-0.0123" in text and "3.4e-14" in text  # a row's largest entry is kept
     assert "height          0 " in text, text
+
+
+def test_the_typing_examples_of_docs_inputs_md(capsys):
+    from tests.helpers import ROOT
+
+    text = (ROOT / "docs" / "inputs.md").read_text().split("## Typing options", 1)[1]
+    lines = [ln.strip() for ln in text.splitlines() if ln.startswith("    ")]
+    pairs = list(zip(lines[::2], lines[1::2], strict=True))
+    assert len(pairs) >= 3
+    for command, shown in pairs:
+        assert command.startswith("$ linval "), command
+        assert _one_line_error(capsys, command.split()[2:]) == shown
