@@ -200,11 +200,13 @@ def _synopsis(text: str) -> str:
 @dataclass(frozen=True)
 class CommandLine:
     """``text`` at ``where``; ``inline``: a mention in prose (``linval sweep``), which need
-    not give the required arguments."""
+    not give the required arguments; ``shown``: the line the docs show after it when that is
+    linval's one-line error (an example of a refusal: it may be the parser's)."""
 
     where: str
     text: str
     inline: bool = False
+    shown: str | None = None
 
     def argv(self) -> list[str]:
         words = shlex.split(self.text)[1:]  # without "linval"
@@ -251,10 +253,12 @@ def doc_command_lines() -> Iterator[CommandLine]:
                     if nxt.lstrip()[0] not in "[-(":
                         break
                     line += " " + nxt.strip()
+                after = lines[i].strip() if i < len(lines) else ""
+                shown = after if re.match(r"linval [a-z-]+: error: ", after) else None
                 for part in re.split(r"&&|;", line):
                     cmd = _command(part)
                     if cmd:
-                        yield CommandLine(where, cmd)
+                        yield CommandLine(where, cmd, shown=shown)
                 continue
             for m in re.finditer(r"`(linval [^`]+)`", line):
                 cmd = _command(m.group(1))

@@ -68,7 +68,7 @@ def test_every_documented_command_line_parses():
             error = _parse(argv, strict=False)  # `linval tf f104_example58`: positionals given
         else:
             error = _parse(argv, strict=not c.inline)
-        if error:
+        if error and error != c.shown:  # a refusal the docs show is the one given
             wrong.append(f"{c.where}: linval {' '.join(argv)}: {error}")
     assert wrong == []
 
