@@ -350,14 +350,12 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def _describe(rec: dict) -> str:
+    from linval.report.text import format_amplitude
+
     case, labels = rec.get("case", {}) or {}, rec.get("labels", {}) or {}
     m = case.get("manoeuvre", {}) or {}
     amp = m.get("amplitude")
-    amp_txt = (
-        ""
-        if not isinstance(amp, int | float)
-        else (f"{amp:.4g} rad" if m.get("input") in ("eta", "xi", "zeta") else f"{amp:.4g}")
-    )
+    amp_txt = "" if not isinstance(amp, int | float) else format_amplitude(amp, str(m.get("input")))
     tol = labels.get("tolerance_name") or json.dumps(case.get("tolerance"))
     return " ".join(
         str(x)
