@@ -10,21 +10,9 @@ import math
 import pytest
 
 from linval.cli import build_parser, main
+from tests.helpers.cli import _one_line_error
 
 CONDITION = ["A4", "--altitude", "15000", "--mach", "0.7"]
-
-
-def _one_line_error(capsys, argv) -> str:
-    """Run the command line; assert exit 2 and one line on stderr, no traceback; return it."""
-    try:
-        rc = main(argv)
-    except SystemExit as exc:  # argparse
-        rc = exc.code
-    cap = capsys.readouterr()
-    err = cap.err.strip()
-    assert rc == 2, (argv, cap.out, err)
-    assert "\n" not in err and "Traceback" not in err, err
-    return err
 
 
 def _subparsers():

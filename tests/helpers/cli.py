@@ -12,7 +12,11 @@ def _run(capsys, *argv) -> tuple[int, str, str]:
 
 
 def _one_line_error(capsys, argv) -> str:
-    rc = main(argv)
+    """Run the command line; assert exit 2 and one line on stderr, no traceback; return it."""
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse's own errors (an option typed wrong)
+        rc = exc.code
     cap = capsys.readouterr()
     err = cap.err.strip()
     assert rc == 2, (argv, cap.out, err)

@@ -118,7 +118,7 @@ def test_docs_console_examples_are_what_linval_prints(capsys):
         for i in range(len(lines) - 1)
         if lines[i].strip().startswith("$ linval ")
     ]
-    assert len(examples) == 4
+    assert len(examples) == 7  # four refused inputs, three options as typed wrong
     for command, expected in examples:
         argv = shlex.split(command)[1:]
         assert _one_line_error(capsys, argv) == expected, command
