@@ -132,17 +132,16 @@ def caveats(result) -> list[str]:
     for m in result.comparison.modes:
         if m.passed is not None:
             continue
-        worst = (
-            max(
+        worst = max(
+            (
                 (abs(a / b - 1.0), what)
                 for a, b, what in (
                     (m.wn_nonlinear, m.wn_linear, "ωn"),
                     (m.zeta_nonlinear, m.zeta_linear, "ζ"),
                 )
                 if math.isfinite(a) and math.isfinite(b) and b != 0
-            )
-            if math.isfinite(m.wn_linear)
-            else (0.0, "")
+            ),
+            default=(0.0, ""),  # neither figure estimated: nothing to say
         )
         if worst[0] > MODE_CAVEAT:
             out.append(

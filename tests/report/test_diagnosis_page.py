@@ -43,3 +43,20 @@ def test_only_cases_that_say_more_than_holds_and_their_channels_words():
         ": holds; over the whole record: model" in text and "h: holds (whole record: model)" in text
     )
     assert diagnosis_lines([row("d" * 16, None, None)]) == []  # not decomposed: nothing
+
+
+def test_a_passing_case_whose_mode_was_not_estimated_has_no_caveat():
+    """JSBSim's estimate missing (NaN) while the linear mode is known: nothing to compare."""
+    import math
+    from types import SimpleNamespace
+
+    from linval.judge.modes import ModeEstimate
+    from linval.report.text import caveats
+
+    nan = math.nan
+    m = ModeEstimate("phugoid", 0.06, 0.05, nan, nan, 100.0, nan, None)
+    off = ModeEstimate("short period", 4.0, 0.3, 4.0, 0.36, 1.6, 1.6, None)
+    comparison = SimpleNamespace(modes=(m, off), tolerance=SimpleNamespace(name="part60"))
+    r = SimpleNamespace(passed=True, comparison=comparison, decomposition=None)
+    (line,) = caveats(r)
+    assert "short period ζ differs from the linear model's by 20 %" in line
