@@ -328,6 +328,14 @@ def sweep(
 
     em, flagged, percent, diagnosis, words = None, {}, {}, {}, {}
     if refined is not None:
+        fine_flown: dict[float, Comparison] = {}
+        dt2 = refined
+
+        def refined(a: float) -> Comparison:  # +a at dt/2 flown once: both checks read it
+            if a not in fine_flown:
+                fine_flown[a] = dt2(a)
+            return fine_flown[a]
+
         em, percent, flagged = _model_check(fly, refined, amplitudes, channels, threshold)
         if em is not None:
             diagnosis, words = _model_evidence(
