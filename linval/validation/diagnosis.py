@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -110,12 +111,14 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
                     refresh()
                     levels = 3
     kinks = _kinks(cm, driven)
+    rate_limited = _rate_limited(cm, driven, kinks)
     parts, signals = [], {}
     for r in result.comparison.channels:
         ch, m = r.name, r.metrics
         window, whole = sizes[ch]
         dep = _departure(cm, driven, ch, time, err[1.0][ch], pred[ch], input_end)
         made = []
+        names, detail = kinks.get(_axis(ch), ((), ""))
         for size in (window, whole):
             ev, sig = evidence(ch, size, mags, levels)
             failed = r.passed is False if size is window else False
@@ -125,20 +128,11 @@ def decompose_case(validator, condition, manoeuvre: Manoeuvre, result, model, th
                 failed=failed,
                 threshold=threshold,
                 nonlinear_fraction=NONLINEAR_FRACTION,
-                kinks=kinks.get(_axis(ch), ()),
+                kinks=names,
                 departure=dep,
-                kink_detail=next(iter(kinks.get(f"{_axis(ch)}:detail", ())), ""),
+                kink_detail=detail,
+                rate_limited=ch == "tau" and rate_limited,
             )
-            if value == "breakpoint" and ch == "tau" and _rate_limited(cm, driven, kinks):
-                value, words = (
-                    "nonlinear",
-                    words.split(": a kink at the trim", 1)[0]
-                    + (
-                        ": the spool's rate limit — JSBSim's thrust ramps at a fixed rate, so its "
-                        "transient is not linear in the step at any trim (the engine line says "
-                        "how far a first-order lag follows it)"
-                    ),
-                )
             made.append(_parts(ch, m.unit, ev, value, words, dep))
             if size is window:
                 signals[ch] = sig
@@ -198,20 +192,21 @@ def _parts(ch: str, unit: str, ev, value: str, words: str, dep) -> ChannelParts:
     )
 
 
-def _with_whole(judged: ChannelParts, whole: ChannelParts) -> ChannelParts:
-    from dataclasses import replace
+def _with_whole(judged: ChannelParts, whole: ChannelParts | None = None) -> ChannelParts:
+    """``judged`` with its whole-record parts (itself where there is one window only: a case
+    not decomposed)."""
+    return replace(judged, whole=whole or judged)
 
-    return replace(judged, whole=whole)
 
-
-def _rate_limited(cm, driven: Sequence[str], kinks: Mapping[str, list[str]]) -> bool:
+def _rate_limited(cm, driven: Sequence[str], kinks: Mapping[str, tuple[list[str], str]]) -> bool:
     """A turbine's throttle step with no kink on the thrust's own rows: the thrust channel's
     non-smoothness is the spool's rate limit, at every trim (moving the trim cannot help)."""
     if getattr(cm.engine, "spool", None) is None:
         return False
     if not ({"epsilon", "throttle"} & set(driven)):
         return False
-    return not any(k.startswith("thrust/") for k in kinks.get("longitudinal", ()))
+    names = kinks.get("longitudinal", ((), ""))[0]
+    return not any(k.startswith("thrust/") for k in names)
 
 
 def _axis(ch: str) -> str:
@@ -219,8 +214,9 @@ def _axis(ch: str) -> str:
     return c.axis if c is not None else "longitudinal"
 
 
-def _kinks(cm, driven: Sequence[str]) -> dict[str, list[str]]:
-    """The linearisation's breakpoints on each axis's path: ``{"longitudinal": ["udot/u"]}``.
+def _kinks(cm, driven: Sequence[str]) -> dict[str, tuple[list[str], str]]:
+    """The linearisation's breakpoints on each axis's path, and what it found of the first:
+    ``{"longitudinal": (["udot/u", …], "propulsion/engine[0]/IdleThrust; …")}``.
 
     A breakpoint in an input's column counts only when that input is driven."""
     from linval.manoeuvres import canonical_input
@@ -231,14 +227,15 @@ def _kinks(cm, driven: Sequence[str]) -> dict[str, list[str]]:
             driven_names.add(canonical_input(d))
         except Exception:  # a name it does not know is simply not matched
             pass
-    out: dict[str, list[str]] = {}
+    out: dict[str, tuple[list[str], str]] = {}
     for b in getattr(cm, "breakpoints", None) or ():
         row, col = str(b.get("row", "")), str(b.get("column", ""))
         if col in _INPUT_COLUMNS and col not in driven_names:
             continue
         axis = "lateral" if row in _LATERAL_ROWS else "longitudinal"
-        out.setdefault(axis, []).append(f"{row}/{col}")
-        out.setdefault(f"{axis}:detail", []).append(_kink_detail(b))
+        if axis not in out:
+            out[axis] = ([], _kink_detail(b))  # the first one's detail
+        out[axis][0].append(f"{row}/{col}")
     return out
 
 
@@ -297,7 +294,7 @@ def _not_decomposed(result, events: Mapping, n_flights: int, threshold: float, c
             ch, r.metrics.unit, math.nan, math.nan, math.nan, math.nan, "unstable",
             dep.words(), None, None, dep,
         )  # fmt: skip
-        parts.append(replace_whole(cp))
+        parts.append(_with_whole(cp))
     diagnosis = "unstable" if parts else "nonlinear"
     note = f"not decomposed: the flight at {what} left the envelope"
     if parts:
@@ -320,13 +317,6 @@ def _flight_name(k) -> str:
     sign = "−" if k < 0 else "+"
     m = abs(k)
     return f"{sign}a" if m == 1.0 else f"{sign}a/{round(1 / m):d}"
-
-
-def replace_whole(cp: ChannelParts) -> ChannelParts:
-    """``cp`` with itself as its whole-record parts (a case not decomposed: one window)."""
-    from dataclasses import replace
-
-    return replace(cp, whole=cp)
 
 
 __all__ = ["decompose_case"]

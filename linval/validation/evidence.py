@@ -282,12 +282,15 @@ def diagnose(
     kinks: Sequence[str] = (),
     departure: Departure | None = None,
     kink_detail: str = "",
+    rate_limited: bool = False,
 ) -> tuple[str, str]:
     """The diagnosis of one channel from its evidence, and the evidence in words.
 
     ``kinks`` are the linearisation's breakpoints on the channel's axis (``"udot/u"``) and
     ``kink_detail`` what it found of the first (its table, a smooth trim nearby);
-    ``departure`` is the excited unstable root, where there is one.
+    ``departure`` is the excited unstable root, where there is one. With ``rate_limited``
+    (a turbine's thrust after a throttle step, no kink on the thrust's own rows) a non-smooth
+    response is the spool's rate limit: nonlinear at every trim, no breakpoint to move off.
     """
     if not excited or ev is None or not ev.linear_peak > 0:
         return "not excited", "the input hardly moves it"
@@ -298,10 +301,10 @@ def diagnose(
         f"integration {_p(ev.integration)} of peak"
     )
     if ev.model > threshold:
-        return _model_like(ev, parts, threshold, kinks, kink_detail)
+        return _model_like(ev, parts, threshold, kinks, kink_detail, rate_limited)
     if failed or ev.nonlinear > nonlinear_fraction:
         if _first_order_even(ev) or (kinks and not _smooth_even(ev)):
-            return "breakpoint", f"{parts}; {_kink_words(ev, kinks, None, kink_detail)}"
+            return _non_smooth(f"{parts}; ", ev, kinks, None, kink_detail, "", rate_limited)
         if failed and ev.integration > max(ev.nonlinear, ev.model):
             return "integration", f"{parts}: JSBSim's integration error is the largest part"
         order = "" if ev.even_order is None else f"; the even part grows like a^{ev.even_order:.2g}"
@@ -310,7 +313,12 @@ def diagnose(
 
 
 def _model_like(
-    ev: Evidence, parts: str, threshold: float, kinks: Sequence[str], kink_detail: str = ""
+    ev: Evidence,
+    parts: str,
+    threshold: float,
+    kinks: Sequence[str],
+    kink_detail: str = "",
+    rate_limited: bool = False,
 ):
     """A model part above the threshold: model, integration, breakpoint or nonlinear."""
     units = " → ".join(_p(v) for _, v in sorted(ev.per_unit.items()))
@@ -341,10 +349,14 @@ def _model_like(
         smooth_even = _smooth_even(ev)
         kinked = order is not None and (order < 0 or (order < SMOOTH_ORDER and not smooth_even))
         if kinked or _first_order_even(ev) or (kinks and not smooth_even):
-            return "breakpoint", (
-                f"{series}: not linear in a, so not a model error; "
-                + _kink_words(ev, kinks, order, kink_detail)
-                + unconverged
+            return _non_smooth(
+                f"{series}: not linear in a, so not a model error; ",
+                ev,
+                kinks,
+                order,
+                kink_detail,
+                unconverged,
+                rate_limited,
             )
         return "nonlinear", (
             f"{series}{varies}: not linear in a, so not a model error — higher-order "
@@ -379,9 +391,33 @@ def _first_order_even(ev: Evidence) -> bool:
     return ev.even_order is not None and ev.even >= EVEN_FLOOR and ev.even_order < FIRST_ORDER_EVEN
 
 
+def _non_smooth(
+    lead: str,
+    ev: Evidence,
+    kinks: Sequence[str],
+    order: float | None,
+    detail: str,
+    tail: str,
+    rate_limited: bool,
+) -> tuple[str, str]:
+    """A breakpoint, in words — or, on a rate-limited thrust, the rate limit (nonlinear)."""
+    said = _kink_words(ev, kinks, order, detail)
+    if rate_limited and not kinks:
+        return "nonlinear", (
+            f"{lead}{said}: the spool's rate limit — JSBSim's thrust ramps at a fixed rate, so "
+            "its transient is not linear in the step at any trim (the engine line says how "
+            f"far a first-order lag follows it){tail}"
+        )
+    what = "a table breakpoint" if kinks else "a table breakpoint, a saturation or a rate limit"
+    return "breakpoint", (
+        f"{lead}{said}: a kink at the trim ({what}), where no tangent model exists{tail}"
+    )
+
+
 def _kink_words(
     ev: Evidence, kinks: Sequence[str], order: float | None = None, detail: str = ""
 ) -> str:
+    """What shows the kink: the per-unit part's order, the even part's, the linearisation's."""
     said = []
     if order is not None and order < SMOOTH_ORDER:
         said.append(
@@ -401,8 +437,7 @@ def _kink_words(
             + more
             + (f" ({detail})" if detail else "")
         )
-    what = "a table breakpoint" if kinks else "a table breakpoint, a saturation or a rate limit"
-    return " and ".join(said) + f": a kink at the trim ({what}), where no tangent model exists"
+    return " and ".join(said)
 
 
 def _mags(ev: Evidence) -> str:
