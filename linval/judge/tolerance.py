@@ -682,3 +682,15 @@ def manoeuvre_timing(manoeuvre) -> tuple[float | None, float | None]:
         moving = [t[np.flatnonzero(v != 0)[0]] for v in manoeuvre.sample(t).values() if np.any(v)]
         t_on = float(min(moving)) if moving else None
     return t_on, float(max(s.end for s in sigs))
+
+
+def judged_window(
+    tolerance, details: Mapping[str, Any] | None = None
+) -> tuple[float, float] | None:
+    """The window a channel's rule judges [s]: a step's steady window (``details``'
+    ``"steady_window"``, as the judgement of a thrust step records it), else the rule's record
+    window; ``None`` for the whole record (or a window that is not two finite times)."""
+    w = (details or {}).get("steady_window") or getattr(tolerance, "window", None)
+    if w is None or len(w) != 2 or not all(math.isfinite(float(x)) for x in w):
+        return None
+    return float(w[0]), float(w[1])

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from linval.channels import BY_NAME
+from linval.judge.tolerance import judged_window
 from linval.manoeuvres import Manoeuvre
 from linval.validation.decompose import (
     NONLINEAR_FRACTION,
@@ -155,7 +156,7 @@ def _sizes(r, time: np.ndarray) -> tuple[Callable, Callable]:
     """How a channel's signals are sized: over what its rule judges (its record window, or
     a thrust step's steady change), and over the whole record."""
     steady = (r.details or {}).get("steady_window")
-    window = steady or getattr(r.tolerance, "window", None)
+    window = judged_window(r.tolerance, r.details)
     sel = slice(None) if window is None else (time >= window[0] - 1e-9) & (time <= window[1] + 1e-9)
     if not isinstance(sel, slice) and not np.any(sel):
         sel = slice(None)

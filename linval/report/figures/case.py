@@ -22,6 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.gridspec import GridSpecFromSubplotSpec
 
+from linval.judge.tolerance import judged_window
 from linval.report.figures.common import (
     CASE_CHANNELS,
     INPUTS_DRAWN,
@@ -162,15 +163,6 @@ def _band(tol, peak_reference: float) -> float | None:
     return min(bounds) if bounds else None
 
 
-def _judged_window(ct, details: Mapping[str, Any] | None = None) -> tuple[float, float] | None:
-    """The window a channel's rule judges: a step's steady window, else its record window
-    (as :func:`linval.validation.diagnosis` sizes it); ``None`` for the whole record."""
-    w = (details or {}).get("steady_window") or getattr(ct, "window", None)
-    if w is None or len(w) != 2 or not all(math.isfinite(float(x)) for x in w):
-        return None
-    return float(w[0]), float(w[1])
-
-
 def _timed_channels(tol, case: Mapping[str, Any], histories: Response) -> Mapping[str, Any]:
     """The set's channels with the record windows of this flight: resolved for the stored
     manoeuvre's inputs and timing as the run resolved them (the recorded inputs' timing when
@@ -230,7 +222,7 @@ def case_view(result) -> CaseView:
                 r.margin,
                 r.rule,
                 r.reason,
-                _judged_window(r.tolerance, r.details),
+                judged_window(r.tolerance, r.details),
             )
         )
     chans.sort(key=lambda v: CASE_CHANNELS.index(v.name))
@@ -322,7 +314,7 @@ def case_view_from_store(
                 plain(row.get(f"{name}.margin")),
                 rule,
                 plain(row.get(f"{name}.reason")) or "",
-                _judged_window(timed.get(name)) if passed is not None else None,
+                judged_window(timed.get(name)) if passed is not None else None,
             )
         )
     inputs = tuple(
